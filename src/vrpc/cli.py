@@ -1,0 +1,159 @@
+"""The ``vrpc`` command: parse arguments, call the library, print.
+
+Each sub-command is one small handler that calls public functions of the library. A user's
+mistake (a :class:`~vrpc.errors.VrpcError`) is printed as one line, ``vrpc: error: ...``, with exit
+code 2; it never shows a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from vrpc.errors import VrpcError
+
+
+def _not_built(name: str) -> int:
+    raise VrpcError(f"'vrpc {name}' is not available in this build")
+
+
+# --------------------------------------------------------------------------- ltl
+def _cmd_ltl_translate(args: argparse.Namespace) -> int:
+    return _not_built("ltl translate")
+
+
+# --------------------------------------------------------------------------- plan, map
+def _cmd_plan(args: argparse.Namespace) -> int:
+    return _not_built("plan")
+
+
+def _cmd_map(args: argparse.Namespace) -> int:
+    return _not_built("map")
+
+
+# --------------------------------------------------------------------------- view
+def _cmd_view(args: argparse.Namespace) -> int:
+    return _not_built("view")
+
+
+# --------------------------------------------------------------------------- run, demo, bench
+def _cmd_run(args: argparse.Namespace) -> int:
+    return _not_built("run")
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    return _not_built("demo")
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    return _not_built("bench")
+
+
+# --------------------------------------------------------------------------- walk
+def _cmd_walk(args: argparse.Namespace) -> int:
+    return _not_built("walk")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that exits 2 with one ``vrpc: error:`` line (its default, kept explicit)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"vrpc: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``vrpc`` command."""
+    p = _Parser(prog="vrpc", description="Vision-based reactive planning and control.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    ltl = sub.add_parser("ltl", help="LTL tools")
+    ltl_sub = ltl.add_subparsers(dest="ltl_command", required=True, parser_class=_Parser)
+    tr = ltl_sub.add_parser("translate", help="translate LTL to a Büchi automaton")
+    tr.add_argument("formula", nargs="?", help="an LTL formula in Spot's syntax")
+    tr.add_argument("-F", "--file", help="read one formula per line from FILE")
+    tr.add_argument("--format", choices=["hoa", "never", "dot", "stats"], default="hoa")
+    tr.set_defaults(func=_cmd_ltl_translate)
+
+    pl = sub.add_parser("plan", help="plan offline with TL-RRT*")
+    pl.add_argument("scenario", help="scenario YAML, or the name of a bundled scenario")
+    pl.add_argument("--seed", type=int, default=0)
+    pl.add_argument("--budget-s", type=float, default=None, help="anytime mode: refine for S s")
+    pl.add_argument("--exact", action="store_true", help="also compute the exact roadmap optimum")
+    pl.add_argument("--json", dest="json_out", help="write the plan as JSON")
+    pl.add_argument("--png", dest="png_out", help="draw the map with the plan")
+    pl.set_defaults(func=_cmd_plan)
+
+    mp = sub.add_parser("map", help="draw a scenario's map")
+    mp.add_argument("scenario")
+    mp.add_argument("--seed", type=int, default=0)
+    mp.add_argument("--png", dest="png_out", required=True)
+    mp.set_defaults(func=_cmd_map)
+
+    vw = sub.add_parser("view", help="render a view of a scenario")
+    vw.add_argument("scenario")
+    vw.add_argument("--camera", choices=["robot", "top", "third"], default="robot")
+    vw.add_argument("--t", type=float, default=0.0, help="time [s]")
+    vw.add_argument("--seed", type=int, default=0)
+    vw.add_argument("--png", dest="png_out", required=True)
+    vw.set_defaults(func=_cmd_view)
+
+    rn = sub.add_parser("run", help="run a whole mission")
+    rn.add_argument("scenario")
+    rn.add_argument("--robot", choices=["kinematic", "a1"], default=None)
+    rn.add_argument(
+        "--executive", choices=["vrpc", "paper", "static", "replan"], default="vrpc"
+    )
+    rn.add_argument("--seed", type=int, default=0)
+    rn.add_argument("--out", default="vrpc-run")
+    rn.add_argument("--video", action="store_true")
+    rn.add_argument("--max-time", type=float, default=None, help="simulated time limit [s]")
+    rn.set_defaults(func=_cmd_run)
+
+    dm = sub.add_parser("demo", help="the bundled hospital with the kinematic robot")
+    dm.add_argument("--out", default="vrpc-demo")
+    dm.add_argument("--seed", type=int, default=0)
+    dm.set_defaults(func=_cmd_demo)
+
+    bn = sub.add_parser("bench", help="Monte-Carlo episodes over seeds")
+    bn.add_argument("scenario")
+    bn.add_argument("--episodes", type=int, default=10)
+    bn.add_argument(
+        "--executive",
+        action="append",
+        choices=["vrpc", "paper", "static", "replan"],
+        help="repeatable; default: vrpc",
+    )
+    bn.add_argument("--workers", type=int, default=1)
+    bn.add_argument("--ray", dest="ray_address", default=None)
+    bn.add_argument("--json", dest="json_out")
+    bn.set_defaults(func=_cmd_bench)
+
+    wk = sub.add_parser("walk", help="walk the legged A1 on its own")
+    wk.add_argument("--gait", choices=["trot", "walk"], default="trot")
+    wk.add_argument("--vx", type=float, default=0.0, help="[m/s]")
+    wk.add_argument("--vy", type=float, default=0.0, help="[m/s]")
+    wk.add_argument("--wz", type=float, default=0.0, help="[rad/s]")
+    wk.add_argument("--duration", type=float, default=10.0, help="[s]")
+    wk.add_argument("--terrain", choices=["flat", "stairs"], default="flat")
+    wk.add_argument("--switch-every", type=float, default=None, help="[s]")
+    wk.add_argument("--out", default="vrpc-walk")
+    wk.set_defaults(func=_cmd_walk)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``vrpc`` console script; returns the exit code."""
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except VrpcError as exc:
+        print(f"vrpc: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("vrpc: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
