@@ -1,0 +1,277 @@
+r"""A parser for Spot's LTL syntax with constrained propositions (``doctor@(RoomB | RoomC)``).
+
+Operators, from the loosest to the tightest binding (Spot's precedence):
+
+=========================  ======================  =============
+operator                   spellings               associativity
+=========================  ======================  =============
+implication, equivalence   ``->`` ``=>`` ``<->``    right
+                           ``<=>``
+or                         ``|`` ``||`` ``\\/``     n-ary
+exclusive or               ``xor`` ``^``            left
+and                        ``&`` ``&&`` ``/\\``     n-ary
+until, release, ...        ``U`` ``R`` ``V`` ``W``  right
+                           ``M``
+prefix                     ``!`` ``~`` ``X`` ``F``  (prefix)
+                           ``G`` ``[]`` ``<>``
+=========================  ======================  =============
+
+Constants are ``true``, ``false``, ``1``, ``0``. A proposition is an identifier
+``[A-Za-z_][A-Za-z0-9_]*`` that is not an operator (a word made only of ``F``, ``G``, ``X`` such as
+``GF`` is a chain of prefix operators) or any double-quoted text. ``cls@Region`` and
+``cls@(RegionA | RegionB)`` are constrained propositions.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from vrpc.errors import SpecError
+from vrpc.spec.syntax import (
+    FALSE,
+    TRUE,
+    And,
+    AtProp,
+    Equiv,
+    Formula,
+    Implies,
+    Not,
+    Or,
+    Prop,
+    Release,
+    StrongRelease,
+    Until,
+    WeakUntil,
+    Xor,
+)
+from vrpc.spec.syntax import Finally as _F
+from vrpc.spec.syntax import Globally as _G
+from vrpc.spec.syntax import Next as _X
+
+_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_SYMBOLS: tuple[tuple[str, str], ...] = (
+    ("<-->", "<->"),
+    ("<->", "<->"),
+    ("<=>", "<->"),
+    ("-->", "->"),
+    ("->", "->"),
+    ("=>", "->"),
+    ("&&", "&"),
+    ("/\\", "&"),
+    ("||", "|"),
+    ("\\/", "|"),
+    ("[]", "G"),
+    ("<>", "F"),
+    ("&", "&"),
+    ("|", "|"),
+    ("^", "xor"),
+    ("!", "!"),
+    ("~", "!"),
+    ("(", "("),
+    (")", ")"),
+    ("@", "@"),
+)
+_BINARY_WORDS = {"U": "U", "R": "R", "V": "R", "W": "W", "M": "M", "xor": "xor"}
+
+
+@dataclass(frozen=True)
+class _Tok:
+    kind: str  # "id", "str", "const", "eof" or an operator spelling
+    value: str
+    col: int
+
+
+def _tokenize(text: str) -> list[_Tok]:
+    toks: list[_Tok] = []
+    i, n = 0, len(text)
+    while i < n:
+        c = text[i]
+        if c.isspace():
+            i += 1
+            continue
+        if c == '"':
+            j = i + 1
+            buf: list[str] = []
+            while j < n and text[j] != '"':
+                if text[j] == "\\" and j + 1 < n:
+                    j += 1
+                buf.append(text[j])
+                j += 1
+            if j >= n:
+                raise SpecError("unterminated quoted proposition", text, i)
+            toks.append(_Tok("str", "".join(buf), i))
+            i = j + 1
+            continue
+        m = _WORD.match(text, i)
+        if m:
+            w = m.group(0)
+            if w in ("true", "false"):
+                toks.append(_Tok("const", w, i))
+            elif w in _BINARY_WORDS:
+                toks.append(_Tok(_BINARY_WORDS[w], w, i))
+            elif set(w) <= {"F", "G", "X"}:
+                toks.extend(_Tok(ch, ch, i + k) for k, ch in enumerate(w))
+            else:
+                toks.append(_Tok("id", w, i))
+            i = m.end()
+            continue
+        if c in "01" and not (i + 1 < n and text[i + 1].isalnum()):
+            toks.append(_Tok("const", "true" if c == "1" else "false", i))
+            i += 1
+            continue
+        for sym, kind in _SYMBOLS:
+            if text.startswith(sym, i):
+                toks.append(_Tok(kind, sym, i))
+                i += len(sym)
+                break
+        else:
+            raise SpecError(f"unknown token {c!r}", text, i)
+    toks.append(_Tok("eof", "", n))
+    return toks
+
+
+class _Parser:
+    def __init__(self, text: str) -> None:
+        self.text = text
+        self.toks = _tokenize(text)
+        self.i = 0
+
+    def peek(self) -> _Tok:
+        return self.toks[self.i]
+
+    def take(self) -> _Tok:
+        t = self.toks[self.i]
+        self.i += 1
+        return t
+
+    def fail(self, reason: str, tok: _Tok) -> SpecError:
+        return SpecError(reason, self.text, tok.col)
+
+    def parse(self) -> Formula:
+        if self.peek().kind == "eof":
+            raise SpecError("empty formula", self.text, 0)
+        f = self.implication()
+        t = self.peek()
+        if t.kind == ")":
+            raise self.fail("unbalanced parenthesis: ')' without '('", t)
+        if t.kind != "eof":
+            raise self.fail(f"unexpected {t.value!r}", t)
+        return f
+
+    def implication(self) -> Formula:
+        left = self.disjunction()
+        t = self.peek()
+        if t.kind in ("->", "<->"):
+            self.take()
+            right = self.implication()
+            return Implies(left, right) if t.kind == "->" else Equiv(left, right)
+        return left
+
+    def disjunction(self) -> Formula:
+        args = [self.exclusive()]
+        while self.peek().kind == "|":
+            self.take()
+            args.append(self.exclusive())
+        return args[0] if len(args) == 1 else Or(tuple(args))
+
+    def exclusive(self) -> Formula:
+        f = self.conjunction()
+        while self.peek().kind == "xor":
+            self.take()
+            f = Xor(f, self.conjunction())
+        return f
+
+    def conjunction(self) -> Formula:
+        args = [self.temporal()]
+        while self.peek().kind == "&":
+            self.take()
+            args.append(self.temporal())
+        return args[0] if len(args) == 1 else And(tuple(args))
+
+    def temporal(self) -> Formula:
+        left = self.unary()
+        kind = self.peek().kind
+        if kind in ("U", "R", "W", "M"):
+            self.take()
+            right = self.temporal()
+            cls = {"U": Until, "R": Release, "W": WeakUntil, "M": StrongRelease}[kind]
+            return cls(left, right)
+        return left
+
+    def unary(self) -> Formula:
+        t = self.peek()
+        if t.kind in ("!", "X", "F", "G"):
+            self.take()
+            arg = self.unary()
+            if t.kind == "!":
+                return Not(arg)
+            return {"X": _X, "F": _F, "G": _G}[t.kind](arg)
+        return self.primary()
+
+    def primary(self) -> Formula:
+        t = self.take()
+        if t.kind == "(":
+            if self.peek().kind == ")":
+                raise self.fail("empty parentheses", self.peek())
+            f = self.implication()
+            close = self.peek()
+            if close.kind != ")":
+                if close.kind == "eof":
+                    raise self.fail("unbalanced parenthesis: '(' is never closed", t)
+                raise self.fail(f"expected ')' but found {close.value!r}", close)
+            self.take()
+            return f
+        if t.kind == "const":
+            return TRUE if t.value == "true" else FALSE
+        if t.kind in ("id", "str"):
+            if self.peek().kind == "@":
+                return self.constraint(t)
+            return Prop(t.value)
+        if t.kind == "eof":
+            raise self.fail("expected a formula, found the end", t)
+        if t.kind == ")":
+            raise self.fail("unbalanced parenthesis: ')' without '('", t)
+        raise self.fail(f"expected a formula, found {t.value!r}", t)
+
+    def constraint(self, cls_tok: _Tok) -> Formula:
+        at = self.take()
+        t = self.take()
+        if t.kind in ("id", "str"):
+            return AtProp(cls_tok.value, (t.value,))
+        if t.kind != "(":
+            raise self.fail("expected a region or '(' after '@'", t if t.kind != "eof" else at)
+        regions: list[str] = []
+        while True:
+            r = self.take()
+            if r.kind == ")" and not regions:
+                raise self.fail("empty region list", r)
+            if r.kind not in ("id", "str"):
+                if r.kind == "eof":
+                    raise self.fail("unbalanced parenthesis: '(' is never closed", t)
+                raise self.fail(f"expected a region name, found {r.value!r}", r)
+            if r.value not in regions:
+                regions.append(r.value)
+            sep = self.take()
+            if sep.kind == ")":
+                return AtProp(cls_tok.value, tuple(regions))
+            if sep.kind != "|":
+                if sep.kind == "eof":
+                    raise self.fail("unbalanced parenthesis: '(' is never closed", t)
+                raise self.fail(f"expected '|' or ')' in a region list, found {sep.value!r}", sep)
+
+
+def parse(text: str) -> Formula:
+    """Parse an LTL formula in Spot's syntax, with constrained propositions.
+
+    Args:
+        text: The formula, e.g. ``"GF nurse@RoomA & GF doctor@(RoomB | RoomC) & GF can"``.
+
+    Returns:
+        The syntax tree.
+
+    Raises:
+        SpecError: On an empty formula, an unknown token, unbalanced parentheses, a missing operand
+            or an empty region list; ``column`` is the 0-based column of the culprit.
+    """
+    return _Parser(text).parse()
