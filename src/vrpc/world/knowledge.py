@@ -137,6 +137,10 @@ class Knowledge:
             return bool(self._seen[i, j])
         return False
 
+    def reset_coverage(self) -> None:
+        """Forget which cells were seen (to search again for targets that move)."""
+        self._seen[:] = False
+
     @property
     def coverage(self) -> NDArray[np.bool_]:
         """The coverage grid (rows along y, columns along x); a read-only view."""

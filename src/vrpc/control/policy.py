@@ -1,0 +1,135 @@
+"""Gait selection from scene understanding and the prior map (the paper's simulation 2).
+
+Rules, in priority order:
+
+1. stairs under the robot, or ahead within ``stairs_lookahead_m`` (seen by the camera or in the
+   prior map's terrain) → ``walk`` (static gait: at least three feet down, for stability);
+2. a lying, static person (a sleeping patient) in view within ``quiet_radius_m``, or known to be in
+   the region the robot is in → ``walk`` (quiet: no flight/impact phases);
+3. two or more moving people in view → ``trot`` (get through the crowd briskly);
+4. otherwise → ``trot``.
+
+A switch happens only after the wanted gait has been asked for ``confirm_s`` seconds in a row and
+``min_dwell_s`` after the previous switch (stairs override the dwell: stability first), so the gait
+never chatters. Each switch carries its reason.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+from vrpc.robot import GaitName, Pose2D
+from vrpc.world.geometry import XY
+from vrpc.world.worldmap import WorldMap
+
+GAIT_SPEED_LIMIT_MPS: dict[str, float] = {"trot": 1.0, "walk": 0.4}
+"""Forward speed limit per gait passed to the navigator [m/s]."""
+
+
+class SceneLike(Protocol):
+    """What the policy reads of :class:`vrpc.perceive.scene.SceneFacts`."""
+
+    @property
+    def stairs_ahead(self) -> bool: ...
+
+    @property
+    def lying_static_person_positions(self) -> Sequence[XY]: ...
+
+    @property
+    def moving_people(self) -> int: ...
+
+
+@dataclass(frozen=True)
+class PolicyConfig:
+    """Gait policy parameters.
+
+    Attributes:
+        stairs_lookahead_m: Distance ahead along the heading checked for stairs in the map [m].
+        quiet_radius_m: A sleeping person closer than this makes the robot walk quietly [m].
+        crowd_size: Moving people in view that make the robot trot.
+        confirm_s: The wanted gait must persist this long before a switch [s].
+        min_dwell_s: Least time between two switches [s].
+    """
+
+    stairs_lookahead_m: float = 1.2
+    quiet_radius_m: float = 4.0
+    crowd_size: int = 2
+    confirm_s: float = 0.3
+    min_dwell_s: float = 2.0
+
+
+@dataclass(frozen=True)
+class GaitDecision:
+    """The policy's output: the gait, its speed limit [m/s], and a switch reason when it changed."""
+
+    gait: GaitName
+    speed_limit_mps: float
+    switched: bool
+    reason: str
+
+
+class GaitPolicy:
+    """Stateful gait selection with hysteresis.
+
+    Args:
+        world_map: The prior map (terrain and regions).
+        config: Parameters.
+        initial: The gait at start.
+    """
+
+    def __init__(self, world_map: WorldMap, config: PolicyConfig | None = None,
+                 initial: GaitName = "trot") -> None:
+        self.map = world_map
+        self.config = config or PolicyConfig()
+        self.gait: GaitName = initial
+        self._last_switch_t = -math.inf
+        self._want: GaitName = initial
+        self._want_since = 0.0
+        self.reason = "start"
+
+    def wanted(self, pose: Pose2D, scene: SceneLike | None,
+               lying_people_known: Sequence[XY] = ()) -> tuple[GaitName, str]:
+        """The gait the rules ask for now, and why (no hysteresis)."""
+        cfg = self.config
+        x, y = pose.xy
+        if self.map.stairs_at(x, y, margin=0.15) is not None:
+            return "walk", "on stairs"
+        for k in range(1, 5):
+            d = cfg.stairs_lookahead_m * k / 4
+            if self.map.stairs_at(x + d * math.cos(pose.yaw), y + d * math.sin(pose.yaw)):
+                return "walk", "stairs ahead (map)"
+        if scene is not None and scene.stairs_ahead:
+            return "walk", "stairs ahead (camera)"
+        here = self.map.regions_at(x, y)
+        seen = list(scene.lying_static_person_positions) if scene is not None else []
+        for p in seen:
+            if math.dist(p, (x, y)) <= cfg.quiet_radius_m:
+                return "walk", "sleeping patient in view"
+        for p in lying_people_known:
+            if here & self.map.regions_at(*p) or math.dist(p, (x, y)) <= cfg.quiet_radius_m:
+                return "walk", "sleeping patient in this ward"
+        if scene is not None and scene.moving_people >= cfg.crowd_size:
+            return "trot", f"{scene.moving_people} people moving"
+        return "trot", "flat floor"
+
+    def update(self, t: float, pose: Pose2D, scene: SceneLike | None,
+               lying_people_known: Sequence[XY] = ()) -> GaitDecision:
+        """Select the gait at time ``t`` [s]."""
+        want, reason = self.wanted(pose, scene, lying_people_known)
+        if want != self._want:
+            self._want, self._want_since = want, t
+        switched = False
+        if want != self.gait:
+            urgent = reason.startswith("on stairs") or reason.startswith("stairs")
+            held = t - self._want_since >= self.config.confirm_s
+            dwelt = t - self._last_switch_t >= self.config.min_dwell_s
+            if urgent or (held and dwelt):
+                self.gait = want
+                self._last_switch_t = t
+                self.reason = reason
+                switched = True
+        return GaitDecision(self.gait, GAIT_SPEED_LIMIT_MPS[self.gait], switched,
+                            reason if switched else self.reason)

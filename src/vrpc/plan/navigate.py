@@ -1,0 +1,429 @@
+"""Navigation on the known map: grid shortest paths, dynamic obstacles, and path following.
+
+The map is rasterised once per robot radius into a grid of free cells (the footprint inflated
+obstacles of :class:`~vrpc.world.geometry.CollisionChecker`). Shortest paths are computed by
+Dijkstra over the 8-connected grid with :func:`scipy.sparse.csgraph.dijkstra` (C speed), with a
+clearance penalty that keeps the robot off walls and a wider berth around people. One search from
+the robot gives the path length to *every* cell, so the executive can rank many candidate goals
+with a single call (:meth:`Navigator.distances_from`).
+
+Obstacles the camera sees but the map lacks (people, unknown furniture) are added as
+:class:`DynamicObstacle` discs that expire; a path they block is replanned. Path following is pure
+pursuit with a look-ahead, slowing near people and turning in place when the heading error is
+large, which also serves a drifting legged body: the pursuit point is recomputed from the measured
+pose every tick, and the path is replanned when the robot strays from it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import ndimage
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from vrpc.robot import Pose2D, Twist
+from vrpc.world.geometry import XY
+from vrpc.world.worldmap import WorldMap
+
+_NEIGHBOURS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
+
+
+@dataclass(frozen=True)
+class DynamicObstacle:
+    """A disc to keep clear of: a person or an unmapped obstacle seen by the camera.
+
+    Attributes:
+        position: Centre [m].
+        radius: Radius of the disc, already including the wanted clearance [m].
+        expires_s: Time after which it is dropped [s].
+        kind: ``person``, ``lying_person`` or ``unknown``.
+    """
+
+    position: XY
+    radius: float
+    expires_s: float
+    kind: str = "person"
+
+
+@dataclass(frozen=True)
+class NavConfig:
+    """Navigation parameters.
+
+    Attributes:
+        resolution_m: Grid cell size [m].
+        clearance_m: Distance from inflated obstacles below which a cell costs extra [m].
+        clearance_weight: Extra cost per metre travelled at zero clearance (unitless).
+        lookahead_m: Pure-pursuit look-ahead distance [m].
+        goal_tolerance_m: Distance at which the goal counts as reached [m].
+        person_clearance_m: Clearance kept from standing people (beyond their radius) [m].
+        lying_clearance_m: Clearance kept from lying (sleeping) people [m].
+        slow_radius_m: Within this distance of a person the speed is scaled down [m].
+        turn_in_place_rad: Heading error above which the robot turns before moving [rad].
+        max_yaw_rate: Largest commanded yaw rate [rad/s].
+        replan_deviation_m: Distance from the path that triggers a replan [m].
+    """
+
+    resolution_m: float = 0.15
+    clearance_m: float = 0.4
+    clearance_weight: float = 2.0
+    lookahead_m: float = 0.7
+    goal_tolerance_m: float = 0.25
+    person_clearance_m: float = 0.45
+    lying_clearance_m: float = 0.9
+    slow_radius_m: float = 1.5
+    turn_in_place_rad: float = 1.0
+    max_yaw_rate: float = 1.5
+    replan_deviation_m: float = 0.6
+
+
+@dataclass(frozen=True)
+class NavStatus:
+    """The navigator's answer for one tick.
+
+    Attributes:
+        twist: Velocity command.
+        reached: The goal is reached.
+        unreachable: No path to the goal exists on the known map with current obstacles.
+        replanned: A new path was computed this tick.
+        path_length_m: Remaining path length [m] (``inf`` when unreachable).
+    """
+
+    twist: Twist
+    reached: bool
+    unreachable: bool
+    replanned: bool
+    path_length_m: float
+
+
+class GridMap:
+    """The free-space grid of a map for one robot radius, with its static edge weights.
+
+    Args:
+        world_map: The map.
+        radius: Robot footprint radius [m].
+        config: Navigation parameters.
+    """
+
+    def __init__(self, world_map: WorldMap, radius: float, config: NavConfig) -> None:
+        self.map = world_map
+        self.res = config.resolution_m
+        xs, ys = world_map.grid(self.res)
+        self.xs, self.ys = xs, ys
+        self.shape = (len(ys), len(xs))
+        gx, gy = np.meshgrid(xs, ys)
+        checker = world_map.checker(radius)
+        free = checker.points_free(np.column_stack([gx.ravel(), gy.ravel()])).reshape(self.shape)
+        self.static_free: NDArray[np.bool_] = free
+        clearance = ndimage.distance_transform_edt(free) * self.res
+        self.penalty = 1.0 + config.clearance_weight * np.clip(
+            1.0 - clearance / max(config.clearance_m, 1e-6), 0.0, 1.0
+        )
+
+    def cell(self, x: float, y: float) -> tuple[int, int]:
+        """Row and column of the cell holding ``(x, y)`` (clipped to the grid)."""
+        j = int(np.clip(math.floor(x / self.res), 0, self.shape[1] - 1))
+        i = int(np.clip(math.floor(y / self.res), 0, self.shape[0] - 1))
+        return i, j
+
+    def center(self, i: int, j: int) -> XY:
+        """Centre of cell ``(i, j)`` [m]."""
+        return (float(self.xs[j]), float(self.ys[i]))
+
+    def graph(self, free: NDArray[np.bool_]) -> csr_matrix:
+        """The 8-connected grid graph over ``free`` cells with clearance-weighted lengths."""
+        rows, cols = self.shape
+        idx = np.arange(rows * cols).reshape(self.shape)
+        src, dst, w = [], [], []
+        for di, dj in _NEIGHBOURS:
+            i0, i1 = max(0, -di), rows - max(0, di)
+            j0, j1 = max(0, -dj), cols - max(0, dj)
+            a = free[i0:i1, j0:j1]
+            b = free[i0 + di:i1 + di, j0 + dj:j1 + dj]
+            ok = a & b
+            if di and dj:  # no corner cutting
+                ok &= free[i0 + di:i1 + di, j0:j1] & free[i0:i1, j0 + dj:j1 + dj]
+            step = self.res * math.hypot(di, dj)
+            pen = 0.5 * (self.penalty[i0:i1, j0:j1] + self.penalty[i0 + di:i1 + di, j0 + dj:j1 + dj])
+            src.append(idx[i0:i1, j0:j1][ok])
+            dst.append(idx[i0 + di:i1 + di, j0 + dj:j1 + dj][ok])
+            w.append((step * pen)[ok])
+        n = rows * cols
+        return csr_matrix((np.concatenate(w), (np.concatenate(src), np.concatenate(dst))),
+                          shape=(n, n))
+
+    def nearest_free(self, free: NDArray[np.bool_], x: float, y: float,
+                     max_m: float = 1.5) -> tuple[int, int] | None:
+        """The free cell nearest to ``(x, y)`` within ``max_m`` [m], or ``None``."""
+        i, j = self.cell(x, y)
+        if free[i, j]:
+            return i, j
+        r = int(math.ceil(max_m / self.res))
+        i0, i1 = max(0, i - r), min(self.shape[0], i + r + 1)
+        j0, j1 = max(0, j - r), min(self.shape[1], j + r + 1)
+        sub = free[i0:i1, j0:j1]
+        if not sub.any():
+            return None
+        ii, jj = np.nonzero(sub)
+        d = (self.ys[ii + i0] - y) ** 2 + (self.xs[jj + j0] - x) ** 2
+        k = int(np.argmin(d))
+        if d[k] > max_m**2:
+            return None
+        return int(ii[k] + i0), int(jj[k] + j0)
+
+
+class Navigator:
+    """Paths to goals on the known map, replanned around what the camera sees, and followed.
+
+    Args:
+        world_map: The map the robot knows.
+        radius: Robot footprint radius [m].
+        config: Navigation parameters.
+    """
+
+    def __init__(self, world_map: WorldMap, radius: float, config: NavConfig | None = None) -> None:
+        self.config = config or NavConfig()
+        self.grid = GridMap(world_map, radius, self.config)
+        self.radius = radius
+        self.obstacles: list[DynamicObstacle] = []
+        self.forbidden: NDArray[np.bool_] = np.zeros(self.grid.shape, dtype=bool)
+        self._free = self.grid.static_free.copy()
+        self._graph = self.grid.graph(self._free)
+        self._graph_key: tuple[object, ...] = ()
+        self.goal: XY | None = None
+        self.path: list[XY] = []
+        self._path_index = 0
+        self.replans = 0
+
+    # -- world updates
+    def set_obstacles(self, obstacles: Sequence[DynamicObstacle], t: float) -> bool:
+        """Replace the dynamic obstacles; returns whether the current path became blocked."""
+        self.obstacles = [o for o in obstacles if o.expires_s >= t]
+        self._rebuild()
+        return self._path_blocked()
+
+    def set_forbidden(self, mask: NDArray[np.bool_]) -> None:
+        """Cells the task forbids entering (e.g. regions under ``G !r``)."""
+        if mask.shape != self.grid.shape:
+            raise ValueError("forbidden mask has the wrong shape")
+        if not np.array_equal(mask, self.forbidden):
+            self.forbidden = mask.copy()
+            self._rebuild()
+
+    def _rebuild(self) -> None:
+        key = (tuple((round(o.position[0], 1), round(o.position[1], 1), round(o.radius, 2))
+                     for o in self.obstacles), self.forbidden.tobytes())
+        if key == self._graph_key:
+            return
+        self._graph_key = key
+        free = self.grid.static_free & ~self.forbidden
+        for o in self.obstacles:
+            free &= ~self._disc_mask(o.position, o.radius + self.radius)
+        self._free = free
+        self._graph = self.grid.graph(free)
+
+    def _disc_mask(self, c: XY, r: float) -> NDArray[np.bool_]:
+        gx = self.grid.xs[None, :]
+        gy = self.grid.ys[:, None]
+        return np.asarray(((gx - c[0]) ** 2 + (gy - c[1]) ** 2) <= r * r)
+
+    def _path_blocked(self) -> bool:
+        if not self.path:
+            return False
+        for p in self.path[self._path_index:]:
+            i, j = self.grid.cell(*p)
+            if not self._free[i, j]:
+                return True
+        return False
+
+    # -- queries
+    def distances_from(self, x: float, y: float) -> NDArray[np.float64]:
+        """Path length [m, clearance-weighted] from ``(x, y)`` to every cell (``inf``: no path).
+
+        The result has the grid's shape; look a point up with :meth:`distance_at`.
+        """
+        start = self.grid.nearest_free(self._free, x, y)
+        if start is None:
+            return np.full(self.grid.shape, np.inf)
+        i, j = start
+        d = dijkstra(self._graph, directed=False, indices=i * self.grid.shape[1] + j)
+        return np.asarray(d).reshape(self.grid.shape)
+
+    def distance_at(self, field: NDArray[np.float64], x: float, y: float,
+                    tolerance_m: float = 1.0) -> float:
+        """Value of a distance field at the free cell nearest ``(x, y)`` (within tolerance)."""
+        c = self.grid.nearest_free(self._free, x, y, tolerance_m)
+        if c is None:
+            return math.inf
+        return float(field[c])
+
+    def is_free(self, x: float, y: float) -> bool:
+        """Whether the robot's centre may be at ``(x, y)`` given current obstacles."""
+        i, j = self.grid.cell(x, y)
+        return bool(self._free[i, j])
+
+    def approach_point(self, target: XY, reach_m: float, origin: XY) -> XY | None:
+        """A free point within ``reach_m`` [m] of ``target``, the nearest to ``origin`` by path."""
+        field = self.distances_from(*origin)
+        rows, cols = self.grid.shape
+        r = int(math.ceil(reach_m / self.grid.res))
+        i, j = self.grid.cell(*target)
+        i0, i1 = max(0, i - r), min(rows, i + r + 1)
+        j0, j1 = max(0, j - r), min(cols, j + r + 1)
+        sub_free = self._free[i0:i1, j0:j1]
+        gy = self.grid.ys[i0:i1, None]
+        gx = self.grid.xs[None, j0:j1]
+        within = ((gx - target[0]) ** 2 + (gy - target[1]) ** 2) <= (reach_m * 0.8) ** 2
+        cand = sub_free & within & np.isfinite(field[i0:i1, j0:j1])
+        if not cand.any():
+            return None
+        sub = np.where(cand, field[i0:i1, j0:j1], np.inf)
+        k = np.unravel_index(int(np.argmin(sub)), sub.shape)
+        return self.grid.center(int(k[0]) + i0, int(k[1]) + j0)
+
+    def plan(self, start: XY, goal: XY) -> list[XY] | None:
+        """A path ``[start, ..., goal]`` on the free grid, shortened by line of sight, or None."""
+        s = self.grid.nearest_free(self._free, *start)
+        g = self.grid.nearest_free(self._free, *goal, max_m=0.6)
+        if s is None or g is None:
+            return None
+        cols = self.grid.shape[1]
+        si, gi = s[0] * cols + s[1], g[0] * cols + g[1]
+        dist, pred = dijkstra(self._graph, directed=False, indices=si, return_predecessors=True)
+        if not math.isfinite(dist[gi]):
+            return None
+        cells = [gi]
+        while cells[-1] != si:
+            p = int(pred[cells[-1]])
+            if p < 0:
+                return None
+            cells.append(p)
+        cells.reverse()
+        pts = [self.grid.center(c // cols, c % cols) for c in cells]
+        pts = self._shortcut(pts)
+        return [start, *pts[1:-1], goal] if len(pts) >= 2 else [start, goal]
+
+    def _line_free(self, a: XY, b: XY) -> bool:
+        n = max(2, int(math.dist(a, b) / (self.grid.res * 0.5)) + 1)
+        for u in np.linspace(0.0, 1.0, n):
+            i, j = self.grid.cell(a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1]))
+            if not self._free[i, j] or self.grid.penalty[i, j] > 1.0 + 0.6 * (
+                self.config.clearance_weight
+            ):
+                return False
+        return True
+
+    def _shortcut(self, pts: list[XY]) -> list[XY]:
+        if len(pts) <= 2:
+            return pts
+        out = [pts[0]]
+        i = 0
+        while i < len(pts) - 1:
+            j = len(pts) - 1
+            while j > i + 1 and not self._line_free(pts[i], pts[j]):
+                j = max(i + 1, (i + j) // 2) if j - i > 8 else j - 1
+            out.append(pts[j])
+            i = j
+        return out
+
+    # -- following
+    def command(self, pose: Pose2D, goal: XY, t: float, speed_limit: float,
+                people: Sequence[DynamicObstacle] = ()) -> NavStatus:
+        """The velocity command that follows the path to ``goal`` from ``pose``.
+
+        Args:
+            pose: Measured base pose.
+            goal: Goal position [m].
+            t: Time [s].
+            speed_limit: Largest forward speed allowed now (gait limit) [m/s].
+            people: People near the path, for slowing down.
+        """
+        cfg = self.config
+        here = pose.xy
+        replanned = False
+        if math.dist(here, goal) <= cfg.goal_tolerance_m:
+            self.goal = goal
+            return NavStatus(Twist(), True, False, False, 0.0)
+        need = (self.goal is None or math.dist(self.goal, goal) > 0.05 or not self.path
+                or self._path_blocked() or self._deviation(here) > cfg.replan_deviation_m)
+        if need:
+            path = self.plan(here, goal)
+            self.goal = goal
+            self.replans += 1
+            replanned = True
+            if path is None:
+                self.path = []
+                return NavStatus(Twist(), False, True, True, math.inf)
+            self.path = path
+            self._path_index = 0
+        target, remaining = self._pursuit_point(here)
+        dx, dy = pose.to_body(*target)
+        heading_err = math.atan2(dy, dx)
+        wz = float(np.clip(2.0 * heading_err, -cfg.max_yaw_rate, cfg.max_yaw_rate))
+        speed = speed_limit
+        for p in people:
+            gap = math.dist(here, p.position) - p.radius
+            if gap < cfg.slow_radius_m:
+                speed = min(speed, speed_limit * max(0.25, gap / cfg.slow_radius_m))
+        speed = min(speed, 0.8 * remaining + 0.1)
+        if abs(heading_err) > cfg.turn_in_place_rad:
+            vx = 0.0
+        else:
+            vx = speed * max(0.0, math.cos(heading_err))
+        return NavStatus(Twist(vx, 0.0, wz), False, False, replanned, remaining)
+
+    def _deviation(self, here: XY) -> float:
+        if len(self.path) < 2:
+            return 0.0
+        best = math.inf
+        for a, b in zip(self.path[self._path_index:-1], self.path[self._path_index + 1:],
+                        strict=True):
+            best = min(best, _point_segment_distance(here, a, b))
+        return best
+
+    def _pursuit_point(self, here: XY) -> tuple[XY, float]:
+        """The look-ahead point on the path and the remaining length [m]."""
+        path = self.path
+        # advance the index past segments we have passed
+        best_k, best_d = self._path_index, math.inf
+        for k in range(self._path_index, len(path) - 1):
+            d = _point_segment_distance(here, path[k], path[k + 1])
+            if d < best_d - 1e-9:
+                best_k, best_d = k, d
+        self._path_index = best_k
+        a, b = path[best_k], path[best_k + 1] if best_k + 1 < len(path) else path[best_k]
+        proj = _project(here, a, b)
+        remaining = math.dist(proj, b) + sum(
+            math.dist(path[k], path[k + 1]) for k in range(best_k + 1, len(path) - 1)
+        )
+        need = self.config.lookahead_m
+        cur = proj
+        for k in range(best_k, len(path) - 1):
+            seg_end = path[k + 1]
+            d = math.dist(cur, seg_end)
+            if d >= need:
+                u = need / d if d > 0 else 0.0
+                return (cur[0] + u * (seg_end[0] - cur[0]), cur[1] + u * (seg_end[1] - cur[1])), \
+                    remaining
+            need -= d
+            cur = seg_end
+        return path[-1], remaining
+
+
+def _project(p: XY, a: XY, b: XY) -> XY:
+    ax, ay = a
+    bx, by = b
+    vx, vy = bx - ax, by - ay
+    L2 = vx * vx + vy * vy
+    if L2 <= 1e-12:
+        return a
+    u = max(0.0, min(1.0, ((p[0] - ax) * vx + (p[1] - ay) * vy) / L2))
+    return (ax + u * vx, ay + u * vy)
+
+
+def _point_segment_distance(p: XY, a: XY, b: XY) -> float:
+    return math.dist(p, _project(p, a, b))
