@@ -1,0 +1,114 @@
+"""Navigation: paths stay free, distances are path lengths, obstacles force detours."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vrpc.plan.navigate import DynamicObstacle, Navigator
+from vrpc.robot import Pose2D
+from vrpc.world import Wall, WorldMap
+from vrpc.world.geometry import box_polygon
+
+
+def corridor_map() -> WorldMap:
+    # a 10 x 6 room split by a wall at x = 5 with a 1.2 m doorway at y in [4.4, 5.6]
+    walls = (
+        Wall(((0, 0), (10, 0), (10, 6), (0, 6), (0, 0))),
+        Wall(((5, 0), (5, 4.4))),
+        Wall(((5, 5.6), (5, 6))),
+    )
+    return WorldMap((10.0, 6.0), walls, {"West": box_polygon((2.5, 3), (5, 6)),
+                                         "East": box_polygon((7.5, 3), (5, 6))})
+
+
+def test_path_is_collision_free_and_goes_through_the_door():
+    m = corridor_map()
+    nav = Navigator(m, 0.3)
+    path = nav.plan((2.0, 1.0), (8.0, 1.0))
+    assert path is not None
+    checker = m.checker(0.3)
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        assert checker.segment_free(a, b), (a, b)
+    assert any(4.4 < p[1] < 5.6 and 4.0 < p[0] < 6.0 for p in path) or max(
+        p[1] for p in path) > 4.4
+    length = sum(math.dist(a, b) for a, b in zip(path[:-1], path[1:], strict=True))
+    # the straight line is 6 m; through the door it is at least 2 * hypot(3, 3.4)
+    assert length >= 2 * math.hypot(3.0, 3.4) - 0.3
+
+
+def test_distance_field_matches_path_length_roughly():
+    nav = Navigator(corridor_map(), 0.3)
+    field = nav.distances_from(2.0, 1.0)
+    d = nav.distance_at(field, 8.0, 1.0)
+    path = nav.plan((2.0, 1.0), (8.0, 1.0))
+    assert path is not None
+    length = sum(math.dist(a, b) for a, b in zip(path[:-1], path[1:], strict=True))
+    assert length <= d + 1e-6  # the field includes the clearance penalty (>= 1 per metre)
+    assert d < 2.0 * length
+
+
+def test_dynamic_obstacle_blocks_the_door():
+    nav = Navigator(corridor_map(), 0.3)
+    assert nav.plan((2.0, 1.0), (8.0, 1.0)) is not None
+    blocked = nav.set_obstacles([DynamicObstacle((5.0, 5.0), 0.5, 100.0)], 0.0)
+    assert not blocked  # no path yet
+    assert nav.plan((2.0, 1.0), (8.0, 1.0)) is None
+    # the obstacle expires
+    nav.set_obstacles([DynamicObstacle((5.0, 5.0), 0.5, 1.0)], 2.0)
+    assert nav.plan((2.0, 1.0), (8.0, 1.0)) is not None
+
+
+def test_following_reaches_goal_without_collision():
+    m = corridor_map()
+    nav = Navigator(m, 0.3)
+    pose = Pose2D(2.0, 1.0, math.pi / 2)
+    dt = 0.1
+    checker = m.checker(0.3)
+    for _ in range(600):
+        st = nav.command(pose, (8.0, 1.0), 0.0, 0.8)
+        if st.reached:
+            break
+        assert not st.unreachable
+        tw = st.twist
+        assert tw.vx <= 0.8 + 1e-9
+        yaw = pose.yaw + tw.wz * dt
+        pose = Pose2D(pose.x + tw.vx * math.cos(yaw) * dt, pose.y + tw.vx * math.sin(yaw) * dt, yaw)
+        assert checker.point_free(pose.x, pose.y)
+    assert math.dist(pose.xy, (8.0, 1.0)) < 0.3
+
+
+def test_following_with_drift_still_arrives():
+    # a body that drifts sideways and under-turns (like a legged robot) still gets there
+    m = corridor_map()
+    nav = Navigator(m, 0.3)
+    pose = Pose2D(2.0, 1.0, 0.0)
+    rng = np.random.default_rng(3)
+    dt = 0.1
+    for _ in range(900):
+        st = nav.command(pose, (8.0, 1.5), 0.0, 0.6)
+        if st.reached:
+            break
+        tw = st.twist
+        yaw = pose.yaw + 0.7 * tw.wz * dt + rng.normal(0, 0.01)
+        drift = rng.normal(0.0, 0.03)
+        pose = Pose2D(pose.x + tw.vx * math.cos(yaw) * dt - drift * math.sin(yaw),
+                      pose.y + tw.vx * math.sin(yaw) * dt + drift * math.cos(yaw), yaw)
+    assert math.dist(pose.xy, (8.0, 1.5)) < 0.35
+
+
+def test_unreachable_goal_is_reported():
+    m = corridor_map()
+    nav = Navigator(m, 0.3)
+    nav.set_obstacles([DynamicObstacle((5.0, 5.0), 0.6, 100.0)], 0.0)
+    st = nav.command(Pose2D(2.0, 1.0, 0.0), (8.0, 1.0), 0.0, 1.0)
+    assert st.unreachable and st.twist.vx == 0.0
+
+
+@pytest.mark.parametrize("target", [(7.5, 3.0), (5.8, 5.0)])
+def test_approach_point_within_reach_and_free(target):
+    nav = Navigator(corridor_map(), 0.3)
+    p = nav.approach_point(target, 1.0, (2.0, 1.0))
+    assert p is not None
+    assert math.dist(p, target) <= 1.0
+    assert nav.is_free(*p)
