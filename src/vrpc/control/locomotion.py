@@ -1,0 +1,527 @@
+"""The whole legged controller: gait clock, contact-force planner, stance and swing legs, modes.
+
+:class:`LocomotionController` turns a measured :class:`~vrpc.control.planner.RobotState` into 12
+joint torques at the physics rate. In ``"locomotion"`` mode it advances the
+:class:`~vrpc.control.scheduler.GaitScheduler`, replans stance forces with a
+:class:`~vrpc.control.planner.ContactForcePlanner` (the convex MPC by default) every
+``mpc_period_s``, maps them to joint torques ``τ = −Jᵀ Rᵀ f`` (``f`` is the force *on* the robot,
+so the leg pushes with ``−f``), and drives swing feet along
+:class:`~vrpc.control.swing.SwingTrajectory` paths with a Cartesian PD, ``τ = Jᵀ Rᵀ F``.
+
+Other modes: ``"stand_up"`` and ``"lie_down"`` interpolate the joints to the standing or folded
+pose under joint PD; ``"lying"`` holds the folded pose; ``"fallen"`` is entered when the trunk is
+lower than ``fall_height_m`` above the ground or tilted beyond ``fall_tilt_rad``, and leads to
+lying down and standing up again (reported as events).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vrpc.control.gait import LEGS, Gait, get_gait
+from vrpc.control.legs import RobotParams
+from vrpc.control.mpc.convex import ConvexMpc
+from vrpc.control.mpc.qp import MpcConfig
+from vrpc.control.planner import (
+    ContactForcePlanner,
+    ForcePlan,
+    PlannerRequest,
+    RobotState,
+    force_at,
+)
+from vrpc.control.scheduler import GaitScheduler
+from vrpc.control.swing import (
+    HeightMap,
+    SwingConfig,
+    SwingTrajectory,
+    flat_ground,
+    raibert_foothold,
+    safe_foothold,
+)
+
+FArray = NDArray[np.float64]
+Mode = Literal["passive", "stand_up", "locomotion", "lie_down", "lying", "fallen"]
+
+
+class CommandClampedWarning(UserWarning):
+    """A velocity command beyond the gait's limits was clamped."""
+
+
+@dataclass(frozen=True)
+class ControlEvent:
+    """Something the controller reports.
+
+    Attributes:
+        t: Time [s].
+        kind: ``"fall"``, ``"gait_switch"``, ``"command_clamped"``, ``"qp_failure"``,
+            ``"stand_up"``, ``"lie_down"``, ``"righting_needed"``.
+        detail: Kind-specific values.
+    """
+
+    t: float
+    kind: str
+    detail: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class LocomotionConfig:
+    """Controller settings.
+
+    Attributes:
+        mpc: Convex-MPC settings (used when no planner is passed in).
+        swing: Swing-leg settings.
+        mpc_period_s: Replanning period [s].
+        accel_limit: Largest change rate of the commanded planar speed [m/s²].
+        yaw_accel_limit: Largest change rate of the commanded yaw rate [rad/s²].
+        joint_kp: Joint stiffness for standing up, lying down and holding [N·m/rad].
+        joint_kd: Joint damping for those modes [N·m·s/rad].
+        swing_joint_kd: Extra joint damping of swing legs [N·m·s/rad].
+        stand_up_s: Duration of standing up [s].
+        lie_down_s: Duration of lying down [s].
+        fall_height_m: Trunk height above the ground under which the robot has fallen [m].
+        fall_tilt_rad: Roll or pitch beyond which the robot has fallen [rad].
+        fallen_wait_s: Time spent limp after a fall before lying down [s].
+        recover: Stand up again after a fall.
+        height_filter_s: Time constant of the trunk-height reference on uneven ground [s].
+    """
+
+    mpc: MpcConfig = field(default_factory=MpcConfig)
+    swing: SwingConfig = field(default_factory=SwingConfig)
+    mpc_period_s: float = 0.02
+    accel_limit: float = 1.0
+    yaw_accel_limit: float = 2.0
+    joint_kp: float = 60.0
+    joint_kd: float = 2.0
+    swing_joint_kd: float = 0.3
+    stand_up_s: float = 1.2
+    lie_down_s: float = 1.0
+    fall_height_m: float = 0.18
+    fall_tilt_rad: float = 0.5
+    fallen_wait_s: float = 0.5
+    recover: bool = True
+    height_filter_s: float = 0.15
+
+
+@dataclass(frozen=True, eq=False)
+class ControlOutput:
+    """One control tick's result.
+
+    Attributes:
+        tau: Joint torques (12,) [N·m], order ``LF, LH, RH, RF`` × (hip, thigh, calf).
+        mode: The controller's mode.
+        planned_contact: Scheduled contact of each leg (4,) (all true outside locomotion).
+        foot_targets: Swing targets (or current positions of stance feet), world (4, 3) [m].
+    """
+
+    tau: FArray
+    mode: Mode
+    planned_contact: NDArray[np.bool_]
+    foot_targets: FArray
+
+
+def _min_jerk(s: float) -> float:
+    s = min(max(s, 0.0), 1.0)
+    return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+
+
+class LocomotionController:
+    """Twist and gait in, joint torques out.
+
+    Args:
+        params: Robot numbers (mass, inertia, legs, poses).
+        config: Controller settings.
+        planner: Contact-force planner; default a :class:`~vrpc.control.mpc.ConvexMpc`.
+        terrain: Ground height map used for footholds and the trunk height; default flat.
+        gait: Starting gait name.
+        mode: Starting mode (``"locomotion"`` for a robot spawned standing).
+    """
+
+    def __init__(
+        self,
+        params: RobotParams,
+        config: LocomotionConfig | None = None,
+        planner: ContactForcePlanner | None = None,
+        terrain: HeightMap | None = None,
+        gait: str = "trot",
+        mode: Mode = "locomotion",
+    ) -> None:
+        self.params = params
+        self.config = config or LocomotionConfig()
+        self.planner: ContactForcePlanner = planner or ConvexMpc(params, self.config.mpc)
+        self.terrain: HeightMap = terrain or flat_ground
+        self.scheduler = GaitScheduler(get_gait(gait))
+        self.events: list[ControlEvent] = []
+        self.mpc_times_ms: list[float] = []
+        self.needs_righting = False
+        self._mode: Mode = mode
+        self._mode_t0: float | None = None
+        self._q_from = np.zeros(12)
+        self._cmd_target = (0.0, 0.0, 0.0)
+        self._cmd = np.zeros(3)
+        self._last_clamp: tuple[float, float, float] | None = None
+        self._plan: ForcePlan | None = None
+        self._next_plan_t = -math.inf
+        self._last_t: float | None = None
+        self._prev_contact = np.ones(4, dtype=bool)
+        self._swing_start = np.zeros((4, 3))
+        self._stance_pos = np.zeros((4, 3))
+        self._z_ref: float | None = None
+        self._com = np.asarray(params.com_offset_m, dtype=float)
+        lim = params.legs.torque_limit
+        self._tau_max = np.tile(np.asarray(lim, dtype=float), 4)
+
+    # ------------------------------------------------------------------ commands
+    @property
+    def mode(self) -> Mode:
+        """The current mode."""
+        return self._mode
+
+    @property
+    def gait(self) -> Gait:
+        """The gait in use (a requested switch may be pending)."""
+        return self.scheduler.gait
+
+    @property
+    def command(self) -> tuple[float, float, float]:
+        """The (clamped) command being tracked, before acceleration limiting."""
+        return self._cmd_target
+
+    @property
+    def qp_failures(self) -> int:
+        """How many planner solves failed and fell back to the previous plan."""
+        return int(self.planner.failures)
+
+    def set_command(self, vx: float, vy: float, wz: float, gait: str | None = None) -> None:
+        """Set the body-frame velocity command and, optionally, the gait.
+
+        A command beyond the limits of the gait (of both gaits while a switch is pending) is
+        clamped, with a :class:`CommandClampedWarning` and a ``command_clamped`` event.
+
+        Raises:
+            ControlError: Unknown gait name.
+        """
+        if gait is not None:
+            g = get_gait(gait)
+            if g != self.scheduler.gait or self.scheduler.pending is not None:
+                self.scheduler.request(g)
+        c = self.scheduler.gait.limits.clamp(vx, vy, wz)
+        pending = self.scheduler.pending
+        if pending is not None:
+            c = pending.limits.clamp(*c)
+        if any(abs(a - b) > 1e-9 for a, b in zip(c, (vx, vy, wz), strict=True)):
+            if self._last_clamp != (vx, vy, wz):
+                warnings.warn(
+                    f"command ({vx:.3g}, {vy:.3g}, {wz:.3g}) is beyond the "
+                    f"{self.scheduler.gait.name} gait's limits; clamped to "
+                    f"({c[0]:.3g}, {c[1]:.3g}, {c[2]:.3g})",
+                    CommandClampedWarning,
+                    stacklevel=2,
+                )
+                t = self._last_t or 0.0
+                self.events.append(
+                    ControlEvent(t, "command_clamped", {"asked": [vx, vy, wz], "used": list(c)})
+                )
+            self._last_clamp = (vx, vy, wz)
+        else:
+            self._last_clamp = None
+        self._cmd_target = c
+
+    def stand_up(self) -> None:
+        """Stand up from whatever pose the joints are in, then walk (step in place)."""
+        self._enter("stand_up")
+
+    def lie_down(self) -> None:
+        """Fold the legs and lie down."""
+        self._enter("lie_down")
+
+    def righted(self) -> None:
+        """Tell the controller that the body was put back on its belly (after a bad fall)."""
+        self.needs_righting = False
+        self._enter("stand_up")
+
+    def _enter(self, mode: Mode) -> None:
+        self._mode = mode
+        self._mode_t0 = None
+
+    # ------------------------------------------------------------------ helpers
+    def _feet(self, st: RobotState) -> tuple[FArray, FArray, list[FArray]]:
+        """Foot positions and velocities in the world, and the body-frame Jacobians."""
+        legs = self.params.legs
+        pos = np.empty((4, 3))
+        vel = np.empty((4, 3))
+        jac: list[FArray] = []
+        r = st.base_rot
+        for i in range(4):
+            qi, qdi = st.q[3 * i : 3 * i + 3], st.qd[3 * i : 3 * i + 3]
+            pb = legs.foot_in_body(qi, i)
+            j = legs.jacobian(qi, i)
+            pw = r @ pb
+            pos[i] = st.base_pos + pw
+            vel[i] = st.base_vel + np.cross(st.base_omega, pw) + r @ (j @ qdi)
+            jac.append(j)
+        return pos, vel, jac
+
+    def _joint_pd(self, st: RobotState, q_des: FArray, qd_des: FArray | None = None) -> FArray:
+        cfg = self.config
+        qd_des = np.zeros(12) if qd_des is None else qd_des
+        return np.asarray(cfg.joint_kp * (q_des - st.q) + cfg.joint_kd * (qd_des - st.qd))
+
+    def _fallen(self, st: RobotState) -> bool:
+        rpy = st.rpy()
+        ground = self.terrain(float(st.base_pos[0]), float(st.base_pos[1]))
+        tilt = self.config.fall_tilt_rad
+        return bool(
+            st.base_pos[2] - ground < self.config.fall_height_m
+            or abs(rpy[0]) > tilt
+            or abs(rpy[1]) > tilt
+        )
+
+    def _height_ref(self, st: RobotState, dt: float) -> tuple[float, float]:
+        """Filtered CoM height reference and pitch reference from the terrain under the hips."""
+        legs = self.params.legs
+        r = st.base_rot
+        hs = []
+        for i in range(4):
+            h = st.base_pos + r @ legs.hip(i)
+            hs.append(self.terrain(float(h[0]), float(h[1])))
+        ground = float(np.mean(hs))
+        front = 0.5 * (hs[0] + hs[3])
+        hind = 0.5 * (hs[1] + hs[2])
+        length = 2.0 * abs(legs.hip_offsets[0][0])
+        pitch = -math.atan2(front - hind, length) * 0.5
+        target = ground + self.params.stand_height_m + self._com[2]
+        if self._z_ref is None:
+            self._z_ref = target
+        else:
+            a = min(1.0, dt / max(self.config.height_filter_s, 1e-6))
+            self._z_ref += a * (target - self._z_ref)
+        return self._z_ref, pitch
+
+    # ------------------------------------------------------------------ main
+    def compute(self, st: RobotState) -> ControlOutput:
+        """Joint torques for the state ``st`` (call at the physics rate)."""
+        dt = 0.0 if self._last_t is None else max(0.0, st.t - self._last_t)
+        self._last_t = st.t
+        if self._mode_t0 is None:
+            self._mode_t0 = st.t
+            self._q_from = st.q.copy()
+            if self._mode == "locomotion":
+                self._reset_locomotion(st)
+        if self._mode == "locomotion" and self._fallen(st):
+            rpy = st.rpy()
+            self.events.append(
+                ControlEvent(
+                    st.t,
+                    "fall",
+                    {
+                        "height_m": float(st.base_pos[2]),
+                        "roll": float(rpy[0]),
+                        "pitch": float(rpy[1]),
+                    },
+                )
+            )
+            self._enter("fallen")
+            self._mode_t0 = st.t
+        t_in = st.t - (self._mode_t0 if self._mode_t0 is not None else st.t)
+        mode = self._mode
+        all_down = np.ones(4, dtype=bool)
+        if mode == "locomotion":
+            return self._locomotion(st, dt)
+        if mode == "passive":
+            tau = -self.config.joint_kd * st.qd
+        elif mode == "fallen":
+            tau = -self.config.joint_kd * st.qd
+            if t_in >= self.config.fallen_wait_s and self.config.recover:
+                self._enter("lie_down")
+        elif mode in ("stand_up", "lie_down"):
+            dur = self.config.stand_up_s if mode == "stand_up" else self.config.lie_down_s
+            goal = np.tile(
+                np.asarray(self.params.q_stand if mode == "stand_up" else self.params.q_lie), 4
+            )
+            s = _min_jerk(t_in / dur)
+            q_des = self._q_from + s * (goal - self._q_from)
+            tau = self._joint_pd(st, q_des)
+            if mode == "stand_up" and t_in < dur:
+                tau = tau + self._stand_feedforward(st)
+            if t_in >= dur + 0.2:
+                if mode == "stand_up":
+                    self.events.append(ControlEvent(st.t, "stand_up", {}))
+                    self._enter("locomotion")
+                else:
+                    self.events.append(ControlEvent(st.t, "lie_down", {}))
+                    self._enter("lying")
+        else:  # lying
+            tau = self._joint_pd(st, np.tile(np.asarray(self.params.q_lie), 4))
+            if self.config.recover and any(e.kind == "fall" for e in self.events[-3:]):
+                rpy = st.rpy()
+                if abs(rpy[0]) < 0.6 and abs(rpy[1]) < 0.6:
+                    self._enter("stand_up")
+                elif not self.needs_righting:
+                    self.needs_righting = True
+                    self.events.append(ControlEvent(st.t, "righting_needed", {}))
+        tau = np.clip(tau, -self._tau_max, self._tau_max)
+        pos, _, _ = self._feet(st)
+        return ControlOutput(tau, self._mode, all_down, pos)
+
+    def _stand_feedforward(self, st: RobotState) -> FArray:
+        """Gravity share of each leg while standing up: ``τ = −Jᵀ Rᵀ (0, 0, m g / 4)``."""
+        tau = np.zeros(12)
+        f = np.array([0.0, 0.0, self.params.mass_kg * 9.81 / 4.0])
+        for i in range(4):
+            qi = st.q[3 * i : 3 * i + 3]
+            j = self.params.legs.jacobian(qi, i)
+            tau[3 * i : 3 * i + 3] = -j.T @ (st.base_rot.T @ f)
+        return tau
+
+    def _reset_locomotion(self, st: RobotState) -> None:
+        pos, _, _ = self._feet(st)
+        self._stance_pos = pos.copy()
+        self._swing_start = pos.copy()
+        self._prev_contact = np.ones(4, dtype=bool)
+        self.scheduler.reset(phase=0.0)
+        self._plan = None
+        self._next_plan_t = -math.inf
+        self._z_ref = None
+        self._cmd = np.zeros(3)
+
+    def _ramp_command(self, dt: float) -> None:
+        cfg = self.config
+        tgt = np.asarray(self._cmd_target)
+        lim = np.array([cfg.accel_limit, cfg.accel_limit, cfg.yaw_accel_limit]) * dt
+        self._cmd = self._cmd + np.clip(tgt - self._cmd, -lim, lim)
+
+    def _footholds(
+        self, st: RobotState, pos: FArray, gait: Gait, height: float
+    ) -> tuple[FArray, FArray]:
+        """Footholds for the current swings and for each leg's next touchdown, world (4, 3)."""
+        legs = self.params.legs
+        vx, vy, wz = (float(v) for v in self._cmd)
+        yaw = float(st.rpy()[2])
+        c, s = math.cos(yaw), math.sin(yaw)
+        v_des = np.array([c * vx - s * vy, s * vx + c * vy, 0.0])
+        r = st.base_rot
+        # horizontal velocity of the trunk, measured
+        v = st.base_vel.copy()
+        out = np.empty((4, 3))
+        for i in range(4):
+            hip = st.base_pos + r @ (legs.hip(i) + np.array([0.0, legs.side(i) * legs.abad_offset_m, 0.0]))
+            if self.scheduler.contacts()[i]:
+                phase = self.scheduler.leg_phases()[i]
+                t_td = (1.0 - phase) * gait.period_s
+            else:
+                t_td = self.scheduler.time_to_touchdown(i)
+            xy = raibert_foothold(
+                hip, st.base_pos, v, v_des, wz, t_td, gait.stance_s, height,
+                self.config.swing.max_offset_m,
+            )
+            xy = safe_foothold(xy, self.terrain, self.config.swing.edge_margin_m)
+            z = self.terrain(float(xy[0]), float(xy[1])) + legs.foot_radius_m
+            out[i] = (xy[0], xy[1], z)
+        return out, v_des
+
+    def _locomotion(self, st: RobotState, dt: float) -> ControlOutput:
+        cfg = self.config
+        sw = cfg.swing
+        self._ramp_command(dt)
+        switch = self.scheduler.advance(dt)
+        if switch is not None:
+            self.events.append(
+                ControlEvent(
+                    st.t,
+                    "gait_switch",
+                    {"from": switch.old, "to": switch.new, "mismatch": round(switch.mismatch, 3)},
+                )
+            )
+        gait = self.scheduler.gait
+        contact = self.scheduler.contacts()
+        pos, vel, jac = self._feet(st)
+        for i in range(4):
+            if self._prev_contact[i] and not contact[i]:
+                self._swing_start[i] = pos[i]
+            if contact[i] and not self._prev_contact[i]:
+                self._stance_pos[i] = pos[i]
+        self._prev_contact = contact.copy()
+        z_ref, pitch_ref = self._height_ref(st, dt)
+        height = z_ref - self.terrain(float(st.base_pos[0]), float(st.base_pos[1]))
+        footholds, _ = self._footholds(st, pos, gait, height)
+        if st.t >= self._next_plan_t - 1e-9:
+            self._replan(st, gait, pos, footholds, z_ref, pitch_ref)
+            self._next_plan_t = st.t + cfg.mpc_period_s
+        tau = np.zeros(12)
+        targets = pos.copy()
+        r = st.base_rot
+        progress = self.scheduler.progress()
+        for i in range(4):
+            sl = slice(3 * i, 3 * i + 3)
+            if contact[i]:
+                f = force_at(self._plan, st.t, i) if self._plan is not None else np.zeros(3)
+                tau[sl] = -jac[i].T @ (r.T @ f)
+            else:
+                end = footholds[i].copy()
+                end[2] -= sw.touchdown_depth_m
+                traj = SwingTrajectory(
+                    self._swing_start[i], end, gait.swing_height_m, gait.swing_s, sw.lift_fraction
+                )
+                p_des, v_des = traj.at(progress[i] * gait.swing_s)
+                force = sw.kp * (p_des - pos[i]) + sw.kd * (v_des - vel[i])
+                tau[sl] = jac[i].T @ (r.T @ force) - cfg.swing_joint_kd * st.qd[sl]
+                targets[i] = p_des
+        tau = np.clip(tau, -self._tau_max, self._tau_max)
+        return ControlOutput(tau, "locomotion", contact, targets)
+
+    def _replan(
+        self,
+        st: RobotState,
+        gait: Gait,
+        pos: FArray,
+        footholds: FArray,
+        z_ref: float,
+        pitch_ref: float,
+    ) -> None:
+        mpc_cfg = getattr(self.planner, "config", self.config.mpc)
+        n, dt = int(mpc_cfg.horizon), float(mpc_cfg.dt_s)
+        sched = self.scheduler.schedule(n, dt)
+        now = self.scheduler.contacts()
+        feet = np.empty((n, 4, 3))
+        for i in range(4):
+            swung = not now[i]
+            for k in range(n):
+                if not sched[k, i]:
+                    swung = True
+                feet[k, i] = footholds[i] if swung else pos[i]
+        req = PlannerRequest(
+            state=st,
+            command=(float(self._cmd[0]), float(self._cmd[1]), float(self._cmd[2])),
+            gait=gait,
+            contacts=sched,
+            dt_s=dt,
+            feet=feet,
+            com_height_m=z_ref,
+            pitch_ref=pitch_ref,
+        )
+        before = self.planner.failures
+        plan = self.planner.plan(req)
+        if self.planner.failures > before:
+            self.events.append(ControlEvent(st.t, "qp_failure", {"failures": self.planner.failures}))
+        ms = getattr(plan, "total_ms", None)
+        if ms is not None:
+            self.mpc_times_ms.append(float(ms))
+        self._plan = plan
+
+
+__all__ = [
+    "CommandClampedWarning",
+    "ControlEvent",
+    "ControlOutput",
+    "LocomotionConfig",
+    "LocomotionController",
+    "Mode",
+]
+
+_ = LEGS

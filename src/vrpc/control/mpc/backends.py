@@ -1,0 +1,195 @@
+"""QP solvers behind one interface: proxsuite (dense, default) and OSQP.
+
+A backend takes a :class:`~vrpc.control.mpc.qp.QP` and an optional primal warm start and returns a
+:class:`QpResult`. :func:`make_backend` builds one by name; :func:`available_backends` lists those
+whose package imports.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any, Literal, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vrpc.control.mpc.qp import QP
+from vrpc.errors import ControlError, DependencyNotInstalled
+
+BackendName = Literal["proxsuite", "osqp"]
+FArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class QpResult:
+    """The outcome of one QP solve.
+
+    Attributes:
+        x: The primal solution (n,), or the best iterate when ``found`` is false.
+        found: Whether the solver reports a solution within its tolerances.
+        status: The solver's status text.
+        iterations: Iterations taken.
+        solve_ms: Wall time of the solver call [ms].
+    """
+
+    x: FArray
+    found: bool
+    status: str
+    iterations: int
+    solve_ms: float
+
+
+@runtime_checkable
+class QpBackend(Protocol):
+    """A QP solver for ``min ½xᵀHx + gᵀx  s.t.  l ≤ Cx ≤ u``."""
+
+    name: str
+
+    def solve(self, qp: QP, warm_start: FArray | None = None) -> QpResult:
+        """Solve ``qp``, starting from ``warm_start`` when given."""
+        ...
+
+
+class ProxsuiteBackend:
+    """proxsuite's dense ProxQP, with primal warm starts.
+
+    Args:
+        eps_abs: Absolute tolerance.
+        max_iter: Iteration limit.
+    """
+
+    name = "proxsuite"
+
+    def __init__(self, eps_abs: float = 1e-6, max_iter: int = 1000) -> None:
+        try:
+            import proxsuite
+        except ImportError as exc:  # pragma: no cover - proxsuite is a core dependency
+            raise DependencyNotInstalled("the proxsuite QP backend", "proxsuite") from exc
+        self._px: Any = proxsuite
+        self.eps_abs = eps_abs
+        self.max_iter = max_iter
+        self._cache: dict[tuple[int, int], Any] = {}
+
+    def _qp(self, n: int, m: int) -> Any:
+        dense = self._px.proxqp.dense
+        qp = self._cache.get((n, m))
+        if qp is None:
+            qp = dense.QP(n, 0, m)
+            qp.settings.eps_abs = self.eps_abs
+            qp.settings.eps_rel = 0.0
+            qp.settings.max_iter = self.max_iter
+            qp.settings.verbose = False
+            if len(self._cache) > 64:
+                self._cache.clear()
+            self._cache[(n, m)] = qp
+        return qp
+
+    def solve(self, qp: QP, warm_start: FArray | None = None) -> QpResult:
+        """Solve with proxsuite dense (see :class:`QpBackend`)."""
+        if qp.n == 0:
+            return QpResult(np.zeros(0), True, "empty", 0, 0.0)
+        px = self._px.proxqp
+        t0 = time.perf_counter()
+        solver = self._qp(qp.n, qp.m)
+        solver.settings.initial_guess = (
+            px.InitialGuess.WARM_START if warm_start is not None else px.InitialGuess.NO_INITIAL_GUESS
+        )
+        solver.init(qp.H, qp.g, None, None, qp.C, qp.l, qp.u)
+        if warm_start is not None:
+            solver.solve(np.asarray(warm_start, dtype=float), None, None)
+        else:
+            solver.solve()
+        ms = 1e3 * (time.perf_counter() - t0)
+        info = solver.results.info
+        found = info.status == px.QPSolverOutput.PROXQP_SOLVED
+        x = np.array(solver.results.x, dtype=float)
+        return QpResult(x, bool(found), str(info.status), int(info.iter), ms)
+
+
+class OsqpBackend:
+    """OSQP (ADMM, sparse), with primal warm starts.
+
+    Args:
+        eps: Absolute and relative tolerance.
+        max_iter: Iteration limit.
+    """
+
+    name = "osqp"
+
+    def __init__(self, eps: float = 1e-6, max_iter: int = 20000) -> None:
+        try:
+            import osqp
+            import scipy.sparse as sp
+        except ImportError as exc:  # pragma: no cover - osqp is a core dependency
+            raise DependencyNotInstalled("the OSQP QP backend", "osqp") from exc
+        self._osqp: Any = osqp
+        self._sp: Any = sp
+        self.eps = eps
+        self.max_iter = max_iter
+
+    def solve(self, qp: QP, warm_start: FArray | None = None) -> QpResult:
+        """Solve with OSQP (see :class:`QpBackend`)."""
+        if qp.n == 0:
+            return QpResult(np.zeros(0), True, "empty", 0, 0.0)
+        sp = self._sp
+        t0 = time.perf_counter()
+        prob = self._osqp.OSQP()
+        prob.setup(
+            sp.triu(sp.csc_matrix(qp.H), format="csc"),
+            qp.g,
+            sp.csc_matrix(qp.C),
+            qp.l,
+            qp.u,
+            verbose=False,
+            eps_abs=self.eps,
+            eps_rel=self.eps,
+            max_iter=self.max_iter,
+            polishing=True,
+            warm_starting=True,
+        )
+        if warm_start is not None:
+            prob.warm_start(x=np.asarray(warm_start, dtype=float))
+        res = prob.solve(raise_error=False)
+        ms = 1e3 * (time.perf_counter() - t0)
+        status = str(res.info.status)
+        found = status.lower() in ("solved", "solved inaccurate") and res.x is not None
+        x = np.zeros(qp.n) if res.x is None else np.array(res.x, dtype=float)
+        return QpResult(x, bool(found), status, int(res.info.iter), ms)
+
+
+def available_backends() -> list[str]:
+    """Names of the backends whose packages import."""
+    out = []
+    for name, mod in (("proxsuite", "proxsuite"), ("osqp", "osqp")):
+        try:
+            __import__(mod)
+        except ImportError:
+            continue
+        out.append(name)
+    return out
+
+
+def make_backend(name: str) -> QpBackend:
+    """The backend called ``name`` (``"proxsuite"`` or ``"osqp"``).
+
+    Raises:
+        ControlError: Unknown name.
+        DependencyNotInstalled: Its package is missing.
+    """
+    if name == "proxsuite":
+        return ProxsuiteBackend()
+    if name == "osqp":
+        return OsqpBackend()
+    raise ControlError(f"unknown QP backend {name!r}; known: osqp, proxsuite")
+
+
+__all__ = [
+    "BackendName",
+    "OsqpBackend",
+    "ProxsuiteBackend",
+    "QpBackend",
+    "QpResult",
+    "available_backends",
+    "make_backend",
+]

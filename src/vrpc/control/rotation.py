@@ -1,0 +1,64 @@
+"""Rotations and ZYX Euler angles (roll φ, pitch θ, yaw ψ; ``R = Rz(ψ) Ry(θ) Rx(φ)``)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+FArray = NDArray[np.float64]
+
+
+def skew(a: FArray) -> FArray:
+    """The matrix ``[a]×`` with ``[a]× b = a × b``."""
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
+def rot_x(a: float) -> FArray:
+    """Rotation about x by ``a`` [rad]."""
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rot_y(a: float) -> FArray:
+    """Rotation about y by ``a`` [rad]."""
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def rot_z(a: float) -> FArray:
+    """Rotation about z by ``a`` [rad]."""
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def euler_zyx_to_matrix(rpy: FArray) -> FArray:
+    """``R = Rz(ψ) Ry(θ) Rx(φ)`` for ``rpy = (φ, θ, ψ)``."""
+    return rot_z(float(rpy[2])) @ rot_y(float(rpy[1])) @ rot_x(float(rpy[0]))
+
+
+def matrix_to_euler_zyx(r: FArray) -> FArray:
+    """ZYX Euler angles ``(φ, θ, ψ)`` of a rotation matrix (θ in [−π/2, π/2])."""
+    pitch = math.asin(max(-1.0, min(1.0, -float(r[2, 0]))))
+    roll = math.atan2(float(r[2, 1]), float(r[2, 2]))
+    yaw = math.atan2(float(r[1, 0]), float(r[0, 0]))
+    return np.array([roll, pitch, yaw])
+
+
+def euler_rate_matrix(rpy: FArray) -> FArray:
+    """``E(Θ)`` with ``ω_world = E(Θ) Θ̇`` for ZYX Euler angles."""
+    _, th, ps = float(rpy[0]), float(rpy[1]), float(rpy[2])
+    ct, st, cp, sp = math.cos(th), math.sin(th), math.cos(ps), math.sin(ps)
+    return np.array([[cp * ct, -sp, 0.0], [sp * ct, cp, 0.0], [-st, 0.0, 1.0]])
+
+
+__all__ = [
+    "euler_rate_matrix",
+    "euler_zyx_to_matrix",
+    "matrix_to_euler_zyx",
+    "rot_x",
+    "rot_y",
+    "rot_z",
+    "skew",
+]
