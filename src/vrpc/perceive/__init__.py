@@ -1,1 +1,87 @@
-"""vrpc.perceive."""
+"""vrpc.perceive: what the camera shows, turned into object knowledge.
+
+The pipeline (:class:`Perception`) runs, per :class:`vrpc.robot.SensorFrame`: a 2D
+:class:`Detector` → per detection, the depth points in its box or mask, DBSCAN, the object's
+cluster, centroid and convex-hull size (:mod:`~vrpc.perceive.cluster`) → people placed by the
+human cylinder (:mod:`~vrpc.perceive.scene`) → map-frame tracks with moving-vs-jitter
+classification, confirmation and forgetting (:mod:`~vrpc.perceive.track`), which update
+:class:`vrpc.world.knowledge.Knowledge` → :class:`SceneFacts` for the gait policy.
+
+It reads only sensor frames, never simulator truth.
+"""
+
+from vrpc.perceive.camera import (
+    backproject,
+    camera_to_map,
+    depth_to_points,
+    intrinsics_from_fov,
+    look_at_pose,
+    map_to_camera,
+    project_points,
+)
+from vrpc.perceive.cluster import (
+    Cluster,
+    ClusterConfig,
+    Footprint,
+    available_backends,
+    cluster_detection,
+    dbscan,
+    footprint_estimate,
+)
+from vrpc.perceive.detect import (
+    Detection,
+    Detector,
+    HogPersonDetector,
+    OnnxYoloDetector,
+    SimDetector,
+    SimNoise,
+    nms,
+)
+from vrpc.perceive.pipeline import Perception, PerceptionConfig, PerceptionResult
+from vrpc.perceive.scene import (
+    PersonFit,
+    PersonObservation,
+    SceneFacts,
+    StairsConfig,
+    fit_person,
+    stairs_from_depth,
+)
+from vrpc.perceive.track import Observation, Tracker, TrackerConfig, TrackState, View
+
+__all__ = [
+    "Cluster",
+    "ClusterConfig",
+    "Detection",
+    "Detector",
+    "Footprint",
+    "HogPersonDetector",
+    "Observation",
+    "OnnxYoloDetector",
+    "Perception",
+    "PerceptionConfig",
+    "PerceptionResult",
+    "PersonFit",
+    "PersonObservation",
+    "SceneFacts",
+    "SimDetector",
+    "SimNoise",
+    "StairsConfig",
+    "TrackState",
+    "Tracker",
+    "TrackerConfig",
+    "View",
+    "available_backends",
+    "backproject",
+    "camera_to_map",
+    "cluster_detection",
+    "dbscan",
+    "depth_to_points",
+    "fit_person",
+    "footprint_estimate",
+    "intrinsics_from_fov",
+    "look_at_pose",
+    "map_to_camera",
+    "nms",
+    "project_points",
+    "stairs_from_depth",
+]
