@@ -34,7 +34,16 @@ def _cmd_map(args: argparse.Namespace) -> int:
 
 # --------------------------------------------------------------------------- view
 def _cmd_view(args: argparse.Namespace) -> int:
-    return _not_built("view")
+    from vrpc.sim.views import snapshot
+    from vrpc.world import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    try:
+        snapshot(scenario, args.camera, t=args.t, seed=args.seed, png=args.png_out)
+    except OSError as exc:
+        raise VrpcError(f"cannot write {args.png_out}: {exc.strerror}") from None
+    print(f"wrote {args.png_out}")
+    return 0
 
 
 # --------------------------------------------------------------------------- run, demo, bench

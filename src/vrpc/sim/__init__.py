@@ -1,1 +1,69 @@
-"""vrpc.sim."""
+"""The simulator: MuJoCo worlds compiled from scenarios, a rendered RGB-D camera, kinematic robots.
+
+Importing :mod:`vrpc.sim` chooses the headless OpenGL backend (EGL, else OSMesa) before mujoco's GL
+code is first imported; see :mod:`vrpc.sim.gl`.
+
+Public names:
+    * :func:`compile_world` → :class:`CompiledWorld` (the MuJoCo model of one episode),
+      :class:`SimWorld` (its data and clock; truth for reports and tests).
+    * :class:`Renderer` → :class:`Images` (RGB, depth, segmentation; only the channels asked for).
+    * :class:`KinematicBase` (a :class:`~vrpc.robot.Robot`) with :class:`KinematicConfig`,
+      :class:`GaitLimits`, :class:`FaultConfig`.
+    * Views: :func:`render_view`, :func:`snapshot`; camera poses: :func:`camera_pose`,
+      :func:`top_view`, :func:`third_person_pose`, :func:`look_at`, :func:`project`.
+"""
+
+from vrpc.sim import gl as _gl
+
+_gl.configure_environment()
+
+from vrpc.sim.camera import (  # noqa: E402
+    CameraMount,
+    TopView,
+    camera_pose,
+    look_at,
+    project,
+    third_person_pose,
+    top_view,
+)
+from vrpc.sim.compile import CompiledWorld, PersonFigure, compile_world  # noqa: E402
+from vrpc.sim.kinematic import (  # noqa: E402
+    TROT_LIMITS,
+    WALK_LIMITS,
+    Contact,
+    FaultConfig,
+    GaitLimits,
+    KinematicBase,
+    KinematicConfig,
+)
+from vrpc.sim.png import write_png  # noqa: E402
+from vrpc.sim.render import ALL_CHANNELS, Images, Renderer  # noqa: E402
+from vrpc.sim.views import render_view, snapshot  # noqa: E402
+from vrpc.sim.world import SimWorld  # noqa: E402
+
+__all__ = [
+    "ALL_CHANNELS",
+    "TROT_LIMITS",
+    "WALK_LIMITS",
+    "CameraMount",
+    "CompiledWorld",
+    "Contact",
+    "FaultConfig",
+    "GaitLimits",
+    "Images",
+    "KinematicBase",
+    "KinematicConfig",
+    "PersonFigure",
+    "Renderer",
+    "SimWorld",
+    "TopView",
+    "camera_pose",
+    "compile_world",
+    "look_at",
+    "project",
+    "render_view",
+    "snapshot",
+    "third_person_pose",
+    "top_view",
+    "write_png",
+]

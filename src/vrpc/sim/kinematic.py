@@ -1,0 +1,357 @@
+"""The kinematic base: moves as commanded, within limits, and never through obstacles.
+
+Each :meth:`KinematicBase.step` integrates the commanded twist in substeps of ``dt_s``. Per substep
+the body velocity moves toward the command, clamped to the gait's speed limits, by at most the
+gait's acceleration limits; the pose integrates it (midpoint yaw). A move is refused when the
+new footprint (a disc of ``scenario.robot.radius_m``) would touch a wall, furniture or the map's
+edge, or get closer to an object than before while overlapping it (objects: discs of their footprint
+radius; lying people: capsules along their heading). A refused move is shortened by bisection to the
+contact, the velocity drops to zero, and a contact starts: ``collisions`` counts contact onsets
+and the next :class:`~vrpc.robot.SensorFrame` has ``bumped=True``. The base's height follows the
+terrain under its centre (stairs up and down).
+
+Camera frames: the camera runs at ``scenario.robot.camera.hz`` on the simulation clock. A
+:meth:`KinematicBase.sense` call at or after a camera tick renders the channels configured (one
+frame per tick, at the time of the call); between ticks frames carry no images (``camera_pose``,
+``rgb``, ``depth``, ``segmentation`` are ``None``, ``dropped=False``). With fault injection a due
+frame is dropped with probability ``drop_probability`` (``dropped=True``, no images), from its own
+seeded stream.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vrpc.errors import ControlError
+from vrpc.robot import CameraIntrinsics, Channel, GaitName, Pose2D, SensorFrame, Twist
+from vrpc.sim.camera import CameraMount, camera_pose
+from vrpc.sim.compile import CompiledWorld, compile_world
+from vrpc.sim.render import ALL_CHANNELS, Renderer
+from vrpc.sim.world import SimWorld
+from vrpc.world.geometry import XY
+from vrpc.world.objects import PersonShape
+from vrpc.world.scenario import Episode, Scenario
+
+
+@dataclass(frozen=True)
+class GaitLimits:
+    """Speed and acceleration limits of the kinematic base in one gait.
+
+    Attributes:
+        vx_max: Largest forward speed [m/s].
+        vx_min: Most negative (backward) forward speed [m/s].
+        vy_max: Largest sideways speed, either way [m/s].
+        wz_max: Largest yaw rate, either way [rad/s].
+        ax_max: Largest forward acceleration/deceleration [m/s²].
+        ay_max: Largest sideways acceleration [m/s²].
+        alpha_max: Largest yaw acceleration [rad/s²].
+    """
+
+    vx_max: float
+    vx_min: float
+    vy_max: float
+    wz_max: float
+    ax_max: float
+    ay_max: float
+    alpha_max: float
+
+
+TROT_LIMITS = GaitLimits(1.0, -0.5, 0.4, 1.5, 1.5, 1.0, 3.0)
+"""Trot: fast (the A1 trots at up to about 1 m/s indoors under convex MPC, Di Carlo et al. 2018)."""
+WALK_LIMITS = GaitLimits(0.4, -0.2, 0.2, 0.8, 0.8, 0.5, 2.0)
+"""Walk: slow and careful (crowds, stairs)."""
+
+
+@dataclass(frozen=True)
+class FaultConfig:
+    """Fault injection for robustness tests.
+
+    Attributes:
+        drop_probability: Probability that a due camera frame is dropped.
+        seed: Seed of the fault stream (independent of the episode's seed).
+    """
+
+    drop_probability: float = 0.0
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class KinematicConfig:
+    """Configuration of :class:`KinematicBase`.
+
+    Attributes:
+        gaits: Limits per gait name.
+        dt_s: Integration substep [s].
+        mount: Camera mounting on the base.
+        channels: Camera channels rendered at each camera tick.
+        faults: Fault injection.
+        standing_height_m: Height of the trunk's centre above the floor (reported as
+            ``base_height_m`` on top of the terrain height) [m].
+    """
+
+    gaits: Mapping[str, GaitLimits] = field(
+        default_factory=lambda: {"trot": TROT_LIMITS, "walk": WALK_LIMITS})
+    dt_s: float = 0.01
+    mount: CameraMount = field(default_factory=CameraMount)
+    channels: tuple[Channel, ...] = ALL_CHANNELS
+    faults: FaultConfig = field(default_factory=FaultConfig)
+    standing_height_m: float = 0.30
+
+
+@dataclass(frozen=True)
+class Contact:
+    """One contact onset: time [s], what was touched (``"obstacle"`` or an object id), where."""
+
+    t: float
+    what: str
+    position: XY
+
+
+class KinematicBase:
+    """A kinematic robot in a compiled MuJoCo world; implements :class:`~vrpc.robot.Robot`.
+
+    Args:
+        scenario: The scenario (map, robot block with start, radius and camera).
+        seed: Episode seed (objects' positions and presence).
+        config: Limits, substep, camera mounting, channels, faults.
+        render: ``False`` skips creating the renderer (frames then carry no images).
+        episode: An explicit episode instead of ``scenario.episode(seed)``.
+
+    Raises:
+        RenderError: when ``render`` and no headless OpenGL backend works.
+    """
+
+    def __init__(self, scenario: Scenario, seed: int = 0, *,
+                 config: KinematicConfig | None = None, render: bool = True,
+                 episode: Episode | None = None) -> None:
+        self.scenario = scenario
+        self.config = config or KinematicConfig()
+        cam = scenario.robot.camera
+        self.compiled: CompiledWorld = compile_world(
+            scenario, episode if episode is not None else scenario.episode(seed),
+            robot="kinematic")
+        self.world = SimWorld(self.compiled)
+        self.intrinsics = CameraIntrinsics.from_fov(cam.width, cam.height, cam.fov_deg,
+                                                    cam.range_m)
+        self.renderer: Renderer | None = (Renderer(self.world, cam.width, cam.height)
+                                          if render else None)
+        self._checker = scenario.map.checker(scenario.robot.radius_m)
+        self._radius = scenario.robot.radius_m
+        x, y, yaw = scenario.robot.start
+        self._x, self._y, self._yaw = float(x), float(y), float(yaw)
+        self._v = np.zeros(3)
+        self._cmd = Twist()
+        self._gait: GaitName = "trot"
+        self._t = 0.0
+        self._next_frame_t = 0.0
+        self._period = 1.0 / cam.hz
+        self._bumped = False
+        self._in_contact = False
+        self.collisions = 0
+        self.contacts: list[Contact] = []
+        self._fault_rng = np.random.default_rng(self.config.faults.seed)
+        objs = self.compiled.objects
+        self._obj_static = np.array([o.is_static for o in objs], dtype=bool)
+        self._obj_radius = np.array([self._object_radius(i) for i in range(len(objs))])
+        self._obj_lying = np.array([o.posture == "lying" and isinstance(o.shape, PersonShape)
+                                    for o in objs], dtype=bool)
+        self._obj_xy = np.array([o.start for o in objs], dtype=float).reshape(-1, 2)
+        self._obj_heading = np.array([o.heading_at(0.0) for o in objs], dtype=float)
+        self._place()
+
+    # -- Robot protocol
+    @property
+    def time_s(self) -> float:
+        """The simulation clock [s]."""
+        return self._t
+
+    @property
+    def pose(self) -> Pose2D:
+        """The base's true pose (truth: the mind reads it only through a frame)."""
+        return Pose2D(self._x, self._y, self._yaw)
+
+    @property
+    def velocity(self) -> Twist:
+        """The body-frame velocity now."""
+        return Twist(float(self._v[0]), float(self._v[1]), float(self._v[2]))
+
+    @property
+    def gait(self) -> GaitName:
+        """The gait in use."""
+        return self._gait
+
+    def act(self, twist: Twist, gait: GaitName) -> None:
+        """Set the command (clamped to the gait's limits while stepping).
+
+        Raises:
+            ControlError: for a gait this body has no limits for, or a non-finite command.
+        """
+        if gait not in self.config.gaits:
+            raise ControlError(f"unknown gait {gait!r}; known: {', '.join(self.config.gaits)}")
+        if not all(math.isfinite(v) for v in twist.as_tuple()):
+            raise ControlError(f"non-finite twist {twist}")
+        self._cmd = twist
+        self._gait = gait
+
+    def step(self, duration_s: float) -> None:
+        """Advance the clock, the people and the base by ``duration_s`` [s]."""
+        if duration_s <= 0:
+            return
+        n = max(1, math.ceil(duration_s / self.config.dt_s - 1e-9))
+        dt = duration_s / n
+        lim = self.config.gaits[self._gait]
+        cmd = np.array([min(max(self._cmd.vx, lim.vx_min), lim.vx_max),
+                        min(max(self._cmd.vy, -lim.vy_max), lim.vy_max),
+                        min(max(self._cmd.wz, -lim.wz_max), lim.wz_max)])
+        acc = np.array([lim.ax_max, lim.ay_max, lim.alpha_max]) * dt
+        t0 = self._t
+        for k in range(n):
+            t = t0 + (k + 1) * dt
+            self._update_objects(t)
+            self._v += np.clip(cmd - self._v, -acc, acc)
+            touched = self._move(dt)
+            self._contact(touched, t)
+        self._t = t0 + duration_s
+        self.world.set_time(self._t)
+        self._place()
+
+    def sense(self) -> SensorFrame:
+        """The frame now; images only at camera ticks (see the module docstring)."""
+        t = self._t
+        floor = self.scenario.map.height_at(self._x, self._y)
+        rgb = depth = seg = None
+        pose_cv = None
+        dropped = False
+        if t >= self._next_frame_t - 1e-9:
+            self._next_frame_t = (math.floor(t / self._period + 1e-9) + 1) * self._period
+            p = self.config.faults.drop_probability
+            if p > 0 and self._fault_rng.random() < p:
+                dropped = True
+            elif self.renderer is not None:
+                pose_cv = camera_pose(self._x, self._y, floor, self._yaw, self.config.mount)
+                cam = self.scenario.robot.camera
+                im = self.renderer.render(pose_cv, cam.width, cam.height, fovy_deg=cam.fov_deg,
+                                          channels=self.config.channels, range_m=cam.range_m,
+                                          camera="robot")
+                rgb, depth, seg = im.rgb, im.depth, im.segmentation
+        bumped, self._bumped = self._bumped, False
+        return SensorFrame(
+            t=t, pose=self.pose, intrinsics=self.intrinsics,
+            base_height_m=floor + self.config.standing_height_m, velocity=self.velocity,
+            camera_pose=pose_cv, rgb=rgb, depth=depth, segmentation=seg,
+            segmentation_classes=dict(self.compiled.classes) if seg is not None else None,
+            gait=self._gait, bumped=bumped, dropped=dropped)
+
+    # -- truth for reports and tests
+    def truth_positions(self, t: float | None = None) -> dict[str, XY]:
+        """Object id → true position at ``t`` [s] (default: now) [m]."""
+        return self.world.truth_positions(t)
+
+    def set_pose(self, x: float, y: float, yaw: float) -> None:
+        """Teleport the base (tests, scripted starts); the velocity drops to zero."""
+        self._x, self._y, self._yaw = float(x), float(y), float(yaw)
+        self._v[:] = 0.0
+        self._place()
+
+    def close(self) -> None:
+        """Free the renderer (idempotent)."""
+        if self.renderer is not None:
+            self.renderer.close()
+            self.renderer = None
+
+    def __enter__(self) -> KinematicBase:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- internals
+    def _object_radius(self, i: int) -> float:
+        o = self.compiled.objects[i]
+        if o.posture == "lying" and isinstance(o.shape, PersonShape):
+            return o.shape.radius
+        return o.radius
+
+    def _place(self) -> None:
+        self.world.set_robot_pose(self._x, self._y, self.scenario.map.height_at(self._x, self._y),
+                                  self._yaw)
+
+    def _update_objects(self, t: float) -> None:
+        for i, o in enumerate(self.compiled.objects):
+            if not self._obj_static[i]:
+                self._obj_xy[i] = o.position_at(t)
+                if self._obj_lying[i]:
+                    self._obj_heading[i] = o.heading_at(t)
+
+    def _object_clearance(self, x: float, y: float) -> tuple[float, int]:
+        """Smallest gap between the footprint and any object [m] (negative: overlap), and which."""
+        if len(self._obj_xy) == 0:
+            return math.inf, -1
+        d = self._obj_xy - (x, y)
+        dist = np.hypot(d[:, 0], d[:, 1])
+        if self._obj_lying.any():
+            for i in np.flatnonzero(self._obj_lying):
+                o = self.compiled.objects[i]
+                assert isinstance(o.shape, PersonShape)
+                half = o.shape.height / 2.0 - o.shape.radius
+                c, s = math.cos(self._obj_heading[i]), math.sin(self._obj_heading[i])
+                along = max(-half, min(half, -(d[i, 0] * c + d[i, 1] * s)))
+                qx, qy = self._obj_xy[i, 0] + along * c, self._obj_xy[i, 1] + along * s
+                dist[i] = math.hypot(x - qx, y - qy)
+        gap = dist - self._obj_radius - self._radius
+        j = int(np.argmin(gap))
+        return float(gap[j]), j
+
+    def _pose_after(self, dt: float, f: float) -> tuple[float, float, float]:
+        vx, vy, wz = (float(v) for v in self._v)
+        mid = self._yaw + 0.5 * wz * dt * f
+        c, s = math.cos(mid), math.sin(mid)
+        return (self._x + (c * vx - s * vy) * dt * f, self._y + (s * vx + c * vy) * dt * f,
+                self._yaw + wz * dt * f)
+
+    def _allowed(self, x: float, y: float, gap_now: float) -> tuple[bool, str]:
+        if not self._checker.point_free(x, y):
+            return False, "obstacle"
+        gap, j = self._object_clearance(x, y)
+        if gap < 0 and gap < gap_now - 1e-12:
+            return False, self.compiled.objects[j].id
+        return True, ""
+
+    def _move(self, dt: float) -> str | None:
+        """Move by one substep; the name of what was touched, or ``None``."""
+        gap_now, _ = self._object_clearance(self._x, self._y)
+        x, y, yaw = self._pose_after(dt, 1.0)
+        ok, what = self._allowed(x, y, gap_now)
+        if ok:
+            self._x, self._y, self._yaw = x, y, _wrap(yaw)
+            if gap_now < 0:
+                gap_new, j_new = self._object_clearance(x, y)
+                return self.compiled.objects[j_new].id if gap_new < 0 else None
+            return None
+        lo, hi = 0.0, 1.0
+        for _ in range(12):
+            mid = 0.5 * (lo + hi)
+            if self._allowed(*self._pose_after(dt, mid)[:2], gap_now)[0]:
+                lo = mid
+            else:
+                hi = mid
+        x, y, yaw = self._pose_after(dt, lo)
+        self._x, self._y, self._yaw = x, y, _wrap(yaw)
+        self._v[:] = 0.0
+        return what
+
+    def _contact(self, touched: str | None, t: float) -> None:
+        if touched is not None:
+            self._bumped = True
+            if not self._in_contact:
+                self.collisions += 1
+                self.contacts.append(Contact(t, touched, (self._x, self._y)))
+        self._in_contact = touched is not None
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi

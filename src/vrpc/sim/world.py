@@ -1,0 +1,109 @@
+"""The simulated world's state: the compiled model, its data, and the simulation clock.
+
+:class:`SimWorld` places every moving object where its motion script puts it at the clock's time
+(mocap bodies, on the terrain under them, facing their heading) and the kinematic base where its
+owner says. It is the only place that knows the truth; the robot's mind sees only
+:class:`~vrpc.robot.SensorFrame` values built by the robots in :mod:`vrpc.sim`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from vrpc.sim.compile import CompiledWorld, PersonFigure
+from vrpc.world.geometry import XY
+from vrpc.world.objects import BoxShape, CylinderShape, ObjectInstance, PersonShape
+
+
+class SimWorld:
+    """A compiled world with its :class:`mujoco.MjData` and clock.
+
+    Args:
+        compiled: The compiled model (from :func:`~vrpc.sim.compile.compile_world`).
+    """
+
+    def __init__(self, compiled: CompiledWorld) -> None:
+        self.compiled = compiled
+        self.model = compiled.model
+        self.data = mujoco.MjData(self.model)
+        self._time = 0.0
+        self._dirty = True
+        self._moving = [i for i, m in enumerate(compiled.object_mocap) if m >= 0]
+        self.set_time(0.0)
+
+    @property
+    def time_s(self) -> float:
+        """The simulation clock [s]."""
+        return self._time
+
+    @property
+    def objects(self) -> tuple[ObjectInstance, ...]:
+        """The episode's objects (index = segmentation id)."""
+        return self.compiled.objects
+
+    def set_time(self, t: float) -> None:
+        """Set the clock to ``t`` [s] and move every moving object to its script's pose at ``t``."""
+        self._time = float(t)
+        world = self.compiled.scenario.map
+        for i in self._moving:
+            obj = self.compiled.objects[i]
+            m = self.compiled.object_mocap[i]
+            x, y = obj.position_at(self._time)
+            yaw = obj.heading_at(self._time)
+            self.data.mocap_pos[m] = (x, y, world.height_at(x, y))
+            self.data.mocap_quat[m] = (math.cos(yaw / 2.0), 0.0, 0.0, math.sin(yaw / 2.0))
+        self._dirty = True
+
+    def set_robot_pose(self, x: float, y: float, z: float, yaw: float) -> None:
+        """Place the kinematic base's body: feet at height ``z`` [m], heading ``yaw`` [rad]."""
+        m = self.compiled.robot_mocap
+        if m < 0:
+            return
+        self.data.mocap_pos[m] = (x, y, z)
+        self.data.mocap_quat[m] = (math.cos(yaw / 2.0), 0.0, 0.0, math.sin(yaw / 2.0))
+        self._dirty = True
+
+    def mark_dirty(self) -> None:
+        """Say that ``data`` changed elsewhere (a physics step): recompute poses."""
+        self._dirty = True
+
+    def forward(self) -> None:
+        """Recompute body and geom poses (``mj_kinematics``) when something moved."""
+        if self._dirty:
+            mujoco.mj_kinematics(self.model, self.data)
+            self._dirty = False
+
+    def truth_positions(self, t: float | None = None) -> dict[str, XY]:
+        """Object id → true position [m] at time ``t`` [s] (default: the clock).
+
+        Truth: for reports and tests only, never for the robot's mind.
+        """
+        t = self._time if t is None else float(t)
+        return {o.id: o.position_at(t) for o in self.compiled.objects}
+
+    def object_centers(self, t: float | None = None) -> NDArray[np.float64]:
+        """N×3 centres of the objects' bounding boxes at time ``t`` [m] (truth)."""
+        t = self._time if t is None else float(t)
+        out = np.zeros((len(self.compiled.objects), 3))
+        for i, o in enumerate(self.compiled.objects):
+            x, y = o.position_at(t)
+            z0 = self.compiled.scenario.map.height_at(x, y)
+            out[i] = (x, y, z0 + _half_height(o))
+        return out
+
+
+def _half_height(obj: ObjectInstance) -> float:
+    s = obj.shape
+    if isinstance(s, PersonShape):
+        if obj.posture == "lying":
+            return max(r for _, _, r in PersonFigure(s.height, s.radius).parts())
+        return s.height / 2.0
+    if isinstance(s, CylinderShape):
+        return s.height / 2.0
+    if isinstance(s, BoxShape):
+        return s.size[2] / 2.0
+    return 0.0
