@@ -20,7 +20,42 @@ def _not_built(name: str) -> int:
 
 # --------------------------------------------------------------------------- ltl
 def _cmd_ltl_translate(args: argparse.Namespace) -> int:
-    return _not_built("ltl translate")
+    from vrpc.errors import SpecError
+    from vrpc.spec import parse, translate
+
+    if (args.formula is None) == (args.file is None):
+        raise SpecError("give one FORMULA or -F FILE")
+    items: list[tuple[str, str]] = []  # (where, formula text)
+    if args.file is not None:
+        try:
+            with open(args.file, encoding="utf-8") as fh:
+                lines = fh.read().splitlines()
+        except OSError as exc:
+            raise SpecError(f"cannot read {args.file}: {exc.strerror}") from exc
+        for no, line in enumerate(lines, 1):
+            if line.strip() and not line.lstrip().startswith("#"):
+                items.append((f"{args.file}:{no}: ", line))
+    else:
+        items.append(("", args.formula))
+    for where, text in items:
+        try:
+            aut = translate(parse(text))
+        except SpecError as exc:
+            raise SpecError(where + exc.reason, exc.formula, exc.column) from exc
+        if args.format == "hoa":
+            sys.stdout.write(aut.to_hoa(text.strip()))
+        elif args.format == "never":
+            sys.stdout.write(aut.to_never(text.strip()))
+        elif args.format == "dot":
+            sys.stdout.write(aut.to_dot(text.strip()))
+        else:
+            st = aut.stats()
+            line = (
+                f"states={st['states']} edges={st['edges']} acceptance={st['acceptance']} "
+                f"empty={'yes' if st['empty'] else 'no'}"
+            )
+            print(f"{text.strip()}\t{line}" if args.file is not None else line)
+    return 0
 
 
 # --------------------------------------------------------------------------- plan, map

@@ -1,22 +1,80 @@
-"""vrpc.spec: LTL task syntax, constrained tasks, semantics on lasso words, LTL → Büchi automata."""
+"""vrpc.spec: LTL task syntax, constrained tasks, semantics on lasso words, LTL → Büchi automata.
 
+The public API::
+
+    parse(text) -> Formula                 # Spot syntax plus class@Region atoms
+    to_spot(f), to_spin(f), to_latex(f)    # printers; parse(to_spot(f)) == f
+    atoms(f) -> frozenset[str]
+    ConstrainedTask.parse(text)            # plain formula + bindings prop -> Binding
+    translate(f) -> Buchi                  # state-based Büchi automaton, guards as cubes
+    holds(f, prefix, cycle)                # exact LTL semantics on lasso words
+"""
+
+from vrpc.spec.automaton import Buchi
+from vrpc.spec.formats import read_hoa
 from vrpc.spec.guard import Cube, Guard
 from vrpc.spec.parser import parse
 from vrpc.spec.printer import to_latex, to_spin, to_spot
+from vrpc.spec.randltl import random_formula, random_lasso
 from vrpc.spec.semantics import holds
-from vrpc.spec.syntax import Formula, atoms
+from vrpc.spec.syntax import (
+    FALSE,
+    TRUE,
+    And,
+    AtProp,
+    Const,
+    Equiv,
+    Finally,
+    Formula,
+    Globally,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Prop,
+    Release,
+    StrongRelease,
+    Until,
+    WeakUntil,
+    Xor,
+    atoms,
+)
 from vrpc.spec.task import Binding, ConstrainedTask
+from vrpc.spec.translate import translate
 
 __all__ = [
+    "FALSE",
+    "TRUE",
+    "And",
+    "AtProp",
     "Binding",
+    "Buchi",
+    "Const",
     "ConstrainedTask",
     "Cube",
+    "Equiv",
+    "Finally",
     "Formula",
+    "Globally",
     "Guard",
+    "Implies",
+    "Next",
+    "Not",
+    "Or",
+    "Prop",
+    "Release",
+    "StrongRelease",
+    "Until",
+    "WeakUntil",
+    "Xor",
     "atoms",
     "holds",
     "parse",
+    "random_formula",
+    "random_lasso",
+    "read_hoa",
     "to_latex",
     "to_spin",
     "to_spot",
+    "translate",
 ]

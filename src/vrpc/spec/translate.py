@@ -221,6 +221,11 @@ class Builder:
             return self.f(a.kids[1])
         if a.op == "M":
             return self.f(self.conj([a.kids[0], a.kids[1]]))
+        if a.op == "G" and a.kids[0].op == "|":  # F G(r | u) = F(G r | u) for universal u
+            uns = [k for k in a.kids[0].kids if k.un]
+            if uns:
+                rest = [k for k in a.kids[0].kids if not k.un]
+                return self.f(self.disj([self.g(self.disj(rest)), *uns]))
         return self._make("F", (a,))
 
     def g(self, a: Node) -> Node:
@@ -231,6 +236,11 @@ class Builder:
             return self.g(a.kids[1])
         if a.op == "W":
             return self.g(self.disj([a.kids[0], a.kids[1]]))
+        if a.op == "F" and a.kids[0].op == "&":  # G F(r & e) = G(F r & e) for eventual e
+            evs = [k for k in a.kids[0].kids if k.ev]
+            if evs:
+                rest = [k for k in a.kids[0].kids if not k.ev]
+                return self.g(self.conj([self.f(self.conj(rest)), *evs]))
         return self._make("G", (a,))
 
     def u(self, a: Node, b: Node) -> Node:
