@@ -82,21 +82,132 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------- run, demo, bench
+def _progress_bar(max_t: float) -> tuple[object, object]:
+    """A tqdm bar over simulated seconds on a terminal, else nothing."""
+    if not sys.stderr.isatty():
+        return None, None
+    from tqdm import tqdm
+
+    bar = tqdm(total=round(max_t), unit="sim s", leave=False, file=sys.stderr)
+
+    def update(t: float, _max_t: float) -> None:
+        bar.update(max(0, round(t) - bar.n))
+
+    return bar, update
+
+
+def _print_run(result: object, out: str) -> None:
+    summary = result.summary  # type: ignore[attr-defined]
+    status = "success" if summary["success"] else "FAILED"
+    print(f"{summary['scenario']} · {summary['robot']} · {summary['executive']} · seed "
+          f"{summary['seed']}: {status} ({summary['reason']})")
+    print(f"  simulated {summary['sim_time_s']:.1f} s in {summary['wall_time_s']:.1f} s wall; "
+          f"path {summary['path_length_m']:.1f} m; collisions {summary['collisions']}; "
+          f"decision median {summary['decision_ms']['median']:.3f} ms")
+    for st in summary["subtasks"]:
+        print(f"  {st['done_at_s']:7.1f} s  {st['prop']:<24} {st['object_id'] or ''}")
+    kinds: dict[str, int] = {}
+    for e in summary["events"]:
+        kinds[e["kind"]] = kinds.get(e["kind"], 0) + 1
+    if kinds:
+        print("  events: " + ", ".join(f"{k} {n}" for k, n in sorted(kinds.items())))
+    files = result.files  # type: ignore[attr-defined]
+    if files:
+        print(f"  outputs in {out}/: " + ", ".join(sorted(p.name for p in files.values())))
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
-    return _not_built("run")
+    from vrpc.mission.api import run_scenario
+    from vrpc.world import load_scenario
+
+    scn = load_scenario(args.scenario)
+    if args.video:
+        from vrpc.mission.report import require_video
+
+        require_video()
+    bar, update = _progress_bar(args.max_time or scn.limits.max_time_s)
+    try:
+        result = run_scenario(scn, seed=args.seed, robot=args.robot, executive=args.executive,
+                              out_dir=args.out, video=args.video, max_time_s=args.max_time,
+                              progress=update)  # type: ignore[arg-type]
+    finally:
+        if bar is not None:
+            bar.close()  # type: ignore[attr-defined]
+    _print_run(result, args.out)
+    return 0 if result.summary["success"] else 1
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    return _not_built("demo")
+    from vrpc.mission.api import run_scenario
+
+    print("vrpc demo: the paper's hospital (simulation 1) with the kinematic robot; the prior map "
+          "puts the doctor in room B, but the doctor is in room C, and an unknown trash can "
+          "stands closer to the route.")
+    bar, update = _progress_bar(600.0)
+    try:
+        result = run_scenario("hospital", seed=args.seed, robot="kinematic", executive="vrpc",
+                              out_dir=args.out, progress=update)  # type: ignore[arg-type]
+    finally:
+        if bar is not None:
+            bar.close()  # type: ignore[attr-defined]
+    _print_run(result, args.out)
+    print(f"pictures: {args.out}/trajectory.png and {args.out}/nba_timeline.png; "
+          f"run summary: {args.out}/summary.json; log for Foxglove: {args.out}/log.mcap")
+    return 0 if result.summary["success"] else 1
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    return _not_built("bench")
+    import json
+
+    from vrpc.bench import EpisodeSpec, aggregate, run_episodes
+    from vrpc.world import load_scenario
+
+    load_scenario(args.scenario)  # validate before starting workers
+    if args.episodes < 1:
+        raise VrpcError("--episodes must be at least 1")
+    executives = args.executive or ["vrpc"]
+    rows = []
+    for ex in executives:
+        specs = [EpisodeSpec(args.scenario, seed, ex, omniscient=True)
+                 for seed in range(args.episodes)]
+        summaries = run_episodes(specs, workers=args.workers, ray_address=args.ray_address)
+        agg = aggregate(summaries)
+        rows.append({"executive": ex, **agg})
+        pr = agg["path_ratio"]["median"]
+        print(f"{ex:>7}: success {agg['success_rate'] * 100:5.1f}% over {agg['episodes']} "
+              f"episodes; path ratio median {pr if pr is None else round(pr, 3)}; decision "
+              f"median {agg['decision_median_ms']['median']:.3f} ms, max "
+              f"{agg['decision_max_ms']['max']:.1f} ms")
+    if args.json_out:
+        with open(args.json_out, "w") as f:
+            json.dump({"rows": rows}, f, indent=2)
+    return 0
 
 
 # --------------------------------------------------------------------------- walk
 def _cmd_walk(args: argparse.Namespace) -> int:
-    return _not_built("walk")
+    from vrpc.sim.a1.walk import WalkConfig, run_walk, write_walk_outputs
+
+    cfg = WalkConfig(
+        gait=args.gait,
+        command=(args.vx, args.vy, args.wz),
+        duration_s=args.duration,
+        terrain=args.terrain,
+        switch_every_s=args.switch_every,
+    )
+    result = run_walk(cfg)
+    for msg in result.warnings:
+        print(f"vrpc: warning: {msg}", file=sys.stderr)
+    paths = write_walk_outputs(result, args.out)
+    s = result.summary()
+    print(
+        f"{s['gait']} {s['duration_s']:g} s: falls {s['falls']}, "
+        f"velocity error {s['mean_velocity_error_mps']:.3f} m/s, "
+        f"MPC median {s['mpc_solve_ms']['median']:.2f} ms, real-time factor {s['real_time_factor']:.2f}"
+    )
+    for p in paths:
+        print(p)
+    return 0
 
 
 class _Parser(argparse.ArgumentParser):

@@ -24,7 +24,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from vrpc.control.gait import LEGS, Gait, get_gait
+from vrpc.control.gait import Gait, get_gait
 from vrpc.control.legs import RobotParams
 from vrpc.control.mpc.convex import ConvexMpc
 from vrpc.control.mpc.qp import MpcConfig
@@ -125,6 +125,13 @@ class ControlOutput:
     foot_targets: FArray
 
 
+def _cross(a: FArray, b: FArray) -> FArray:
+    """``a × b`` for 3-vectors (faster than ``np.cross`` for single vectors)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
 def _min_jerk(s: float) -> float:
     s = min(max(s, 0.0), 1.0)
     return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
@@ -172,6 +179,8 @@ class LocomotionController:
         self._swing_start = np.zeros((4, 3))
         self._stance_pos = np.zeros((4, 3))
         self._z_ref: float | None = None
+        self._footholds_now: FArray | None = None
+        self._last_plan_t: float | None = None
         self._com = np.asarray(params.com_offset_m, dtype=float)
         lim = params.legs.torque_limit
         self._tau_max = np.tile(np.asarray(lim, dtype=float), 4)
@@ -263,7 +272,7 @@ class LocomotionController:
             j = legs.jacobian(qi, i)
             pw = r @ pb
             pos[i] = st.base_pos + pw
-            vel[i] = st.base_vel + np.cross(st.base_omega, pw) + r @ (j @ qdi)
+            vel[i] = st.base_vel + _cross(st.base_omega, pw) + r @ (j @ qdi)
             jac.append(j)
         return pos, vel, jac
 
@@ -388,6 +397,8 @@ class LocomotionController:
         self._plan = None
         self._next_plan_t = -math.inf
         self._z_ref = None
+        self._footholds_now = None
+        self._last_plan_t = None
         self._cmd = np.zeros(3)
 
     def _ramp_command(self, dt: float) -> None:
@@ -447,12 +458,16 @@ class LocomotionController:
             if contact[i] and not self._prev_contact[i]:
                 self._stance_pos[i] = pos[i]
         self._prev_contact = contact.copy()
-        z_ref, pitch_ref = self._height_ref(st, dt)
-        height = z_ref - self.terrain(float(st.base_pos[0]), float(st.base_pos[1]))
-        footholds, _ = self._footholds(st, pos, gait, height)
-        if st.t >= self._next_plan_t - 1e-9:
-            self._replan(st, gait, pos, footholds, z_ref, pitch_ref)
+        if st.t >= self._next_plan_t - 1e-9 or self._footholds_now is None:
+            # footholds and the height reference change slowly: update them at the MPC rate
+            since = st.t - self._last_plan_t if self._last_plan_t is not None else 0.0
+            z_ref, pitch_ref = self._height_ref(st, since)
+            height = z_ref - self.terrain(float(st.base_pos[0]), float(st.base_pos[1]))
+            self._footholds_now, _ = self._footholds(st, pos, gait, height)
+            self._replan(st, gait, pos, self._footholds_now, z_ref, pitch_ref)
+            self._last_plan_t = st.t
             self._next_plan_t = st.t + cfg.mpc_period_s
+        footholds = self._footholds_now
         tau = np.zeros(12)
         targets = pos.copy()
         r = st.base_rot
@@ -524,4 +539,3 @@ __all__ = [
     "Mode",
 ]
 
-_ = LEGS

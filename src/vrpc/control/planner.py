@@ -57,7 +57,10 @@ class RobotState:
 
     def com_vel(self, com_offset_body: FArray) -> FArray:
         """CoM velocity (rigid-body approximation) [m/s]."""
-        return self.base_vel + np.cross(self.base_omega, self.base_rot @ com_offset_body)
+        w, r = self.base_omega, self.base_rot @ com_offset_body
+        return self.base_vel + np.array(
+            [w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2], w[0] * r[1] - w[1] * r[0]]
+        )
 
     def body_velocity(self) -> FArray:
         """Trunk linear velocity in the body frame [m/s]."""

@@ -185,7 +185,8 @@ class GaitMeasurement:
 
     Attributes:
         duty_factor: Fraction of time each leg was on the ground, order ``LF, LH, RH, RF``.
-        phase_offsets: Mean touchdown phase of each leg after LF's, in [0, 1).
+        phase_offsets: Mean touchdown phase of each leg after LF's, wrapped into [−0.1, 0.9)
+            (so that a leg in phase with LF reads ≈ 0, not ≈ 1).
         cycles: Number of LF touchdowns used.
     """
 
@@ -253,7 +254,7 @@ def measure_gait(
                 angles.append(2.0 * math.pi * ((later[0] - t0) / period_s % 1.0))
         if angles:
             m = math.atan2(float(np.mean(np.sin(angles))), float(np.mean(np.cos(angles))))
-            offsets[leg] = (m / (2.0 * math.pi)) % 1.0
+            offsets[leg] = (m / (2.0 * math.pi) + 0.1) % 1.0 - 0.1
     d = tuple(float(x) for x in duty)
     o = tuple(float(x) for x in offsets)
     return GaitMeasurement((d[0], d[1], d[2], d[3]), (o[0], o[1], o[2], o[3]), len(td[0]))

@@ -9,9 +9,9 @@ Raibert's neutral point, the third the capture-point correction that catches a v
 the fourth a centripetal term for turning. The offset from the hip is limited to a disc.
 
 The swing path goes from lift-off to the foothold: the horizontal part follows a minimum-jerk
-profile that starts after a short vertical lift, the vertical part rises to an apex of
-``max(z_lift, z_touchdown) + h_swing`` at mid-swing and descends, both with zero velocity and
-acceleration at the ends. It is tracked by a Cartesian PD mapped to joint torques, ``τ = Jᵀ F``.
+profile that starts after a short vertical lift; the vertical part leaves the ground quickly
+(cubic ease-out, so the foot does not drag) to an apex of ``max(z_lift, z_touchdown) + h_swing``
+at mid-swing and descends along a minimum-jerk profile that lands with zero velocity. It is tracked by a Cartesian PD mapped to joint torques, ``τ = Jᵀ F``.
 """
 
 from __future__ import annotations
@@ -45,6 +45,12 @@ def _min_jerk(s: float) -> tuple[float, float]:
     return s2 * s * (10.0 - 15.0 * s + 6.0 * s2), 30.0 * s2 * (1.0 - s) ** 2
 
 
+def _ease_out(s: float) -> tuple[float, float]:
+    """Cubic ease-out ``1 − (1 − s)³`` and its derivative: a quick lift that stops at the apex."""
+    s = min(max(s, 0.0), 1.0)
+    return 1.0 - (1.0 - s) ** 3, 3.0 * (1.0 - s) ** 2
+
+
 @dataclass(frozen=True)
 class SwingConfig:
     """Swing-leg settings.
@@ -62,7 +68,7 @@ class SwingConfig:
     kd: float = 15.0
     max_offset_m: float = 0.14
     lift_fraction: float = 0.15
-    touchdown_depth_m: float = 0.005
+    touchdown_depth_m: float = 0.0
     edge_margin_m: float = 0.045
 
 
@@ -97,7 +103,7 @@ class SwingTrajectory:
         z0, z1 = float(self.start[2]), float(self.end[2])
         apex = max(z0, z1) + self.height_m
         if tau < 0.5:
-            b, db = _min_jerk(tau / 0.5)
+            b, db = _ease_out(tau / 0.5)
             pos[2] = z0 + b * (apex - z0)
             vel[2] = db / (0.5 * self.duration_s) * (apex - z0)
         else:

@@ -61,7 +61,7 @@ class ProxsuiteBackend:
 
     name = "proxsuite"
 
-    def __init__(self, eps_abs: float = 1e-6, max_iter: int = 1000) -> None:
+    def __init__(self, eps_abs: float = 1e-5, max_iter: int = 1000) -> None:
         try:
             import proxsuite
         except ImportError as exc:  # pragma: no cover - proxsuite is a core dependency

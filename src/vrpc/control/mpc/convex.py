@@ -175,7 +175,12 @@ class ConvexMpc:
         qp = build_qp(prob, self.config, self.params)
         build_ms = 1e3 * (time.perf_counter() - t0)
         t = request.state.t
-        forces, found, status, iters, solve_ms = solve(qp, self.backend, self._warm(qp, t))
+        warm = self._warm(qp, t)
+        forces, found, status, iters, solve_ms = solve(qp, self.backend, warm)
+        if not found and warm is not None:  # a poor warm start can mislead: retry cold once
+            forces, found, status, it2, ms2 = solve(qp, self.backend, None)
+            iters += it2
+            solve_ms += ms2
         self.solves += 1
         if not found or not np.all(np.isfinite(forces)):
             self.failures += 1

@@ -25,6 +25,7 @@ from numpy.typing import NDArray
 
 from vrpc.control.legs import RobotParams
 from vrpc.control.mpc.srb import NU, NX, continuous_matrices, discretize
+from vrpc.control.rotation import euler_zyx_to_matrix, rot_z
 from vrpc.errors import ControlError
 
 FArray = NDArray[np.float64]
@@ -142,17 +143,47 @@ class QP:
 def condense(
     problem: MpcProblem, config: MpcConfig, params: RobotParams
 ) -> tuple[FArray, FArray]:
-    """``(A_qp, B_full)`` with ``X = A_qp x0 + B_full U_full`` over all 12·N force components."""
-    n = config.horizon
+    """``(A_qp, B_full)`` with ``X = A_qp x0 + B_full U_full`` over all 12·N force components.
+
+    Uses the closed forms of :func:`~vrpc.control.mpc.srb.discretize` applied to
+    :func:`~vrpc.control.mpc.srb.continuous_matrices` (checked against them in the tests), with
+    the world inertia of step k rotated by the reference yaw change.
+    """
+    n, dt = config.horizon, config.dt_s
     inertia = params.inertia_matrix()
+    rpy0 = problem.x0[0:3]
+    r0 = euler_zyx_to_matrix(rpy0)
+    iw0_inv = np.linalg.inv(r0 @ inertia @ r0.T)
     a_qp = np.zeros((NX * n, NX))
     b_full = np.zeros((NX * n, NU * n))
-    rpy = problem.x0[0:3].copy()
     a_prev = np.eye(NX)
+    h2 = dt * dt / 2.0
+    eye_m = np.tile(np.eye(3), 4) / params.mass_kg
+    ad = np.eye(NX)
+    ad[3:6, 9:12] = np.eye(3) * dt
+    ad[11, 12] = -dt
+    ad[5, 12] = -h2
+    sk = np.zeros((3, NU))
+    bd = np.zeros((NX, NU))
+    bd[9:12] = eye_m * dt
+    bd[3:6] = eye_m * h2
+    yaw0 = float(rpy0[2])
     for k in range(n):
-        rpy_k = np.array([rpy[0], rpy[1], problem.yaw[k]])
-        ac, bc = continuous_matrices(rpy_k, problem.feet[k], params.mass_kg, inertia)
-        ad, bd = discretize(ac, bc, config.dt_s)
+        yaw = float(problem.yaw[k])
+        rz = rot_z(yaw)
+        dz = rot_z(yaw - yaw0)
+        iw_inv = dz @ iw0_inv @ dz.T  # inverse of the yaw-rotated world inertia
+        ad[0:3, 6:9] = rz.T * dt
+        f = problem.feet[k]
+        for i in range(4):
+            x, y, z = f[i]
+            c = 3 * i
+            sk[0, c + 1], sk[0, c + 2] = -z, y
+            sk[1, c], sk[1, c + 2] = z, -x
+            sk[2, c], sk[2, c + 1] = -y, x
+        bw = iw_inv @ sk  # ω̇ per unit force
+        bd[6:9] = bw * dt
+        bd[0:3] = (rz.T @ bw) * h2
         rows = slice(NX * k, NX * (k + 1))
         a_prev = ad @ a_prev
         a_qp[rows] = a_prev
@@ -160,6 +191,38 @@ def condense(
             prev = slice(NX * (k - 1), NX * k)
             b_full[rows, : NU * k] = ad @ b_full[prev, : NU * k]
         b_full[rows, NU * k : NU * (k + 1)] = bd
+    return a_qp, b_full
+
+
+def condense_reference(
+    problem: MpcProblem, config: MpcConfig, params: RobotParams
+) -> tuple[FArray, FArray]:
+    """:func:`condense` written plainly from the generic model functions (for tests).
+
+    ``B_full[k, j] = A_k A_{k−1} ⋯ A_{j+1} B_j`` and ``A_qp[k] = A_k ⋯ A_0``.
+    """
+    n = config.horizon
+    inertia = params.inertia_matrix()
+    rpy = problem.x0[0:3]
+    ads, bds = [], []
+    for k in range(n):
+        rpy_k = np.array([rpy[0], rpy[1], problem.yaw[k]])
+        ac, bc = continuous_matrices(rpy_k, problem.feet[k], params.mass_kg, inertia)
+        ad, bd = discretize(ac, bc, config.dt_s)
+        ads.append(ad)
+        bds.append(bd)
+    a_qp = np.zeros((NX * n, NX))
+    b_full = np.zeros((NX * n, NU * n))
+    for k in range(n):
+        prod = np.eye(NX)
+        for kk in range(k + 1):
+            prod = ads[kk] @ prod
+        a_qp[NX * k : NX * (k + 1)] = prod
+        for j in range(k + 1):
+            blk = bds[j]
+            for kk in range(j + 1, k + 1):
+                blk = ads[kk] @ blk
+            b_full[NX * k : NX * (k + 1), NU * j : NU * (j + 1)] = blk
     return a_qp, b_full
 
 
@@ -183,7 +246,9 @@ def build_qp(problem: MpcProblem, config: MpcConfig, params: RobotParams) -> QP:
     block = np.array(
         [[1.0, 0.0, -mu], [-1.0, 0.0, -mu], [0.0, 1.0, -mu], [0.0, -1.0, -mu], [0.0, 0.0, 1.0]]
     )
-    c = np.kron(np.eye(nf), block) if nf else np.zeros((0, 0))
+    c = np.zeros((5 * nf, 3 * nf))
+    for i in range(nf):
+        c[5 * i : 5 * i + 5, 3 * i : 3 * i + 3] = block
     lo = np.tile([-2.0 * mu * fmax - 1.0] * 4 + [config.fz_min_n], nf)
     hi = np.tile([0.0] * 4 + [fmax], nf)
     return QP(
@@ -200,4 +265,4 @@ def build_qp(problem: MpcProblem, config: MpcConfig, params: RobotParams) -> QP:
     )
 
 
-__all__ = ["QP", "MpcConfig", "MpcProblem", "build_qp", "condense"]
+__all__ = ["QP", "MpcConfig", "MpcProblem", "build_qp", "condense", "condense_reference"]

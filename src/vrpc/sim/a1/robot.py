@@ -9,10 +9,11 @@ rendering in scenario worlds belongs to :mod:`vrpc.sim`'s renderer).
 
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import mujoco
 import numpy as np
@@ -69,6 +70,8 @@ class A1Sim:
         backend: QP backend of the convex MPC (``"proxsuite"`` or ``"osqp"``).
         start_lying: Spawn lying down and stand up first.
         intrinsics: Camera intrinsics reported in sensor frames.
+        blas_threads: BLAS threads allowed while stepping (``None``: leave as is). The MPC's small
+            matrix products run far slower with several BLAS threads on a loaded machine.
     """
 
     def __init__(
@@ -82,6 +85,7 @@ class A1Sim:
         backend: str = "proxsuite",
         start_lying: bool = False,
         intrinsics: CameraIntrinsics | None = None,
+        blas_threads: int | None = 1,
     ) -> None:
         if isinstance(terrain, str):
             if terrain == "flat":
@@ -116,6 +120,15 @@ class A1Sim:
         self._index()
         self._place(start, lying=start_lying)
         self.steps_taken = 0
+        self._blas_threads = blas_threads
+        self._blas: Any = None
+        if blas_threads is not None:
+            try:
+                from threadpoolctl import ThreadpoolController
+
+                self._blas = ThreadpoolController()
+            except ImportError:  # threadpoolctl comes with scikit-learn; without it, no limit
+                self._blas = None
 
     # ------------------------------------------------------------------ setup
     def _index(self) -> None:
@@ -166,8 +179,14 @@ class A1Sim:
     def step(self, duration_s: float) -> None:
         """Advance physics and control by ``duration_s`` [s] (at least one physics step)."""
         n = max(1, int(round(duration_s / self.model.opt.timestep)))
-        for _ in range(n):
-            self._tick()
+        ctx = (
+            self._blas.limit(limits=self._blas_threads)
+            if self._blas is not None
+            else contextlib.nullcontext()
+        )
+        with ctx:
+            for _ in range(n):
+                self._tick()
 
     def sense(self) -> SensorFrame:
         """Base pose, velocity, gait and fall flag; the camera pose; no images."""
