@@ -64,6 +64,9 @@ def _hoa_tokens(text: str) -> list[tuple[str, str]]:
     i = 0
     text_len = len(text)
     while i < text_len:
+        if text[i].isspace():
+            i += 1
+            continue
         if text.startswith("/*", i):
             j = text.find("*/", i + 2)
             if j < 0:

@@ -203,37 +203,86 @@ def prune(aut: LetterAut) -> LetterAut:
     return LetterAut(aut.k, [aut.acc[v] for v in order], trans)
 
 
+def _bits(m: int) -> list[int]:
+    out = []
+    while m:
+        low = m & -m
+        out.append(low.bit_length() - 1)
+        m ^= low
+    return out
+
+
+def letter_classes(aut: LetterAut) -> list[int]:
+    """One representative letter per class of letters that no edge tells apart."""
+    full = 0
+    distinct: set[int] = set()
+    for t in aut.trans:
+        for bits in t.values():
+            full |= bits
+            distinct.add(bits)
+    classes = [full] if full else []
+    for d in distinct:
+        nxt = []
+        for c in classes:
+            inside, outside = c & d, c & ~d
+            if inside:
+                nxt.append(inside)
+            if outside:
+                nxt.append(outside)
+        classes = nxt
+    return [(c & -c).bit_length() - 1 for c in classes]
+
+
 def simulation(aut: LetterAut) -> list[set[int]]:
-    """Direct simulation: ``result[p]`` is the set of states ``q`` with ``p ≤ q``."""
+    """Direct simulation: ``result[p]`` is the set of states ``q`` with ``p ≤ q``.
+
+    For a letter class ``σ`` and a successor ``p'`` of ``p``, the states that can match the move
+    ``p --σ--> p'`` are the ``σ``-predecessors of the states simulating ``p'``; ``p ≤ q`` survives
+    while ``q`` is among them for every such move. Iterated (on bit sets) to the greatest fixpoint.
+    """
     n = aut.n
-    enabled = [0] * n
-    for v in range(n):
-        for bits in aut.trans[v].values():
-            enabled[v] |= bits
-    sim = [
-        {q for q in range(n) if (aut.acc[q] or not aut.acc[p]) and (enabled[p] & ~enabled[q]) == 0}
-        for p in range(n)
-    ]
+    reps = letter_classes(aut)
+    succ: list[list[int]] = []  # per class: successor mask of each state
+    pred: list[list[int]] = []  # per class: mask of the predecessors of each state
+    for sigma in reps:
+        sm = [0] * n
+        pm = [0] * n
+        for v in range(n):
+            for w, bits in aut.trans[v].items():
+                if (bits >> sigma) & 1:
+                    sm[v] |= 1 << w
+                    pm[w] |= 1 << v
+        succ.append(sm)
+        pred.append(pm)
+    accm = sum(1 << q for q in range(n) if aut.acc[q])
+    allm = (1 << n) - 1
+    simm = [accm if aut.acc[p] else allm for p in range(n)]
+    moves = [[(ci, _bits(succ[ci][p])) for ci in range(len(reps)) if succ[ci][p]] for p in range(n)]
     changed = True
     while changed:
         changed = False
+        ups = [_bits(m) for m in simm]
+        cache: dict[tuple[int, int], int] = {}
         for p in range(n):
-            tp = aut.trans[p]
-            for q in list(sim[p]):
-                if q == p:
-                    continue
-                tq = aut.trans[q]
-                for p2, lp in tp.items():
-                    ups = sim[p2]
-                    cover = 0
-                    for q2, lq in tq.items():
-                        if q2 in ups:
-                            cover |= lq
-                    if lp & ~cover:
-                        sim[p].discard(q)
-                        changed = True
-                        break
-    return sim
+            new = simm[p]
+            for ci, p2s in moves[p]:
+                pm = pred[ci]
+                for p2 in p2s:
+                    key = (ci, p2)
+                    qm = cache.get(key)
+                    if qm is None:
+                        qm = 0
+                        for q2 in ups[p2]:
+                            qm |= pm[q2]
+                        cache[key] = qm
+                    new &= qm
+                if new == 0:
+                    break
+            # States with no move under a class p uses cannot simulate p: handled by pred masks.
+            if new != simm[p]:
+                simm[p] = new
+                changed = True
+    return [set(_bits(m)) for m in simm]
 
 
 def quotient(aut: LetterAut, sim: Sequence[set[int]]) -> LetterAut:

@@ -95,6 +95,8 @@ class Builder:
         self._neg: dict[Node, Node] = {}
         self._imp: dict[tuple[int, int], bool] = {}
         self._exp: dict[Node, list[Edge]] = {}
+        self._conj: dict[frozenset[int], Node] = {}
+        self._disj: dict[frozenset[int], Node] = {}
         self.true = self._make("t", ())
         self.false = self._make("f", ())
         self.true.ev = self.true.un = True
@@ -304,7 +306,13 @@ class Builder:
                 continue
             for k in it.kids if it.op == "&" else (it,):
                 flat[k.uid] = k
-        kids = list(flat.values())
+        key = frozenset(flat)
+        got = self._conj.get(key)
+        if got is None:
+            got = self._conj[key] = self._conj_of(list(flat.values()))
+        return got
+
+    def _conj_of(self, kids: list[Node]) -> Node:
         lits = {(k.ap, k.op) for k in kids if k.op in "pn"}
         if any((ap, "n" if op == "p" else "p") in lits for ap, op in lits):
             return self.false
@@ -335,7 +343,13 @@ class Builder:
                 continue
             for k in it.kids if it.op == "|" else (it,):
                 flat[k.uid] = k
-        kids = list(flat.values())
+        key = frozenset(flat)
+        got = self._disj.get(key)
+        if got is None:
+            got = self._disj[key] = self._disj_of(list(flat.values()))
+        return got
+
+    def _disj_of(self, kids: list[Node]) -> Node:
         lits = {(k.ap, k.op) for k in kids if k.op in "pn"}
         if any((ap, "n" if op == "p" else "p") in lits for ap, op in lits):
             return self.true
@@ -401,18 +415,21 @@ class Builder:
 
     def _clean(self, edges: list[Edge]) -> list[Edge]:
         """Drop false-next edges, duplicates, and edges dominated by another to the same state."""
-        uniq = list(dict.fromkeys(e for e in edges if e[2] is not self.false))
+        groups: dict[Node, list[Edge]] = {}
+        for e in dict.fromkeys(edges):
+            if e[2] is not self.false:
+                groups.setdefault(e[2], []).append(e)
         kept: list[Edge] = []
-        for i, (p, n, x, q) in enumerate(uniq):
-            dominated = False
-            for j, (p2, n2, x2, q2) in enumerate(uniq):
-                if j == i or x2 is not x:
-                    continue
-                if (p2 & ~p) == 0 and (n2 & ~n) == 0 and q2 <= q:
-                    dominated = True
-                    break
-            if not dominated:
-                kept.append((p, n, x, q))
+        for es in groups.values():
+            if len(es) == 1:
+                kept.append(es[0])
+                continue
+            for i, (p, n, x, q) in enumerate(es):
+                if not any(
+                    j != i and (p2 & ~p) == 0 and (n2 & ~n) == 0 and q2 <= q
+                    for j, (p2, n2, _x, q2) in enumerate(es)
+                ):
+                    kept.append((p, n, x, q))
         return kept
 
     def expand(self, a: Node) -> list[Edge]:
