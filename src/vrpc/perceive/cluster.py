@@ -11,11 +11,13 @@ dimensions"):
 4. DBSCAN with ``eps`` scaled with range: ``eps = max(eps_m, eps_pixels · stride · z̃ / f)``, where
    ``z̃`` is the median depth and ``z̃ / f`` the footprint of one pixel at that depth, so a far
    object, whose points are sparse, is not shattered into noise;
-5. the object's cluster: with a mask the largest; with a box only, by default the cluster that holds
-   the most points in the central window of the box (the box centre's ray hits the object, the
-   background fills the corners), or the largest or the nearest (see :data:`ClusterPick`);
-6. centroid, point count, and the convex hull: the minimum-area rectangle around the 2D convex hull
-   of the footprint (scipy's Qhull) gives ``sx ≥ sy`` and the yaw of ``sx``; ``sz`` is the z extent.
+5. the object's cluster: with a mask, the union of all but tiny clusters (the mask already says
+   what is the object); with a box only, by default the cluster that holds the most points in the
+   central window of the box (the box centre's ray hits the object, the background fills the
+   corners), or the largest or the nearest (see :data:`ClusterPick`);
+6. centroid, point count, and the convex-hull size: the rectangle around the footprint's 2D convex
+   hull (scipy's Qhull) on whose edges the points lie best (:func:`fit_rect`) gives ``sx ≥ sy``
+   and the yaw of ``sx``; ``sz`` is the z extent.
 
 Centroids of visible points are biased toward the camera (only the near side is seen). For the
 object's *position* use :func:`footprint_estimate`, which fits a circle (cylinder-like objects) or a
@@ -354,6 +356,14 @@ class ClusterConfig:
         backend: DBSCAN implementation.
         pick: How the object's cluster is chosen when there is no mask.
         center_window: Half-size of the box's central window, as a fraction of the box size.
+        mask_min_fraction: With a mask, clusters holding at least this fraction of the points are
+            all kept (a surface seen at a grazing angle splits into strips, so by default all
+            are); DBSCAN's noise points (isolated "flying pixels") are always dropped.
+        mask_eps_factor: With a mask, ``eps`` is multiplied by this: surfaces seen at a grazing
+            angle (the top of a lying person) have points far apart in depth, and the mask already
+            separates the object from its background.
+        stack_merge_m: Without a mask, clusters whose mean ``(x, y)`` lies within this of the
+            chosen cluster's join it (parts stacked on it, like a head above a torso) [m].
     """
 
     max_points: int = 500
@@ -366,6 +376,9 @@ class ClusterConfig:
     backend: DbscanBackend = "sklearn"
     pick: ClusterPick = "center"
     center_window: float = 0.2
+    mask_min_fraction: float = 0.0
+    stack_merge_m: float = 0.25
+    mask_eps_factor: float = 3.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -473,6 +486,8 @@ def cluster_detection(
     z_med = float(np.median(pc[:, 2]))
     f = min(intrinsics.fx, intrinsics.fy)
     eps = max(cfg.eps_m, cfg.eps_pixels * stride * z_med / f, 1.5 * cfg.voxel_m)
+    if mask is not None:
+        eps *= cfg.mask_eps_factor
     if cfg.voxel_m > 0:
         # keep pixel coordinates by clustering voxel means and mapping back through nearest voxel
         keys = np.floor(pm / cfg.voxel_m).astype(np.int64)
@@ -491,7 +506,15 @@ def cluster_detection(
         raise ClusterDrop("no_cluster")
     n_clusters = int(labels.max()) + 1
     sizes = np.bincount(labels[good], minlength=n_clusters)
-    if mask is not None or cfg.pick == "largest" or n_clusters == 1:
+    if mask is not None:
+        # the mask already says which pixels are the object; DBSCAN only removes sparse outliers.
+        # A face seen at a grazing angle splits into strips (its points are far apart in depth),
+        # so every cluster with at least mask_min_fraction of the points is kept.
+        keep = sizes >= cfg.mask_min_fraction * sizes.sum()
+        keep[int(np.argmax(sizes))] = True
+        sel = keep[np.maximum(labels, 0)] & good
+        chosen = -2
+    elif cfg.pick == "largest" or n_clusters == 1:
         chosen = int(np.argmax(sizes))
     elif cfg.pick == "nearest":
         med = np.array(
@@ -509,7 +532,16 @@ def cluster_detection(
             chosen = int(np.argmax(cnt))
         else:
             chosen = int(np.argmax(sizes))
-    sel = labels == chosen
+    if chosen != -2:
+        sel = labels == chosen
+        if cfg.stack_merge_m > 0 and n_clusters > 1:
+            # parts stacked on the chosen cluster (a head above a torso) join it
+            lab_ok = np.maximum(labels, 0)
+            sums = np.zeros((n_clusters, 2))
+            np.add.at(sums, lab_ok[good], pts[good, :2])
+            means = sums / np.maximum(sizes, 1)[:, None]
+            near = np.linalg.norm(means - means[chosen], axis=1) <= cfg.stack_merge_m
+            sel = near[lab_ok] & good
     obj = pts[sel]
     if len(obj) < cfg.min_points:
         raise ClusterDrop("too_few_points")

@@ -278,6 +278,7 @@ def _scan_profile(f: FloatArray, z: FloatArray, cfg: StairsConfig) -> float | No
     zs = z[order]
     bounds = np.concatenate([[0], np.cumsum(counts)])
     level: float | None = None
+    edge = cfg.min_distance_m
     steps: list[tuple[float, float]] = []  # (distance of the step, signed rise)
     pending: tuple[float, float] | None = None
     for b in range(nb):
@@ -287,6 +288,7 @@ def _scan_profile(f: FloatArray, z: FloatArray, cfg: StairsConfig) -> float | No
         dist = cfg.min_distance_m + b * cfg.bin_m
         if level is None:
             level = hb
+            edge = dist + cfg.bin_m
             continue
         diff = hb - level
         if pending is not None:
@@ -298,13 +300,18 @@ def _scan_profile(f: FloatArray, z: FloatArray, cfg: StairsConfig) -> float | No
                     break
                 if steps and math.copysign(1.0, rise) != math.copysign(1.0, steps[0][1]):
                     break
-                steps.append((p_dist, rise))
+                # the edge: where the old level was last seen (a descending edge hides the
+                # start of the lower tread, an ascending riser stands right after it)
+                steps.append((min(edge, p_dist), rise))
                 level = p_level
+                edge = dist + cfg.bin_m
                 pending = None
                 continue
             pending = None
         if abs(diff) >= cfg.min_rise_m:
             pending = (dist, hb)
+        else:
+            edge = dist + cfg.bin_m
     if len(steps) >= cfg.min_steps:
         return float(steps[0][0])
     return None
