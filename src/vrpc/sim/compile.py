@@ -19,6 +19,7 @@ leaves the robot out, and ``extra(spec)`` may add anything (the legged A1) befor
 from __future__ import annotations
 
 import hashlib
+import itertools
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -27,11 +28,18 @@ from typing import Literal
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
-from shapely.geometry import Point
+from shapely.geometry import LineString, Point
 
 from vrpc.errors import ScenarioError
 from vrpc.robot import NO_OBJECT
-from vrpc.world.objects import BoxShape, CylinderShape, ObjectInstance, PersonShape
+from vrpc.world.objects import (
+    BoxShape,
+    CylinderShape,
+    ObjectInstance,
+    PatrolMotion,
+    PersonShape,
+    ScriptMotion,
+)
 from vrpc.world.scenario import Episode, Scenario
 
 RobotBody = Literal["kinematic"]
@@ -162,15 +170,31 @@ def _wall_boxes(points: tuple[tuple[float, float], ...], thickness: float
 
 
 def _check_objects(scenario: Scenario, episode: Episode) -> None:
-    """Each object's centre must be clear of walls (moving ones at their script's start too)."""
-    checker = scenario.map.checker(0.0)
+    """No object may stand in, or walk its script through, a wall or furniture."""
+    obstacles = scenario.map.checker(0.0).inflated
     index = {o.id: i for i, o in enumerate(scenario.objects)}
     for obj in episode.objects:
-        x, y = obj.start
-        if checker.inflated.covers(Point(x, y)):
-            i = index.get(obj.id, -1)
-            raise ScenarioError(f"objects[{i}].position", f"({x:g}, {y:g}) of {obj.id!r} is inside "
-                                "a wall or furniture", scenario.source)
+        path = f"objects[{index.get(obj.id, -1)}]"
+        motion = obj.motion
+        points: list[tuple[str, tuple[float, float]]]
+        if isinstance(motion, PatrolMotion):
+            points = [(f"{path}.motion.waypoints[{k}]", p) for k, p in enumerate(motion.waypoints)]
+            legs = [(points[k], points[(k + 1) % len(points)]) for k in range(len(points))]
+        elif isinstance(motion, ScriptMotion):
+            points = [(f"{path}.motion.keyframes[{k}]", (kx, ky))
+                      for k, (_, kx, ky) in enumerate(motion.keyframes)]
+            legs = list(itertools.pairwise(points))
+        else:
+            points, legs = [(f"{path}.position", obj.start)], []
+        for where, (x, y) in points:
+            if obstacles.covers(Point(x, y)):
+                raise ScenarioError(where, f"({x:g}, {y:g}) of {obj.id!r} is inside a wall or "
+                                    "furniture", scenario.source)
+        for (where, a), (_, b) in legs:
+            if obstacles.intersects(LineString([a, b])):
+                raise ScenarioError(where, f"{obj.id!r} would walk through a wall or furniture "
+                                    f"from ({a[0]:g}, {a[1]:g}) to ({b[0]:g}, {b[1]:g})",
+                                    scenario.source)
 
 
 def compile_world(

@@ -17,6 +17,8 @@ MuJoCo's reversed-Z depth buffer and converted to metres along the optical axis;
 
 from __future__ import annotations
 
+import atexit
+import weakref
 from collections.abc import Collection
 from dataclasses import dataclass
 
@@ -32,6 +34,26 @@ from vrpc.sim.world import SimWorld
 
 ALL_CHANNELS: tuple[Channel, ...] = ("rgb", "depth", "segmentation")
 _KNOWN = frozenset(ALL_CHANNELS)
+_LIVE: weakref.WeakSet[Renderer] = weakref.WeakSet()
+_atexit_registered = False
+
+
+def _close_all() -> None:
+    """Close renderers still open at exit, before the GL backend's own teardown runs."""
+    for r in list(_LIVE):
+        try:
+            r.close()
+        except Exception:
+            pass
+
+
+def _register_atexit() -> None:
+    # Registered after the first context exists, i.e. after mujoco.egl registered its own
+    # eglTerminate: atexit runs last-in first-out, so renderers close while EGL still works.
+    global _atexit_registered
+    if not _atexit_registered:
+        atexit.register(_close_all)
+        _atexit_registered = True
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,6 +118,8 @@ class Renderer:
         self._buffers: dict[tuple[int, int], tuple[NDArray[np.uint8], NDArray[np.float32]]] = {}
         self.frames = 0
         self.passes = 0
+        _LIVE.add(self)
+        _register_atexit()
 
     # -- lifetime
     def close(self) -> None:
