@@ -1,0 +1,143 @@
+"""Closed-loop walking of the simulated A1 (shorter runs than the issue's 30 s / 60 s;
+benchmarks/locomotion.py runs those)."""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from vrpc.control.gait import TROT, WALK, phase_distance
+from vrpc.control.locomotion import CommandClampedWarning
+from vrpc.robot import Robot, SensorFrame, Twist
+from vrpc.sim.a1 import A1Sim, StairsGround
+from vrpc.sim.a1.walk import WalkConfig, follow_path, run_walk
+
+
+def _no_fall(res):
+    a = res.arrays()
+    assert res.falls() == 0
+    assert a["position"][:, 2].min() > 0.18
+    assert np.abs(a["rpy"][:, :2]).max() < 0.5
+
+
+@pytest.mark.parametrize(
+    ("gait", "vx", "duration"), [("trot", 0.5, 8.0), ("walk", 0.2, 8.0)]
+)
+def test_walks_straight_with_its_gait(gait, vx, duration):
+    res = run_walk(WalkConfig(gait=gait, command=(vx, 0.0, 0.0), duration_s=duration))
+    _no_fall(res)
+    s = res.summary()
+    assert s["mean_velocity_error_mps"] < 0.1
+    g = TROT if gait == "trot" else WALK
+    m = res.gait_measurement()
+    assert np.all(np.abs(np.asarray(m.duty_factor) - g.duty_factor) < 0.05)
+    for got, want in zip(m.phase_offsets, g.phase_offsets, strict=True):
+        assert phase_distance(got, want) < 0.05
+    assert set(s) == {
+        "gait", "command", "duration_s", "falls", "mean_velocity_error_mps", "duty_factor",
+        "phase_offsets", "mpc_solve_ms", "real_time_factor",
+    }
+    assert res.sim.controller.qp_failures == 0
+    dist = res.arrays()["position"][-1, 0]
+    assert dist > 0.8 * vx * (duration - 1.0)
+
+
+def test_switching_gait_while_walking():
+    res = run_walk(
+        WalkConfig(gait="trot", command=(0.3, 0.0, 0.0), duration_s=13.0, switch_every_s=3.0)
+    )
+    _no_fall(res)
+    switches = [e for e in res.sim.events if e.kind == "gait_switch"]
+    assert [e.detail["to"] for e in switches] == ["walk", "trot", "walk", "trot"]
+    assert all(e.detail["mismatch"] <= 0.3 for e in switches)
+    assert res.velocity_error()[0] < 0.1
+
+
+def test_turns_in_place():
+    res = run_walk(WalkConfig(gait="trot", command=(0.0, 0.0, 0.6), duration_s=6.0))
+    _no_fall(res)
+    a = res.arrays()
+    yaw = np.unwrap(a["rpy"][:, 2])
+    turned = yaw[-1] - yaw[a["t"] >= 1.0][0]
+    assert turned == pytest.approx(0.6 * (a["t"][-1] - 1.0), rel=0.15)
+    drift = np.linalg.norm(a["position"][-1, :2] - a["position"][0, :2])
+    assert drift < 0.3
+
+
+def test_follows_a_curved_path():
+    sim = A1Sim()
+    r = 1.2
+    ang = np.linspace(-math.pi / 2, 0.4 * math.pi, 40)
+    path = [(r * math.cos(t), r + r * math.sin(t)) for t in ang]
+    worst, took = follow_path(sim, path, 0.35, max_time_s=25.0)
+    assert worst < 0.3
+    end = sim.sense().pose
+    assert math.hypot(end.x - path[-1][0], end.y - path[-1][1]) < 0.3
+
+
+@pytest.mark.parametrize("start_x", [0.4, 3.3])
+def test_walk_gait_climbs_and_descends_the_stairs(start_x):
+    g = StairsGround()
+    sim = A1Sim(terrain=g, gait="walk", start=(start_x, 0.0, 0.0))
+    z0 = g.height(start_x, 0.0)
+    for _ in range(int(12.0 / 0.05)):
+        fr = sim.sense()
+        sim.act(Twist(0.3, -0.8 * fr.pose.y, -1.5 * fr.pose.yaw), "walk")
+        sim.step(0.05)
+        st = sim.state()
+        assert st.base_pos[2] - g.height(st.base_pos[0], st.base_pos[1]) > 0.18
+        assert np.abs(st.rpy()[:2]).max() < 0.5
+    x = sim.state().base_pos[0]
+    z1 = g.height(x, 0.0)
+    if start_x < g.start_x:
+        assert x > g.top_start_x and z1 == pytest.approx(g.rise_m * g.steps)
+    else:
+        assert x > g.end_x and z1 == 0.0 and z0 == pytest.approx(g.rise_m * g.steps)
+    assert not any(e.kind == "fall" for e in sim.events)
+
+
+def test_sim_is_a_robot_and_clamps_commands():
+    sim = A1Sim(gait="walk")
+    assert isinstance(sim, Robot)
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        sim.act(Twist(2.0, 0.0, 0.0), "walk")
+    assert any(issubclass(w.category, CommandClampedWarning) for w in rec)
+    assert sim.controller.command[0] == WALK.limits.vx_max
+    assert any(e.kind == "command_clamped" for e in sim.controller.events)
+    sim.step(2.0)
+    fr = sim.sense()
+    assert isinstance(fr, SensorFrame) and fr.gait == "walk" and not fr.fallen
+    assert fr.rgb is None and fr.camera_pose is not None
+    # the camera looks forward (OpenCV z axis along the trunk's x axis)
+    assert fr.camera_pose[:3, 2] @ sim.state().base_rot[:, 0] > 0.95
+    assert fr.velocity.vx > 0.05
+
+
+def test_lie_down_and_stand_up():
+    sim = A1Sim(start_lying=True)
+    sim.step(1.8)
+    assert sim.controller.mode == "locomotion" and sim.state().base_pos[2] > 0.24
+    sim.lie_down()
+    sim.step(1.5)
+    assert sim.controller.mode == "lying" and sim.state().base_pos[2] < 0.15
+    sim.stand_up()
+    sim.step(1.8)
+    assert sim.controller.mode == "locomotion" and sim.state().base_pos[2] > 0.24
+
+
+def test_fall_is_detected_reported_and_the_robot_stands_up():
+    sim = A1Sim()
+    sim.step(0.5)
+    sim.push((0.0, 900.0, 0.0), 0.12)  # a hard shove sideways
+    sim.step(1.0)
+    kinds = [e.kind for e in sim.events]
+    assert "fall" in kinds
+    assert sim.sense().fallen or sim.controller.mode != "locomotion"
+    sim.step(6.0)
+    kinds = [e.kind for e in sim.events]
+    assert kinds.index("fall") < kinds.index("stand_up")
+    assert sim.controller.mode == "locomotion"
+    st = sim.state()
+    assert st.base_pos[2] > 0.22 and np.abs(st.rpy()[:2]).max() < 0.3
