@@ -445,6 +445,8 @@ def cluster_detection(
     box_px: tuple[int, int, int, int],
     mask: NDArray[np.bool_] | None = None,
     config: ClusterConfig | None = None,
+    low_merge_m: float = 0.0,
+    low_merge_top_m: float = 1.0,
 ) -> Cluster:
     """Cluster one detection's depth points and summarise the object's cluster.
 
@@ -455,6 +457,12 @@ def cluster_detection(
         box_px: Integer pixel box from :func:`clip_box`.
         mask: Optional H×W instance mask (used inside the box).
         config: Parameters.
+        low_merge_m: Without a mask: when the chosen cluster's top is below ``low_merge_top_m``,
+            other clusters that are also that low and whose mean ``(x, y)`` lies within this of
+            the chosen one's join it. A lying person seen at a grazing angle falls apart into
+            strips (its points are far apart in depth); the pipeline passes about a body length
+            for people. ``0`` disables it [m].
+        low_merge_top_m: See ``low_merge_m`` [m].
 
     Returns:
         The object's cluster.
@@ -534,13 +542,20 @@ def cluster_detection(
             chosen = int(np.argmax(sizes))
     if chosen != -2:
         sel = labels == chosen
-        if cfg.stack_merge_m > 0 and n_clusters > 1:
-            # parts stacked on the chosen cluster (a head above a torso) join it
+        if n_clusters > 1 and (cfg.stack_merge_m > 0 or low_merge_m > 0):
             lab_ok = np.maximum(labels, 0)
             sums = np.zeros((n_clusters, 2))
             np.add.at(sums, lab_ok[good], pts[good, :2])
             means = sums / np.maximum(sizes, 1)[:, None]
-            near = np.linalg.norm(means - means[chosen], axis=1) <= cfg.stack_merge_m
+            dist = np.linalg.norm(means - means[chosen], axis=1)
+            # parts stacked on the chosen cluster (a head above a torso) join it
+            near = dist <= cfg.stack_merge_m
+            if low_merge_m > 0:
+                tops = np.full(n_clusters, -np.inf)
+                np.maximum.at(tops, lab_ok[good], pts[good, 2])
+                if tops[chosen] < low_merge_top_m:
+                    # a low object seen at a grazing angle (a lying person) splits into strips
+                    near |= (dist <= low_merge_m) & (tops < low_merge_top_m)
             sel = near[lab_ok] & good
     obj = pts[sel]
     if len(obj) < cfg.min_points:

@@ -231,8 +231,10 @@ class Perception:
                 continue
             if mask is not None and mask.dtype != np.bool_:
                 mask = mask.astype(bool)
+            is_person = det.cls in cfg.person_classes
+            low_merge = cfg.person_height_m if is_person else 0.0
             try:
-                cl = cluster_detection(depth, intr, pose, box, mask, cfg.cluster)
+                cl = cluster_detection(depth, intr, pose, box, mask, cfg.cluster, low_merge / 2)
             except ClusterDrop as drop:
                 dropped[drop.reason] += 1
                 continue
@@ -243,8 +245,15 @@ class Perception:
                 if d is not None:
                     stairs_dists.append(d)
                 continue
-            if det.cls in cfg.person_classes:
-                pf = fit_person(pts, cam_xy, cfg.person_radius_m, cfg.person_height_m, rect=cl.rect)
+            if is_person:
+                pf = fit_person(
+                    pts,
+                    cam_xy,
+                    cfg.person_radius_m,
+                    cfg.person_height_m,
+                    rect=cl.rect,
+                    truncated_top=box[1] <= 1,
+                )
                 position = pf.position
                 posture: str | None = pf.posture
                 frac: float | None = pf.frac

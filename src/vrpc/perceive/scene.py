@@ -8,8 +8,10 @@
   nearest a least-squares circle fit of the footprint is taken, which lands on the body axis.
   Search: a 5 cm grid over ±0.3 m, then a 1 cm grid over ±6 cm around the coarse choice. A
   person wider than the cylinder gets a cylinder widened to the fitted body radius.
-* **Posture**: ``lying`` when the person's points stay below ``lying_max_top_m`` (1.0 m) and spread
-  horizontally more than they rise (longer than 1.0 m or 1.3 × their height); else ``standing``.
+* **Posture**: ``lying`` when the person's points stay below ``lying_max_top_m`` (1.0 m) — no
+  standing adult is that short — unless the box touches the image's top edge (a near person whose
+  head is out of view), in which case the points must also be long and flat (longer than 1 m and
+  1.3 × their height); else ``standing``.
   A lying person's position is the centre of the rectangle fitted to the footprint, completed to a
   body thickness of 0.4 m behind the visible side.
 * **Stairs ahead**: from detections of a stairs class within range, and from the depth image: the
@@ -102,6 +104,7 @@ def fit_person(
     max_points: int = 200,
     tie_tolerance: float = 0.01,
     rect: Rect | None = None,
+    truncated_top: bool = False,
 ) -> PersonFit:
     """Place the human cylinder on a person's points and classify the posture.
 
@@ -118,6 +121,8 @@ def fit_person(
         max_points: Points used for the search (evenly sub-sampled).
         tie_tolerance: Placements within this of the best ``frac`` count as tied.
         rect: The footprint rectangle of ``points`` if already fitted (:func:`fit_rect`).
+        truncated_top: The person's box touches the image's top edge (a near person whose head
+            is out of view); such a person is only called lying when long and flat.
 
     Returns:
         The fit.
@@ -132,7 +137,8 @@ def fit_person(
     length, width = rect.extents
     zext = top - float(z.min())
     cam = np.asarray(camera_xy, dtype=np.float64)
-    if top < lying_max_top_m and (length > 1.0 or length > 1.3 * zext):
+    long_flat = length > 1.0 and length > 1.3 * zext
+    if top < lying_max_top_m and (long_flat or not truncated_top):
         centre = np.asarray(rect.center, dtype=np.float64)
         thickness = 2 * radius
         if width < thickness:

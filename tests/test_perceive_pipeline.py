@@ -1,0 +1,204 @@
+"""The Perception facade: end to end on synthetic frames, and bad input that must not crash."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from vrpc.errors import DetectorError
+from vrpc.perceive import Detection, Perception, PerceptionConfig, SimDetector
+from vrpc.perceive.camera import intrinsics_from_fov, look_at_pose
+from vrpc.perceive.synthetic import (
+    Box,
+    Cylinder,
+    SyntheticScene,
+    person_shapes,
+    render_frame,
+    stairs_shapes,
+)
+from vrpc.robot import SensorFrame
+from vrpc.world.knowledge import Knowledge
+from vrpc.world.worldmap import WorldMap
+
+K = intrinsics_from_fov(320, 240, 70)
+
+
+def _knowledge():
+    return Knowledge(WorldMap(size=(20.0, 20.0)))
+
+
+def _scene():
+    sc = SyntheticScene()
+    sc.add(Cylinder((5.0, 4.2, 0.0), 0.25, 0.8, cls="can"), "can")
+    sc.add(person_shapes(5.5, 5.8, cls="doctor", radius=0.22), "doc")
+    sc.add(person_shapes(4.0, 6.5, cls="patient", posture="lying", yaw=2.0), "pat")  # broadside
+    sc.add(Box((6.0, 5.0, 0.3), (0.5, 0.4, 0.6), 0.7, cls="box"), "box")
+    sc.add_wall((8.0, 1.0), (8.0, 9.0))
+    return sc
+
+
+def _frame(t=0.0, seed=0, scene=None):
+    pose = look_at_pose((1.0, 5.0, 0.6), (5.0, 5.0, 0.3))
+    return render_frame(scene or _scene(), K, pose, t=t, depth_noise_m=0.005, seed=seed)
+
+
+class ListDetector:
+    """A detector that returns a fixed list (for malformed detections)."""
+
+    def __init__(self, dets):
+        self.dets = dets
+
+    def detect(self, frame):
+        return list(self.dets)
+
+
+class FailingDetector:
+    def detect(self, frame):
+        raise DetectorError("model.onnx: output shape (1, 2) is not the expected 1×6×N")
+
+
+def test_end_to_end_places_objects_and_fills_knowledge():
+    p = Perception(SimDetector(masks=False), classes={"can", "doctor", "box"})
+    kn = _knowledge()
+    for i in range(4):
+        res = p.process(_frame(i / 10, i), kn)
+    truth = {"can": (5.0, 4.2), "doctor": (5.5, 5.8), "box": (6.0, 5.0), "patient": (4.0, 6.5)}
+    got = {b.cls: b for b in kn.beliefs()}
+    assert set(got) == set(truth)
+    for cls, xy in truth.items():
+        tol = 0.25 if cls == "patient" else 0.1
+        assert math.dist(got[cls].position, xy) < tol, (cls, got[cls].position)
+    assert got["patient"].posture == "lying" and got["doctor"].posture == "standing"
+    assert got["can"].size is not None and got["can"].size[2] == pytest.approx(0.8, rel=0.1)
+    assert res.scene.lying_person_in_view and len(res.scene.lying_static_person_positions) == 1
+    assert res.scene.moving_people == 0 and not res.scene.stairs_ahead
+    assert set(res.timings_ms) == {"detect", "cluster", "track", "scene", "coverage", "total"}
+    assert res.timings_ms["total"] >= res.timings_ms["cluster"] > 0
+    assert res.dropped == {}
+    assert res.knowledge_version == kn.version > 0
+    assert kn.seen_at(3.0, 5.0) and not kn.seen_at(15.0, 15.0)
+
+
+def test_stairs_ahead_from_depth_and_from_a_stairs_detection():
+    sc = SyntheticScene()
+    for s in stairs_shapes((3.0, 5.0), 0.0, steps=5, rise=0.12):
+        sc.add(s)
+    pose = look_at_pose((1.0, 5.0, 0.45), (3.0, 5.0, 0.0))
+    fr = render_frame(sc, K, pose, depth_noise_m=0.004)
+    res = Perception(SimDetector()).process(fr, _knowledge())
+    assert res.scene.stairs_ahead and res.scene.stairs_source == "depth"
+    assert res.scene.stairs_distance_m == pytest.approx(2.0, abs=0.1)
+    # the same flight labelled as an object of class "stairs" (a detector that knows stairs)
+    sc2 = SyntheticScene()
+    for s in stairs_shapes((3.0, 5.0), 0.0, steps=5, rise=0.12):
+        sc2.add(replace(s, cls="stairs"), "flight")
+    fr2 = render_frame(sc2, K, pose, depth_noise_m=0.004)
+    cfg = PerceptionConfig(stairs_from_depth=False)
+    res2 = Perception(SimDetector(), config=cfg).process(fr2, kn := _knowledge())
+    assert res2.scene.stairs_ahead and res2.scene.stairs_source == "detection"
+    assert res2.scene.stairs_distance_m == pytest.approx(2.0, abs=0.15)
+    assert kn.beliefs() == []  # stairs are terrain, not tracked objects
+
+
+def test_unknown_classes_are_dropped_and_counted():
+    p = Perception(SimDetector(), classes={"can"})
+    res = p.process(_frame(), _knowledge())
+    assert res.dropped == {"unknown_class": 1}  # the box; people are always kept for the scene
+    assert sorted(o.cls for o in res.observations) == ["can", "doctor", "patient"]
+
+
+@pytest.mark.parametrize(
+    ("depth", "reason"),
+    [
+        (None, "no_depth"),
+        (np.zeros((0, 0), np.float32), "bad_depth"),
+        (np.zeros((120, 160), np.float32), "bad_depth"),  # wrong shape
+        (np.zeros((240, 320, 1), np.float32), "bad_depth"),
+        (np.zeros((240, 320), np.int32), "bad_depth"),  # wrong dtype
+        (np.full((240, 320), np.nan, np.float32), "no_valid_points"),
+        (np.full((240, 320), np.inf, np.float32), "no_valid_points"),
+        (np.full((240, 320), -np.inf, np.float32), "no_valid_points"),
+    ],
+)
+def test_bad_depth_drops_detections_with_a_reason(depth, reason):
+    fr = replace(_frame(), depth=depth)
+    p = Perception(SimDetector())
+    res = p.process(fr, kn := _knowledge())
+    assert res.dropped == {reason: 4}
+    assert res.observations == () and kn.beliefs() == []
+    assert p.dropped_total[reason] == 4
+
+
+def test_float64_depth_is_accepted():
+    fr = _frame()
+    res = Perception(SimDetector()).process(
+        replace(fr, depth=fr.depth.astype(np.float64)), _knowledge()
+    )
+    assert len(res.observations) == 4 and res.dropped == {}
+
+
+@pytest.mark.parametrize(
+    "pose",
+    [None, np.eye(3), np.full((4, 4), np.nan), 2 * np.eye(4), "pose"],
+)
+def test_bad_camera_pose(pose):
+    fr = replace(_frame(), camera_pose=pose)
+    res = Perception(SimDetector()).process(fr, _knowledge())
+    assert res.dropped == {"bad_camera_pose": 4}
+
+
+def test_bad_detections_are_dropped_with_reasons():
+    fr = _frame()
+    h, w = fr.depth.shape
+    good = next(d for d in SimDetector().detect(fr) if d.cls == "can")
+    dets = [
+        good,  # kept
+        Detection("can", 0.9, (-100.0, -100.0, -10.0, -10.0)),  # wholly outside
+        Detection("can", 0.9, (w + 5.0, 10.0, w + 50.0, 40.0)),  # wholly outside
+        Detection("can", 0.9, (good.box_xyxy[0], good.box_xyxy[1], good.box_xyxy[2], h + 500.0)),
+        Detection("can", 0.9, (math.nan, 0.0, 10.0, 10.0)),  # not finite
+        Detection("can", 0.9, (math.inf, 0.0, 10.0, 10.0)),
+        Detection("can", 0.9, (50.0, 50.0, 40.0, 60.0)),  # x1 < x0
+        Detection("can", 0.05, good.box_xyxy),  # low score
+        Detection("can", math.nan, good.box_xyxy),
+        Detection("can", 0.9, good.box_xyxy, np.ones((3, 3), bool)),  # mask of the wrong shape
+        Detection("can", 0.9, (0.0, 0.0, 2.0, 2.0)),  # sky: no valid point
+        Detection("unicorn", 0.9, good.box_xyxy),
+        "not a detection",
+        Detection(7, 0.9, good.box_xyxy),  # class not a string
+        Detection("can", 0.9, (1.0, 2.0)),  # box of the wrong length
+    ]
+    sky = replace(
+        fr, depth=np.where(np.arange(h)[:, None] < 5, np.nan, fr.depth).astype(np.float32)
+    )
+    res = Perception(ListDetector(dets), classes={"can"}).process(sky, _knowledge())
+    assert res.dropped == {
+        "box_outside": 2,
+        "bad_box": 4,
+        "low_score": 2,
+        "bad_mask": 1,
+        "no_valid_points": 1,
+        "unknown_class": 1,
+        "bad_detection": 2,
+    }
+    assert [o.detection_index for o in res.observations] == [0, 3]
+    for o in res.observations:
+        assert math.dist(o.position, (5.0, 4.2)) < 0.1
+
+
+def test_detector_error_is_counted_not_raised():
+    res = Perception(FailingDetector()).process(_frame(), _knowledge())
+    assert res.dropped == {"detector_error": 1} and res.detections == ()
+
+
+def test_dropped_frame_and_empty_frame():
+    fr = _frame()
+    dropped = SensorFrame(t=1.0, pose=fr.pose, intrinsics=K, dropped=True)
+    res = Perception(SimDetector()).process(dropped, kn := _knowledge())
+    assert res.detections == () and res.dropped == {} and kn.version == 0
+    empty = render_frame(SyntheticScene(), K, fr.camera_pose)
+    res = Perception(SimDetector()).process(empty, kn)
+    assert res.observations == () and res.dropped == {}
