@@ -229,6 +229,10 @@ def compile_world(
     spec.visual.global_.offwidth = width
     spec.visual.global_.offheight = height
     spec.visual.quality.offsamples = 0
+    # Coarser tessellation of capsules and spheres (default 28 slices, 16 stacks): software
+    # rasterisers spend most of a small frame on triangles.
+    spec.visual.quality.numslices = 12
+    spec.visual.quality.numstacks = 6
     spec.visual.global_.ipd = 0.0
     spec.visual.headlight.ambient = [0.45, 0.45, 0.45]
     spec.visual.headlight.diffuse = [0.35, 0.35, 0.35]
@@ -253,7 +257,9 @@ def compile_world(
     floor = wb.add_geom()
     floor.name = "floor"
     floor.type = mujoco.mjtGeom.mjGEOM_PLANE
-    floor.size = [w / 2.0 + 5.0, h / 2.0 + 5.0, 0.1]
+    # The third size is the spacing of the grid the plane is drawn with [m]: a fine grid costs
+    # hundreds of thousands of triangles per frame.
+    floor.size = [w / 2.0 + 5.0, h / 2.0 + 5.0, 2.0]
     floor.pos = [w / 2.0, h / 2.0, 0.0]
     floor.rgba = list(FLOOR_RGBA)
 

@@ -244,30 +244,39 @@ class Renderer:
         key = (n, *(int(scene.geoms[k].objid) for k in (0, n // 2, n - 1) if n))
         if key != self._lut_key:
             geom_object = self.world.compiled.geom_object
-            lut = np.full(max(n + 2, 2), NO_OBJECT, dtype=np.int32)
+            lut = np.full(1 << 16, NO_OBJECT, dtype=np.int32)
             for k in range(n):
                 g = scene.geoms[k]
-                if g.objtype == mujoco.mjtObj.mjOBJ_GEOM and 0 <= g.objid < len(geom_object):
+                if (g.objtype == mujoco.mjtObj.mjOBJ_GEOM and 0 <= g.objid < len(geom_object)
+                        and g.segid + 1 < len(lut)):
                     lut[g.segid + 1] = geom_object[g.objid]
             self._lut, self._lut_key = lut, key
         flipped = color[::-1]
-        ids = flipped[:, :, 0].astype(np.int32)
-        if n >= 255:
-            ids |= flipped[:, :, 1].astype(np.int32) << 8
-        np.clip(ids, 0, len(self._lut) - 1, out=ids)
+        if n < 255:  # segment ids fit the red channel
+            return self._lut[flipped[:, :, 0]]
+        ids = flipped[:, :, 0].astype(np.uint16)
+        ids |= flipped[:, :, 1].astype(np.uint16) << 8
         return self._lut[ids]
 
     def _depth(self, zbuf: NDArray[np.float32], ortho: bool,
                range_m: float | None) -> NDArray[np.float32]:
-        near = float(self.world.model.vis.map.znear * self.world.model.stat.extent)
-        far = float(self.world.model.vis.map.zfar * self.world.model.stat.extent)
-        z = zbuf[::-1].astype(np.float64)
+        model = self.world.model
+        near = float(model.vis.map.znear * model.stat.extent)
+        far = float(model.vis.map.zfar * model.stat.extent)
+        limit = far if range_m is None else min(far, float(range_m))
+        z = zbuf[::-1]
+        d = np.empty(z.shape, dtype=np.float32)
         # Window depth read with mjDEPTH_ZERONEAR: z = 0 at the near plane, 1 at the far plane.
         if ortho:
-            d = near + z * (far - near)
+            np.multiply(z, np.float32(far - near), out=d)
+            d += np.float32(near)
+            z_limit = (limit - near) / (far - near)
         else:
             # Perspective: z = (1/n − 1/d) / (1/n − 1/f), so d = n·f / (f − z·(f − n)).
-            d = near * far / (far - z * (far - near))
-        limit = far if range_m is None else min(far, range_m)
-        d[(z >= 1.0) | (d > limit) | (d >= far * (1 - 1e-6))] = np.nan
-        return d.astype(np.float32)
+            np.multiply(z, np.float32(-(far - near)), out=d)
+            d += np.float32(far)
+            np.divide(np.float32(near * far), d, out=d)
+            z_limit = (1.0 / near - 1.0 / limit) / (1.0 / near - 1.0 / far)
+        # No hit leaves z = 1 (the far plane); beyond the range is invalid too.
+        d[z >= np.float32(min(z_limit, 1.0 - 1e-7))] = np.nan
+        return d
