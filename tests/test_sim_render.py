@@ -44,7 +44,10 @@ def test_bundled_scenario_renders_from_all_views(name: str) -> None:
     world = SimWorld(compile_world(scn, scn.episode(0)))
     cam = scn.robot.camera
     start = Pose2D(*scn.robot.start)
-    with Renderer(world, max(cam.width, 320), max(cam.height, 240)) as r:
+    # Top view fine enough that the thinnest wall is 1.5 pixels wide.
+    thinnest = min((w.thickness for w in scn.map.walls), default=1.0)
+    top_h = min(480, max(160, math.ceil(1.5 * (scn.map.size[1] + 1.0) / thinnest)))
+    with Renderer(world, max(cam.width, 2 * top_h, 320), max(cam.height, top_h, 240)) as r:
         # Robot view: not blank, and the centre column's depth is the distance along the optical
         # axis to the first wall or furniture that the 2-D ray from the camera meets.
         robot = render_view(r, "robot", start, channels=("rgb", "depth", "segmentation"))
@@ -55,30 +58,43 @@ def test_bundled_scenario_renders_from_all_views(name: str) -> None:
         intr = CameraIntrinsics.from_fov(cam.width, cam.height, cam.fov_deg, cam.range_m)
         row, col = cam.height // 2, cam.width // 2
         off = math.atan2(col + 0.5 - intr.cx, intr.fx)  # pixel centre's angle right of the axis
-        obstacles = unary_union(list(scn.map.obstacles))
-        dist = _ray_distance(obstacles, pose[0, 3], pose[1, 3], start.yaw - off)
+        # What the level centre ray meets: walls and furniture taller than the camera; lower
+        # furniture and stairs may be seen over (or hit), so they only bound the depth.
+        cam_z = pose[2, 3]
+        tall = [w.polygon() for w in scn.map.walls if w.height > cam_z + 0.05]
+        tall += [f.polygon() for f in scn.map.furniture if f.height > cam_z + 0.05]
+        low = [f.polygon() for f in scn.map.furniture if f.height <= cam_z + 0.05]
+        low += [st.shape for st in scn.map.terrain]
+        heading = start.yaw - off
+        dist = _ray_distance(unary_union(tall), pose[0, 3], pose[1, 3], heading)
+        blocked = _ray_distance(unary_union(low), pose[0, 3], pose[1, 3], heading) < dist
         expected = dist * math.cos(off)
+        d = robot.depth[row, col]
         if robot.segmentation[row, col] == NO_OBJECT and expected < cam.range_m - 0.05:
-            assert robot.depth[row, col] == pytest.approx(expected, abs=0.01)
-        elif expected > cam.range_m + 0.05:
-            assert np.isnan(robot.depth[row, col]) or robot.segmentation[row, col] != NO_OBJECT
+            if blocked:
+                assert d <= expected + 0.01
+            else:
+                assert d == pytest.approx(expected, abs=0.01)
+        elif expected > cam.range_m + 0.05 and not blocked:
+            assert np.isnan(d) or robot.segmentation[row, col] != NO_OBJECT
 
         # Top view: walls where the map has them (their tops at wall height), floor elsewhere.
-        top = render_view(r, "top", start, height_px=160, channels=("rgb", "depth"))
+        top = render_view(r, "top", start, height_px=top_h, channels=("rgb", "depth"))
         assert top.rgb is not None and top.depth is not None and top.rgb.std() > 5.0
-        tv = top_view(scn.map, 160)
+        tv = top_view(scn.map, top_h)
+        assert top.depth.shape == (tv.height, tv.width)
         altitude = tv.pose[2, 3]
         checked = 0
         for wall in scn.map.walls:
             for (ax, ay), (bx, by) in wall.segments():
                 mx, my = (ax + bx) / 2.0, (ay + by) / 2.0
                 i, j = tv.pixel_of(mx, my)
-                if wall.thickness < 2.0 * tv.metres_per_pixel:
-                    # thin walls: the wall's pixel is somewhere in the 3×3 around the midpoint
-                    patch = top.depth[max(i - 1, 0):i + 2, max(j - 1, 0):j + 2]
+                # the wall's top is in the 3×3 pixels around the midpoint (a taller wall
+                # crossing there would show instead)
+                patch = top.depth[max(i - 1, 0):i + 2, max(j - 1, 0):j + 2]
+                assert np.nanmin(patch) <= altitude - wall.height + 0.02
+                if wall.height >= max(w.height for w in scn.map.walls):
                     assert np.nanmin(patch) == pytest.approx(altitude - wall.height, abs=0.02)
-                else:
-                    assert top.depth[i, j] == pytest.approx(altitude - wall.height, abs=0.02)
                 checked += 1
         assert checked == sum(len(w.points) - 1 for w in scn.map.walls)
         free = scn.map.checker(0.5)
@@ -103,7 +119,9 @@ def room_renderer():
                  "position": [6.0, 3.0]},
                 {"id": "box_1", "class": "crate", "shape": {"box": [0.6, 0.6, 0.6]},
                  "position": [4.0, 1.2]},
-                {"id": "nurse_1", "class": "nurse", "shape": "person", "position": [7.0, 4.6]}])
+                {"id": "nurse_1", "class": "nurse", "shape": "person", "position": [7.0, 4.6]},
+                {"id": "patient_1", "class": "patient", "shape": "person", "posture": "lying",
+                 "position": [3.0, 4.8]}])
     world = SimWorld(compile_world(scn, scn.episode(0)))
     with Renderer(world, 160, 120) as r:
         yield scn, world, r
@@ -157,10 +175,12 @@ def test_object_centres_project_to_their_segmentation(room_renderer) -> None:
     for i, obj in enumerate(world.objects):
         # Stand 2.5 m away, looking at the object, camera at its centre's height.
         ox, oy, oz = centres[i]
-        for heading in (0.0, 0.7, -0.9):
+        seen = 0
+        for heading in (0.0, 0.7, -0.9, 2.4):
             bx, by = ox - 2.5 * math.cos(heading), oy - 2.5 * math.sin(heading)
             if not scn.map.checker(0.3).point_free(bx, by):
                 continue
+            seen += 1
             mount = CameraMount(0.0, 0.0, oz, 0.0)
             pose, im = _robot_images(scn, r, Pose2D(bx, by, heading), mount=mount)
             uv, z = project(intr, pose, centres[i:i + 1])
@@ -170,6 +190,7 @@ def test_object_centres_project_to_their_segmentation(room_renderer) -> None:
             assert im.segmentation[v, u] == i
             assert classes[i] == obj.cls
             assert im.depth[v, u] < z[0]  # the surface in front of the centre
+        assert seen >= 2
     # Everything that is not an object is NO_OBJECT; no other values appear.
     assert set(np.unique(im.segmentation)) <= {NO_OBJECT, *range(len(world.objects))}
 
