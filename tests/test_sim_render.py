@@ -9,6 +9,7 @@ import sys
 import zlib
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 from shapely.geometry import LineString, Point
@@ -303,3 +304,29 @@ def test_no_headless_backend_is_a_render_error() -> None:
             "try:\n    gl.create_context(8, 8)\nexcept RenderError as e:\n    print('OK', e)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.stdout.startswith("OK") and "EGL or OSMesa" in out.stdout
+
+
+def test_extra_hook_adds_bodies_without_the_kinematic_robot() -> None:
+    scn = room([{"id": "can_1", "class": "can", "shape": {"cylinder": [0.3, 0.9]},
+                 "position": [6.0, 3.0]}])
+
+    def add_block(spec) -> None:  # an "other robot" in front of the camera
+        body = spec.worldbody.add_body()
+        body.name = "other_robot"
+        body.pos = [3.0, 3.0, 0.0]
+        g = body.add_geom()
+        g.name = "other_robot_box"
+        g.type = mujoco.mjtGeom.mjGEOM_BOX
+        g.size = [0.2, 0.2, 0.5]
+        g.pos = [0.0, 0.0, 0.5]
+
+    cw = compile_world(scn, scn.episode(0), robot=None, extra=add_block)
+    assert cw.robot_mocap == -1
+    assert cw.geom_object[cw.model.geom("other_robot_box").id] == NO_OBJECT
+    world = SimWorld(cw)
+    with Renderer(world, 96, 72) as r:
+        pose = camera_pose(2.0, 3.0, 0.0, 0.0, CameraMount(0.0, 0.0, 0.5, 0.0))
+        im = r.render(pose, 96, 72, fovy_deg=60.0, channels=("depth", "segmentation"))
+        assert im.depth is not None and im.segmentation is not None
+        assert im.depth[36, 48] == pytest.approx(3.0 - 0.2 - 2.0, abs=0.01)
+        assert im.segmentation[36, 48] == NO_OBJECT
