@@ -21,9 +21,7 @@ def _no_fall(res):
     assert np.abs(a["rpy"][:, :2]).max() < 0.5
 
 
-@pytest.mark.parametrize(
-    ("gait", "vx", "duration"), [("trot", 0.5, 8.0), ("walk", 0.2, 8.0)]
-)
+@pytest.mark.parametrize(("gait", "vx", "duration"), [("trot", 0.5, 8.0), ("walk", 0.2, 8.0)])
 def test_walks_straight_with_its_gait(gait, vx, duration):
     res = run_walk(WalkConfig(gait=gait, command=(vx, 0.0, 0.0), duration_s=duration))
     _no_fall(res)
@@ -35,8 +33,15 @@ def test_walks_straight_with_its_gait(gait, vx, duration):
     for got, want in zip(m.phase_offsets, g.phase_offsets, strict=True):
         assert phase_distance(got, want) < 0.05
     assert set(s) == {
-        "gait", "command", "duration_s", "falls", "mean_velocity_error_mps", "duty_factor",
-        "phase_offsets", "mpc_solve_ms", "real_time_factor",
+        "gait",
+        "command",
+        "duration_s",
+        "falls",
+        "mean_velocity_error_mps",
+        "duty_factor",
+        "phase_offsets",
+        "mpc_solve_ms",
+        "real_time_factor",
     }
     assert res.sim.controller.qp_failures == 0
     dist = res.arrays()["position"][-1, 0]
@@ -70,7 +75,7 @@ def test_follows_a_curved_path():
     r = 1.2
     ang = np.linspace(-math.pi / 2, 0.4 * math.pi, 40)
     path = [(r * math.cos(t), r + r * math.sin(t)) for t in ang]
-    worst, took = follow_path(sim, path, 0.35, max_time_s=25.0)
+    worst, _ = follow_path(sim, path, 0.35, max_time_s=25.0)
     assert worst < 0.3
     end = sim.sense().pose
     assert math.hypot(end.x - path[-1][0], end.y - path[-1][1]) < 0.3
@@ -130,7 +135,7 @@ def test_lie_down_and_stand_up():
 def test_fall_is_detected_reported_and_the_robot_stands_up():
     sim = A1Sim()
     sim.step(0.5)
-    sim.push((0.0, 900.0, 0.0), 0.12)  # a hard shove sideways
+    sim.push((0.0, 450.0, 0.0), 0.1)  # a hard shove sideways
     sim.step(1.0)
     kinds = [e.kind for e in sim.events]
     assert "fall" in kinds

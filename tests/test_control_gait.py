@@ -3,7 +3,16 @@ import math
 import numpy as np
 import pytest
 
-from vrpc.control.gait import GAITS, LEGS, TROT, WALK, Gait, VelocityLimits, get_gait, phase_distance
+from vrpc.control.gait import (
+    GAITS,
+    LEGS,
+    TROT,
+    WALK,
+    Gait,
+    VelocityLimits,
+    get_gait,
+    phase_distance,
+)
 from vrpc.control.scheduler import GaitScheduler, measure_gait, plan_mismatch
 from vrpc.errors import ControlError
 
@@ -11,7 +20,11 @@ from vrpc.errors import ControlError
 def test_paper_gaits():
     assert LEGS == ("LF", "LH", "RH", "RF")
     assert (TROT.duty_factor, TROT.period_s, TROT.phase_offsets) == (0.5, 0.6, (0.0, 0.5, 0.0, 0.5))
-    assert (WALK.duty_factor, WALK.period_s, WALK.phase_offsets) == (0.75, 1.2, (0.0, 0.75, 0.25, 0.5))
+    assert (WALK.duty_factor, WALK.period_s, WALK.phase_offsets) == (
+        0.75,
+        1.2,
+        (0.0, 0.75, 0.25, 0.5),
+    )
     assert GAITS == {"trot": TROT, "walk": WALK}
     with pytest.raises(ControlError, match="known: trot, walk"):
         get_gait("gallop")

@@ -17,7 +17,9 @@ def test_jacobian_matches_finite_differences():
             for k in range(3):
                 dq = np.zeros(3)
                 dq[k] = h
-                fd[:, k] = (legs.foot_in_body(q + dq, leg) - legs.foot_in_body(q - dq, leg)) / (2 * h)
+                fd[:, k] = (legs.foot_in_body(q + dq, leg) - legs.foot_in_body(q - dq, leg)) / (
+                    2 * h
+                )
             assert np.allclose(j, fd, atol=1e-7)
 
 

@@ -24,7 +24,9 @@ from vrpc.errors import ControlError
 
 M = A1_PARAMS.mass_kg
 I_B = A1_PARAMS.inertia_matrix()
-FEET = np.array([[0.18, 0.13, -0.27], [-0.18, 0.13, -0.27], [-0.18, -0.13, -0.27], [0.18, -0.13, -0.27]])
+FEET = np.array(
+    [[0.18, 0.13, -0.27], [-0.18, 0.13, -0.27], [-0.18, -0.13, -0.27], [0.18, -0.13, -0.27]]
+)
 
 
 def _jac(f, x, h=1e-6):
@@ -52,7 +54,13 @@ def test_linear_model_is_the_jacobian_of_the_rigid_body_model(yaw):
 def test_input_matrix_is_exact_at_any_attitude():
     rng = np.random.default_rng(4)
     for _ in range(5):
-        x = np.r_[rng.uniform(-0.3, 0.3, 3), rng.normal(size=3), rng.normal(size=3), rng.normal(size=3), 9.81]
+        x = np.r_[
+            rng.uniform(-0.3, 0.3, 3),
+            rng.normal(size=3),
+            rng.normal(size=3),
+            rng.normal(size=3),
+            9.81,
+        ]
         u = rng.normal(0, 30, 12)
         _, b = continuous_matrices(x[0:3], FEET, M, I_B)
         jb = _jac(lambda uu, x=x: srb_dynamics(x, uu, FEET, M, I_B), u)
@@ -97,7 +105,9 @@ def test_discrete_model_predicts_the_rigid_body_for_one_step():
 
 def _problem(rng, n=10, contacts=None):
     x0 = np.r_[0.03, -0.02, 0.5, 0.0, 0.0, 0.26, 0.1, -0.1, 0.2, 0.3, 0.05, 0.0, 9.81]
-    x_ref = np.tile(np.r_[0.0, 0.0, 0.5, 0.0, 0.0, 0.27, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 9.81], (n, 1))
+    x_ref = np.tile(
+        np.r_[0.0, 0.0, 0.5, 0.0, 0.0, 0.27, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 9.81], (n, 1)
+    )
     if contacts is None:
         g = GaitScheduler(WALK, phase=float(rng.uniform()))
         contacts = g.schedule(n, 0.03)
@@ -157,7 +167,13 @@ def qp_contacts(qp):
 def test_standing_still_carries_the_weight():
     n = 10
     x0 = np.r_[0.0, 0.0, 0.0, 0.0, 0.0, 0.27, np.zeros(6), 9.81]
-    p = MpcProblem(x0, np.tile(x0, (n, 1)), np.ones((n, 4), dtype=bool), np.repeat(FEET[None], n, 0), np.zeros(n))
+    p = MpcProblem(
+        x0,
+        np.tile(x0, (n, 1)),
+        np.ones((n, 4), dtype=bool),
+        np.repeat(FEET[None], n, 0),
+        np.zeros(n),
+    )
     qp = build_qp(p, MpcConfig(), A1_PARAMS)
     res = make_backend("proxsuite").solve(qp)
     f = qp.forces(res.x)
@@ -182,7 +198,7 @@ def _state(t=0.0):
 def _request(t=0.0):
     g = GaitScheduler(TROT)
     n = 10
-    feet = np.repeat((FEET + [0.0, 0.0, 0.28])[None], n, 0)
+    feet = np.repeat((FEET + np.array([0.0, 0.0, 0.28]))[None], n, 0)
     return PlannerRequest(_state(t), (0.4, 0.0, 0.2), TROT, g.schedule(n, 0.03), 0.03, feet, 0.26)
 
 

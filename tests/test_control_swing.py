@@ -29,9 +29,10 @@ def test_raibert_neutral_point_and_capture_point():
     v = np.array([0.4, 0.0, 0.0])
     p = raibert_foothold(hip, base, v, v, 0.0, 0.1, 0.3, 0.28)
     assert np.allclose(p, hip[:2] + v[:2] * 0.1 + v[:2] * 0.15)
-    faster = raibert_foothold(hip, base, v + [0.2, 0.0, 0.0], v, 0.0, 0.1, 0.3, 0.28)
+    faster = raibert_foothold(hip, base, v + np.array([0.2, 0.0, 0.0]), v, 0.0, 0.1, 0.3, 0.28)
     assert math.isclose(faster[0] - p[0], math.sqrt(0.28 / 9.81) * 0.2, rel_tol=1e-9)
-    capped = raibert_foothold(hip, base, v + [3.0, 0.0, 0.0], v, 0.0, 0.1, 0.3, 0.28, 0.14)
+    fast = v + np.array([3.0, 0.0, 0.0])
+    capped = raibert_foothold(hip, base, fast, v, 0.0, 0.1, 0.3, 0.28, 0.14)
     assert np.linalg.norm(capped - (hip[:2] + v[:2] * 0.1)) <= 0.14 + 1e-12
     turning = raibert_foothold(hip, base, np.zeros(3), np.zeros(3), 1.0, 0.2, 0.3, 0.28)
     assert np.isclose(np.linalg.norm(turning), np.linalg.norm(hip[:2]))  # hip rotated about base

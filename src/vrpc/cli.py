@@ -203,7 +203,8 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     print(
         f"{s['gait']} {s['duration_s']:g} s: falls {s['falls']}, "
         f"velocity error {s['mean_velocity_error_mps']:.3f} m/s, "
-        f"MPC median {s['mpc_solve_ms']['median']:.2f} ms, real-time factor {s['real_time_factor']:.2f}"
+        f"MPC median {s['mpc_solve_ms']['median']:.2f} ms, "
+        f"real-time factor {s['real_time_factor']:.2f}"
     )
     for p in paths:
         print(p)

@@ -52,7 +52,8 @@ class Gait:
         name: Short name (``"trot"``, ``"walk"``).
         duty_factor: Fraction ρ of the period each foot is on the ground, in (0, 1).
         period_s: Gait period T_gait [s].
-        phase_offsets: Touchdown phase of each leg relative to LF, order ``LF, LH, RH, RF``, in [0, 1).
+        phase_offsets: Touchdown phase of each leg relative to LF, order ``LF, LH, RH, RF``,
+            each in [0, 1).
         limits: Velocity command limits of this gait.
         swing_height_m: Apex height of a swing foot above the higher of lift-off and touchdown [m].
     """

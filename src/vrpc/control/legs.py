@@ -33,7 +33,8 @@ class LegGeometry:
     """Geometry and limits of the four legs.
 
     Attributes:
-        hip_offsets: Abduction-axis origin of each leg in the body frame [m], order ``LF, LH, RH, RF``.
+        hip_offsets: Abduction-axis origin of each leg in the body frame [m],
+            order ``LF, LH, RH, RF``.
         abad_offset_m: Unsigned lateral offset from the abduction axis to the thigh [m]
             (positive to the left for left legs, to the right for right legs).
         thigh_m: Thigh length [m].
@@ -85,7 +86,6 @@ class LegGeometry:
         l1, l2, lo = self.thigh_m, self.calf_m, self.side(leg) * self.abad_offset_m
         s2, c2 = math.sin(q2), math.cos(q2)
         s23, c23 = math.sin(q2 + q3), math.cos(q2 + q3)
-        x = -l1 * s2 - l2 * s23
         z = -l1 * c2 - l2 * c23
         c, s = math.cos(q1), math.sin(q1)
         dx2, dz2 = -l1 * c2 - l2 * c23, l1 * s2 + l2 * s23

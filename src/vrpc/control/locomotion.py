@@ -421,14 +421,23 @@ class LocomotionController:
         v = st.base_vel.copy()
         out = np.empty((4, 3))
         for i in range(4):
-            hip = st.base_pos + r @ (legs.hip(i) + np.array([0.0, legs.side(i) * legs.abad_offset_m, 0.0]))
+            hip = st.base_pos + r @ (
+                legs.hip(i) + np.array([0.0, legs.side(i) * legs.abad_offset_m, 0.0])
+            )
             if self.scheduler.contacts()[i]:
                 phase = self.scheduler.leg_phases()[i]
                 t_td = (1.0 - phase) * gait.period_s
             else:
                 t_td = self.scheduler.time_to_touchdown(i)
             xy = raibert_foothold(
-                hip, st.base_pos, v, v_des, wz, t_td, gait.stance_s, height,
+                hip,
+                st.base_pos,
+                v,
+                v_des,
+                wz,
+                t_td,
+                gait.stance_s,
+                height,
                 self.config.swing.max_offset_m,
             )
             xy = safe_foothold(xy, self.terrain, self.config.swing.edge_margin_m)
@@ -523,7 +532,9 @@ class LocomotionController:
         before = self.planner.failures
         plan = self.planner.plan(req)
         if self.planner.failures > before:
-            self.events.append(ControlEvent(st.t, "qp_failure", {"failures": self.planner.failures}))
+            self.events.append(
+                ControlEvent(st.t, "qp_failure", {"failures": self.planner.failures})
+            )
         ms = getattr(plan, "total_ms", None)
         if ms is not None:
             self.mpc_times_ms.append(float(ms))
@@ -538,4 +549,3 @@ __all__ = [
     "LocomotionController",
     "Mode",
 ]
-

@@ -64,7 +64,7 @@ def _mismatch_many(old: Gait, po: float, new: Gait, pn: NDArray[np.float64]) -> 
 
 
 def plan_mismatch(old: Gait, old_phase: float, new: Gait, new_phase: float) -> float:
-    """Total contact-plan mismatch of switching from ``old`` at ``old_phase`` to ``new`` at ``new_phase``.
+    """Contact-plan mismatch of switching from ``old`` at ``old_phase`` to ``new`` at ``new_phase``.
 
     Zero means every leg keeps its contact state and its progress through the current segment;
     a leg that changes state adds its distance from the nearest segment boundary.
@@ -231,7 +231,7 @@ def measure_gait(
         nan = math.nan
         return GaitMeasurement((nan, nan, nan, nan), (nan, nan, nan, nan), 0)
     dt = float(np.median(np.diff(t)))
-    k = max(1, int(round(debounce_s / dt)))
+    k = max(1, round(debounce_s / dt))
     for leg in range(4):  # remove short blips in either direction
         col = c[:, leg]
         i = 0

@@ -11,7 +11,8 @@ the fourth a centripetal term for turning. The offset from the hip is limited to
 The swing path goes from lift-off to the foothold: the horizontal part follows a minimum-jerk
 profile that starts after a short vertical lift; the vertical part leaves the ground quickly
 (cubic ease-out, so the foot does not drag) to an apex of ``max(z_lift, z_touchdown) + h_swing``
-at mid-swing and descends along a minimum-jerk profile that lands with zero velocity. It is tracked by a Cartesian PD mapped to joint torques, ``τ = Jᵀ F``.
+at mid-swing and descends along a minimum-jerk profile that lands with zero velocity. It is
+tracked by a Cartesian PD mapped to joint torques, ``τ = Jᵀ F``.
 """
 
 from __future__ import annotations
@@ -144,9 +145,7 @@ def raibert_foothold(
     hip_td = hip_td + v_des_world[:2] * t_touchdown
     k = math.sqrt(max(height_m, 0.05) / GRAVITY)
     dv = v_world[:2] - v_des_world[:2]
-    centripetal = 0.5 * (height_m / GRAVITY) * np.array(
-        [v_world[1] * wz_des, -v_world[0] * wz_des]
-    )
+    centripetal = 0.5 * (height_m / GRAVITY) * np.array([v_world[1] * wz_des, -v_world[0] * wz_des])
     off = v_des_world[:2] * (stance_s / 2.0) + k * dv + centripetal
     norm = float(np.linalg.norm(off))
     if norm > max_offset_m:

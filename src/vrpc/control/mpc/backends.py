@@ -56,12 +56,13 @@ class ProxsuiteBackend:
 
     Args:
         eps_abs: Absolute tolerance.
-        max_iter: Iteration limit.
+        max_iter: Outer iteration limit.
+        max_iter_in: Inner iteration limit (bounds the time an infeasible problem takes).
     """
 
     name = "proxsuite"
 
-    def __init__(self, eps_abs: float = 1e-5, max_iter: int = 1000) -> None:
+    def __init__(self, eps_abs: float = 1e-5, max_iter: int = 100, max_iter_in: int = 30) -> None:
         try:
             import proxsuite
         except ImportError as exc:  # pragma: no cover - proxsuite is a core dependency
@@ -69,6 +70,7 @@ class ProxsuiteBackend:
         self._px: Any = proxsuite
         self.eps_abs = eps_abs
         self.max_iter = max_iter
+        self.max_iter_in = max_iter_in
         self._cache: dict[tuple[int, int], Any] = {}
 
     def _qp(self, n: int, m: int) -> Any:
@@ -79,6 +81,7 @@ class ProxsuiteBackend:
             qp.settings.eps_abs = self.eps_abs
             qp.settings.eps_rel = 0.0
             qp.settings.max_iter = self.max_iter
+            qp.settings.max_iter_in = self.max_iter_in
             qp.settings.verbose = False
             if len(self._cache) > 64:
                 self._cache.clear()
@@ -93,7 +96,9 @@ class ProxsuiteBackend:
         t0 = time.perf_counter()
         solver = self._qp(qp.n, qp.m)
         solver.settings.initial_guess = (
-            px.InitialGuess.WARM_START if warm_start is not None else px.InitialGuess.NO_INITIAL_GUESS
+            px.InitialGuess.WARM_START
+            if warm_start is not None
+            else px.InitialGuess.NO_INITIAL_GUESS
         )
         solver.init(qp.H, qp.g, None, None, qp.C, qp.l, qp.u)
         if warm_start is not None:
@@ -145,7 +150,7 @@ class OsqpBackend:
             eps_abs=self.eps,
             eps_rel=self.eps,
             max_iter=self.max_iter,
-            polishing=True,
+            polishing=False,
             warm_starting=True,
         )
         if warm_start is not None:

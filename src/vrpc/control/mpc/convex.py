@@ -67,8 +67,14 @@ class MpcSolution:
         return self.build_ms + self.solve_ms
 
 
-def solve(qp: QP, backend: QpBackend, warm_start: FArray | None = None) -> tuple[FArray, bool, str, int, float]:
-    """Solve ``qp`` with ``backend``; returns ``(forces (N, 4, 3), found, status, iterations, ms)``."""
+def solve(
+    qp: QP, backend: QpBackend, warm_start: FArray | None = None
+) -> tuple[FArray, bool, str, int, float]:
+    """Solve ``qp`` with ``backend``.
+
+    Returns:
+        ``(forces (N, 4, 3) [N], found, status, iterations, solve time [ms])``.
+    """
     res = backend.solve(qp, warm_start)
     return qp.forces(res.x), res.found, res.status, res.iterations, res.solve_ms
 
@@ -139,7 +145,7 @@ class ConvexMpc:
         last = self._last
         if last is None:
             return None
-        shift = int(round((t - last.t0) / last.dt_s))
+        shift = round((t - last.t0) / last.dt_s)
         f = last.forces
         if shift > 0:
             f = np.concatenate([f[shift:], np.repeat(f[-1:], min(shift, len(f)), axis=0)])[: len(f)]
@@ -147,13 +153,20 @@ class ConvexMpc:
             return None
         return qp.gather(f)
 
-    def _fallback(self, t: float, contacts: NDArray[np.bool_], status: str, build_ms: float,
-                  solve_ms: float, iterations: int) -> MpcSolution:
+    def _fallback(
+        self,
+        t: float,
+        contacts: NDArray[np.bool_],
+        status: str,
+        build_ms: float,
+        solve_ms: float,
+        iterations: int,
+    ) -> MpcSolution:
         n = self.config.horizon
         last = self._last
         forces = np.zeros((n, 4, 3))
         if last is not None:
-            shift = max(0, int(round((t - last.t0) / last.dt_s)))
+            shift = max(0, round((t - last.t0) / last.dt_s))
             for k in range(n):
                 forces[k] = last.forces[min(k + shift, len(last.forces) - 1)]
         weight = self.params.mass_kg * GRAVITY
@@ -165,8 +178,19 @@ class ConvexMpc:
                     forces[k, leg] = 0.0
                 elif forces[k, leg, 2] <= 0.0 and ns:
                     forces[k, leg] = (0.0, 0.0, weight / ns)
-        return MpcSolution(forces, t, self.config.dt_s, False, True, status, iterations,
-                           build_ms, solve_ms, None, self.backend.name)
+        return MpcSolution(
+            forces,
+            t,
+            self.config.dt_s,
+            False,
+            True,
+            status,
+            iterations,
+            build_ms,
+            solve_ms,
+            None,
+            self.backend.name,
+        )
 
     def plan(self, request: PlannerRequest) -> MpcSolution:
         """Build and solve the MPC for ``request``; on failure reuse the previous plan."""
@@ -187,8 +211,19 @@ class ConvexMpc:
             sol = self._fallback(t, prob.contacts, status, build_ms, solve_ms, iters)
         else:
             x = qp.gather(forces)
-            sol = MpcSolution(forces, t, self.config.dt_s, True, False, status, iters, build_ms,
-                              solve_ms, qp.predict(x), self.backend.name)
+            sol = MpcSolution(
+                forces,
+                t,
+                self.config.dt_s,
+                True,
+                False,
+                status,
+                iters,
+                build_ms,
+                solve_ms,
+                qp.predict(x),
+                self.backend.name,
+            )
         self._last = sol
         return sol
 

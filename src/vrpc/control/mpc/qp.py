@@ -73,7 +73,8 @@ class MpcProblem:
         x0: Current state (13,).
         x_ref: Reference states for steps 1…N, shape (N, 13).
         contacts: Scheduled contact of each leg during each step, shape (N, 4).
-        feet: Foot positions relative to the CoM, world frame, during each step, shape (N, 4, 3) [m].
+        feet: Foot positions relative to the CoM, world frame, during each step,
+            shape (N, 4, 3) [m].
         yaw: Yaw used for each step's model, shape (N,) [rad].
     """
 
@@ -140,9 +141,7 @@ class QP:
         return (self.A_qp @ self.x0 + self.B_qp @ sol).reshape(self.horizon, NX)
 
 
-def condense(
-    problem: MpcProblem, config: MpcConfig, params: RobotParams
-) -> tuple[FArray, FArray]:
+def condense(problem: MpcProblem, config: MpcConfig, params: RobotParams) -> tuple[FArray, FArray]:
     """``(A_qp, B_full)`` with ``X = A_qp x0 + B_full U_full`` over all 12·N force components.
 
     Uses the closed forms of :func:`~vrpc.control.mpc.srb.discretize` applied to

@@ -42,9 +42,7 @@ NU = 12
 FArray = NDArray[np.float64]
 
 
-def srb_dynamics(
-    x: FArray, u: FArray, feet: FArray, mass: float, inertia_body: FArray
-) -> FArray:
+def srb_dynamics(x: FArray, u: FArray, feet: FArray, mass: float, inertia_body: FArray) -> FArray:
     """The exact single-rigid-body time derivative ``ẋ`` (see the module docstring).
 
     Args:
@@ -90,7 +88,7 @@ def continuous_matrices(
 
 
 def discretize(a: FArray, b: FArray, dt: float) -> tuple[FArray, FArray]:
-    """Exact zero-order-hold discretisation of ``ẋ = A x + B u`` for nilpotent ``A`` (``A³ = 0``)."""
+    """Exact zero-order-hold discretisation of ``ẋ = A x + B u`` for ``A`` with ``A³ = 0``."""
     a2 = a @ a
     ad = np.eye(NX) + a * dt + a2 * (dt * dt / 2.0)
     bd = (np.eye(NX) * dt + a * (dt * dt / 2.0) + a2 * (dt**3 / 6.0)) @ b

@@ -111,10 +111,11 @@ def robot_params(
     for i, name in enumerate(JOINT_NAMES):
         data.qpos[model.joint(prefix + name).qposadr[0]] = q_stand[i % 3]
     mujoco.mj_forward(model, data)
-    hips = []
+    hips: list[tuple[float, float, float]] = []
     for leg in UNITREE_LEGS:
         b = model.body(prefix + f"{leg}_hip").id
-        hips.append(tuple(float(v) for v in model.body_pos[b]))
+        bp = model.body_pos[b]
+        hips.append((float(bp[0]), float(bp[1]), float(bp[2])))
     thigh = model.body(prefix + "FL_thigh").id
     calf = model.body(prefix + "FL_calf").id
     foot = model.body(prefix + "FL_foot").id
@@ -177,9 +178,14 @@ def _in_subtree(model: mujoco.MjModel, body: int, root: int) -> bool:
 
 def _torque_limit(model: mujoco.MjModel, joint: int) -> float:
     for a in range(model.nu):
-        if model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT and model.actuator_trnid[a, 0] == joint:
+        if (
+            model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT
+            and model.actuator_trnid[a, 0] == joint
+        ):
             if model.actuator_ctrllimited[a]:
-                return float(max(abs(model.actuator_ctrlrange[a, 0]), abs(model.actuator_ctrlrange[a, 1])))
+                return float(
+                    max(abs(model.actuator_ctrlrange[a, 0]), abs(model.actuator_ctrlrange[a, 1]))
+                )
     return 33.5
 
 

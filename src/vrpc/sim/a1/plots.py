@@ -58,10 +58,15 @@ def plot_walk(result: WalkResult, out_dir: str | Path) -> list[Path]:
         keep = (t >= window[0]) & (t <= window[1])
         for leg in range(4):
             y = 3 - leg
-            ax.broken_barh(_segments(t[keep], planned[keep, leg]), (y - 0.4, 0.3),
-                           facecolors="tab:gray", alpha=0.5)
-            ax.broken_barh(_segments(t[keep], contact[keep, leg]), (y - 0.05, 0.4),
-                           facecolors="tab:blue")
+            ax.broken_barh(
+                _segments(t[keep], planned[keep, leg]),
+                (y - 0.4, 0.3),
+                facecolors="tab:gray",
+                alpha=0.5,
+            )
+            ax.broken_barh(
+                _segments(t[keep], contact[keep, leg]), (y - 0.05, 0.4), facecolors="tab:blue"
+            )
         ax.set_yticks([3, 2, 1, 0], list(LEGS))
         ax.set_xlim(*window)
         ax.grid(alpha=0.3, axis="x")
@@ -75,4 +80,3 @@ def plot_walk(result: WalkResult, out_dir: str | Path) -> list[Path]:
 
 
 __all__ = ["plot_walk"]
-

@@ -161,7 +161,11 @@ class A1Sim:
         self.data.qpos[self._qadr : self._qadr + 3] = (start[0], start[1], max(z, 0.06))
         yaw = start[2]
         self.data.qpos[self._qadr + 3 : self._qadr + 7] = (
-            math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+            math.cos(yaw / 2),
+            0.0,
+            0.0,
+            math.sin(yaw / 2),
+        )
         self.data.qpos[self._jq] = np.tile(q_leg, 4)
         self.data.qvel[:] = 0.0
         mujoco.mj_forward(self.model, self.data)
@@ -178,7 +182,7 @@ class A1Sim:
 
     def step(self, duration_s: float) -> None:
         """Advance physics and control by ``duration_s`` [s] (at least one physics step)."""
-        n = max(1, int(round(duration_s / self.model.opt.timestep)))
+        n = max(1, round(duration_s / self.model.opt.timestep))
         ctx = (
             self._blas.limit(limits=self._blas_threads)
             if self._blas is not None

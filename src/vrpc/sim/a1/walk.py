@@ -112,7 +112,7 @@ class WalkResult:
         if len(t) < 2:
             return math.nan, math.nan
         dt = float(np.median(np.diff(t)))
-        w = max(1, int(round(get_gait(self.config.gait).period_s / dt)))
+        w = max(1, round(get_gait(self.config.gait).period_s / dt))
         kern = np.ones(w) / w
         vs = np.stack([np.convolve(v[:, i], kern, mode="same") for i in range(3)], axis=1)
         keep = (t >= self.config.settle_s) & (t <= t[-1] - w * dt / 2)
@@ -183,8 +183,12 @@ class WalkResult:
             "end": [round(float(v), 4) for v in pos[-1]] if len(pos) else None,
             "min_height_m": round(float(pos[:, 2].min()), 4) if len(pos) else None,
             "max_abs_roll_rad": round(float(np.abs(a["rpy"][:, 0]).max()), 4) if len(pos) else None,
-            "max_abs_pitch_rad": round(float(np.abs(a["rpy"][:, 1]).max()), 4) if len(pos) else None,
-            "events": [{"t": round(e.t, 3), "kind": e.kind, "detail": e.detail} for e in self.sim.events],
+            "max_abs_pitch_rad": round(float(np.abs(a["rpy"][:, 1]).max()), 4)
+            if len(pos)
+            else None,
+            "events": [
+                {"t": round(e.t, 3), "kind": e.kind, "detail": e.detail} for e in self.sim.events
+            ],
             "warnings": self.warnings,
         }
 
@@ -213,7 +217,7 @@ def run_walk(config: WalkConfig, control_period_s: float = 0.05) -> WalkResult:
     gait: GaitName = config.gait
     other: GaitName = "walk" if gait == "trot" else "trot"
     caught: list[str] = []
-    n = max(1, int(round(config.duration_s / control_period_s)))
+    n = max(1, round(config.duration_s / control_period_s))
     wall = 0.0
     with warnings.catch_warnings(record=True) as rec:
         warnings.simplefilter("always")
@@ -289,10 +293,12 @@ def follow_path(
     return worst, sim.time_s - t0
 
 
-
-
 def write_walk_outputs(result: WalkResult, out_dir: str | Path) -> list[Path]:
-    """Write ``summary.json``, ``details.json`` and the plots into ``out_dir``; returns the paths."""
+    """Write ``summary.json``, ``details.json`` and the plots into ``out_dir``.
+
+    Returns:
+        The paths written.
+    """
     import json
 
     from vrpc.sim.a1.plots import plot_walk
