@@ -200,3 +200,30 @@ def test_same_seed_same_frames() -> None:
         np.testing.assert_array_equal(x, y)
     positions = {scn.episode(s).objects[0].start for s in range(12)}
     assert len(positions) > 1  # the seed really decides something
+
+
+def test_pose_noise_is_seeded_and_truth_stays_exact() -> None:
+    cfg = KinematicConfig(faults=FaultConfig(pose_noise_m=0.05, yaw_noise_rad=0.01, seed=3))
+
+    def poses() -> list[tuple[float, float, float]]:
+        with KinematicBase(room(), config=cfg, render=False) as rb:
+            out = []
+            for _ in range(50):
+                f = rb.sense()
+                out.append((f.pose.x - rb.pose.x, f.pose.y - rb.pose.y, f.pose.yaw - rb.pose.yaw))
+                rb.step(0.1)
+            return out
+
+    a = np.array(poses())
+    np.testing.assert_array_equal(a, np.array(poses()))
+    assert 0.02 < a[:, 0].std() < 0.1 and 0.004 < a[:, 2].std() < 0.02
+
+
+def test_min_person_distance_is_tracked() -> None:
+    scn = room([{"id": "walker", "class": "nurse", "shape": "person",
+                 "motion": {"type": "patrol", "waypoints": [[8, 1.0], [8, 5.0]], "speed": 1.0}}],
+               start=(6.5, 3.0, 0.0))
+    with KinematicBase(scn, render=False) as rb:
+        assert rb.min_person_distance_m == math.inf
+        rb.step(8.0)
+        assert rb.min_person_distance_m == pytest.approx(1.5, abs=0.011)

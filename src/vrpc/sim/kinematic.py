@@ -72,10 +72,15 @@ class FaultConfig:
 
     Attributes:
         drop_probability: Probability that a due camera frame is dropped.
+        pose_noise_m: Standard deviation of the Gaussian noise on the reported position [m]
+            (each frame independently; the camera pose stays true).
+        yaw_noise_rad: Standard deviation of the noise on the reported yaw [rad].
         seed: Seed of the fault stream (independent of the episode's seed).
     """
 
     drop_probability: float = 0.0
+    pose_noise_m: float = 0.0
+    yaw_noise_rad: float = 0.0
     seed: int = 0
 
 
@@ -121,6 +126,14 @@ class KinematicBase:
         render: ``False`` skips creating the renderer (frames then carry no images).
         episode: An explicit episode instead of ``scenario.episode(seed)``.
 
+    Attributes:
+        compiled: The compiled world; ``world``: its state and clock (truth: reports, tests).
+        renderer: The camera's renderer, or ``None``.
+        collisions: Contact onsets so far (truth).
+        contacts: Each contact onset (truth).
+        min_person_distance_m: Smallest centre-to-centre distance to a person at any substep
+            so far [m] (truth; ``inf`` before the first step or without people).
+
     Raises:
         RenderError: when ``render`` and no headless OpenGL backend works.
     """
@@ -153,6 +166,7 @@ class KinematicBase:
         self._in_contact = False
         self.collisions = 0
         self.contacts: list[Contact] = []
+        self.min_person_distance_m = math.inf
         self._fault_rng = np.random.default_rng(self.config.faults.seed)
         objs = self.compiled.objects
         self._obj_static = np.array([o.is_static for o in objs], dtype=bool)
@@ -160,6 +174,7 @@ class KinematicBase:
         self._obj_lying = np.array([o.posture == "lying" and isinstance(o.shape, PersonShape)
                                     for o in objs], dtype=bool)
         self._obj_xy = np.array([o.start for o in objs], dtype=float).reshape(-1, 2)
+        self._obj_person = np.array([isinstance(o.shape, PersonShape) for o in objs], dtype=bool)
         self._obj_heading = np.array([o.heading_at(0.0) for o in objs], dtype=float)
         self._place()
 
@@ -215,6 +230,10 @@ class KinematicBase:
             self._v += np.clip(cmd - self._v, -acc, acc)
             touched = self._move(dt)
             self._contact(touched, t)
+            if self._obj_person.any():
+                d = self._obj_xy[self._obj_person] - (self._x, self._y)
+                self.min_person_distance_m = min(self.min_person_distance_m,
+                                                 float(np.hypot(d[:, 0], d[:, 1]).min()))
         self._t = t0 + duration_s
         self.world.set_time(self._t)
         self._place()
@@ -239,8 +258,14 @@ class KinematicBase:
                                           camera="robot")
                 rgb, depth, seg = im.rgb, im.depth, im.segmentation
         bumped, self._bumped = self._bumped, False
+        faults = self.config.faults
+        pose = self.pose
+        if faults.pose_noise_m > 0 or faults.yaw_noise_rad > 0:
+            nx, ny = self._fault_rng.normal(0.0, faults.pose_noise_m, 2)
+            nyaw = self._fault_rng.normal(0.0, faults.yaw_noise_rad)
+            pose = Pose2D(pose.x + float(nx), pose.y + float(ny), _wrap(pose.yaw + float(nyaw)))
         return SensorFrame(
-            t=t, pose=self.pose, intrinsics=self.intrinsics,
+            t=t, pose=pose, intrinsics=self.intrinsics,
             base_height_m=floor + self.config.standing_height_m, velocity=self.velocity,
             camera_pose=pose_cv, rgb=rgb, depth=depth, segmentation=seg,
             segmentation_classes=dict(self.compiled.classes) if seg is not None else None,
