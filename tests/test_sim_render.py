@@ -297,6 +297,23 @@ def test_cli_view_bad_input_exits_2(tmp_path: Path, capsys) -> None:
     assert "cannot write" in capsys.readouterr().err
 
 
+def test_osmesa_renders_or_says_why() -> None:
+    code = ("import os; os.environ['MUJOCO_GL']='osmesa'\n"
+            "from vrpc.errors import RenderError\n"
+            "from vrpc.sim import Renderer, SimWorld, camera_pose, compile_world\n"
+            "from vrpc.world import load_scenario\n"
+            "w = SimWorld(compile_world(load_scenario('hospital')))\n"
+            "try:\n    r = Renderer(w, 64, 48)\nexcept RenderError as e:\n    print('NO', e)\n"
+            "else:\n    im = r.render(camera_pose(2, 8, 0, 0), 64, 48, fovy_deg=60,"
+            " channels=('depth',))\n    print('OK', float(im.depth[24, 32]))\n    r.close()\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    if out.stdout.startswith("OK"):
+        assert float(out.stdout.split()[1]) == pytest.approx(24 - 0.075 - 2.22, abs=0.01)
+    else:
+        assert out.stdout.startswith("NO") and "osmesa" in out.stdout.lower()
+
+
 def test_no_headless_backend_is_a_render_error() -> None:
     code = ("import os; os.environ['MUJOCO_GL']='glfw'\n"
             "from vrpc.errors import RenderError\n"

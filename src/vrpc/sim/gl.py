@@ -14,6 +14,7 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import os
+import sys
 from typing import Any, Literal, Protocol
 
 from vrpc.errors import RenderError
@@ -21,6 +22,7 @@ from vrpc.errors import RenderError
 Backend = Literal["egl", "osmesa"]
 
 _chosen: Backend | None = None
+_configured = False
 _probe_notes: list[str] = []
 
 
@@ -85,16 +87,24 @@ def _osmesa_present() -> bool:
 def configure_environment() -> Backend | None:
     """Pick the backend and set ``MUJOCO_GL`` / ``PYOPENGL_PLATFORM`` if the user did not.
 
+    A user's ``MUJOCO_GL=egl`` or ``osmesa`` is kept when it works. When no headless backend
+    works (or the user's choice cannot), and mujoco is not imported yet, ``MUJOCO_GL`` becomes
+    ``disable`` so that ``import mujoco`` still succeeds (compiling worlds, kinematic robots
+    without cameras); rendering then raises :class:`~vrpc.errors.RenderError` saying why. Other
+    user values (``glfw``, ``glx``: windows) are left alone, and vrpc's renderers refuse them.
+
     Returns:
-        The chosen backend, or ``None`` when neither EGL nor OSMesa is usable (rendering then
-        raises :class:`~vrpc.errors.RenderError`; everything else in :mod:`vrpc.sim` still works).
+        The chosen backend, or ``None`` when none is usable.
     """
-    global _chosen
-    if _chosen is not None:
+    global _chosen, _configured
+    if _configured:
         return _chosen
+    _configured = True
     user = os.environ.get("MUJOCO_GL", "").strip().lower()
-    if user in ("egl", "osmesa"):
-        _chosen = user  # type: ignore[assignment]
+    if user == "egl":
+        _chosen = "egl" if _egl_works() else None
+    elif user == "osmesa":
+        _chosen = "osmesa" if _osmesa_present() else None
     elif user:
         _probe_notes.append(f"MUJOCO_GL={user!r} is not a headless backend (egl, osmesa)")
         return None
@@ -103,6 +113,10 @@ def configure_environment() -> Backend | None:
     elif _osmesa_present():
         _chosen = "osmesa"
     if _chosen is None:
+        if "mujoco" not in sys.modules:
+            if user:
+                _probe_notes.append(f"MUJOCO_GL={user!r} set by the user does not work here")
+            os.environ["MUJOCO_GL"] = "disable"
         return None
     os.environ.setdefault("MUJOCO_GL", _chosen)
     os.environ.setdefault("PYOPENGL_PLATFORM", _chosen)
