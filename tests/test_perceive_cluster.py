@@ -190,3 +190,23 @@ def test_fits_on_exact_shapes():
     assert rect.center == pytest.approx((1.0, 2.0), abs=2e-3)
     ma = min_area_rect(pts)
     assert ma.extents[0] * ma.extents[1] == pytest.approx(0.24, rel=1e-3)
+
+
+def test_scipy_backend_gives_dbscan_clusters():
+    rng = np.random.default_rng(9)
+    pts = np.vstack(
+        [rng.normal(c, 0.04, (150, 3)) for c in ((0, 0, 0), (0.6, 0, 0), (0, 0.7, 0.2))]
+        + [rng.uniform(-1, 2, (30, 3))]
+    )
+    for eps, ms in ((0.05, 4), (0.08, 6), (0.2, 3)):
+        a = dbscan(pts, eps, ms, "sklearn")
+        b = dbscan(pts, eps, ms, "scipy")
+        # identical noise, identical clusters of core points (border points may differ)
+        from sklearn.cluster import DBSCAN
+
+        core = np.zeros(len(pts), bool)
+        core[DBSCAN(eps=eps, min_samples=ms).fit(pts).core_sample_indices_] = True
+        assert np.array_equal(a == -1, b == -1)
+        pairs = set(zip(a[core].tolist(), b[core].tolist(), strict=True))
+        assert len(pairs) == len(set(a[core].tolist())) == len(set(b[core].tolist()))
+    assert dbscan(np.zeros((0, 3)), 0.1, 3, "scipy").shape == (0,)
