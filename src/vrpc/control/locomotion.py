@@ -420,6 +420,9 @@ class LocomotionController:
         # horizontal velocity of the trunk, measured
         v = st.base_vel.copy()
         out = np.empty((4, 3))
+        # while a switch is pending, land the feet where the next gait's stance wants them
+        pending = self.scheduler.pending
+        stance_s = pending.stance_s if pending is not None else gait.stance_s
         for i in range(4):
             hip = st.base_pos + r @ (
                 legs.hip(i) + np.array([0.0, legs.side(i) * legs.abad_offset_m, 0.0])
@@ -436,7 +439,7 @@ class LocomotionController:
                 v_des,
                 wz,
                 t_td,
-                gait.stance_s,
+                stance_s,
                 height,
                 self.config.swing.max_offset_m,
             )
@@ -451,6 +454,7 @@ class LocomotionController:
         self._ramp_command(dt)
         switch = self.scheduler.advance(dt)
         if switch is not None:
+            self._next_plan_t = -math.inf  # replan at once with the new contact plan
             self.events.append(
                 ControlEvent(
                     st.t,

@@ -52,9 +52,14 @@ def _mismatch_many(old: Gait, po: float, new: Gait, pn: NDArray[np.float64]) -> 
         sn = ph < rho
         kn = np.where(sn, ph / rho, (ph - rho) / (1.0 - rho))
         if so:
-            # stance stays stance: only the remaining stance time changes (benign);
+            # stance stays stance: the foot's place under the body must agree, i.e. the time
+            # from mid-stance, T_st (k − ½), which is where the foot is relative to its hip in
+            # units of the speed (it lands ½ T_st v ahead of the hip and leaves as far behind);
             # a standing foot told to swing: fine near the end of its stance, at a swing's start
-            cost = np.where(sn, 0.25 * np.abs(ko - kn), 0.5 * (1.0 - ko) + kn)
+            t_o = old.stance_s * (ko - 0.5)
+            t_n = new.stance_s * (kn - 0.5)
+            ss = np.abs(t_o - t_n) / max(old.stance_s, new.stance_s)
+            cost = np.where(sn, ss, 0.5 * (1.0 - ko) + kn)
         else:
             # swing stays swing: the swing path is re-timed; a swinging foot told to be down:
             # fine only near lift-off or touchdown
@@ -80,6 +85,9 @@ class GaitScheduler:
         phase: The starting phase in [0, 1).
         switch_tolerance: Largest plan mismatch (see :func:`plan_mismatch`) accepted for a switch.
         phase_grid: Number of candidate phases of the new gait searched at each step.
+        min_pending_swings: A request waits at least this many swing durations of the old gait
+            before it may take effect, so that the feet landing meanwhile can already be placed
+            for the new gait (see :attr:`pending`).
     """
 
     def __init__(
@@ -88,10 +96,13 @@ class GaitScheduler:
         phase: float = 0.0,
         switch_tolerance: float = 0.3,
         phase_grid: int = 240,
+        min_pending_swings: float = 1.0,
     ) -> None:
         self._gait = gait
         self._phase = phase % 1.0
         self._pending: Gait | None = None
+        self._pending_since = 0.0
+        self.min_pending_swings = min_pending_swings
         self._t = 0.0
         self.switch_tolerance = switch_tolerance
         self._grid = np.arange(phase_grid) / phase_grid
@@ -118,7 +129,11 @@ class GaitScheduler:
 
     def request(self, gait: Gait) -> None:
         """Ask to switch to ``gait`` at the next safe phase (no-op for the gait in use)."""
-        self._pending = None if gait == self._gait else gait
+        if gait == self._gait:
+            self._pending = None
+        elif gait != self._pending:
+            self._pending = gait
+            self._pending_since = self._t
 
     def reset(self, gait: Gait | None = None, phase: float = 0.0) -> None:
         """Restart the clock at ``phase``, optionally with another gait, dropping any request."""
@@ -140,6 +155,8 @@ class GaitScheduler:
         if self._pending is None:
             return None
         new = self._pending
+        if self._t - self._pending_since < self.min_pending_swings * self._gait.swing_s:
+            return None
         entry, cost = self.best_entry_phase(new)
         if cost > self.switch_tolerance:
             return None
