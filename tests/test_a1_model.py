@@ -4,6 +4,7 @@ import pytest
 
 from vrpc.control.legs import A1_PARAMS
 from vrpc.errors import SimulationError
+from vrpc.robot import Twist
 from vrpc.sim.a1 import JOINT_NAMES, A1Sim, a1_model, a1_spec, attach_a1, robot_params
 from vrpc.sim.a1.model import FOOT_SITES, UNITREE_LEGS
 
@@ -68,3 +69,23 @@ def test_user_mjcf_with_the_same_names(tmp_path):
     bad.write_text(text.replace("FL_hip_joint", "front_left_hip"))
     with pytest.raises(SimulationError, match="FL_hip_joint"):
         a1_spec(bad)
+
+
+def test_drive_an_a1_attached_into_another_world():
+    world = mujoco.MjSpec()
+    world.option.timestep = 0.002
+    world.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.1])
+    world.worldbody.add_geom(
+        name="crate", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[-2, 1, 0.2], size=[0.2, 0.2, 0.2]
+    )
+    attach_a1(world, pos=(0.5, -0.5, 0.4), prefix="a1/")
+    m = world.compile()
+    d = mujoco.MjData(m)
+    sim = A1Sim.in_world(m, d, prefix="a1/", start=(0.5, -0.5, 0.3))
+    assert sim.sense().pose.yaw == pytest.approx(0.3, abs=1e-6)
+    sim.act(Twist(0.3, 0.0, 0.0), "trot")
+    sim.step(2.5)
+    fr = sim.sense()
+    assert not fr.fallen and fr.base_height_m > 0.24
+    moved = np.hypot(fr.pose.x - 0.5, fr.pose.y + 0.5)
+    assert 0.4 < moved < 0.9

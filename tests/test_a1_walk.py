@@ -146,3 +146,22 @@ def test_fall_is_detected_reported_and_the_robot_stands_up():
     assert sim.controller.mode == "locomotion"
     st = sim.state()
     assert st.base_pos[2] > 0.22 and np.abs(st.rpy()[:2]).max() < 0.3
+
+
+def test_cli_walk_writes_summary_and_plots(tmp_path, capsys):
+    import json
+
+    from vrpc.cli import main
+
+    out = tmp_path / "walk"
+    rc = main(["walk", "--gait", "walk", "--vx", "0.5", "--duration", "2", "--out", str(out)])
+    assert rc == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["gait"] == "walk" and s["command"] == [0.5, 0.0, 0.0] and s["falls"] == 0
+    assert set(s["duty_factor"]) == {"LF", "LH", "RH", "RF"}
+    assert (out / "velocity.png").stat().st_size > 1000
+    assert (out / "contacts.png").stat().st_size > 1000
+    err = capsys.readouterr().err
+    assert "clamped" in err  # 0.5 m/s is beyond the walk's limit
+    assert main(["walk", "--duration", "-1", "--out", str(out)]) == 2
+    assert "vrpc: error:" in capsys.readouterr().err

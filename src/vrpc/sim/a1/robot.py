@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from vrpc.control.locomotion import ControlEvent, LocomotionConfig, LocomotionController
 from vrpc.control.planner import RobotState
 from vrpc.control.rotation import matrix_to_euler_zyx
+from vrpc.control.swing import HeightMap, flat_ground
 from vrpc.errors import SimulationError
 from vrpc.robot import CameraIntrinsics, GaitName, Pose2D, SensorFrame, Twist
 from vrpc.sim.a1.model import CAMERA, FOOT_SITES, JOINT_NAMES, TRUNK, UNITREE_LEGS, robot_params
@@ -96,20 +97,98 @@ class A1Sim:
                 raise SimulationError(f"unknown terrain {terrain!r}; known: flat, stairs")
         else:
             ground = terrain
-        self.ground = ground
+        self.ground: Ground | None = ground
         spec = build_world(ground, start=start, timestep_s=timestep_s, mjcf=mjcf)
-        self.model = spec.compile()
-        self.data = mujoco.MjData(self.model)
-        self.params = robot_params(self.model)
+        model = spec.compile()
+        self._setup(
+            model,
+            mujoco.MjData(model),
+            "",
+            ground.height,
+            gait,
+            config,
+            backend,
+            start_lying,
+            intrinsics,
+            blas_threads,
+        )
+        self._place(start, lying=start_lying)
+
+    @classmethod
+    def in_world(
+        cls,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        prefix: str = "",
+        terrain_height: HeightMap | None = None,
+        gait: GaitName = "trot",
+        config: LocomotionConfig | None = None,
+        backend: str = "proxsuite",
+        start_lying: bool = False,
+        intrinsics: CameraIntrinsics | None = None,
+        blas_threads: int | None = 1,
+        start: tuple[float, float, float] | None = None,
+    ) -> A1Sim:
+        """Drive an A1 that is part of another MuJoCo world (attached with :func:`attach_a1`).
+
+        Args:
+            model: The compiled world.
+            data: Its data; :meth:`step` advances the whole world.
+            prefix: The prefix the robot was attached with (e.g. ``"a1/"``).
+            terrain_height: Ground height map for footholds and trunk height; default flat.
+            gait: Starting gait.
+            config: Controller settings.
+            backend: QP backend.
+            start_lying: Start from the folded pose and stand up.
+            intrinsics: Camera intrinsics reported in sensor frames.
+            blas_threads: See :class:`A1Sim`.
+            start: If given, place the robot at ``(x, y, yaw)`` standing (or lying) on the ground.
+        """
+        self = cls.__new__(cls)
+        self.ground = None
+        self._setup(
+            model,
+            data,
+            prefix,
+            terrain_height or flat_ground,
+            gait,
+            config,
+            backend,
+            start_lying,
+            intrinsics,
+            blas_threads,
+        )
+        if start is not None:
+            self._place(start, lying=start_lying)
+        return self
+
+    def _setup(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        prefix: str,
+        height: HeightMap,
+        gait: GaitName,
+        config: LocomotionConfig | None,
+        backend: str,
+        start_lying: bool,
+        intrinsics: CameraIntrinsics | None,
+        blas_threads: int | None,
+    ) -> None:
         from vrpc.control.mpc.convex import ConvexMpc
 
+        self.model = model
+        self.data = data
+        self.prefix = prefix
+        self._height = height
+        self.params = robot_params(model, prefix=prefix)
         cfg = config or LocomotionConfig()
         planner = ConvexMpc(self.params, cfg.mpc, backend=backend)
         self.controller = LocomotionController(
             self.params,
             cfg,
             planner=planner,
-            terrain=ground.height,
+            terrain=height,
             gait=gait,
             mode="stand_up" if start_lying else "locomotion",
         )
@@ -118,7 +197,6 @@ class A1Sim:
         self.log = WalkLog()
         self.events: list[ControlEvent] = []
         self._index()
-        self._place(start, lying=start_lying)
         self.steps_taken = 0
         self._blas_threads = blas_threads
         self._blas: Any = None
@@ -132,32 +210,33 @@ class A1Sim:
 
     # ------------------------------------------------------------------ setup
     def _index(self) -> None:
-        m = self.model
-        self._trunk = m.body(TRUNK).id
+        m, px = self.model, self.prefix
+        self._trunk = m.body(px + TRUNK).id
         root = int(m.body_jntadr[self._trunk])
         self._qadr = int(m.jnt_qposadr[root])
         self._vadr = int(m.jnt_dofadr[root])
-        self._jq = np.array([m.joint(n).qposadr[0] for n in JOINT_NAMES])
-        self._jv = np.array([m.joint(n).dofadr[0] for n in JOINT_NAMES])
+        joints = [m.joint(px + n) for n in JOINT_NAMES]
+        self._jq = np.array([j.qposadr[0] for j in joints])
+        self._jv = np.array([j.dofadr[0] for j in joints])
         self._act = np.full(12, -1)
+        ids = [j.id for j in joints]
         for a in range(m.nu):
             if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT:
                 jid = int(m.actuator_trnid[a, 0])
-                for i, n in enumerate(JOINT_NAMES):
-                    if m.joint(n).id == jid:
-                        self._act[i] = a
+                if jid in ids:
+                    self._act[ids.index(jid)] = a
         self._foot_geoms: list[set[int]] = []
         for leg in UNITREE_LEGS:
-            body = m.body(f"{leg}_foot").id
+            body = m.body(f"{px}{leg}_foot").id
             self._foot_geoms.append({g for g in range(m.ngeom) if m.geom_bodyid[g] == body})
-        self._feet_site = [m.site(s).id for s in FOOT_SITES]
-        self._cam = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, CAMERA))
+        self._feet_site = [m.site(px + s).id for s in FOOT_SITES]
+        self._cam = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, px + CAMERA))
 
     def _place(self, start: tuple[float, float, float], lying: bool) -> None:
         p = self.params
         q_leg = np.asarray(p.q_lie if lying else p.q_stand, dtype=float)
         foot_z = min(float(p.legs.foot_in_body(q_leg, i)[2]) for i in range(4))
-        z = self.ground.height(start[0], start[1]) - foot_z + p.legs.foot_radius_m + 0.002
+        z = self._height(start[0], start[1]) - foot_z + p.legs.foot_radius_m + 0.002
         self.data.qpos[self._qadr : self._qadr + 3] = (start[0], start[1], max(z, 0.06))
         yaw = start[2]
         self.data.qpos[self._qadr + 3 : self._qadr + 7] = (
@@ -167,7 +246,8 @@ class A1Sim:
             math.sin(yaw / 2),
         )
         self.data.qpos[self._jq] = np.tile(q_leg, 4)
-        self.data.qvel[:] = 0.0
+        self.data.qvel[self._vadr : self._vadr + 6] = 0.0
+        self.data.qvel[self._jv] = 0.0
         mujoco.mj_forward(self.model, self.data)
 
     # ------------------------------------------------------------------ Robot protocol
