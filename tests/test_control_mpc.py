@@ -51,6 +51,33 @@ def test_linear_model_is_the_jacobian_of_the_rigid_body_model(yaw):
     assert np.allclose(b, jb, atol=1e-6)
 
 
+def _flow(x, u, dt, n=200):
+    """The rigid-body state after ``dt`` with constant forces (RK4 of the nonlinear model)."""
+    h = dt / n
+    for _ in range(n):
+        k1 = srb_dynamics(x, u, FEET, M, I_B)
+        k2 = srb_dynamics(x + h / 2 * k1, u, FEET, M, I_B)
+        k3 = srb_dynamics(x + h / 2 * k2, u, FEET, M, I_B)
+        k4 = srb_dynamics(x + h * k3, u, FEET, M, I_B)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x
+
+
+@pytest.mark.parametrize("yaw", [0.0, 1.1])
+def test_discrete_model_matches_finite_differences_of_the_rigid_body_flow(yaw):
+    # A_d = ∂x(Δt)/∂x(0) and B_d = ∂x(Δt)/∂u of the nonlinear rigid body, at the point the
+    # convex model linearises about (level, not rotating, forces with zero net torque).
+    dt = 0.03
+    x = np.r_[0.0, 0.0, yaw, 0.1, 0.2, 0.27, 0.0, 0.0, 0.0, 0.3, -0.1, 0.0, 9.81]
+    u = np.tile([0.0, 0.0, M * 9.81 / 4], 4)
+    a, b = continuous_matrices(x[0:3], FEET, M, I_B)
+    ad, bd = discretize(a, b, dt)
+    ja = _jac(lambda xx: _flow(xx, u, dt, 40), x, h=1e-5)
+    jb = _jac(lambda uu: _flow(x, uu, dt, 40), u, h=1e-3)
+    assert np.allclose(ad, ja, atol=1e-6)
+    assert np.allclose(bd, jb, atol=1e-6)
+
+
 def test_input_matrix_is_exact_at_any_attitude():
     rng = np.random.default_rng(4)
     for _ in range(5):
