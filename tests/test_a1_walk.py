@@ -165,3 +165,17 @@ def test_cli_walk_writes_summary_and_plots(tmp_path, capsys):
     assert "clamped" in err  # 0.5 m/s is beyond the walk's limit
     assert main(["walk", "--duration", "-1", "--out", str(out)]) == 2
     assert "vrpc: error:" in capsys.readouterr().err
+
+
+def test_failed_solves_fall_back_and_are_counted_in_the_loop():
+    from vrpc.control.locomotion import LocomotionConfig
+    from vrpc.control.mpc import MpcConfig
+
+    bad = LocomotionConfig(mpc=MpcConfig(fz_min_n=200.0, fz_max_n=100.0))
+    sim = A1Sim(config=bad)
+    sim.step(0.3)
+    c = sim.controller
+    assert c.qp_failures == len(c.mpc_times_ms) > 5
+    assert sum(e.kind == "qp_failure" for e in sim.events) == c.qp_failures
+    # the fallback keeps pushing with the weight shared among the stance feet
+    assert sim.state().base_pos[2] > 0.2

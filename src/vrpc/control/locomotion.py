@@ -166,6 +166,7 @@ class LocomotionController:
         self.events: list[ControlEvent] = []
         self.mpc_times_ms: list[float] = []
         self.needs_righting = False
+        self._recovering = False
         self._mode: Mode = mode
         self._mode_t0: float | None = None
         self._q_from = np.zeros(12)
@@ -200,6 +201,11 @@ class LocomotionController:
     def command(self) -> tuple[float, float, float]:
         """The (clamped) command being tracked, before acceleration limiting."""
         return self._cmd_target
+
+    @property
+    def recovering(self) -> bool:
+        """True from a detected fall until the robot has stood up again."""
+        return self._recovering
 
     @property
     def qp_failures(self) -> int:
@@ -337,6 +343,7 @@ class LocomotionController:
             )
             self._enter("fallen")
             self._mode_t0 = st.t
+            self._recovering = True
         t_in = st.t - (self._mode_t0 if self._mode_t0 is not None else st.t)
         mode = self._mode
         all_down = np.ones(4, dtype=bool)
@@ -361,13 +368,14 @@ class LocomotionController:
             if t_in >= dur + 0.2:
                 if mode == "stand_up":
                     self.events.append(ControlEvent(st.t, "stand_up", {}))
+                    self._recovering = False
                     self._enter("locomotion")
                 else:
                     self.events.append(ControlEvent(st.t, "lie_down", {}))
                     self._enter("lying")
         else:  # lying
             tau = self._joint_pd(st, np.tile(np.asarray(self.params.q_lie), 4))
-            if self.config.recover and any(e.kind == "fall" for e in self.events[-3:]):
+            if self.config.recover and self._recovering:
                 rpy = st.rpy()
                 if abs(rpy[0]) < 0.6 and abs(rpy[1]) < 0.6:
                     self._enter("stand_up")

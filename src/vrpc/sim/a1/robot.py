@@ -283,7 +283,6 @@ class A1Sim:
             cam = np.eye(4)
             cam[:3, :3] = r
             cam[:3, 3] = self.data.cam_xpos[self._cam]
-        mode = self.controller.mode
         name = self.controller.gait.name
         return SensorFrame(
             t=self.time_s,
@@ -293,7 +292,7 @@ class A1Sim:
             velocity=Twist(float(vb[0]), float(vb[1]), float(st.base_omega[2])),
             camera_pose=cam,
             gait="walk" if name == "walk" else "trot",
-            fallen=mode in ("fallen", "lying") and any(e.kind == "fall" for e in self.events[-4:]),
+            fallen=self.controller.recovering,
         )
 
     # ------------------------------------------------------------------ body
