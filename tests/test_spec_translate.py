@@ -264,3 +264,29 @@ def test_never_claim_and_dot() -> None:
 def test_formula_variety_is_real() -> None:
     formulas = _formulas(11, 320)
     assert sum(isinstance(f, And | Or | Binary | Not) for f in formulas) > 150
+
+
+def test_many_propositions_fallback_is_exact() -> None:
+    # 13 propositions: above the letter-level limit, the unreduced automaton is kept.
+    text = (
+        "F e1 & GF(e2 & F e3) & (!e3 U e4) & G !e5 & G(e6 -> F e7) & (!e8 U e9) & F(e10 & e11) "
+        "& G !e12 & GF e13"
+    )
+    f = parse(text)
+    aut = translate(f)
+    aps = sorted(aut.aps)
+    assert len(aps) == 13
+    rng = random.Random(8)
+    accepted = 0
+    for _ in range(150):
+        prefix, cycle = random_lasso(rng, aps)
+        prefix = [x - {"e5", "e12"} for x in prefix]
+        cycle = [x - {"e5", "e12"} for x in cycle]
+        got = aut.accepts(prefix, cycle)
+        assert got == holds(f, prefix, cycle)
+        accepted += got
+    assert accepted > 0
+    ex = aut.with_exclusions([{"e1", "e2", "e3"}])
+    for es in ex.edges.values():
+        for g, _ in es:
+            assert all(len(c.pos & {"e1", "e2", "e3"}) <= 1 for c in g.cubes)

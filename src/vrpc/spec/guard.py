@@ -63,6 +63,8 @@ class Guard:
     def of(cubes: Iterable[Cube]) -> Guard:
         """A guard from cubes, dropping contradictory ones and those that another cube covers."""
         cs = {c for c in cubes if c.pos.isdisjoint(c.neg)}
+        if len(cs) > 64:  # pairwise subsumption would be slow; duplicates are gone already
+            return Guard(frozenset(cs))
         kept = {c for c in cs if not any(d != c and d.pos <= c.pos and d.neg <= c.neg for d in cs)}
         return Guard(frozenset(kept))
 

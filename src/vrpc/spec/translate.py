@@ -83,6 +83,9 @@ class Node:
         return f"({self.kids[0]!r} {self.op} {self.kids[1]!r})"
 
 
+_DOMINATION_LIMIT = 64
+"""Edge domination is checked pairwise among at most this many edges to one state."""
+
 # An expansion edge: (positive literal mask, negative literal mask, next state, promises).
 Edge = tuple[int, int, Node, frozenset[Node]]
 
@@ -421,8 +424,8 @@ class Builder:
                 groups.setdefault(e[2], []).append(e)
         kept: list[Edge] = []
         for es in groups.values():
-            if len(es) == 1:
-                kept.append(es[0])
+            if len(es) == 1 or len(es) > _DOMINATION_LIMIT:
+                kept.extend(es)
                 continue
             for i, (p, n, x, q) in enumerate(es):
                 if not any(
