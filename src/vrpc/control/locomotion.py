@@ -501,8 +501,11 @@ class LocomotionController:
             else:
                 end = footholds[i].copy()
                 end[2] -= sw.touchdown_depth_m
+                apex = gait.swing_height_m  # per gait, plus a margin over a step edge
+                if abs(float(end[2] - self._swing_start[i][2])) > 0.01:
+                    apex += sw.step_clearance_m
                 traj = SwingTrajectory(
-                    self._swing_start[i], end, gait.swing_height_m, gait.swing_s, sw.lift_fraction
+                    self._swing_start[i], end, apex, gait.swing_s, sw.lift_fraction
                 )
                 p_des, v_des = traj.at(progress[i] * gait.swing_s)
                 force = sw.kp * (p_des - pos[i]) + sw.kd * (v_des - vel[i])

@@ -63,6 +63,7 @@ class SwingConfig:
         lift_fraction: Fraction of the swing spent lifting before moving horizontally.
         touchdown_depth_m: The path ends this far below the ground, so that the foot lands [m].
         edge_margin_m: Footholds keep at least this distance from a step edge [m].
+        step_clearance_m: Extra apex height when the swing goes up or down a step [m].
     """
 
     kp: float = 600.0
@@ -71,6 +72,7 @@ class SwingConfig:
     lift_fraction: float = 0.15
     touchdown_depth_m: float = 0.0
     edge_margin_m: float = 0.045
+    step_clearance_m: float = 0.03
 
 
 @dataclass(frozen=True, eq=False)
