@@ -66,6 +66,9 @@ class NavConfig:
         turn_in_place_rad: Heading error above which the robot turns before moving [rad].
         max_yaw_rate: Largest commanded yaw rate [rad/s].
         replan_deviation_m: Distance from the path that triggers a replan [m].
+        margin_m: Extra inflation beyond the robot's radius, so that path following's corner
+            cutting never touches an obstacle [m].
+        depth_memory_s: How long a cell seen occupied in depth stays an obstacle [s].
     """
 
     resolution_m: float = 0.15
@@ -79,6 +82,8 @@ class NavConfig:
     turn_in_place_rad: float = 1.0
     max_yaw_rate: float = 1.5
     replan_deviation_m: float = 0.6
+    margin_m: float = 0.12
+    depth_memory_s: float = 1.5
 
 
 @dataclass(frozen=True)
@@ -116,13 +121,14 @@ class GridMap:
         self.xs, self.ys = xs, ys
         self.shape = (len(ys), len(xs))
         gx, gy = np.meshgrid(xs, ys)
-        checker = world_map.checker(radius)
+        checker = world_map.checker(radius + config.margin_m)
         free = checker.points_free(np.column_stack([gx.ravel(), gy.ravel()])).reshape(self.shape)
         self.static_free: NDArray[np.bool_] = free
         clearance = ndimage.distance_transform_edt(free) * self.res
         self.penalty = 1.0 + config.clearance_weight * np.clip(
             1.0 - clearance / max(config.clearance_m, 1e-6), 0.0, 1.0
         )
+        self.static_graph = self.graph(free)
 
     def cell(self, x: float, y: float) -> tuple[int, int]:
         """Row and column of the cell holding ``(x, y)`` (clipped to the grid)."""
@@ -192,8 +198,12 @@ class Navigator:
         self.obstacles: list[DynamicObstacle] = []
         self.forbidden: NDArray[np.bool_] = np.zeros(self.grid.shape, dtype=bool)
         self._free = self.grid.static_free.copy()
-        self._graph = self.grid.graph(self._free)
+        self._graph = self.grid.static_graph
         self._graph_key: tuple[object, ...] = ()
+        self.version = 0
+        self._occupied_t = np.full(self.grid.shape, -np.inf)
+        self._depth_mask = np.zeros(self.grid.shape, dtype=bool)
+        self._disk = _disk(int(math.ceil((radius + self.config.margin_m) / self.grid.res)))
         self.goal: XY | None = None
         self.path: list[XY] = []
         self._path_index = 0
@@ -206,6 +216,25 @@ class Navigator:
         self._rebuild()
         return self._path_blocked()
 
+    def set_seen_points(self, points_xy: NDArray[np.float64], t: float) -> bool:
+        """Obstacle points the camera saw (above the floor, not on the map) at time ``t`` [s].
+
+        Cells holding a point stay obstacles for ``depth_memory_s``; they are inflated by the
+        robot's footprint like the map. Returns whether the current path became blocked.
+        """
+        pts = np.asarray(points_xy, dtype=float).reshape(-1, 2)
+        if len(pts):
+            j = np.clip((pts[:, 0] / self.grid.res).astype(int), 0, self.grid.shape[1] - 1)
+            i = np.clip((pts[:, 1] / self.grid.res).astype(int), 0, self.grid.shape[0] - 1)
+            self._occupied_t[i, j] = t
+        occ = (t - self._occupied_t) <= self.config.depth_memory_s
+        mask = ndimage.binary_dilation(occ, structure=self._disk) if occ.any() else occ
+        if not np.array_equal(mask, self._depth_mask):
+            self._depth_mask = mask
+            self._graph_key = ()
+            self._rebuild()
+        return self._path_blocked()
+
     def set_forbidden(self, mask: NDArray[np.bool_]) -> None:
         """Cells the task forbids entering (e.g. regions under ``G !r``)."""
         if mask.shape != self.grid.shape:
@@ -216,11 +245,13 @@ class Navigator:
 
     def _rebuild(self) -> None:
         key = (tuple((round(o.position[0], 1), round(o.position[1], 1), round(o.radius, 2))
-                     for o in self.obstacles), self.forbidden.tobytes())
+                     for o in self.obstacles), self.forbidden.tobytes(),
+               self._depth_mask.tobytes())
         if key == self._graph_key:
             return
         self._graph_key = key
-        free = self.grid.static_free & ~self.forbidden
+        self.version += 1
+        free = self.grid.static_free & ~self.forbidden & ~self._depth_mask
         for o in self.obstacles:
             free &= ~self._disc_mask(o.position, o.radius + self.radius)
         self._free = free
@@ -241,22 +272,30 @@ class Navigator:
         return False
 
     # -- queries
-    def distances_from(self, x: float, y: float) -> NDArray[np.float64]:
+    def distances_from(self, x: float, y: float, static: bool = False) -> NDArray[np.float64]:
         """Path length [m, clearance-weighted] from ``(x, y)`` to every cell (``inf``: no path).
 
         The result has the grid's shape; look a point up with :meth:`distance_at`.
+
+        Args:
+            x: Start [m].
+            y: Start [m].
+            static: Use the map alone, without dynamic obstacles and forbidden cells.
         """
-        start = self.grid.nearest_free(self._free, x, y)
+        free = self.grid.static_free if static else self._free
+        start = self.grid.nearest_free(free, x, y)
         if start is None:
             return np.full(self.grid.shape, np.inf)
         i, j = start
-        d = dijkstra(self._graph, directed=False, indices=i * self.grid.shape[1] + j)
+        graph = self.grid.static_graph if static else self._graph
+        d = dijkstra(graph, directed=False, indices=i * self.grid.shape[1] + j)
         return np.asarray(d).reshape(self.grid.shape)
 
     def distance_at(self, field: NDArray[np.float64], x: float, y: float,
-                    tolerance_m: float = 1.0) -> float:
+                    tolerance_m: float = 1.0, static: bool = False) -> float:
         """Value of a distance field at the free cell nearest ``(x, y)`` (within tolerance)."""
-        c = self.grid.nearest_free(self._free, x, y, tolerance_m)
+        c = self.grid.nearest_free(self.grid.static_free if static else self._free, x, y,
+                                   tolerance_m)
         if c is None:
             return math.inf
         return float(field[c])
@@ -329,6 +368,11 @@ class Navigator:
             out.append(pts[j])
             i = j
         return out
+
+    def reset_path(self) -> None:
+        """Forget the current path (the next command replans)."""
+        self.path = []
+        self._path_index = 0
 
     # -- following
     def command(self, pose: Pose2D, goal: XY, t: float, speed_limit: float,
@@ -412,6 +456,11 @@ class Navigator:
             need -= d
             cur = seg_end
         return path[-1], remaining
+
+
+def _disk(r: int) -> NDArray[np.bool_]:
+    y, x = np.mgrid[-r:r + 1, -r:r + 1]
+    return np.asarray(x * x + y * y <= r * r + r)
 
 
 def _project(p: XY, a: XY, b: XY) -> XY:

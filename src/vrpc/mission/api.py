@@ -1,0 +1,224 @@
+"""One call to run a whole mission on a bundled or user scenario: :func:`run_scenario`.
+
+It plans offline (TL-RRT* on the prior map), builds the simulated robot and its camera, the
+perception pipeline with the simulated detector, the executive, navigator and gait policy, runs the
+loop, and writes the outputs (``summary.json``, ``trajectory.png``, ``nba_timeline.png``,
+``events.jsonl``, ``log.mcap``, and with ``video`` an MP4).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from vrpc.errors import VrpcError
+from vrpc.mission.runner import (
+    MissionRunner,
+    RunConfig,
+    RunRecord,
+    make_executive,
+    prior_knowledge,
+    summary_dict,
+)
+from vrpc.plan.reactive import ExecutiveName
+from vrpc.world.geometry import XY
+from vrpc.world.knowledge import Knowledge
+from vrpc.world.scenario import CameraSpec, RobotSpec, Scenario, load_scenario
+
+RobotName = Literal["kinematic", "a1"]
+
+
+@dataclass(frozen=True)
+class MissionResult:
+    """What :func:`run_scenario` returns.
+
+    Attributes:
+        summary: The ``summary.json`` object.
+        record: The full record of the run.
+        files: Output name → path (empty when no ``out_dir``).
+    """
+
+    summary: dict[str, Any]
+    record: RunRecord
+    files: dict[str, Path]
+
+
+class _SimReferee:
+    """Truth from the simulator, for measurement only."""
+
+    def __init__(self, robot: Any) -> None:
+        self.robot = robot
+        self.people = [i for i, o in enumerate(robot.compiled.objects)
+                       if type(o.shape).__name__ == "PersonShape"]
+
+    def true_pose(self) -> Any:
+        return self.robot.pose
+
+    def person_distance(self) -> float:
+        if not self.people:
+            return math.inf
+        truth = self.robot.truth_positions()
+        objs = self.robot.compiled.objects
+        x, y = self.robot.pose.xy
+        return min(math.dist((x, y), truth[objs[i].id]) for i in self.people)
+
+
+def _with_camera(scn: Scenario, camera: tuple[int, int, float] | None) -> Scenario:
+    if camera is None:
+        return scn
+    w, h, hz = camera
+    cam = dataclasses.replace(scn.robot.camera, width=int(w), height=int(h), hz=float(hz))
+    robot = RobotSpec(scn.robot.model, scn.robot.start, scn.robot.radius_m, cam)
+    return dataclasses.replace(scn, robot=robot)
+
+
+def run_scenario(
+    scenario: str | Path | Scenario,
+    *,
+    seed: int = 0,
+    robot: RobotName | None = None,
+    executive: ExecutiveName = "vrpc",
+    out_dir: str | Path | None = None,
+    video: bool = False,
+    max_time_s: float | None = None,
+    camera: tuple[int, int, float] | None = None,
+    omniscient: bool = False,
+    detector_noise: Any = None,
+    camera_drop: float = 0.0,
+    progress: Callable[[float, float], None] | None = None,
+    config: RunConfig | None = None,
+) -> MissionResult:
+    """Plan and run one mission in simulation.
+
+    Args:
+        scenario: A scenario, its file, or a bundled name (``hospital``).
+        seed: Episode seed (object placements, detector noise).
+        robot: ``kinematic`` or ``a1`` (default: the scenario's).
+        executive: ``vrpc``, ``paper``, ``static`` or ``replan``.
+        out_dir: Where to write the outputs; ``None`` writes nothing.
+        video: Also write ``video.mp4`` (needs ``vrpc[video]``).
+        max_time_s: Simulated time limit [s] (default: the scenario's).
+        camera: Override ``(width, height, hz)`` of the camera.
+        omniscient: Also plan on the true object positions and report that path's length as
+            ``omniscient_path_m`` (benchmarks' path ratio).
+        detector_noise: A :class:`vrpc.perceive.SimNoise` (default: perfect detector).
+        camera_drop: Probability that a camera frame is dropped.
+        progress: Called with ``(t, max_t)`` as the run goes.
+        config: Run parameters (executive, navigation, policy); ``executive`` and ``max_time_s``
+            above override it.
+    """
+    from vrpc.perceive import Perception, SimDetector
+    from vrpc.plan import plan_scenario
+
+    scn = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    scn = _with_camera(scn, camera)
+    model: RobotName = robot or scn.robot.model
+    if model != scn.robot.model:
+        scn = scn.with_robot(model)
+    episode = scn.episode(seed)
+    cfg = config or RunConfig()
+    cfg = dataclasses.replace(cfg, executive=executive,
+                              max_time_s=max_time_s if max_time_s is not None
+                              else scn.limits.max_time_s)
+    planned = plan_scenario(scn, seed=seed)
+    knowledge = prior_knowledge(scn.map, [(p.id, p.cls, p.position) for p in episode.prior])
+    body = _make_robot(scn, seed, model, video, camera_drop)
+    classes = sorted(scn.classes)
+    perception = Perception(SimDetector(detector_noise, classes=classes, seed=seed),
+                            classes=classes)
+
+    def replan(state: int, here: XY, view: Knowledge) -> Any:
+        from vrpc.errors import PlanningError
+        from vrpc.plan import plan_from
+
+        try:
+            res = plan_from(planned.labeling, planned.buchi, here, view.beliefs(),
+                            start_states=[state], radius_m=scn.robot.radius_m,
+                            w_prefix=scn.task.w_prefix, w_suffix=scn.task.w_suffix, seed=seed)
+        except PlanningError:
+            return None
+        return res.subtasks
+
+    def factory(nav: Any) -> Any:
+        return make_executive(executive, planned.buchi, planned.labeling, nav, planned.subtasks,
+                              scn.task.cycles, cfg.exec_config,
+                              prefix=planned.plan.prefix_points, suffix=planned.plan.suffix_points,
+                              replan=replan)
+
+    files: dict[str, Path] = {}
+    out = Path(out_dir) if out_dir is not None else None
+    recorder = None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        from vrpc.mission.report import Recorder
+
+        recorder = Recorder(out, scn, body, video=video)
+    runner = MissionRunner(body, scn.map, scn.robot.radius_m, knowledge, perception, factory,
+                           cfg, referee=_SimReferee(body),
+                           on_tick=recorder.on_tick if recorder else None, progress=progress)
+    try:
+        record = runner.run()
+    finally:
+        if recorder is not None:
+            recorder.close()
+        close = getattr(body, "close", None)
+        if close is not None:
+            close()
+    summary = summary_dict(record, scn.name, seed, model, executive)
+    summary["planned_cost"] = round(planned.plan.cost, 3)
+    if omniscient:
+        summary["omniscient_path_m"] = _omniscient_length(scn, seed)
+    if out is not None:
+        from vrpc.mission.report import write_reports
+
+        files = write_reports(out, scn, episode, planned, record, summary)
+        if recorder is not None:
+            files.update(recorder.files)
+    return MissionResult(summary, record, files)
+
+
+def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool,
+                camera_drop: float) -> Any:
+    if model == "kinematic":
+        from vrpc.sim.kinematic import FaultConfig, KinematicBase, KinematicConfig
+
+        channels: tuple[Any, ...] = ("rgb", "depth", "segmentation") if video else (
+            "depth", "segmentation")
+        kcfg = KinematicConfig(channels=channels,
+                               faults=FaultConfig(drop_probability=camera_drop, seed=seed + 7919))
+        return KinematicBase(scn, seed, config=kcfg)
+    try:
+        from vrpc.sim.a1 import A1Robot  # type: ignore[attr-defined]
+    except ImportError as exc:  # pragma: no cover - depends on the legged stack
+        raise VrpcError("the legged A1 robot is not available in this build") from exc
+    return A1Robot(scn, seed, video=video)
+
+
+def _omniscient_length(scn: Scenario, seed: int) -> float:
+    """Length of the plan made on the true object positions (prefix + cycles × suffix) [m]."""
+    from vrpc.plan import plan_scenario
+
+    ep = scn.episode(seed)
+    truth = _scenario_with_prior(scn, {i.id: i.start for i in ep.objects})
+    p = plan_scenario(truth, seed=seed)
+    return round(p.plan.prefix_length + scn.task.cycles * p.plan.suffix_length, 2)
+
+
+def _scenario_with_prior(scn: Scenario, truth: dict[str, XY]) -> Scenario:
+    objs = tuple(dataclasses.replace(o, prior=truth.get(o.id)) for o in scn.objects)
+    return dataclasses.replace(scn, objects=objs)
+
+
+def write_summary(path: Path, summary: dict[str, Any]) -> None:
+    """Write ``summary.json``."""
+    path.write_text(json.dumps(summary, indent=2) + "\n")
+
+
+def default_camera() -> CameraSpec:
+    """The camera block's defaults."""
+    return CameraSpec()

@@ -1,0 +1,220 @@
+"""Outputs of a run: ``summary.json``, ``events.jsonl``, ``trajectory.png``, ``nba_timeline.png``,
+``log.mcap`` and, on request, ``video.mp4``.
+
+:class:`Recorder` writes the streaming outputs (MCAP log, video) tick by tick; :func:`write_reports`
+writes the rest when the run is over. Pictures use matplotlib's Agg backend (no screen needed).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vrpc.errors import DependencyNotInstalled
+from vrpc.mission.mcaplog import McapLog
+from vrpc.mission.runner import MissionRunner, RunRecord
+from vrpc.robot import SensorFrame
+from vrpc.world.scenario import Episode, Scenario
+
+GAIT_COLOURS = {"trot": "#1f77b4", "walk": "#ff7f0e"}
+EVENT_MARKERS = {"gate": ("X", "#d62728"), "greedy": ("*", "#2ca02c"),
+                 "subtask_done": ("o", "#9467bd"), "explore": ("D", "#8c564b"),
+                 "search": ("d", "#8c564b"), "replan": ("P", "#e377c2"),
+                 "gait_switch": ("^", "#7f7f7f"), "collision": ("x", "#000000"),
+                 "unreachable": ("s", "#bcbd22")}
+
+
+class Recorder:
+    """Streams the MCAP log (and the video frames) while the mission runs.
+
+    Args:
+        out: Output folder.
+        scenario: The scenario (for the video's top view).
+        robot: The simulated body (for the video's views), or ``None``.
+        video: Also record ``video.mp4`` (needs ``vrpc[video]``).
+    """
+
+    def __init__(self, out: Path, scenario: Scenario, robot: Any, video: bool = False) -> None:
+        self.out = out
+        self.files: dict[str, Path] = {"log": out / "log.mcap"}
+        self.log = McapLog(self.files["log"])
+        self._n_events = 0
+        self.video = None
+        if video:
+            from vrpc.mission.video import VideoWriter
+
+            self.files["video"] = out / "video.mp4"
+            self.video = VideoWriter(self.files["video"], scenario, robot)
+
+    def on_tick(self, runner: MissionRunner, frame: SensorFrame, decision: Any,
+                perception: Any) -> None:
+        """Log one tick."""
+        t = frame.t
+        self.log.write("/robot/pose", t, {"x": frame.pose.x, "y": frame.pose.y,
+                                          "yaw": frame.pose.yaw, "gait": frame.gait})
+        self.log.write("/mission/state", t, {"nba_state": decision.nba_state,
+                                             "mode": decision.mode, "prop": decision.prop,
+                                             "goal": list(decision.goal) if decision.goal else None})
+        if perception is not None:
+            dets = [{"cls": d.cls, "score": float(d.score),
+                     "box": [float(v) for v in d.box_xyxy]} for d in perception.detections]
+            self.log.write("/perception/detections", t, {"detections": dets})
+            tracks = [_track_json(tr) for tr in perception.tracks]
+            self.log.write("/perception/tracks", t, {"tracks": tracks})
+        events = runner.events.events
+        for e in events[self._n_events:]:
+            self.log.write("/mission/events", e.t, {"kind": e.kind, "detail": e.to_json()["detail"]})
+        self._n_events = len(events)
+        if self.video is not None and frame.rgb is not None:
+            self.video.add(frame, decision, perception)
+
+    def close(self) -> None:
+        """Finish the log and the video."""
+        self.log.close()
+        if self.video is not None:
+            self.video.close()
+
+
+def _track_json(tr: Any) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for name in ("id", "cls", "position", "velocity", "moving", "confirmed", "hits"):
+        if hasattr(tr, name):
+            v = getattr(tr, name)
+            if isinstance(v, tuple | list | np.ndarray):
+                v = [float(x) for x in v]
+            elif isinstance(v, np.generic):
+                v = v.item()
+            out[name] = v
+    return out
+
+
+def write_reports(out: Path, scenario: Scenario, episode: Episode, planned: Any,
+                  record: RunRecord, summary: dict[str, Any]) -> dict[str, Path]:
+    """Write ``summary.json``, ``events.jsonl``, ``trajectory.png`` and ``nba_timeline.png``."""
+    files = {"summary": out / "summary.json", "events": out / "events.jsonl",
+             "trajectory": out / "trajectory.png", "nba_timeline": out / "nba_timeline.png"}
+    files["summary"].write_text(json.dumps(summary, indent=2) + "\n")
+    record.events.write_jsonl(files["events"])
+    draw_trajectory(files["trajectory"], scenario, episode, planned, record, summary)
+    draw_timeline(files["nba_timeline"], record, summary)
+    return files
+
+
+def draw_trajectory(path: Path, scenario: Scenario, episode: Episode, planned: Any,
+                    record: RunRecord, summary: dict[str, Any]) -> None:
+    """Map, regions, true and believed objects, the path coloured by gait, event markers."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+
+    w, h = scenario.map.size
+    fig, ax = plt.subplots(figsize=(min(14.0, 2.0 + 0.5 * w), min(10.0, 1.5 + 0.5 * h)), dpi=110)
+    _draw_map(ax, scenario, episode)
+    if planned is not None:
+        pre = np.asarray(planned.plan.prefix_points)
+        suf = np.asarray(planned.plan.suffix_points)
+        ax.plot(pre[:, 0], pre[:, 1], ":", color="#555555", lw=1.0, label="pre-plan")
+        ax.plot(suf[:, 0], suf[:, 1], ":", color="#555555", lw=1.0)
+    pts = np.array([(s.true_pose or s.pose).xy for s in record.samples])
+    gaits = [s.gait for s in record.samples]
+    if len(pts) > 1:
+        start = 0
+        for k in range(1, len(pts) + 1):
+            if k == len(pts) or gaits[k] != gaits[start]:
+                seg = pts[start:min(k + 1, len(pts))]
+                ax.plot(seg[:, 0], seg[:, 1], "-", color=GAIT_COLOURS.get(gaits[start], "k"),
+                        lw=2.0)
+                start = k
+    for b in record.knowledge.beliefs():
+        ax.plot(*b.position, marker="+", ms=12, mew=2,
+                color="#2ca02c" if b.confirmed else "#aaaaaa")
+    seen_kinds = set()
+    for e in record.events.events:
+        if e.kind not in EVENT_MARKERS:
+            continue
+        k = int(np.searchsorted([s.t for s in record.samples], e.t))
+        k = min(k, len(pts) - 1)
+        if k < 0:
+            continue
+        m, c = EVENT_MARKERS[e.kind]
+        ax.plot(pts[k, 0], pts[k, 1], marker=m, color=c, ms=10, mec="k", mew=0.5, ls="none")
+        seen_kinds.add(e.kind)
+    handles = [Line2D([], [], color=c, lw=2, label=g) for g, c in GAIT_COLOURS.items()]
+    handles += [Line2D([], [], marker=EVENT_MARKERS[k][0], color=EVENT_MARKERS[k][1], ls="none",
+                       mec="k", mew=0.5, label=k) for k in sorted(seen_kinds)]
+    handles.append(Line2D([], [], marker="+", color="#2ca02c", ls="none", ms=10, mew=2,
+                          label="believed (confirmed)"))
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    status = "success" if summary["success"] else "failed"
+    ax.set_title(f"{scenario.name} · {summary['executive']} · seed {summary['seed']} · {status}"
+                 f" · {summary['sim_time_s']:.0f} s · {summary['path_length_m']:.1f} m",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def draw_timeline(path: Path, record: RunRecord, summary: dict[str, Any]) -> None:
+    """The automaton state over time, with subtask completions and gait."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ts = np.array([s.t for s in record.samples])
+    qs = np.array([s.nba_state for s in record.samples])
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 4), dpi=100, sharex=True,
+                                 gridspec_kw={"height_ratios": [3, 1]})
+    a1.step(ts, qs, where="post", color="#1f77b4")
+    acc = set(record.executive.buchi.accepting)
+    for q in sorted(set(qs.tolist())):
+        if q in acc:
+            a1.axhline(q, color="#2ca02c", lw=0.5, ls="--")
+    for r in record.executive.records:
+        a1.axvline(r.done_at_s, color="#9467bd", lw=0.8)
+        a1.text(r.done_at_s, float(qs.max()) + 0.2 if len(qs) else 0.0, r.prop, rotation=90,
+                fontsize=7, va="bottom")
+    for e in record.events.of("gate"):
+        a1.axvline(e.t, color="#d62728", lw=0.8, ls=":")
+    a1.set_ylabel("NBA state")
+    a1.set_title("automaton state (green dashed: accepting; purple: subtask done; red: gate)",
+                 fontsize=9)
+    walk = np.array([s.gait == "walk" for s in record.samples], dtype=float)
+    a2.fill_between(ts, 0, walk, step="post", color="#ff7f0e", alpha=0.6)
+    a2.set_yticks([0, 1], ["trot", "walk"])
+    a2.set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def require_video() -> None:
+    """Raise :class:`DependencyNotInstalled` unless the video extra is installed."""
+    try:
+        import imageio  # noqa: F401
+        import imageio_ffmpeg  # noqa: F401
+    except ImportError as exc:
+        raise DependencyNotInstalled("--video", "video") from exc
+
+
+def fmt_minutes(seconds: float) -> str:
+    """``m:ss``."""
+    return f"{int(seconds // 60)}:{int(math.fmod(seconds, 60)):02d}"
+
+
+def _draw_map(ax: Any, scenario: Scenario, episode: Episode) -> None:
+    try:
+        from vrpc.world.draw import draw_map
+    except ImportError:
+        for g in scenario.map.obstacles:
+            xs, ys = g.exterior.xy
+            ax.fill(xs, ys, color="#444444")
+        ax.set_aspect("equal")
+        return
+    draw_map(ax, scenario, episode)

@@ -1,0 +1,397 @@
+"""The mission loop: sense → perceive → knowledge → executive → navigate → gait → act.
+
+:class:`MissionRunner` drives any :class:`~vrpc.robot.Robot`. The robot's mind (perception, the
+executive, navigation, the gait policy) sees only :class:`~vrpc.robot.SensorFrame` values. A
+:class:`Referee` (in simulation: the simulator's truth) may be given to *measure* the run (true path
+length, distance to people) and to draw truth in the reports; it is never passed to the mind.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from vrpc.control.policy import GaitPolicy, PolicyConfig
+from vrpc.mission.events import Event, EventLog
+from vrpc.plan.navigate import DynamicObstacle, NavConfig, Navigator
+from vrpc.plan.reactive import (
+    ExecConfig,
+    Executive,
+    ExecutiveName,
+    PaperExecutive,
+    ReplanExecutive,
+    ReplanFn,
+    StaticExecutive,
+    SubtaskLike,
+    VrpcExecutive,
+)
+from vrpc.robot import Pose2D, Robot, SensorFrame, Twist
+from vrpc.spec.automaton import Buchi
+from vrpc.world.geometry import XY
+from vrpc.world.knowledge import Knowledge, ObjectBelief
+from vrpc.world.labeling import Labeling
+from vrpc.world.worldmap import WorldMap
+
+PERSON_CLASSES: frozenset[str] = frozenset(
+    {"person", "human", "nurse", "doctor", "patient", "visitor", "people", "pedestrian"}
+)
+"""Classes the mind treats as people (kept clear of, slowed near)."""
+
+
+class PerceptionLike(Protocol):
+    """What the runner needs of :class:`vrpc.perceive.Perception`."""
+
+    def process(self, frame: SensorFrame, knowledge: Knowledge) -> Any: ...
+
+
+class Referee(Protocol):
+    """Measures a simulated run against the truth; never seen by the mind."""
+
+    def true_pose(self) -> Pose2D:
+        """The robot's true pose."""
+        ...
+
+    def person_distance(self) -> float:
+        """Distance from the robot's centre to the nearest person's centre now [m]."""
+        ...
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """How to run a mission.
+
+    Attributes:
+        executive: Which executive decides.
+        control_dt_s: Period of the mind's loop [s].
+        max_time_s: Simulated time limit [s].
+        person_keepout_m: Robot centre to person centre distance the navigator keeps [m].
+        lying_keepout_m: The same for a lying person (centre of the body) [m].
+        obstacle_memory_s: How long a person seen stays an obstacle [s].
+        exec_config: Executive parameters.
+        nav_config: Navigation parameters.
+        policy_config: Gait policy parameters.
+    """
+
+    executive: ExecutiveName = "vrpc"
+    control_dt_s: float = 0.1
+    max_time_s: float = 600.0
+    person_keepout_m: float = 0.7
+    lying_keepout_m: float = 1.4
+    obstacle_memory_s: float = 3.0
+    exec_config: ExecConfig = field(default_factory=ExecConfig)
+    nav_config: NavConfig = field(default_factory=NavConfig)
+    policy_config: PolicyConfig = field(default_factory=PolicyConfig)
+
+
+@dataclass
+class Sample:
+    """One tick of the record: time [s], estimated and true pose, gait, NBA state, mode."""
+
+    t: float
+    pose: Pose2D
+    true_pose: Pose2D | None
+    gait: str
+    nba_state: int
+    mode: str
+    goal: XY | None
+
+
+@dataclass
+class RunRecord:
+    """Everything a run produced, for reports and benchmarks."""
+
+    samples: list[Sample]
+    events: EventLog
+    executive: Executive
+    knowledge: Knowledge
+    success: bool
+    reason: str
+    sim_time_s: float
+    wall_time_s: float
+    decision_ms: list[float]
+    collisions: int
+    falls: int
+    min_person_distance_m: float | None
+    gait_time_s: dict[str, float]
+    stage_ms: dict[str, list[float]]
+    detections: list[tuple[float, list[dict[str, Any]]]] = field(default_factory=list)
+
+    def path_length_m(self, truth: bool = True) -> float:
+        """Length of the path walked [m] (true poses when recorded)."""
+        pts = [(s.true_pose if (truth and s.true_pose) else s.pose).xy for s in self.samples]
+        return float(sum(math.dist(a, b) for a, b in zip(pts[:-1], pts[1:], strict=True)))
+
+
+def make_executive(
+    name: ExecutiveName,
+    buchi: Buchi,
+    labeling: Labeling,
+    navigator: Navigator,
+    subtasks: Sequence[SubtaskLike],
+    cycles: int,
+    config: ExecConfig | None = None,
+    prefix: Sequence[XY] = (),
+    suffix: Sequence[XY] = (),
+    replan: ReplanFn | None = None,
+) -> Executive:
+    """Build an executive by name (``vrpc``, ``paper``, ``static``, ``replan``)."""
+    if name == "vrpc":
+        return VrpcExecutive(buchi, labeling, navigator, subtasks, cycles, config)
+    if name == "paper":
+        return PaperExecutive(buchi, labeling, navigator, subtasks, cycles, config)
+    if name == "static":
+        return StaticExecutive(buchi, labeling, navigator, subtasks, cycles, config,
+                               path_prefix=prefix, path_suffix=suffix)
+    if name == "replan":
+        if replan is None:
+            raise ValueError("the replan executive needs a planner callback")
+        return ReplanExecutive(buchi, labeling, navigator, subtasks, cycles, config, replan=replan)
+    raise ValueError(f"unknown executive {name!r}")
+
+
+class MissionRunner:
+    """Runs one mission on a robot.
+
+    Args:
+        robot: The body (simulated or real).
+        world_map: The map the robot knows.
+        radius_m: Robot footprint radius [m].
+        knowledge: Initial belief (the prior map M).
+        perception: The perception pipeline.
+        executive_factory: Builds the executive from the navigator (so both share it).
+        config: Run parameters.
+        referee: Truth for measurement only (simulation), or ``None``.
+        on_tick: Called after every tick with ``(runner, frame, decision)`` (logs, video).
+        progress: Called with ``(t, max_t)`` every simulated second (progress bars).
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        world_map: WorldMap,
+        radius_m: float,
+        knowledge: Knowledge,
+        perception: PerceptionLike,
+        executive_factory: Callable[[Navigator], Executive],
+        config: RunConfig | None = None,
+        referee: Referee | None = None,
+        on_tick: Callable[[MissionRunner, SensorFrame, Any, Any], None] | None = None,
+        progress: Callable[[float, float], None] | None = None,
+    ) -> None:
+        self.robot = robot
+        self.map = world_map
+        self.config = config or RunConfig()
+        self.knowledge = knowledge
+        self.perception = perception
+        self.nav = Navigator(world_map, radius_m, self.config.nav_config)
+        self.executive = executive_factory(self.nav)
+        self.policy = GaitPolicy(world_map, self.config.policy_config)
+        self.referee = referee
+        self.on_tick = on_tick
+        self.progress = progress
+        self.events = EventLog()
+        self.last_perception: Any = None
+        self._map_clear = world_map.checker(0.15)
+
+    # -- helpers
+    def _people_obstacles(self, t: float) -> list[DynamicObstacle]:
+        cfg = self.config
+        out = []
+        for b in self.knowledge.beliefs():
+            if b.cls not in PERSON_CLASSES or b.source != "seen" or b.last_seen_s is None:
+                continue
+            age = t - b.last_seen_s
+            if age > cfg.obstacle_memory_s and b.moving:
+                continue
+            lying = b.posture == "lying"
+            keep = cfg.lying_keepout_m if lying else cfg.person_keepout_m
+            r = max(0.05, keep - self.nav.radius)
+            out.append(DynamicObstacle(b.position, r, t + cfg.obstacle_memory_s,
+                                       "lying_person" if lying else "person"))
+        return out
+
+    def _object_obstacles(self, t: float) -> list[DynamicObstacle]:
+        """Objects believed to stand on the floor (not people): discs of their size."""
+        out = []
+        for b in self.knowledge.beliefs():
+            if b.cls in PERSON_CLASSES:
+                continue
+            r = 0.5 * max(b.size[0], b.size[1]) if b.size else 0.25
+            out.append(DynamicObstacle(b.position, min(max(r, 0.1), 1.0), t + 1e6, "object"))
+        return out
+
+    def _depth_obstacle_points(self, frame: SensorFrame) -> np.ndarray:
+        """Points the camera sees above the floor, near the robot, where the map has nothing."""
+        from vrpc.perceive.camera import camera_to_map, depth_to_points
+
+        if frame.depth is None or frame.camera_pose is None:
+            return np.zeros((0, 2))
+        stride = max(1, frame.intrinsics.width // 80)
+        pts, _, _ = depth_to_points(frame.depth, frame.intrinsics, stride=stride)
+        if len(pts) == 0:
+            return np.zeros((0, 2))
+        pm = camera_to_map(pts, frame.camera_pose)
+        near = np.hypot(pm[:, 0] - frame.pose.x, pm[:, 1] - frame.pose.y) < 4.0
+        pm = pm[near]
+        floor = np.zeros(len(pm))
+        for st in self.map.terrain:
+            x0, y0, x1, y1 = st.shape.bounds
+            inside = (pm[:, 0] >= x0) & (pm[:, 0] <= x1) & (pm[:, 1] >= y0) & (pm[:, 1] <= y1)
+            if inside.any():
+                floor[inside] = st.heights_at(pm[inside, :2])
+        h = pm[:, 2] - floor
+        xy = pm[(h > 0.12) & (h < 1.6), :2]
+        if len(xy) == 0:
+            return xy
+        return xy[self._map_clear.points_free(xy)]
+
+    def _lying_known(self) -> list[XY]:
+        return [b.position for b in self.knowledge.beliefs()
+                if b.posture == "lying" and not b.moving and b.cls in PERSON_CLASSES]
+
+    # -- the loop
+    def run(self) -> RunRecord:
+        """Run until the task is accepted, fails, or the time limit passes."""
+        cfg = self.config
+        dt = cfg.control_dt_s
+        samples: list[Sample] = []
+        decision_ms: list[float] = []
+        stage_ms: dict[str, list[float]] = {"sense": [], "perceive": [], "decide": [],
+                                            "navigate": [], "step": []}
+        gait_time = {"trot": 0.0, "walk": 0.0}
+        collisions = falls = 0
+        min_person = math.inf
+        wall0 = time.perf_counter()
+        detections: list[tuple[float, list[dict[str, Any]]]] = []
+        next_progress = 1.0
+        was_bumped = False
+        backoff_until = -math.inf
+        decision = None
+        t = self.robot.time_s
+        while True:
+            c0 = time.perf_counter()
+            frame = self.robot.sense()
+            c1 = time.perf_counter()
+            t = frame.t
+            if frame.bumped and not was_bumped:
+                collisions += 1
+                self.events.add(t, "collision", position=[round(v, 2) for v in frame.pose.xy])
+            was_bumped = frame.bumped
+            if frame.fallen:
+                falls += 1
+                self.events.add(t, "fall", position=[round(v, 2) for v in frame.pose.xy])
+            if frame.dropped:
+                self.events.add(t, "camera_dropped")
+            scene = None
+            result = None
+            if frame.depth is not None:
+                try:
+                    result = self.perception.process(frame, self.knowledge)
+                except Exception as exc:  # a faulty detector becomes an event, not a crash
+                    self.events.add(t, "detector_fault", error=f"{type(exc).__name__}: {exc}")
+                if result is not None:
+                    scene = getattr(result, "scene", None)
+                    self.last_perception = result
+                    dets = getattr(result, "detections", ())
+                    if dets:
+                        detections.append((t, [{"cls": d.cls, "score": round(float(d.score), 3),
+                                                "box": [round(float(v), 1) for v in d.box_xyxy]}
+                                               for d in dets]))
+            c2 = time.perf_counter()
+            decision = self.executive.update(t, frame.pose, self.knowledge)
+            c3 = time.perf_counter()
+            decision_ms.append((c3 - c2) * 1e3)
+            for e in decision.events:
+                self.events.extend([Event(e.t, e.kind, dict(e.detail))])
+            if self.referee is not None:
+                min_person = min(min_person, self.referee.person_distance())
+            samples.append(Sample(t, frame.pose, self.referee.true_pose() if self.referee
+                                  else None, frame.gait, decision.nba_state, decision.mode,
+                                  decision.goal))
+            if decision.finished:
+                break
+            if t >= cfg.max_time_s:
+                self.executive.fail(f"time limit of {cfg.max_time_s:g} s reached")
+                break
+            gait = self.policy.update(t, frame.pose, scene, self._lying_known())
+            if gait.switched:
+                self.events.add(t, "gait_switch", gait=gait.gait, reason=gait.reason)
+            people = self._people_obstacles(t)
+            self.nav.set_obstacles(people + self._object_obstacles(t), t)
+            if frame.depth is not None:
+                self.nav.set_seen_points(self._depth_obstacle_points(frame), t)
+            twist = Twist()
+            if frame.bumped:
+                backoff_until = t + 0.6
+                self.nav.reset_path()
+            if t < backoff_until:
+                twist = Twist(-0.2, 0.0, 0.0)  # back away from what we touched, then replan
+            elif decision.mode == "look":
+                twist = Twist(0.0, 0.0, self.executive.config.look_rate)
+            elif decision.goal is not None:
+                status = self.nav.command(frame.pose, decision.goal, t, gait.speed_limit_mps,
+                                          people)
+                if status.unreachable:
+                    for e in self.executive.mark_unreachable(t):
+                        self.events.extend([Event(e.t, e.kind, dict(e.detail))])
+                twist = status.twist
+            c4 = time.perf_counter()
+            self.robot.act(twist, gait.gait)
+            gait_time[gait.gait] = gait_time.get(gait.gait, 0.0) + dt
+            if self.on_tick is not None:
+                self.on_tick(self, frame, decision, result)
+            self.robot.step(dt)
+            c5 = time.perf_counter()
+            for k, a, b in (("sense", c0, c1), ("perceive", c1, c2), ("decide", c2, c3),
+                            ("navigate", c3, c4), ("step", c4, c5)):
+                stage_ms[k].append((b - a) * 1e3)
+            if self.progress is not None and t >= next_progress:
+                self.progress(t, cfg.max_time_s)
+                next_progress = math.floor(t) + 1.0
+        ex = self.executive
+        return RunRecord(
+            samples, self.events, ex, self.knowledge, ex.success, ex.reason, t,
+            time.perf_counter() - wall0, decision_ms, collisions, falls,
+            None if not math.isfinite(min_person) else float(min_person), gait_time, stage_ms,
+            detections,
+        )
+
+
+def summary_dict(record: RunRecord, scenario: str, seed: int, robot: str,
+                 executive: str) -> dict[str, Any]:
+    """The ``summary.json`` object of ``shared/DESIGN.md``."""
+    ex = record.executive
+    dm = np.asarray(record.decision_ms) if record.decision_ms else np.zeros(1)
+    return {
+        "scenario": scenario,
+        "seed": int(seed),
+        "robot": robot,
+        "executive": executive,
+        "success": bool(record.success),
+        "reason": record.reason,
+        "sim_time_s": round(record.sim_time_s, 2),
+        "wall_time_s": round(record.wall_time_s, 2),
+        "path_length_m": round(record.path_length_m(), 2),
+        "collisions": int(record.collisions),
+        "falls": int(record.falls),
+        "min_person_distance_m": (None if record.min_person_distance_m is None
+                                  else round(record.min_person_distance_m, 3)),
+        "subtasks": [{"prop": r.prop, "object_id": r.object_id, "done_at_s": round(r.done_at_s, 2),
+                      "position": [round(r.position[0], 2), round(r.position[1], 2)]}
+                     for r in ex.records],
+        "nba_trace": [{"t": round(t, 2), "state": str(q)} for t, q in ex.nba_trace],
+        "events": [e.to_json() for e in record.events.events if e.kind != "camera_dropped"],
+        "gait_time_s": {k: round(v, 2) for k, v in record.gait_time_s.items()},
+        "decision_ms": {"median": round(float(np.median(dm)), 4),
+                        "max": round(float(np.max(dm)), 3)},
+    }
+
+
+def prior_knowledge(world_map: WorldMap, prior: Sequence[tuple[str, str, XY]]) -> Knowledge:
+    """The robot's initial belief from the prior map's ``(id, class, position)`` entries."""
+    return Knowledge(world_map, [ObjectBelief(i, c, p, "prior", False) for i, c, p in prior])
