@@ -25,7 +25,7 @@ The pipeline:
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 
@@ -494,15 +494,31 @@ class RawBuchi:
     edges: tuple[tuple[tuple[int, int, int], ...], ...]
 
 
-def build_raw(f: Formula, aps: Sequence[str]) -> RawBuchi:
-    """Tableau and degeneralisation: the unreduced state-based Büchi automaton of ``f``."""
+@dataclass(frozen=True)
+class Tableau:
+    """The generalised automaton: states are formulas, edges carry postponed promises.
+
+    Attributes:
+        edges: ``edges[s]`` lists ``(pos mask, neg mask, successor, promises)``; state 0 is initial.
+        comp: Strongly connected component of each state.
+        relevant: Per component, the promises postponed on its internal edges.
+        cyclic: Components with at least one internal edge.
+    """
+
+    edges: tuple[tuple[tuple[int, int, int, frozenset[Node]], ...], ...]
+    comp: tuple[int, ...]
+    relevant: Mapping[int, tuple[Node, ...]]
+    cyclic: frozenset[int]
+
+
+def tableau(f: Formula, aps: Sequence[str]) -> Tableau:
+    """Explore the expansion tableau of ``f`` (letter bit ``i`` is ``aps[i]``)."""
     b = Builder()
     index = {a: i for i, a in enumerate(aps)}
     init = b.nnf(f, index)
-    # Explore the generalised automaton.
     states: list[Node] = [init]
     ids: dict[Node, int] = {init: 0}
-    tedges: list[list[tuple[int, int, int, frozenset[Node]]]] = []
+    tedges: list[tuple[tuple[int, int, int, frozenset[Node]], ...]] = []
     i = 0
     while i < len(states):
         out = []
@@ -512,11 +528,9 @@ def build_raw(f: Formula, aps: Sequence[str]) -> RawBuchi:
                 j = ids[x] = len(states)
                 states.append(x)
             out.append((p, n, j, q))
-        tedges.append(out)
+        tedges.append(tuple(out))
         i += 1
-    ns = len(states)
-    comp = sccs(ns, [[e[2] for e in es] for es in tedges])
-    # Promises that matter in each component: those postponed on its internal edges.
+    comp = sccs(len(states), [[e[2] for e in es] for es in tedges])
     relevant: dict[int, list[Node]] = {}
     cyclic: set[int] = set()
     for s, es in enumerate(tedges):
@@ -527,44 +541,63 @@ def build_raw(f: Formula, aps: Sequence[str]) -> RawBuchi:
                 for pr in q:
                     if pr not in lst:
                         lst.append(pr)
-    for lst in relevant.values():
-        lst.sort(key=lambda nd: nd.uid)
+    return Tableau(
+        tuple(tedges),
+        tuple(comp),
+        {c: tuple(sorted(lst, key=lambda nd: nd.uid)) for c, lst in relevant.items()},
+        frozenset(cyclic),
+    )
+
+
+def degeneralize(tab: Tableau, reverse: bool = False) -> RawBuchi:
+    """Degeneralise per component: a state is (tableau state, level).
+
+    The level counts the component's promises met, in order, since the last accepting visit; the
+    states at the top level of a cyclic component are accepting. A component is entered at level 0.
+
+    Args:
+        tab: The tableau.
+        reverse: Count the promises in the reverse order (the translation tries both).
+    """
+    comp = tab.comp
+    relevant = {c: lst[::-1] if reverse else lst for c, lst in tab.relevant.items()}
 
     def advance(c: int, level: int, q: frozenset[Node]) -> int:
-        lst = relevant.get(c, [])
+        lst = relevant.get(c, ())
         while level < len(lst) and lst[level] not in q:
             level += 1
         return level
 
-    # Degeneralise: a state is (tableau state, level); level == len(relevant) is accepting.
     bstates: dict[tuple[int, int], int] = {(0, 0): 0}
     order: list[tuple[int, int]] = [(0, 0)]
-    bedges: list[list[tuple[int, int, int]]] = []
+    bedges: list[tuple[tuple[int, int, int], ...]] = []
     k = 0
     while k < len(order):
         s, lvl = order[k]
         c = comp[s]
-        top = len(relevant.get(c, []))
-        out_b: list[tuple[int, int, int]] = []
-        for p, n, t, q in tedges[s]:
-            if comp[t] == c:
-                nl = advance(c, 0 if lvl >= top else lvl, q)
-            else:
-                nl = 0
+        top = len(relevant.get(c, ()))
+        out: list[tuple[int, int, int]] = []
+        for p, n, t, q in tab.edges[s]:
+            nl = advance(c, 0 if lvl >= top else lvl, q) if comp[t] == c else 0
             key = (t, nl)
             j = bstates.get(key)
             if j is None:
                 j = bstates[key] = len(order)
                 order.append(key)
-            out_b.append((p, n, j))
-        bedges.append(out_b)
+            out.append((p, n, j))
+        bedges.append(tuple(out))
         k += 1
     accepting = frozenset(
         j
         for (s, lvl), j in bstates.items()
-        if comp[s] in cyclic and lvl >= len(relevant.get(comp[s], []))
+        if comp[s] in tab.cyclic and lvl >= len(relevant.get(comp[s], ()))
     )
-    return RawBuchi(len(order), accepting, tuple(tuple(es) for es in bedges))
+    return RawBuchi(len(order), accepting, tuple(bedges))
+
+
+def build_raw(f: Formula, aps: Sequence[str]) -> RawBuchi:
+    """Tableau and degeneralisation: the unreduced state-based Büchi automaton of ``f``."""
+    return degeneralize(tableau(f, aps))
 
 
 def formula_aps(f: Formula) -> tuple[str, ...]:
@@ -643,8 +676,14 @@ def translate(f: Formula | str) -> Buchi:
     """
     formula = as_formula(f)
     aps = formula_aps(formula)
-    raw = build_raw(formula, aps)
+    tab = tableau(formula, aps)
     if len(aps) > MAX_LETTER_APS:
-        return _raw_to_buchi(raw, aps)
+        return _raw_to_buchi(degeneralize(tab), aps)
     L = Letters(len(aps))
-    return from_letter_aut(reduce(_raw_letter_aut(raw, L)), aps, L)
+    best = reduce(_raw_letter_aut(degeneralize(tab), L))
+    if any(len(lst) > 1 for lst in tab.relevant.values()):
+        # The order in which a component counts its promises changes the size; try the reverse.
+        other = reduce(_raw_letter_aut(degeneralize(tab, reverse=True), L))
+        if other.size() < best.size():
+            best = other
+    return from_letter_aut(best, aps, L)
