@@ -5,7 +5,11 @@
   maximises ``frac = n / N``, where ``N`` is the number of the person's points and ``n`` the number
   of them inside the cylinder. Many placements tie when the person is thinner than the cylinder
   (every placement that still holds the whole visible arc); among the tied placements the one
-  nearest a least-squares circle fit of the footprint is taken, which lands on the body axis.
+  nearest an anchor is taken: the centre of a least-squares circle fit of the footprint when the
+  footprint is a clean arc (RMS < 1.5 cm) of body-sized radius (0.1–0.3 m), else the visible
+  points' centroid moved 0.1 m (half a chest depth) away from the camera. Real (and simulated)
+  people are wider than deep, so their footprint is a flat arc whose circle fit is too wide and
+  too far back.
   Search: a 5 cm grid over ±0.3 m, then a 1 cm grid over ±6 cm around the coarse choice. A
   person wider than the cylinder gets a cylinder widened to the fitted body radius.
 * **Posture**: ``lying`` when the person's points stay below ``lying_max_top_m`` (1.0 m) — no
@@ -13,7 +17,8 @@
   head is out of view), in which case the points must also be long and flat (longer than 1 m and
   1.3 × their height); else ``standing``.
   A lying person's position is the centre of the rectangle fitted to the footprint, completed to a
-  body thickness of 0.4 m behind the visible side.
+  body thickness of 0.4 m behind the visible side; a lying person seen end-on (visible length
+  under 80 % of 1.7 m) is taken to lie along the line of sight, centred 0.85 m behind the near end.
 * **Stairs ahead**: from detections of a stairs class within range, and from the depth image: the
   ground-height profile along the robot's heading in a corridor of ±0.4 m (median height per 5 cm
   bin) is scanned for at least two same-signed height steps between 0.04 m and 0.25 m, each
@@ -105,6 +110,10 @@ def fit_person(
     tie_tolerance: float = 0.01,
     rect: Rect | None = None,
     truncated_top: bool = False,
+    half_depth_m: float = 0.1,
+    body_radius_range_m: tuple[float, float] = (0.1, 0.3),
+    circle_rms_max_m: float = 0.015,
+    lying_length_m: float = 1.7,
 ) -> PersonFit:
     """Place the human cylinder on a person's points and classify the posture.
 
@@ -123,6 +132,11 @@ def fit_person(
         rect: The footprint rectangle of ``points`` if already fitted (:func:`fit_rect`).
         truncated_top: The person's box touches the image's top edge (a near person whose head
             is out of view); such a person is only called lying when long and flat.
+        half_depth_m: Assumed depth of the body axis behind the visible surface's centroid
+            when the footprint is not a clean circular arc [m] (half a chest depth).
+        body_radius_range_m: Circle fits with a radius in this range count as a body outline [m].
+        circle_rms_max_m: ... and with an RMS residual below this [m].
+        lying_length_m: Assumed body length of a lying person seen end-on [m].
 
     Returns:
         The fit.
@@ -140,24 +154,42 @@ def fit_person(
     long_flat = length > 1.0 and length > 1.3 * zext
     if top < lying_max_top_m and (long_flat or not truncated_top):
         centre = np.asarray(rect.center, dtype=np.float64)
+        yaw = rect.yaw
         thickness = 2 * radius
-        if width < thickness:
-            n = np.array([-math.sin(rect.yaw), math.cos(rect.yaw)])
+        if length < 0.8 * lying_length_m:
+            # seen (nearly) end-on: the body runs away from the camera, its far part hidden;
+            # put the axis along the line of sight and the centre half a body behind the near end
+            ray = centre - cam
+            ray /= max(float(np.linalg.norm(ray)), 1e-9)
+            side = np.array([-ray[1], ray[0]])
+            s_near = float(((xy - cam) @ ray).min())
+            lateral = float((centre - cam) @ side)
+            centre = cam + ray * (s_near + 0.5 * lying_length_m) + side * lateral
+            yaw = math.atan2(ray[1], ray[0])
+            length = lying_length_m
+        elif width < thickness:
+            n = np.array([-math.sin(yaw), math.cos(yaw)])
             if float(n @ (centre - cam)) < 0:
                 n = -n
             centre = centre + n * 0.5 * (thickness - width)
-        frac_l = _lying_fraction(xy, z, centre, rect.yaw, length, radius)
+        frac_l = _lying_fraction(xy, z, centre, yaw, length, radius)
         return PersonFit((float(centre[0]), float(centre[1])), frac_l, "lying", top, len(pts))
     mean = xy.mean(axis=0)
     toward = mean - cam
     nrm = float(np.linalg.norm(toward))
     away = toward / nrm if nrm > 1e-9 else np.zeros(2)
-    cx, cy, r, rms = fit_circle(xy)
-    anchor = mean + away * 0.5 * radius
+    # the circle is fitted to the trunk and legs (the head is narrower than the body)
+    band = (z >= 0.2 * top) & (z <= 0.75 * top)
+    cx, cy, r, rms = fit_circle(xy[band] if np.count_nonzero(band) >= 10 else xy)
+    # where the body axis probably is: behind the visible surface by a typical half body depth,
+    # or, when the footprint is a clean arc of a body-sized circle, that circle's centre
+    anchor = mean + away * half_depth_m
     r_cyl = radius
-    if math.isfinite(rms) and r < 2.0 * radius and rms < 0.25 * radius:
+    lo, hi = body_radius_range_m
+    clean = math.isfinite(rms) and lo <= r <= hi and rms < circle_rms_max_m
+    if clean and not truncated_top:  # a cut-off person's band is not its trunk
         cand = np.array([cx, cy])
-        if float((cand - mean) @ away) > -0.25 * radius:  # convex side faces the camera
+        if float((cand - mean) @ away) > 0.0:  # the convex side faces the camera
             anchor = cand
             r_cyl = max(radius, 1.05 * r)
     best = anchor

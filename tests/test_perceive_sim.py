@@ -1,0 +1,120 @@
+"""Perception on frames the simulator renders (the bundled hospital and a small ward)."""
+
+from __future__ import annotations
+
+import math
+import textwrap
+
+import numpy as np
+import pytest
+
+from vrpc.errors import RenderError
+from vrpc.perceive import Perception, SimDetector
+from vrpc.world.knowledge import Knowledge
+from vrpc.world.scenario import load_scenario
+
+sim = pytest.importorskip("vrpc.sim")
+
+
+def _robot(scn, seed=0):
+    try:
+        return sim.KinematicBase(scn, seed=seed)
+    except RenderError as exc:  # pragma: no cover - machines without headless GL
+        pytest.skip(f"no headless rendering: {exc}")
+
+
+def _views(rb, xy, distances, n_angles):
+    checker = rb.scenario.map.checker(rb.scenario.robot.radius_m)
+    for d in distances:
+        for a in np.linspace(0.0, 2 * math.pi, n_angles, endpoint=False):
+            x, y = xy[0] + d * math.cos(a), xy[1] + d * math.sin(a)
+            if checker.point_free(x, y):
+                rb.set_pose(x, y, math.atan2(xy[1] - y, xy[0] - x))
+                rb.step(0.1)
+                yield d, a, rb.sense()
+
+
+@pytest.mark.parametrize("masks", [True, False])
+def test_hospital_objects_in_view_within_6m_are_detected_and_placed_within_10cm(masks):
+    scn = load_scenario("hospital")
+    relevant = {"nurse", "doctor", "can"}
+    checked = 0
+    with _robot(scn) as rb:
+        truth = rb.truth_positions()
+        for obj in rb.compiled.objects:
+            if obj.cls not in relevant:
+                continue
+            for d, a, fr in _views(rb, truth[obj.id], (2.0, 4.0, 6.0), 4):
+                assert fr.segmentation is not None and fr.segmentation_classes is not None
+                index = [k for k, c in fr.segmentation_classes.items() if c == obj.cls]
+                visible = np.count_nonzero(np.isin(fr.segmentation, index))
+                if visible < 100:  # hidden behind a wall or furniture from here
+                    continue
+                res = Perception(SimDetector(masks=masks), classes=relevant).process(
+                    fr, Knowledge(scn.map)
+                )
+                mine = [o for o in res.observations if o.cls == obj.cls]
+                assert mine, (obj.id, d, a, res.dropped)
+                err = min(math.dist(o.position, truth[obj.id]) for o in mine)
+                assert err < 0.10, (obj.id, d, a, err)
+                checked += 1
+    assert checked >= 20
+
+
+WARD = """
+name: ward
+map:
+  size: [10.0, 10.0]
+  walls:
+    - [[0, 0], [10, 0], [10, 10], [0, 10], [0, 0]]
+objects:
+  - {id: patient_1, class: patient, shape: person, posture: lying, position: [5.0, 5.0]}
+  - id: walker
+    class: doctor
+    shape: person
+    position: [2.0, 2.0]
+    motion: {type: patrol, waypoints: [[2, 2], [8, 2]], speed: 0.6, pause: 0.0}
+robot:
+  model: kinematic
+  start: [5.0, 8.5, -1.5708]
+  radius_m: 0.3
+  camera: {width: 320, height: 240, fov_deg: 70, hz: 10, range_m: 8.0}
+task:
+  formula: "GF patient"
+limits: {max_time_s: 60}
+"""
+
+
+def test_ward_lying_patient_is_static_and_the_walking_doctor_is_moving(tmp_path):
+    path = tmp_path / "ward.yaml"
+    path.write_text(textwrap.dedent(WARD))
+    scn = load_scenario(path)
+    with _robot(scn) as rb:
+        truth = rb.truth_positions()
+        for d, a, fr in _views(rb, truth["patient_1"], (1.5, 3.0), 4):
+            res = Perception(SimDetector()).process(fr, Knowledge(scn.map))
+            (obs,) = [o for o in res.observations if o.cls == "patient"]
+            assert obs.posture == "lying"
+            assert math.dist(obs.position, truth["patient_1"]) < 0.15, (d, a)
+            assert res.scene.lying_person_in_view
+        # stand still looking south at the doctor's corridor; the doctor walks east at 0.6 m/s
+        rb.set_pose(5.0, 6.0, -math.pi / 2)
+        perception = Perception(SimDetector())
+        kn = Knowledge(scn.map)
+        flagged = None
+        first = None
+        t = 0.0
+        while t < 3.0:
+            rb.step(0.1)
+            t = rb.time_s
+            fr = rb.sense()
+            res = perception.process(fr, kn)
+            if first is None and any(o.cls == "doctor" for o in res.observations):
+                first = t
+            if flagged is None and res.scene.moving_people >= 1:
+                flagged = t
+        assert first is not None and flagged is not None and flagged - first <= 1.0
+        assert res.scene.lying_static_person_positions  # the patient stays static
+        (doc,) = kn.beliefs("doctor")
+        assert doc.moving and doc.velocity[0] == pytest.approx(0.6, abs=0.15)
+        assert math.dist(doc.position, rb.truth_positions()["walker"]) < 0.15
