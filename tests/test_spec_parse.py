@@ -221,3 +221,8 @@ def test_holds_on_hand_made_words() -> None:
     assert holds(parse("G(a -> X b)"), [A, B, A, B], [E])
     with pytest.raises(SpecError):
         holds(parse("a"), [A], [])
+
+
+def test_too_deep_nesting_is_a_spec_error() -> None:
+    with pytest.raises(SpecError, match="nested too deeply"):
+        parse("(" * 5000 + "a" + ")" * 5000)

@@ -33,22 +33,26 @@ def _hoa_label(g: Guard, index: dict[str, int]) -> str:
 
 
 def write_hoa(b: Buchi, name: str | None = None) -> str:
-    """The automaton in HOA v1: explicit labels, state-based Büchi acceptance."""
+    """The automaton in HOA v1: explicit labels, state-based Büchi acceptance.
+
+    States are numbered ``0..n-1`` in the order of ``b.states``.
+    """
     index = {a: i for i, a in enumerate(b.aps)}
+    num = {q: i for i, q in enumerate(b.states)}
     lines = ["HOA: v1"]
     if name is not None:
         lines.append(f"name: {_hoa_string(name)}")
     lines.append(f"States: {len(b.states)}")
-    lines.extend(f"Start: {q}" for q in sorted(b.initial))
+    lines.extend(f"Start: {num[q]}" for q in sorted(b.initial, key=num.__getitem__))
     lines.append(" ".join([f"AP: {len(b.aps)}", *(_hoa_string(a) for a in b.aps)]))
     lines.append("acc-name: Buchi")
     lines.append("Acceptance: 1 Inf(0)")
     lines.append("properties: trans-labels explicit-labels state-acc")
     lines.append("--BODY--")
     for q in b.states:
-        lines.append(f"State: {q}" + (" {0}" if q in b.accepting else ""))
+        lines.append(f"State: {num[q]}" + (" {0}" if q in b.accepting else ""))
         for g, t in b.edges.get(q, ()):
-            lines.append(f"[{_hoa_label(g, index)}] {t}")
+            lines.append(f"[{_hoa_label(g, index)}] {num[t]}")
     lines.append("--END--")
     return "\n".join(lines) + "\n"
 

@@ -274,4 +274,8 @@ def parse(text: str) -> Formula:
         SpecError: On an empty formula, an unknown token, unbalanced parentheses, a missing operand
             or an empty region list; ``column`` is the 0-based column of the culprit.
     """
-    return _Parser(text).parse()
+    try:
+        return _Parser(text).parse()
+    except RecursionError:
+        short = text if len(text) <= 60 else text[:57] + "..."
+        raise SpecError("formula nested too deeply", short) from None

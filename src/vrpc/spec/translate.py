@@ -639,6 +639,7 @@ def _raw_to_buchi(raw: RawBuchi, aps: tuple[str, ...]) -> Buchi:
                 changed = True
     if 0 not in alive:
         return empty_buchi(aps)
+    num = {v: i for i, v in enumerate(sorted(alive))}
     edges: dict[int, tuple[tuple[Guard, int], ...]] = {}
     for v in sorted(alive):
         by_t: dict[int, list[Cube]] = {}
@@ -650,12 +651,12 @@ def _raw_to_buchi(raw: RawBuchi, aps: tuple[str, ...]) -> Buchi:
                         frozenset(aps[i] for i in range(len(aps)) if (n >> i) & 1),
                     )
                 )
-        edges[v] = tuple((Guard.of(cs), t) for t, cs in sorted(by_t.items()))
+        edges[num[v]] = tuple((Guard.of(cs), num[t]) for t, cs in sorted(by_t.items()))
     return Buchi(
         aps,
-        tuple(sorted(alive)),
+        tuple(range(len(num))),
         frozenset({0}),
-        frozenset(v for v in alive if v in raw.accepting),
+        frozenset(num[v] for v in alive if v in raw.accepting),
         MappingProxyType(edges),
     )
 
