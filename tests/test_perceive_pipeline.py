@@ -7,6 +7,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from vrpc.errors import DetectorError
 from vrpc.perceive import Detection, Perception, PerceptionConfig, SimDetector
@@ -43,6 +45,9 @@ def _scene():
 def _frame(t=0.0, seed=0, scene=None):
     pose = look_at_pose((1.0, 5.0, 0.6), (5.0, 5.0, 0.3))
     return render_frame(scene or _scene(), K, pose, t=t, depth_noise_m=0.005, seed=seed)
+
+
+_FRAME = _frame()
 
 
 class ListDetector:
@@ -202,3 +207,35 @@ def test_dropped_frame_and_empty_frame():
     empty = render_frame(SyntheticScene(), K, fr.camera_pose)
     res = Perception(SimDetector()).process(empty, kn)
     assert res.observations == () and res.dropped == {}
+
+
+finite_or_not = st.one_of(
+    st.floats(-400, 700, allow_nan=False),
+    st.sampled_from([math.nan, math.inf, -math.inf, 1e300, -1e300]),
+)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    boxes=st.lists(
+        st.tuples(finite_or_not, finite_or_not, finite_or_not, finite_or_not), max_size=6
+    ),
+    scores=st.lists(st.one_of(st.floats(-1, 2), st.just(math.nan)), min_size=6, max_size=6),
+    nan_fraction=st.floats(0, 1),
+    seed=st.integers(0, 2**16),
+)
+def test_garbage_never_crashes_and_every_detection_is_accounted_for(
+    boxes, scores, nan_fraction, seed
+):
+    fr = _FRAME
+    rng = np.random.default_rng(seed)
+    depth = fr.depth.copy()
+    depth[rng.random(depth.shape) < nan_fraction] = np.nan
+    depth[rng.random(depth.shape) < 0.01] = np.inf
+    dets = [Detection("can", s, b, None) for b, s in zip(boxes, scores, strict=False)]
+    p = Perception(ListDetector(dets), classes={"can"})
+    res = p.process(replace(fr, depth=depth), _knowledge())
+    assert len(res.observations) + sum(res.dropped.values()) == len(dets)
+    for o in res.observations:
+        assert all(math.isfinite(v) for v in o.position)
+        assert o.size is not None and all(math.isfinite(v) and v >= 0 for v in o.size)
