@@ -216,3 +216,35 @@ def test_no_identity_swap_in_rendered_frames_with_occlusion():
                 ids_far.add(b.id)
     assert len(ids_near) == 1 and len(ids_far) == 1 and ids_near != ids_far
     assert len(kn.beliefs("nurse")) == 2
+
+
+class _Blind:
+    """A detector that sees nothing (a missed detection every frame)."""
+
+    def detect(self, frame):
+        return []
+
+
+@pytest.mark.parametrize("posture", ["lying", "standing"])
+def test_missed_detections_do_not_forget_a_person_who_is_still_there(posture):
+    def frames(present: bool, t0: float, n: int):
+        scene = SyntheticScene()
+        if present:
+            scene.add(person_shapes(4.0, 5.0, cls="patient", posture=posture, yaw=1.5), "p")
+        scene.add_wall((7.0, 1.0), (7.0, 9.0))
+        pose = look_at_pose((1.0, 5.0, 0.6), (4.0, 5.0, 0.3))
+        return [render_frame(scene, K, pose, t=t0 + i / HZ, seed=i) for i in range(n)]
+
+    perception = Perception(SimDetector())
+    kn = _knowledge()
+    for fr in frames(True, 0.0, 4):
+        perception.process(fr, kn)
+    (b,) = kn.beliefs("patient")
+    assert b.posture == posture
+    perception.detector = _Blind()
+    for fr in frames(True, 0.4, 8):
+        perception.process(fr, kn)
+    assert kn.get(b.id) is not None  # something is at the place: no evidence of absence
+    for fr in frames(False, 1.2, 6):
+        perception.process(fr, kn)
+    assert kn.get(b.id) is None

@@ -11,7 +11,8 @@ unknown class, a non-finite or outside box, a malformed mask, or too few valid p
 its reason counted in :attr:`PerceptionResult.dropped` (and cumulatively in
 :attr:`Perception.dropped_total`). Reasons: ``no_depth``, ``bad_depth``, ``bad_camera_pose``,
 ``bad_detection``, ``unknown_class``, ``low_score``, ``bad_box``, ``box_outside``, ``bad_mask``,
-``no_valid_points``, ``too_few_points``, ``no_cluster``, ``out_of_range``, ``detector_error``.
+``no_valid_points``, ``too_few_points``, ``no_cluster``, ``bad_fit`` (a non-finite estimate),
+``out_of_range``, ``detector_error``.
 """
 
 from __future__ import annotations
@@ -264,6 +265,9 @@ class Perception:
                 posture, frac = None, None
                 size = (fp.size[0], fp.size[1], cl.hull_size[2])
             rng = math.hypot(position[0] - cam_xy[0], position[1] - cam_xy[1])
+            if not (math.isfinite(rng) and all(math.isfinite(v) for v in size)):
+                dropped["bad_fit"] += 1
+                continue
             if rng > cfg.max_range_m:
                 dropped["out_of_range"] += 1
                 continue

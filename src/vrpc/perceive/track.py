@@ -122,9 +122,10 @@ class TrackerConfig:
         forget_range_m: Places farther than this are not judged [m].
         forget_margin_m: Depth beyond the place by more than this means empty [m].
         image_margin_px: A place must project at least this far inside the image [px].
-        reference_heights_m: Heights above the floor at which a place is probed [m]; ``None``
-            entries are replaced by half the object's height when its size is known.
-        person_reference_height_m: Upper probe height for people [m].
+        reference_heights_m: Low and high probe heights above the floor [m]; for an object of
+            known height ``h`` they become ``min(low, h/2)`` and ``max(h/2, min(high, 0.8 h))``.
+        person_reference_height_m: Upper probe height for standing people [m] (lying people are
+            probed at ``low`` and ``2 · low``).
     """
 
     gate_m: float = 1.0
@@ -331,9 +332,13 @@ class Tracker:
         static = hist[hist[:, 0] >= t - cfg.static_window_s - 1e-9]
         tr.position = static[:, 1:].mean(axis=0)
 
-    def _heights(self, cls: str, size: tuple[float, float, float] | None) -> tuple[float, ...]:
+    def _heights(
+        self, cls: str, size: tuple[float, float, float] | None, posture: str | None = None
+    ) -> tuple[float, ...]:
         low, high = self.config.reference_heights_m
         if cls in self.person_classes:
+            if posture == "lying":  # a probe at chest height would pass over a lying person
+                return (low, 2 * low)
             return (low, self.config.person_reference_height_m)
         if size is not None and size[2] > 0:
             return (min(low, 0.5 * size[2]), max(0.5 * size[2], min(high, 0.8 * size[2])))
@@ -501,7 +506,7 @@ class Tracker:
             tr = self._tracks[k]
             if k in hit_ids or not tr.confirmed:
                 continue
-            heights = self._heights(tr.cls, tr.size)
+            heights = self._heights(tr.cls, tr.size, tr.posture)
             state = place_state((float(tr.position[0]), float(tr.position[1])), heights, view, cfg)
             if state == "empty" and tr.moving:
                 p = self._predict(tr, t)
@@ -518,7 +523,7 @@ class Tracker:
         for b in knowledge.beliefs():
             if b.id in owned:
                 continue
-            state = place_state(b.position, self._heights(b.cls, b.size), view, cfg)
+            state = place_state(b.position, self._heights(b.cls, b.size, b.posture), view, cfg)
             n = self._unowned_empty.get(b.id, 0)
             if state == "empty":
                 n += 1
