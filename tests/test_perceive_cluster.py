@@ -210,3 +210,13 @@ def test_scipy_backend_gives_dbscan_clusters():
         pairs = set(zip(a[core].tolist(), b[core].tolist(), strict=True))
         assert len(pairs) == len(set(a[core].tolist())) == len(set(b[core].tolist()))
     assert dbscan(np.zeros((0, 3)), 0.1, 3, "scipy").shape == (0,)
+
+
+def test_open3d_backend_missing_is_a_dependency_error():
+    if "open3d" in available_backends():
+        pytest.skip("open3d is installed")
+    from vrpc.errors import DependencyNotInstalled
+
+    with pytest.raises(DependencyNotInstalled, match=r"vrpc\[open3d\]"):
+        dbscan(np.zeros((5, 3)), 0.1, 2, "open3d")
+    assert dbscan(np.zeros((5, 3)), 0.1, 2, "auto").tolist() == [0] * 5

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -279,3 +280,14 @@ def test_hog_person_detector_runs_offline():
         x0, y0, x1, y1 = d.box_xyxy
         assert 0 <= x0 < x1 <= 160 and 0 <= y0 < y1 <= 120 and 0 < d.score < 1
         assert math.isfinite(d.score)
+
+
+def test_missing_extras_raise_dependency_not_installed(monkeypatch, tmp_path):
+    from vrpc.errors import DependencyNotInstalled
+
+    monkeypatch.setitem(sys.modules, "onnxruntime", None)  # import now fails
+    with pytest.raises(DependencyNotInstalled, match=r"vrpc\[onnx\]"):
+        OnnxYoloDetector(tmp_path / "m.onnx", ["a"])
+    monkeypatch.setitem(sys.modules, "cv2", None)
+    with pytest.raises(DependencyNotInstalled, match=r"vrpc\[opencv\]"):
+        HogPersonDetector()
