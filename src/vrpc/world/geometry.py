@@ -98,6 +98,7 @@ class CollisionChecker:
         self.free: BaseGeometry = inner.difference(self.inflated)
         self._prep_inflated: PreparedGeometry = prep(self.inflated)
         self._prep_free: PreparedGeometry = prep(self.free)
+        shapely.prepare(self.inflated)
         self._inner = (xmin + radius, ymin + radius, xmax - radius, ymax - radius)
 
     def point_free(self, x: float, y: float) -> bool:
@@ -105,7 +106,7 @@ class CollisionChecker:
         x0, y0, x1, y1 = self._inner
         if not (x0 <= x <= x1 and y0 <= y <= y1):
             return False
-        return not self._prep_inflated.contains(Point(x, y))
+        return not bool(shapely.contains_xy(self.inflated, x, y))
 
     def points_free(self, xy: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Vectorised :meth:`point_free` over an N×2 array."""
@@ -121,7 +122,7 @@ class CollisionChecker:
             return self.point_free(*a)
         if not (self.point_free(*a) and self.point_free(*b)):
             return False
-        return not self._prep_inflated.intersects(LineString([a, b]))
+        return not bool(shapely.intersects(self.inflated, shapely.linestrings([a, b])))
 
     def clearance(self, x: float, y: float) -> float:
         """Distance from ``(x, y)`` to the nearest inflated obstacle or map edge [m] (0 inside)."""
