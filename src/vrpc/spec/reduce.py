@@ -233,6 +233,38 @@ def letter_classes(aut: LetterAut) -> list[int]:
     return [(c & -c).bit_length() - 1 for c in classes]
 
 
+def _simulation_pairs(aut: LetterAut) -> list[set[int]]:
+    """The same relation as :func:`simulation`, pair by pair (better with many letters)."""
+    n = aut.n
+    items = [list(t.items()) for t in aut.trans]
+    enabled = [0] * n
+    for v in range(n):
+        for _w, bits in items[v]:
+            enabled[v] |= bits
+    sim = [
+        {q for q in range(n) if (aut.acc[q] or not aut.acc[p]) and (enabled[p] & ~enabled[q]) == 0}
+        for p in range(n)
+    ]
+    changed = True
+    while changed:
+        changed = False
+        for p in range(n):
+            for q in list(sim[p]):
+                if q == p:
+                    continue
+                for p2, lp in items[p]:
+                    ups = sim[p2]
+                    cover = 0
+                    for q2, lq in items[q]:
+                        if q2 in ups:
+                            cover |= lq
+                    if lp & ~cover:
+                        sim[p].discard(q)
+                        changed = True
+                        break
+    return sim
+
+
 def simulation(aut: LetterAut) -> list[set[int]]:
     """Direct simulation: ``result[p]`` is the set of states ``q`` with ``p ≤ q``.
 
@@ -242,6 +274,9 @@ def simulation(aut: LetterAut) -> list[set[int]]:
     """
     n = aut.n
     reps = letter_classes(aut)
+    n_edges = sum(len(t) for t in aut.trans)
+    if n_edges * len(reps) > n_edges * n_edges // max(n, 1):
+        return _simulation_pairs(aut)
     succ: list[list[int]] = []  # per class: successor mask of each state
     pred: list[list[int]] = []  # per class: mask of the predecessors of each state
     for sigma in reps:

@@ -554,6 +554,31 @@ def _finish(tedges: Sequence[tuple[tuple[int, int, int, frozenset[Node]], ...]])
     )
 
 
+def _tgba_simulation_pairs(trans: Sequence[dict[tuple[int, int], int]]) -> list[set[int]]:
+    """The same relation as :func:`_tgba_simulation`, pair by pair (better with many letters)."""
+    n = len(trans)
+    items = [list(t.items()) for t in trans]
+    sim = [set(range(n)) for _ in range(n)]
+    changed = True
+    while changed:
+        changed = False
+        for p in range(n):
+            for q in list(sim[p]):
+                if q == p:
+                    continue
+                for (p2, pp), lp in items[p]:
+                    ups = sim[p2]
+                    cover = 0
+                    for (q2, qq), lq in items[q]:
+                        if (qq & ~pp) == 0 and q2 in ups:
+                            cover |= lq
+                    if lp & ~cover:
+                        sim[p].discard(q)
+                        changed = True
+                        break
+    return sim
+
+
 def _tgba_simulation(trans: Sequence[dict[tuple[int, int], int]]) -> list[set[int]]:
     """Direct simulation of a generalised automaton on letter bit sets (see reduce_tableau)."""
     n = len(trans)
@@ -565,6 +590,9 @@ def _tgba_simulation(trans: Sequence[dict[tuple[int, int], int]]) -> list[set[in
     for d in distinct:
         classes = [x for c in classes for x in (c & d, c & ~d) if x]
     reps = [(c & -c).bit_length() - 1 for c in classes]
+    n_edges = sum(len(t) for t in trans)
+    if n_edges * len(reps) > n_edges * n_edges // max(n, 1):
+        return _tgba_simulation_pairs(trans)
     # pred[ci][q2] maps a postponed mask Q to the states with a σ-edge (q2, Q).
     pred: list[list[dict[int, int]]] = [[{} for _ in range(n)] for _ in reps]
     moves: list[list[tuple[int, int, int]]] = [[] for _ in range(n)]
