@@ -290,3 +290,38 @@ def test_many_propositions_fallback_is_exact() -> None:
     for es in ex.edges.values():
         for g, _ in es:
             assert all(len(c.pos & {"e1", "e2", "e3"}) <= 1 for c in g.cubes)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "GF a | GF b",
+        "FG a & FG b",
+        "(a U b) | (a U c)",
+        "(a R b) | (c R b)",
+        "(a W b) | (a W c)",
+        "FG !a | GF b",
+        "GF(a & F b)",
+        "FG(a | G b)",
+        "a U F b",
+        "a R G b",
+        "X GF a",
+        "F(a U b)",
+        "G(a R b)",
+        "F(a M b)",
+        "G(a W b)",
+        "a W G b",
+        "!(b M F c)",
+        "c W G !(!b W a U c)",
+        "G(a -> F b) & GF a & F(b & G c)",
+        "(a U b) & (c U b)",
+        "F a & G(a -> X(b U c)) & G !(b & c)",
+    ],
+)
+def test_rewriting_rules_keep_the_language(text: str) -> None:
+    f = parse(text)
+    aut = translate(f)
+    rng = random.Random(hash(text) % 1000)
+    for _ in range(300):
+        prefix, cycle = random_lasso(rng, ["a", "b", "c"])
+        assert aut.accepts(prefix, cycle) == holds(f, prefix, cycle)

@@ -299,6 +299,42 @@ class Builder:
                 i += 1
         return kept
 
+    def _merge(self, kids: list[Node], conj: bool) -> Node | None:
+        """Merge operands that share a side, or ``None`` when nothing merges.
+
+        ``FG a & FG b = FG(a & b)``; ``(a U b) | (a U c) = a U (b | c)`` (W as U),
+        ``(a R b) | (c R b) = (a | c) R b``, ``GF a | GF b = GF(a | b)``. (The duals for ``&``,
+        such as ``(a U b) & (c U b) = (a & c) U b``, made the Dwyer patterns' automata larger.)
+        """
+        join = self.conj if conj else self.disj
+        groups: dict[tuple[str, int], list[Node]] = {}
+        for k in kids:
+            if k.op in "UWR" and not conj:
+                # Shared side: the right one for U/W under &, R under |; else the left one.
+                right_shared = (k.op in "UW") == conj
+                side = k.kids[1] if right_shared else k.kids[0]
+                groups.setdefault((k.op, side.uid), []).append(k)
+            elif conj and k.op == "F" and k.kids[0].op == "G":
+                groups.setdefault(("FG", 0), []).append(k)
+            elif not conj and k.op == "G" and k.kids[0].op == "F":
+                groups.setdefault(("GF", 0), []).append(k)
+        for (op, _), ks in groups.items():
+            if len(ks) < 2:
+                continue
+            rest = [k for k in kids if k not in ks]
+            if op == "FG":
+                new = self.f(self.g(self.conj([k.kids[0].kids[0] for k in ks])))
+            elif op == "GF":
+                new = self.g(self.f(self.disj([k.kids[0].kids[0] for k in ks])))
+            else:
+                make = {"U": self.u, "W": self.w, "R": self.r}[op]
+                if (op in "UW") == conj:
+                    new = make(join([k.kids[0] for k in ks]), ks[0].kids[1])
+                else:
+                    new = make(ks[0].kids[0], join([k.kids[1] for k in ks]))
+            return join([*rest, new])
+        return None
+
     def conj(self, items: Iterable[Node]) -> Node:
         """The conjunction of ``items``."""
         flat: dict[int, Node] = {}
@@ -323,6 +359,9 @@ class Builder:
         if len(gs) >= 2:
             rest = [k for k in kids if k.op != "G"]
             return self.conj([*rest, self.g(self.conj([k.kids[0] for k in gs]))])
+        merged = self._merge(kids, conj=True)
+        if merged is not None:
+            return merged
         kids = self._prune(kids, conj=True)
         for i, a in enumerate(kids):
             if a.op in "pn":
@@ -361,6 +400,9 @@ class Builder:
             rest = [k for k in kids if not (k.op == "F" or k.ev)]
             inner = self.disj([k.kids[0] if k.op == "F" else k for k in fs])
             return self.disj([*rest, self.f(inner)])
+        merged = self._merge(kids, conj=False)
+        if merged is not None:
+            return merged
         kids = self._prune(kids, conj=False)
         if not kids:
             return self.false
