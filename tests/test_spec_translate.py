@@ -321,7 +321,7 @@ def test_many_propositions_fallback_is_exact() -> None:
 def test_rewriting_rules_keep_the_language(text: str) -> None:
     f = parse(text)
     aut = translate(f)
-    rng = random.Random(hash(text) % 1000)
+    rng = random.Random(sum(map(ord, text)))
     for _ in range(300):
         prefix, cycle = random_lasso(rng, ["a", "b", "c"])
         assert aut.accepts(prefix, cycle) == holds(f, prefix, cycle)
