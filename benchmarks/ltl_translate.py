@@ -31,7 +31,7 @@ import time
 from typing import Any
 
 from vrpc.spec import parse, random_formula, to_spot, translate
-from vrpc.spec.translate import build_raw, formula_aps
+from vrpc.spec.translation import build_raw, formula_aps
 
 SIZE_TABLE = [
     ("GF a & GF b", 3, 3),

@@ -40,7 +40,7 @@ from vrpc.spec.syntax import (
     atoms,
 )
 from vrpc.spec.task import Binding, ConstrainedTask
-from vrpc.spec.translate import translate
+from vrpc.spec.translation import translate
 
 __all__ = [
     "FALSE",
