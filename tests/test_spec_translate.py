@@ -325,3 +325,24 @@ def test_rewriting_rules_keep_the_language(text: str) -> None:
     for _ in range(300):
         prefix, cycle = random_lasso(rng, ["a", "b", "c"])
         assert aut.accepts(prefix, cycle) == holds(f, prefix, cycle)
+
+
+def test_letter_sets_and_cube_cover() -> None:
+    from vrpc.spec.reduce import Letters
+
+    rng = random.Random(17)
+    for k in range(0, 6):
+        L = Letters(k)
+        for i in range(k):
+            assert L.masks[i] == sum(1 << s for s in range(1 << k) if (s >> i) & 1)
+        for _ in range(40):
+            bits = rng.getrandbits(1 << k)
+            dc = rng.getrandbits(1 << k) & ~bits if rng.random() < 0.5 else 0
+            cubes = L.cover(bits, dc)
+            union = 0
+            for pos, neg in cubes:
+                assert pos & neg == 0
+                cb = L.cube(pos, neg)
+                assert cb & ~(bits | dc) == 0  # never outside the set and its don't-cares
+                union |= cb
+            assert bits & ~union == 0  # covers every letter of the set

@@ -55,21 +55,13 @@ class Letters:
         self.k = k
         nl = 1 << k
         self.full = (1 << nl) - 1
-        self.masks: list[int] = []
+        self.masks: list[int] = []  # masks[i]: the letters where proposition i is true
         for i in range(k):
-            block = ((1 << (1 << i)) - 1) << (1 << i)  # 2^i zeros then 2^i ones
-            period = 1 << (i + 1)
-            m = 0
-            reps = nl // period
-            # Repeat the block by doubling.
-            m, width, count = block, period, 1
-            while count * 2 <= reps:
+            m = ((1 << (1 << i)) - 1) << (1 << i)  # one period: 2^i letters without, 2^i with i
+            width = 1 << (i + 1)
+            while width < nl:  # repeat the period by doubling
                 m |= m << width
                 width *= 2
-                count *= 2
-            while count < reps:
-                m |= block << (count * period)
-                count += 1
             self.masks.append(m)
 
     def cube(self, pos: int, neg: int) -> int:
