@@ -248,3 +248,29 @@ def test_missed_detections_do_not_forget_a_person_who_is_still_there(posture):
     for fr in frames(False, 1.2, 6):
         perception.process(fr, kn)
     assert kn.get(b.id) is None
+
+
+def test_noisy_detector_gives_one_belief_per_object():
+    from vrpc.perceive.detect import SimNoise
+
+    noise = SimNoise(
+        miss_rate=0.2,
+        false_positives_per_frame=0.3,
+        box_jitter_px=2.0,
+        class_confusion=0.25,
+        score_std=0.05,
+    )
+    perception = Perception(SimDetector(noise, masks=False, seed=4), classes={"can", "doctor"})
+    kn = _knowledge()
+    scene = SyntheticScene().add(Cylinder((5.0, 4.5, 0.0), 0.25, 0.8, cls="can"), "can")
+    scene.add(person_shapes(5.5, 5.8, cls="doctor"), "doc")
+    scene.add_wall((7.0, 1.0), (7.0, 9.0))
+    pose = look_at_pose((1.0, 5.0, 0.45), (5.0, 5.0, 0.3))
+    for i in range(50):
+        fr = render_frame(scene, K, pose, t=i / HZ, depth_noise_m=0.005, seed=i)
+        perception.process(fr, kn)
+    got = sorted((b.cls, b.id) for b in kn.beliefs())
+    assert got == [("can", "seen:can:1"), ("doctor", "seen:doctor:1")]
+    assert math.dist(kn.beliefs("can")[0].position, (5.0, 4.5)) < 0.1
+    assert math.dist(kn.beliefs("doctor")[0].position, (5.5, 5.8)) < 0.1
+    assert not any(b.moving for b in kn.beliefs())

@@ -17,8 +17,10 @@ detection that survived clustering) and:
    standard deviation of about 0.03–0.05 m/s, well under it, while people walk at 0.5–1.5 m/s. The
    position of a static track is the mean of its last ``static_window_s`` of measurements (the
    jitter averages out); a moving track's is the line fit at the current time;
-5. **creates** tentative tracks for unmatched observations; a new track within ``prior_gate_m`` of
-   a belief of its class that no track owns (a prior-map entry, say) adopts that belief's id.
+5. **creates** tentative tracks for unmatched observations (not on top of a live confirmed
+   track of another class: that is class confusion, not a second object); a new track within
+   ``prior_gate_m`` of a belief of its class that no track owns (a prior-map entry, say) adopts
+   that belief's id.
    A track is **confirmed** after ``confirm_hits`` hits and is then written to :class:`Knowledge`
    (``source="seen"``, ``confirmed=True``; new objects get ids ``seen:<class>:<n>``). Tentative
    tracks not hit for ``tentative_timeout_s`` are dropped (false positives);
@@ -109,7 +111,9 @@ class TrackerConfig:
     Attributes:
         gate_m: Largest distance between a track's prediction and an observation [m].
         prior_gate_m: A new track adopts an unowned belief of its class within this [m].
-        min_separation_m: No new track within this of a track of its class hit this frame [m].
+        min_separation_m: No new track within this of a track of its class hit this frame, or
+            (comparing visible-point centroids) of a confirmed track of another class seen within
+            ``coast_s`` (a confused class) [m].
         confirm_hits: Hits that confirm a track.
         tentative_timeout_s: A tentative track not hit for this long is dropped [s].
         coast_s: Longest constant-velocity prediction after the last hit [s].
@@ -193,6 +197,7 @@ class _Track:
     size: tuple[float, float, float] | None = None
     posture: str | None = None
     empty_frames: int = 0
+    centroid_xy: tuple[float, float] | None = None
 
     def snapshot(self) -> TrackState:
         return TrackState(
@@ -444,6 +449,8 @@ class Tracker:
                 )
             if o.posture is not None:
                 tr.posture = o.posture
+            if o.centroid is not None:
+                tr.centroid_xy = (o.centroid[0], o.centroid[1])
             self._refit(tr, t)
             hit_ids.add(tr.id)
             self.last_assignment[oi] = tr.id
@@ -452,12 +459,25 @@ class Tracker:
         for oi, o in enumerate(observations):
             if oi in matched_obs:
                 continue
-            near_hit = any(
-                self._tracks[k].cls == o.cls
-                and float(np.hypot(*(self._tracks[k].position - obs_xy[oi]))) < cfg.min_separation_m
-                for k in hit_ids
-            )
-            if near_hit:
+            # no new track on top of a track of its class hit this frame (a split detection), nor
+            # on top of a recently seen confirmed track of another class (class confusion)
+            # (positions of different classes come from different estimators, so that test
+            # compares the class-independent centroids of the visible points)
+            near = False
+            for k, other in self._tracks.items():
+                if other.cls == o.cls:
+                    d = float(np.hypot(*(other.position - obs_xy[oi])))
+                    near = k in hit_ids and d < cfg.min_separation_m
+                elif other.confirmed and t - other.last_seen_s <= cfg.coast_s:
+                    ca, cb = other.centroid_xy, o.centroid
+                    near = (
+                        ca is not None
+                        and cb is not None
+                        and math.hypot(ca[0] - cb[0], ca[1] - cb[1]) < cfg.min_separation_m
+                    )
+                if near:
+                    break
+            if near:
                 continue
             tr = _Track(
                 id=self._next_id,
@@ -468,6 +488,7 @@ class Tracker:
                 last_seen_s=t,
                 size=o.size,
                 posture=o.posture,
+                centroid_xy=None if o.centroid is None else (o.centroid[0], o.centroid[1]),
             )
             self._next_id += 1
             best, best_d = None, cfg.prior_gate_m
