@@ -17,12 +17,14 @@ os.environ["OMP_NUM_THREADS"] = "1"
 os.environ["MKL_NUM_THREADS"] = "1"
 
 import argparse
+import functools
 import json
 import time
 
 import numpy as np
 
 from vrpc.control.gait import get_gait, phase_distance
+from vrpc.control.legs import RobotParams
 from vrpc.control.mpc import ConvexMpc
 from vrpc.control.planner import PlannerRequest
 from vrpc.robot import Twist
@@ -100,7 +102,7 @@ def timing_rows(repeats: int) -> list[dict[str, object]]:
         for backend in ("proxsuite", "osqp"):
             med, p99s, build = [], [], []
             for _ in range(repeats):
-                mpc = ConvexMpc(A1Sim_params(), backend=backend)
+                mpc = ConvexMpc(_a1_params(), backend=backend)
                 tot, b = [], []
                 for r in reqs:
                     sol = mpc.plan(r)
@@ -141,14 +143,9 @@ def timing_rows(repeats: int) -> list[dict[str, object]]:
     return rows
 
 
-_PARAMS = None
-
-
-def A1Sim_params():
-    global _PARAMS
-    if _PARAMS is None:
-        _PARAMS = A1Sim().params
-    return _PARAMS
+@functools.cache
+def _a1_params() -> RobotParams:
+    return A1Sim().params
 
 
 def print_row(row: dict[str, object]) -> None:

@@ -504,6 +504,10 @@ class LocomotionController:
                 apex = gait.swing_height_m  # per gait, plus a margin over a step edge
                 if abs(float(end[2] - self._swing_start[i][2])) > 0.01:
                     apex += sw.step_clearance_m
+                # keep the apex inside the leg's workspace: at least min_hip_drop_m below the hip
+                hip_z = float((st.base_pos + r @ self.params.legs.hip(i))[2])
+                top = max(float(end[2]), float(self._swing_start[i][2]))
+                apex = min(apex, max(hip_z - sw.min_hip_drop_m - top, sw.min_apex_m))
                 traj = SwingTrajectory(
                     self._swing_start[i], end, apex, gait.swing_s, sw.lift_fraction
                 )

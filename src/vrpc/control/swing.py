@@ -64,6 +64,8 @@ class SwingConfig:
         touchdown_depth_m: The path ends this far below the ground, so that the foot lands [m].
         edge_margin_m: Footholds keep at least this distance from a step edge [m].
         step_clearance_m: Extra apex height when the swing goes up or down a step [m].
+        min_hip_drop_m: The swing apex stays at least this far below the hip (workspace) [m].
+        min_apex_m: Smallest apex height above the higher end point [m].
     """
 
     kp: float = 600.0
@@ -73,6 +75,8 @@ class SwingConfig:
     touchdown_depth_m: float = 0.0
     edge_margin_m: float = 0.045
     step_clearance_m: float = 0.03
+    min_hip_drop_m: float = 0.16
+    min_apex_m: float = 0.03
 
 
 @dataclass(frozen=True, eq=False)

@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vrpc.control.gait import get_gait
+from vrpc.control.locomotion import LocomotionConfig
 from vrpc.control.scheduler import GaitMeasurement, measure_gait
 from vrpc.errors import ControlError
 from vrpc.robot import GaitName, Twist
@@ -43,6 +44,7 @@ class WalkConfig:
         settle_s: Time excluded from the velocity and gait measurements at the start [s].
         backend: QP backend of the MPC.
         timestep_s: Physics step [s].
+        locomotion: Controller settings (default :class:`LocomotionConfig`).
     """
 
     gait: GaitName = "trot"
@@ -54,6 +56,7 @@ class WalkConfig:
     settle_s: float = 1.5
     backend: str = "proxsuite"
     timestep_s: float = 0.002
+    locomotion: LocomotionConfig | None = None
 
     def __post_init__(self) -> None:
         get_gait(self.gait)
@@ -211,6 +214,7 @@ def run_walk(config: WalkConfig, control_period_s: float = 0.05) -> WalkResult:
         gait=config.gait,
         backend=config.backend,
         timestep_s=config.timestep_s,
+        config=config.locomotion,
     )
     sim.recording = True
     hold = config.hold_line if config.hold_line is not None else config.terrain == "stairs"
