@@ -88,12 +88,16 @@ def build_roadmap(space: ProductSpace, start: XY, resolution_m: float) -> Roadma
                                        for g in wm.obstacles])
         critical.extend(_rings(grown))
     interior: list[np.ndarray] = []
-    sets = [space.field.prop_set(p) for p in space.field.props
+    labeling = space.field.labeling
+    sets = [(space.field.prop_set(p), p in labeling.region_props) for p in space.field.props
             if not space.field.wild & space.field.bit[p]]
-    for s in sets:
+    for s, is_region in sets:
         inner = s.buffer(-hair, join_style="mitre")
         for ring in _rings(inner):
             critical.append(_along(ring, resolution_m))
+        # just outside the corners: where a loop may enter and leave a set
+        if is_region:
+            critical.extend(_rings(s.buffer(hair, join_style="mitre")))
         xmin, ymin, xmax, ymax = s.bounds
         step = 3 * resolution_m
         xs = np.arange(xmin + step / 2, xmax, step)

@@ -35,6 +35,7 @@ import shapely
 from numpy.typing import NDArray
 from shapely.geometry import Point, Polygon
 from shapely.geometry.base import BaseGeometry
+from shapely.ops import polylabel
 
 from vrpc.errors import PlanningError
 from vrpc.spec import Buchi
@@ -546,7 +547,7 @@ def representative_point(area: BaseGeometry) -> XY:
         return (float(c.x), float(c.y))
     big = max(geoms, key=lambda g: g.area)
     scale = math.sqrt(max(big.area, 1e-12))
-    c = shapely.ops.polylabel(big, tolerance=scale * 0.01)
+    c = polylabel(big, tolerance=scale * 0.01)
     return (float(c.x), float(c.y))
 
 

@@ -584,6 +584,21 @@ class TLRRTStar:
     def _cost(self, pre: Path, suf: Path) -> float:
         return self.w_prefix * _length(pre) + self.w_suffix * _length(suf)
 
+    def _subdivide(self, suf: Path, parts: int = 8) -> Path:
+        """The loop with extra waypoints along its segments where the split moves are allowed."""
+        out = [suf[0]]
+        for (a, qa), (b, qb) in itertools.pairwise(suf):
+            for j in range(1, parts):
+                t = j / parts
+                m = (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]))
+                for qm in bits(self.space.move(a, qa, m)):
+                    if (self.space.move(m, qm, b) >> qb) & 1:
+                        out.append((m, qm))
+                        a, qa = m, qm
+                        break
+            out.append((b, qb))
+        return out
+
     def _rotate(self, pre: Path, suf: Path) -> tuple[Path, Path]:
         """Enter the loop where it is cheapest: the prefix may end at any loop waypoint.
 
@@ -593,7 +608,7 @@ class TLRRTStar:
         if len(suf) < 3:
             return pre, suf
         best = (self._cost(pre, suf), pre, suf)
-        loop = suf[:-1]
+        loop = self._subdivide(suf)[:-1]
         tree = self.prefix
         for k in range(1, len(loop)):
             x, q = loop[k]

@@ -1,0 +1,185 @@
+"""Top-down drawings of a map with matplotlib: walls, regions, terrain, furniture, objects, paths.
+
+:func:`draw_map` draws onto a given axes (the mission runner reuses it for ``trajectory.png``);
+:func:`save_map_png` makes a whole figure. Paths are plain polylines, so this module needs nothing
+from the planner.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+from vrpc.errors import VrpcError
+from vrpc.world.geometry import XY
+from vrpc.world.knowledge import ObjectBelief
+from vrpc.world.objects import ObjectInstance
+from vrpc.world.scenario import PriorObject, Scenario
+from vrpc.world.worldmap import WorldMap
+
+_REGION_COLORS = ["#8ecae6", "#ffb703", "#b5e48c", "#f4a261", "#cdb4db", "#90be6d", "#e9c46a",
+                  "#a8dadc", "#f28482", "#84a59d"]
+_CLASS_COLORS = ["#d62828", "#1d3557", "#2a9d8f", "#e76f51", "#6a4c93", "#588157", "#bc6c25",
+                 "#3a86ff"]
+
+
+def _class_color(cls: str, order: list[str]) -> str:
+    if cls not in order:
+        order.append(cls)
+    return _CLASS_COLORS[order.index(cls) % len(_CLASS_COLORS)]
+
+
+def _patch(poly: Any, **kw: Any) -> Any:
+    """A matplotlib patch of a shapely polygon with its holes."""
+    import numpy as np
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path as MplPath
+
+    verts: list[Any] = []
+    codes: list[int] = []
+    for ring in [poly.exterior, *poly.interiors]:
+        c = np.asarray(ring.coords)
+        verts.extend([(float(x), float(y)) for x, y in c])
+        codes.extend([MplPath.MOVETO] + [MplPath.LINETO] * (len(c) - 2) + [MplPath.CLOSEPOLY])
+    return PathPatch(MplPath(verts, codes), **kw)
+
+
+def draw_map(
+    ax: Any,
+    world_map: WorldMap,
+    *,
+    objects: Iterable[ObjectInstance] = (),
+    prior: Iterable[PriorObject | ObjectBelief] = (),
+    start: Sequence[float] | None = None,
+    prefix: Sequence[XY] | None = None,
+    suffix: Sequence[XY] | None = None,
+    trajectory: Sequence[XY] | None = None,
+    goals: Iterable[tuple[str, XY]] = (),
+    reach_m: float | None = None,
+    title: str | None = None,
+) -> None:
+    """Draw a map and what is on it onto matplotlib axes.
+
+    Args:
+        ax: Matplotlib axes.
+        world_map: The map.
+        objects: The world's truth (filled markers, labelled with their ids).
+        prior: The prior map's objects (hollow markers).
+        start: Robot start ``(x, y[, yaw])`` [m].
+        prefix: Plan prefix polyline [m] (solid).
+        suffix: Plan suffix loop [m] (dashed).
+        trajectory: A walked trajectory [m] (thin black).
+        goals: ``(label, point)`` goals of subtasks (stars).
+        reach_m: Draw this visit radius [m] around prior objects.
+        title: Axes title.
+    """
+    from matplotlib.patches import Circle
+    from matplotlib.patches import Polygon as MplPolygon
+
+    w, h = world_map.size
+    for i, (name, poly) in enumerate(sorted(world_map.regions.items())):
+        color = _REGION_COLORS[i % len(_REGION_COLORS)]
+        ax.add_patch(MplPolygon(list(poly.exterior.coords), closed=True, facecolor=color,
+                                alpha=0.35, edgecolor=color, lw=1.0, zorder=1))
+        c = poly.representative_point()
+        ax.text(c.x, c.y, name, ha="center", va="center", fontsize=8, color="#333333",
+                zorder=6)
+    for st in world_map.terrain:
+        ax.add_patch(MplPolygon(list(st.polygon), closed=True, facecolor="#dddddd",
+                                edgecolor="#555555", hatch="///", lw=0.8, zorder=2))
+        for (cx, cy), (run, width), yaw, _h in st.tread_boxes():
+            dx, dy = math.cos(yaw), math.sin(yaw)
+            nx, ny = -dy, dx
+            x0, y0 = cx - dx * run / 2, cy - dy * run / 2
+            ax.plot([x0 - nx * width / 2, x0 + nx * width / 2],
+                    [y0 - ny * width / 2, y0 + ny * width / 2], color="#777777", lw=0.5,
+                    zorder=2)
+    for f in world_map.furniture:
+        ax.add_patch(MplPolygon(list(f.polygon().exterior.coords), closed=True,
+                                facecolor="#a98467", edgecolor="#6c584c", lw=0.8, zorder=3))
+    for wall in world_map.walls:
+        poly = wall.polygon()
+        for g in getattr(poly, "geoms", [poly]):
+            ax.add_patch(_patch(g, facecolor="#222222", edgecolor="#222222", lw=0.5, zorder=4))
+    order: list[str] = []
+    for o in objects:
+        col = _class_color(o.cls, order)
+        marker = "s" if o.posture == "lying" else "o"
+        ax.plot(*o.start, marker=marker, color=col, ms=7, zorder=8)
+        ax.text(o.start[0], o.start[1] + 0.02 * max(w, h), o.id, fontsize=6, ha="center",
+                color=col, zorder=9)
+    for p in prior:
+        col = _class_color(p.cls, order)
+        ax.plot(*p.position, marker="o", mfc="none", mec=col, ms=12, mew=1.5, zorder=8)
+        if reach_m:
+            ax.add_patch(Circle(p.position, reach_m, fill=False, ec=col, ls=":", lw=0.8,
+                                zorder=7))
+    if trajectory is not None and len(trajectory) > 1:
+        ax.plot([p[0] for p in trajectory], [p[1] for p in trajectory], color="black", lw=0.8,
+                zorder=10, label="trajectory")
+    if prefix is not None and len(prefix) > 0:
+        ax.plot([p[0] for p in prefix], [p[1] for p in prefix], color="#e63946", lw=1.8,
+                zorder=11, label="prefix")
+    if suffix is not None and len(suffix) > 0:
+        ax.plot([p[0] for p in suffix], [p[1] for p in suffix], color="#457b9d", lw=1.8,
+                ls="--", zorder=11, label="suffix")
+    for label, pt in goals:
+        ax.plot(*pt, marker="*", color="#ffbe0b", mec="black", ms=12, zorder=12)
+        ax.text(pt[0], pt[1] - 0.03 * max(w, h), label, fontsize=6, ha="center", zorder=12)
+    if start is not None:
+        ax.plot(start[0], start[1], marker="^", color="#2b9348", ms=10, mec="black", zorder=12,
+                label="start")
+    ax.set_xlim(0, w)
+    ax.set_ylim(0, h)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    if title:
+        ax.set_title(title, fontsize=9)
+    handles, _labels = ax.get_legend_handles_labels()
+    if handles:
+        ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
+
+
+def save_map_png(
+    path: str | Path,
+    scenario: Scenario,
+    seed: int = 0,
+    *,
+    prefix: Sequence[XY] | None = None,
+    suffix: Sequence[XY] | None = None,
+    trajectory: Sequence[XY] | None = None,
+    goals: Iterable[tuple[str, XY]] = (),
+    title: str | None = None,
+    dpi: int = 120,
+) -> Path:
+    """Draw a scenario's map with the episode's truth and prior (and a plan) to a PNG file.
+
+    Raises:
+        VrpcError: the file cannot be written.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    ep = scenario.episode(seed)
+    w, h = scenario.map.size
+    scale = 9.0 / max(w, h)
+    fig, ax = plt.subplots(figsize=(max(4.0, w * scale) + 0.8, max(3.0, h * scale) + 0.6))
+    try:
+        draw_map(ax, scenario.map, objects=ep.objects, prior=ep.prior,
+                 start=scenario.robot.start, prefix=prefix, suffix=suffix,
+                 trajectory=trajectory, goals=goals, reach_m=scenario.task.reach_m,
+                 title=title or f"{scenario.name} (seed {seed}): {scenario.task.formula}")
+        fig.tight_layout()
+        out = Path(path)
+        try:
+            fig.savefig(out, dpi=dpi)
+        except OSError as exc:
+            raise VrpcError(f"cannot write {out}: {exc.strerror}") from None
+    finally:
+        plt.close(fig)
+    return out
