@@ -208,13 +208,9 @@ def fmt_minutes(seconds: float) -> str:
     return f"{int(seconds // 60)}:{int(math.fmod(seconds, 60)):02d}"
 
 
+
 def _draw_map(ax: Any, scenario: Scenario, episode: Episode) -> None:
-    try:
-        from vrpc.world.draw import draw_map
-    except ImportError:
-        for g in scenario.map.obstacles:
-            xs, ys = g.exterior.xy
-            ax.fill(xs, ys, color="#444444")
-        ax.set_aspect("equal")
-        return
-    draw_map(ax, scenario, episode)
+    from vrpc.world.draw import draw_map
+
+    draw_map(ax, scenario.map, objects=episode.objects, prior=episode.prior,
+             start=scenario.robot.start, reach_m=scenario.task.reach_m)

@@ -80,7 +80,7 @@ class RunConfig:
     executive: ExecutiveName = "vrpc"
     control_dt_s: float = 0.1
     max_time_s: float = 600.0
-    person_keepout_m: float = 0.7
+    person_keepout_m: float = 0.62
     lying_keepout_m: float = 1.4
     obstacle_memory_s: float = 3.0
     exec_config: ExecConfig = field(default_factory=ExecConfig)

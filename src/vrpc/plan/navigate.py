@@ -75,7 +75,7 @@ class NavConfig:
     clearance_m: float = 0.4
     clearance_weight: float = 2.0
     lookahead_m: float = 0.7
-    goal_tolerance_m: float = 0.25
+    goal_tolerance_m: float = 0.15
     person_clearance_m: float = 0.45
     lying_clearance_m: float = 0.9
     slow_radius_m: float = 1.5

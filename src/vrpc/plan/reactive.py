@@ -392,25 +392,30 @@ class Executive:
         options = [d for g, d in self.buchi.edges.get(q, ()) if d != q and g.holds(letter)
                    and d not in self._dead]
         chosen = self._choose_transition(q, options, letter) if options else None
+        forced = False
         if chosen is None:
-            if not loop_ok:
+            if loop_ok:
+                return events
+            if not options:
                 self.finished, self.success = True, False
                 self.reason = f"task violated in state {q} by {sorted(letter)}"
                 events.append(ExecEvent(t, "violation", {"state": q, "letter": sorted(letter)}))
-            return events
+                return events
+            # the run cannot stay: take the best enabled move (no subtask is done by it)
+            chosen, forced = min(options, key=lambda d: (self._rank(d), d)), True
         before = self.state
         self.state = chosen
         self.nba_trace.append((t, chosen))
-        done_props = self._props_for_edge(before, chosen, letter)
+        done_props = [] if forced else self._props_for_edge(before, chosen, letter)
         for p in done_props:
             obj, pos = self._object_in_reach(p, here, knowledge)
             rec = SubtaskRecord(self.display(p), obj, t, here)
             self.records.append(rec)
             events.append(ExecEvent(t, "subtask_done", {"prop": rec.prop, "object_id": obj,
                                                         "object_position": pos}))
-        if chosen in self.buchi.accepting:
+        if chosen in self.buchi.accepting and not forced:
             self.accept_visits += 1
-        self._on_transition(before, chosen)
+        self._on_transition(before, chosen, forced)
         if self._accepting_sink(chosen) or (chosen in self.buchi.accepting
                                             and self.accept_visits >= 1 + self.cycles):
             self.finished, self.success, self.reason = True, True, "task accepted"
@@ -467,8 +472,8 @@ class Executive:
                 best = (d, b)
         return (best[1].id, best[1].position) if best else (None, None)
 
-    def _on_transition(self, before: int, after: int) -> None:
-        """Hook: the run moved from ``before`` to ``after``."""
+    def _on_transition(self, before: int, after: int, forced: bool = False) -> None:
+        """Hook: the run moved from ``before`` to ``after`` (``forced``: not by a subtask)."""
         self.goal_site = None
 
     # ------------------------------------------------------------------ the tick
@@ -500,9 +505,24 @@ class Executive:
         raise NotImplementedError
 
     # ------------------------------------------------------------------ shared goal logic
+    def _refresh(self, knowledge: Knowledge) -> Site | None:
+        """The current site with its belief's latest position and confirmation."""
+        site = self.goal_site
+        if site is None or site.kind != "instance" or site.belief_id is None:
+            return site
+        b = knowledge.get(site.belief_id)
+        if b is None:
+            return site
+        if b.position != site.anchor or b.confirmed != site.confirmed:
+            site = Site(site.prop, b.position, "instance", b.id, b.confirmed, b.position)
+            self._goal_site = site
+        return site
+
     def _arrived(self, here: XY, site: Site) -> bool:
         if site.kind == "instance" and site.anchor is not None:
-            return math.dist(here, site.anchor) <= self.labeling.reach_m * 0.9
+            if math.dist(here, site.anchor) <= self.labeling.reach_m:
+                return True
+            return self._approach is not None and math.dist(here, self._approach[1]) <= 0.2
         return math.dist(here, site.point) <= 0.6
 
     def _look_or_gate(self, t: float, site: Site, knowledge: Knowledge) -> list[ExecEvent]:
@@ -557,7 +577,7 @@ class VrpcExecutive(Executive):
     def _tick(self, t: float, pose: Pose2D, knowledge: Knowledge) -> list[ExecEvent]:
         here = pose.xy
         events: list[ExecEvent] = []
-        site = self.goal_site
+        site = self._refresh(knowledge)
         if site is not None and site.kind == "instance" and site.belief_id is not None \
                 and knowledge.get(site.belief_id) is None:
             # the gate: the camera saw the believed place empty before we got there
@@ -704,9 +724,11 @@ class PaperExecutive(Executive):
             return None
         return min(options, key=lambda d: (self._rank(d), d))
 
-    def _on_transition(self, before: int, after: int) -> None:
-        super()._on_transition(before, after)
+    def _on_transition(self, before: int, after: int, forced: bool = False) -> None:
+        super()._on_transition(before, after, forced)
         self._greedy2_target = None
+        if forced:
+            return
         self.index += 1
         if self.index >= len(self.subtasks):
             self.index = self._prefix_len if self._prefix_len < len(self.subtasks) else 0
@@ -716,7 +738,7 @@ class PaperExecutive(Executive):
         events: list[ExecEvent] = []
         sub = self.current()
         prop = self._plain(sub)
-        site = self.goal_site
+        site = self._refresh(knowledge)
         if site is not None and site.kind == "instance" and not site.confirmed and self._arrived(
             here, site
         ):
@@ -724,20 +746,26 @@ class PaperExecutive(Executive):
             if self.mode == "look":
                 return events
             site = None
-        # greedy (1): a confirmed instance in bind closer than the current goal
-        goal_pt = site.anchor or site.point if site is not None else sub.locate
+        # greedy (1): a confirmed instance x* in bind[i] with d(x*, x) < d(locate[i], x)
+        goal_pt = (site.anchor or site.point) if site is not None else sub.locate
         for s in self.sites(prop, knowledge, here):
-            if s.kind == "instance" and s.confirmed and (site is None or s.belief_id !=
-                                                         site.belief_id):
-                d_new = math.dist(s.point, here)
-                d_old = math.dist(goal_pt, here) if goal_pt is not None else math.inf
-                if d_new < d_old or site is None or site.kind != "instance":
-                    if site is not None:
-                        events.append(ExecEvent(t, "greedy", {"prop": sub.prop,
-                                                              "object_id": s.belief_id,
-                                                              "instead_of": site.belief_id}))
-                    site = s
-                    break
+            if s.kind != "instance" or not s.confirmed or (
+                    site is not None and s.belief_id == site.belief_id):
+                continue
+            assert s.anchor is not None
+            if sub.locate is not None and math.dist(s.anchor, sub.locate) < 0.5:
+                if site is None:
+                    site = s  # the planned object itself, now confirmed
+                continue
+            d_old = math.dist(goal_pt, here) if goal_pt is not None else math.inf
+            if math.dist(s.anchor, here) < d_old:
+                instead = (site.belief_id if site is not None and site.belief_id else
+                           f"locate {sub.locate[0]:.1f},{sub.locate[1]:.1f}" if sub.locate
+                           else None)
+                events.append(ExecEvent(t, "greedy", {"prop": sub.prop, "object_id": s.belief_id,
+                                                      "instead_of": instead}))
+                site = s
+                break
         if site is None:
             site = self._gate_goal(prop, sub, knowledge, here)
             if site is not None and site.kind == "search":
