@@ -81,7 +81,8 @@ class LocomotionConfig:
         yaw_accel_limit: Largest change rate of the commanded yaw rate [rad/s²].
         joint_kp: Joint stiffness for standing up, lying down and holding [N·m/rad].
         joint_kd: Joint damping for those modes [N·m·s/rad].
-        swing_joint_kd: Extra joint damping of swing legs [N·m·s/rad].
+        swing_joint_kd: Joint damping of swing legs about the joint velocity that moves the foot
+            along its path [N·m·s/rad].
         stand_up_s: Duration of standing up [s].
         lie_down_s: Duration of lying down [s].
         fall_height_m: Trunk height above the ground under which the robot has fallen [m].
@@ -98,7 +99,7 @@ class LocomotionConfig:
     yaw_accel_limit: float = 2.0
     joint_kp: float = 60.0
     joint_kd: float = 2.0
-    swing_joint_kd: float = 0.3
+    swing_joint_kd: float = 0.8
     stand_up_s: float = 1.2
     lie_down_s: float = 1.0
     fall_height_m: float = 0.18
@@ -513,7 +514,12 @@ class LocomotionController:
                 )
                 p_des, v_des = traj.at(progress[i] * gait.swing_s)
                 force = sw.kp * (p_des - pos[i]) + sw.kd * (v_des - vel[i])
-                tau[sl] = jac[i].T @ (r.T @ force) - cfg.swing_joint_kd * st.qd[sl]
+                # joint damping about the joint velocity that moves the foot along the path
+                rel = p_des - st.base_pos
+                v_rel = r.T @ (v_des - st.base_vel - _cross(st.base_omega, rel))
+                jj = jac[i]
+                qd_des = np.linalg.solve(jj.T @ jj + 1e-4 * np.eye(3), jj.T @ v_rel)
+                tau[sl] = jj.T @ (r.T @ force) + cfg.swing_joint_kd * (qd_des - st.qd[sl])
                 targets[i] = p_des
         tau = np.clip(tau, -self._tau_max, self._tau_max)
         return ControlOutput(tau, "locomotion", contact, targets)
