@@ -91,7 +91,7 @@ def test_walk_gait_climbs_and_descends_the_stairs(start_x):
         sim.act(Twist(0.3, -0.8 * fr.pose.y, -1.5 * fr.pose.yaw), "walk")
         sim.step(0.05)
         st = sim.state()
-        assert st.base_pos[2] - g.height(st.base_pos[0], st.base_pos[1]) > 0.18
+        assert st.base_pos[2] - sim.controller.ground_under_hips(st) > 0.18
         assert np.abs(st.rpy()[:2]).max() < 0.5
     x = sim.state().base_pos[0]
     z1 = g.height(x, 0.0)

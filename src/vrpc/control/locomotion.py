@@ -288,9 +288,18 @@ class LocomotionController:
         qd_des = np.zeros(12) if qd_des is None else qd_des
         return np.asarray(cfg.joint_kp * (q_des - st.q) + cfg.joint_kd * (qd_des - st.qd))
 
+    def ground_under_hips(self, st: RobotState) -> float:
+        """Mean terrain height under the four hips [m] (the trunk's ground on stairs)."""
+        legs = self.params.legs
+        hs = []
+        for i in range(4):
+            h = st.base_pos + st.base_rot @ legs.hip(i)
+            hs.append(self.terrain(float(h[0]), float(h[1])))
+        return float(np.mean(hs))
+
     def _fallen(self, st: RobotState) -> bool:
         rpy = st.rpy()
-        ground = self.terrain(float(st.base_pos[0]), float(st.base_pos[1]))
+        ground = self.ground_under_hips(st)
         tilt = self.config.fall_tilt_rad
         return bool(
             st.base_pos[2] - ground < self.config.fall_height_m
