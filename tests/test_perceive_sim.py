@@ -118,3 +118,73 @@ def test_ward_lying_patient_is_static_and_the_walking_doctor_is_moving(tmp_path)
         (doc,) = kn.beliefs("doctor")
         assert doc.moving and doc.velocity[0] == pytest.approx(0.6, abs=0.15)
         assert math.dist(doc.position, rb.truth_positions()["walker"]) < 0.15
+
+
+STAIRS = """
+name: flight
+map:
+  size: [12.0, 6.0]
+  walls:
+    - [[0, 0], [12, 0], [12, 6], [0, 6], [0, 0]]
+  terrain:
+    - {type: stairs, polygon: [[5, 2], [7, 2], [7, 4], [5, 4]], steps: 6, rise: 0.08,
+       direction: [1, 0]}
+objects:
+  - {id: can_1, class: can, shape: {cylinder: [0.25, 0.8]}, position: [10.0, 1.0]}
+robot:
+  model: kinematic
+  start: [2.0, 3.0, 0.0]
+  radius_m: 0.3
+  camera: {width: 320, height: 240, fov_deg: 70, hz: 10, range_m: 8.0}
+task:
+  formula: "GF can"
+limits: {max_time_s: 60}
+"""
+
+
+def test_simulated_stairs_ahead_up_and_down(tmp_path):
+    path = tmp_path / "flight.yaml"
+    path.write_text(textwrap.dedent(STAIRS))
+    scn = load_scenario(path)
+    perception = Perception(SimDetector())
+    with _robot(scn) as rb:
+        cases = [
+            (3.0, 0.0, 5.0),  # facing the first riser at x = 5
+            (3.8, 0.0, 5.0),
+            (3.5, 0.5, 5.0),  # approaching at 29°
+            (9.0, math.pi, 7.0),  # facing down from beyond the far edge (x = 7)
+            (2.0, 0.0, None),  # the stairs are farther than 3 m
+            (6.0, 1.0, None),  # beside the flight, looking along it
+            (3.0, math.pi, None),  # looking away from it
+        ]
+        for x, yaw, edge in cases:
+            y = 1.0 if edge is None and x == 6.0 else 3.0
+            rb.set_pose(x, y, yaw)
+            rb.step(0.1)
+            fr = rb.sense()
+            facts = perception.process(fr, Knowledge(scn.map)).scene
+            if edge is None:
+                assert not facts.stairs_ahead, (x, yaw)
+            else:
+                cam_x = fr.camera_pose[0, 3]
+                assert facts.stairs_ahead and facts.stairs_source == "depth", (x, yaw)
+                expected = abs(edge - cam_x) / abs(math.cos(yaw))  # along the heading
+                assert facts.stairs_distance_m == pytest.approx(expected, abs=0.1)
+
+
+def test_no_stairs_seen_anywhere_in_the_flat_hospital():
+    scn = load_scenario("hospital")
+    rng = np.random.default_rng(1)
+    checker = scn.map.checker(scn.robot.radius_m)
+    perception = Perception(SimDetector())
+    n = 0
+    with _robot(scn) as rb:
+        while n < 60:
+            x, y, yaw = rng.uniform(0, 24), rng.uniform(0, 16), rng.uniform(-math.pi, math.pi)
+            if not checker.point_free(x, y):
+                continue
+            rb.set_pose(x, y, yaw)
+            rb.step(0.1)
+            facts = perception.process(rb.sense(), Knowledge(scn.map)).scene
+            assert not facts.stairs_ahead, (x, y, yaw, facts.stairs_distance_m)
+            n += 1

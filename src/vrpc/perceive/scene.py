@@ -22,7 +22,10 @@
 * **Stairs ahead**: from detections of a stairs class within range, and from the depth image: the
   ground-height profile along the robot's heading in a corridor of ±0.4 m (median height per 5 cm
   bin) is scanned for at least two same-signed height steps between 0.04 m and 0.25 m, each
-  followed by a level stretch; a larger jump (a wall, a box) ends the scan.
+  followed by a level stretch (a larger jump, a wall or a box, ends the scan), or for a flight
+  whose short treads do not show as level stretches: a monotone run of bins rising or falling at
+  least 0.15 m over at least 0.25 m, bin after bin, no bin holding 60 % of it (a box face rises
+  at once).
 * **Motion state** of people comes from the tracker (:mod:`vrpc.perceive.track`).
 """
 
@@ -240,6 +243,11 @@ class StairsConfig:
         min_bin_points: Bins with fewer points are skipped.
         column_stride: Pixel column stride of the depth sampling at 320 px width (rows: all of
             240); larger images are sampled proportionally sparser.
+        min_flight_rise_m: A flight whose treads do not show as level stretches (short treads
+            seen from low down) must rise or fall at least this much in all [m] ...
+        min_flight_span_m: ... over at least this horizontal distance [m] ...
+        max_flight_slope: ... no steeper than this on average (rise / run) ...
+        max_flight_gap_m: ... with no gap longer than this between usable bins [m].
     """
 
     corridor_half_width_m: float = 0.4
@@ -251,6 +259,10 @@ class StairsConfig:
     min_steps: int = 2
     min_bin_points: int = 3
     column_stride: int = 4
+    min_flight_rise_m: float = 0.15
+    min_flight_span_m: float = 0.25
+    max_flight_slope: float = 1.2
+    max_flight_gap_m: float = 0.5
 
 
 def stairs_from_depth(
@@ -273,15 +285,10 @@ def stairs_from_depth(
     """
     cfg = config or StairsConfig()
     h = intrinsics.height
-    # rows whose ray points below the horizon (others cannot see the ground ahead)
-    rows = np.arange(h)
-    ray_y = (rows + 0.5 - intrinsics.cy) / intrinsics.fy
+    # every row: the rows above the horizon see the upper parts of walls and furniture, which
+    # make their bins unclean (a wall's lower part alone could pass for a rising floor)
     r = camera_pose[:3, :3]
-    down = r[2, 1] * ray_y + r[2, 2]  # map z of the ray direction (x component ~0 at centre)
-    below = np.nonzero(down < 0.05)[0]
-    if len(below) == 0:
-        return None
-    v0 = int(below[0])
+    v0 = 0
     # keep the sample size of a 320×240 image at any resolution
     cs = max(cfg.column_stride, round(cfg.column_stride * intrinsics.width / 320))
     rs = max(1, round(h / 240))
@@ -305,25 +312,52 @@ def stairs_from_depth(
     sel &= (f <= cfg.max_distance_m) & (pm[:, 2] < 1.0)
     if np.count_nonzero(sel) < 3 * cfg.min_bin_points:
         return None
-    return _scan_profile(f[sel], pm[sel, 2], cfg)
+    return _scan_profile(f[sel], pm[sel, 2], lat[sel], cfg)
 
 
-def _scan_profile(f: FloatArray, z: FloatArray, cfg: StairsConfig) -> float | None:
+def _bin_profile(
+    f: FloatArray, z: FloatArray, lat: FloatArray, cfg: StairsConfig
+) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+    """Per usable bin along the heading: start distance, median height, and whether it is clean.
+
+    A bin is *clean* when its heights are tight (interquartile range at most ``max_rise_m``: a
+    tread, maybe with part of one riser) and its left and right halves agree within
+    ``max_rise_m``; a bin mixing floor and a wall or a piece of furniture seen obliquely is not.
+    """
     idx = np.floor((f - cfg.min_distance_m) / cfg.bin_m).astype(np.intp)
     nb = int(idx.max()) + 1
-    counts = np.bincount(idx, minlength=nb)
-    order = np.argsort(idx, kind="stable")
-    zs = z[order]
-    bounds = np.concatenate([[0], np.cumsum(counts)])
+
+    def quantiles(key: NDArray[np.intp], n: int, qs: tuple[float, ...]) -> list[FloatArray]:
+        order = np.lexsort((z, key))
+        zs = z[order]
+        cnt = np.bincount(key, minlength=n)
+        start = np.cumsum(cnt) - cnt
+        out = []
+        for q in qs:
+            pos = start + np.floor(q * np.maximum(cnt - 1, 0)).astype(np.intp)
+            out.append(np.where(cnt > 0, zs[np.minimum(pos, len(zs) - 1)], np.nan))
+        return [*out, cnt.astype(np.float64)]
+
+    q25, med, q75, cnt = quantiles(idx, nb, (0.25, 0.5, 0.75))
+    side = idx * 2 + (lat >= 0).astype(np.intp)
+    med2, cnt2 = quantiles(side, 2 * nb, (0.5,))
+    half_ok = (cnt2[0::2] >= 2) & (cnt2[1::2] >= 2)
+    lateral = np.where(half_ok, np.abs(med2[0::2] - med2[1::2]), 0.0)
+    usable = cnt >= cfg.min_bin_points
+    clean = (q75 - q25 <= cfg.max_rise_m) & (lateral <= cfg.max_rise_m)
+    dist = np.asarray(cfg.min_distance_m + np.arange(nb) * cfg.bin_m, dtype=np.float64)
+    return dist[usable], med[usable], clean[usable]
+
+
+def _scan_profile(f: FloatArray, z: FloatArray, lat: FloatArray, cfg: StairsConfig) -> float | None:
+    d, h, clean = _bin_profile(f, z, lat, cfg)
     level: float | None = None
     edge = cfg.min_distance_m
     steps: list[tuple[float, float]] = []  # (distance of the step, signed rise)
     pending: tuple[float, float] | None = None
-    for b in range(nb):
-        if counts[b] < cfg.min_bin_points:
-            continue
-        hb = float(np.median(zs[bounds[b] : bounds[b + 1]]))
-        dist = cfg.min_distance_m + b * cfg.bin_m
+    for dist, hb, ok in zip(d.tolist(), h.tolist(), clean.tolist(), strict=True):
+        if not ok:
+            break  # a wall or an obstacle: nothing beyond it counts
         if level is None:
             level = hb
             edge = dist + cfg.bin_m
@@ -350,8 +384,56 @@ def _scan_profile(f: FloatArray, z: FloatArray, cfg: StairsConfig) -> float | No
             pending = (dist, hb)
         else:
             edge = dist + cfg.bin_m
-    if len(steps) >= cfg.min_steps:
-        return float(steps[0][0])
+    found = [float(steps[0][0])] if len(steps) >= cfg.min_steps else []
+    ramp = _scan_flight(d, h, clean, cfg)
+    if ramp is not None:
+        found.append(ramp)
+    return min(found) if found else None
+
+
+def _scan_flight(
+    d: FloatArray, h: FloatArray, clean: NDArray[np.bool_], cfg: StairsConfig
+) -> float | None:
+    """Stairs whose treads are too short to show as level stretches.
+
+    A run of clean bins whose height changes monotonically, by at most ``max_rise_m`` between
+    neighbours, by at least ``min_flight_rise_m`` in all, over at least ``min_flight_span_m`` and
+    no steeper than ``max_flight_slope``, no single bin holding more than 60 % of the rise (a box
+    or a wall rises at once; a flight bin after bin).
+    """
+    if len(d) < 3:
+        return None
+    tol = cfg.min_rise_m / 4
+    for sign in (1.0, -1.0):
+        start = 0
+        for j in range(1, len(d) + 1):
+            ok = (
+                j < len(d)
+                and bool(clean[j])
+                and d[j] - d[j - 1] <= cfg.max_flight_gap_m
+                and -tol <= sign * (h[j] - h[j - 1]) <= cfg.max_rise_m
+            )
+            if ok:
+                continue
+            end = j - 1
+            # the rising part starts where the run leaves the robot's level
+            k = start
+            while k < end and abs(h[k + 1] - h[start]) < cfg.min_rise_m / 2:
+                k += 1
+            rise = sign * (h[end] - h[k])
+            span = d[end] - d[k]
+            biggest = float(np.max(sign * np.diff(h[k : end + 1]))) if end > k else 0.0
+            if (
+                bool(clean[start])
+                and rise >= cfg.min_flight_rise_m
+                and span >= cfg.min_flight_span_m
+                and rise <= cfg.max_flight_slope * span
+                and biggest <= 0.6 * rise  # spread over several steps, not one jump
+            ):
+                return float(d[k] + cfg.bin_m)
+            if j < len(d) and not clean[j]:
+                break  # a wall or an obstacle ends the view ahead
+            start = j
     return None
 
 
