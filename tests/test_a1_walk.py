@@ -179,3 +179,42 @@ def test_failed_solves_fall_back_and_are_counted_in_the_loop():
     assert sum(e.kind == "qp_failure" for e in sim.events) == c.qp_failures
     # the fallback keeps pushing with the weight shared among the stance feet
     assert sim.state().base_pos[2] > 0.2
+
+
+def test_another_contact_force_planner_can_drive_the_robot():
+    from vrpc.control.legs import A1_PARAMS
+    from vrpc.control.mpc import ConvexMpc, MpcConfig
+    from vrpc.control.planner import ContactForcePlanner
+
+    class Recording:
+        """A planner wrapper (as a centroidal NMPC would sit) that sees every request."""
+
+        def __init__(self) -> None:
+            self.inner = ConvexMpc(A1_PARAMS, MpcConfig(horizon=8, dt_s=0.04))
+            self.requests = []
+
+        @property
+        def failures(self) -> int:
+            return self.inner.failures
+
+        @property
+        def horizon(self) -> int:
+            return self.inner.horizon
+
+        @property
+        def step_s(self) -> float:
+            return self.inner.step_s
+
+        def plan(self, request):
+            self.requests.append(request)
+            return self.inner.plan(request)
+
+    planner = Recording()
+    assert isinstance(planner, ContactForcePlanner)
+    sim = A1Sim(planner=planner)
+    sim.act(Twist(0.3, 0.0, 0.0), "trot")
+    sim.step(2.0)
+    req = planner.requests[-1]
+    assert req.contacts.shape == (8, 4) and req.dt_s == 0.04
+    assert req.state.q.shape == (12,) and req.feet.shape == (8, 4, 3)
+    assert sim.state().base_pos[0] > 0.3 and not sim.sense().fallen

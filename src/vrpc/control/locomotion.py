@@ -542,8 +542,7 @@ class LocomotionController:
         z_ref: float,
         pitch_ref: float,
     ) -> None:
-        mpc_cfg = getattr(self.planner, "config", self.config.mpc)
-        n, dt = int(mpc_cfg.horizon), float(mpc_cfg.dt_s)
+        n, dt = int(self.planner.horizon), float(self.planner.step_s)
         sched = self.scheduler.schedule(n, dt)
         now = self.scheduler.contacts()
         feet = np.empty((n, 4, 3))
@@ -569,9 +568,7 @@ class LocomotionController:
             self.events.append(
                 ControlEvent(st.t, "qp_failure", {"failures": self.planner.failures})
             )
-        ms = getattr(plan, "total_ms", None)
-        if ms is not None:
-            self.mpc_times_ms.append(float(ms))
+        self.mpc_times_ms.append(float(plan.total_ms))
         self._plan = plan
 
 

@@ -107,6 +107,11 @@ class ForcePlan(Protocol):
         ...
 
     @property
+    def total_ms(self) -> float:
+        """Wall time the planner took for this plan [ms]."""
+        ...
+
+    @property
     def dt_s(self) -> float:
         """Step length [s]."""
         ...
@@ -124,6 +129,16 @@ class ContactForcePlanner(Protocol):
     @property
     def failures(self) -> int:
         """Number of solves that failed and fell back to the previous plan."""
+        ...
+
+    @property
+    def horizon(self) -> int:
+        """Number of planning steps the request's schedule should cover."""
+        ...
+
+    @property
+    def step_s(self) -> float:
+        """Planning step [s]."""
         ...
 
     def plan(self, request: PlannerRequest) -> ForcePlan:

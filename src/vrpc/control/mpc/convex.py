@@ -103,6 +103,16 @@ class ConvexMpc:
         self.solves = 0
 
     @property
+    def horizon(self) -> int:
+        """Number of MPC steps N."""
+        return self.config.horizon
+
+    @property
+    def step_s(self) -> float:
+        """MPC step Δt [s]."""
+        return self.config.dt_s
+
+    @property
     def last(self) -> MpcSolution | None:
         """The latest plan."""
         return self._last

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vrpc.control.locomotion import ControlEvent, LocomotionConfig, LocomotionController
-from vrpc.control.planner import RobotState
+from vrpc.control.planner import ContactForcePlanner, RobotState
 from vrpc.control.rotation import matrix_to_euler_zyx
 from vrpc.control.swing import HeightMap, flat_ground
 from vrpc.errors import SimulationError
@@ -71,6 +71,7 @@ class A1Sim:
         backend: QP backend of the convex MPC (``"proxsuite"`` or ``"osqp"``).
         start_lying: Spawn lying down and stand up first.
         intrinsics: Camera intrinsics reported in sensor frames.
+        planner: A contact-force planner instead of the convex MPC (e.g. a centroidal NMPC).
         blas_threads: BLAS threads allowed while stepping (``None``: leave as is). The MPC's small
             matrix products run far slower with several BLAS threads on a loaded machine.
     """
@@ -87,6 +88,7 @@ class A1Sim:
         start_lying: bool = False,
         intrinsics: CameraIntrinsics | None = None,
         blas_threads: int | None = 1,
+        planner: ContactForcePlanner | None = None,
     ) -> None:
         if isinstance(terrain, str):
             if terrain == "flat":
@@ -111,6 +113,7 @@ class A1Sim:
             start_lying,
             intrinsics,
             blas_threads,
+            planner,
         )
         self._place(start, lying=start_lying)
 
@@ -128,6 +131,7 @@ class A1Sim:
         intrinsics: CameraIntrinsics | None = None,
         blas_threads: int | None = 1,
         start: tuple[float, float, float] | None = None,
+        planner: ContactForcePlanner | None = None,
     ) -> A1Sim:
         """Drive an A1 that is part of another MuJoCo world (attached with :func:`attach_a1`).
 
@@ -143,6 +147,7 @@ class A1Sim:
             intrinsics: Camera intrinsics reported in sensor frames.
             blas_threads: See :class:`A1Sim`.
             start: If given, place the robot at ``(x, y, yaw)`` standing (or lying) on the ground.
+            planner: Contact-force planner instead of the convex MPC.
         """
         self = cls.__new__(cls)
         self.ground = None
@@ -157,6 +162,7 @@ class A1Sim:
             start_lying,
             intrinsics,
             blas_threads,
+            planner,
         )
         if start is not None:
             self._place(start, lying=start_lying)
@@ -174,6 +180,7 @@ class A1Sim:
         start_lying: bool,
         intrinsics: CameraIntrinsics | None,
         blas_threads: int | None,
+        planner: ContactForcePlanner | None = None,
     ) -> None:
         from vrpc.control.mpc.convex import ConvexMpc
 
@@ -183,7 +190,8 @@ class A1Sim:
         self._height = height
         self.params = robot_params(model, prefix=prefix)
         cfg = config or LocomotionConfig()
-        planner = ConvexMpc(self.params, cfg.mpc, backend=backend)
+        if planner is None:
+            planner = ConvexMpc(self.params, cfg.mpc, backend=backend)
         self.controller = LocomotionController(
             self.params,
             cfg,
