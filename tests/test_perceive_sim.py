@@ -188,3 +188,38 @@ def test_no_stairs_seen_anywhere_in_the_flat_hospital():
             facts = perception.process(rb.sense(), Knowledge(scn.map)).scene
             assert not facts.stairs_ahead, (x, y, yaw, facts.stairs_distance_m)
             n += 1
+
+
+def test_prior_doctor_not_in_room_b_is_forgotten_and_known_can_is_confirmed():
+    scn = load_scenario("hospital")
+    with _robot(scn, seed=0) as rb:
+        episode = rb.compiled.episode
+        truth = rb.truth_positions()
+        assert math.dist(truth["doctor_1"], (12.0, 12.5)) > 1.0  # in this episode: room C
+        kn = Knowledge.from_prior(scn.map, [(p.id, p.cls, p.position) for p in episode.prior])
+        perception = Perception(SimDetector(), classes=scn.classes)
+        # stand in room B's door, looking in at where the prior map puts the doctor
+        rb.set_pose(11.8, 9.4, math.pi / 2)
+        for _ in range(8):
+            rb.step(0.1)
+            perception.process(rb.sense(), kn)
+        assert kn.get("doctor_1") is None
+        assert kn.forgotten["doctor_1"].source == "prior"
+        assert kn.get("can_b") is not None and kn.get("can_b").source == "prior"  # not seen yet
+        # look at the known can on the platform: the prior belief is confirmed in place
+        rb.set_pose(18.5, 2.0, 0.0)
+        for _ in range(5):
+            rb.step(0.1)
+            perception.process(rb.sense(), kn)
+        can = kn.get("can_b")
+        assert can is not None and can.source == "seen" and can.confirmed
+        assert math.dist(can.position, truth["can_b"]) < 0.1
+        # and the doctor, once seen in room C, is a new belief there
+        rb.set_pose(20.0, 9.0, math.pi / 2)
+        for _ in range(5):
+            rb.step(0.1)
+            perception.process(rb.sense(), kn)
+        (doc,) = kn.beliefs("doctor")
+        assert (
+            doc.id.startswith("seen:doctor:") and math.dist(doc.position, truth["doctor_1"]) < 0.1
+        )
