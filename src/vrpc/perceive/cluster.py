@@ -23,6 +23,11 @@ Centroids of visible points are biased toward the camera (only the near side is 
 object's *position* use :func:`footprint_estimate`, which fits a circle (cylinder-like objects) or a
 rectangle (box-like objects) to the footprint and returns its centre.
 
+Limitations (measured on synthetic and simulated frames, see the tests): a box seen face-on shows
+one face, so its depth is a guess (square completion: off by half the depth difference, ~10 cm
+for a 0.6 × 0.4 m box); a face seen at a grazing angle (< ~20°) splits off from a box-only cluster;
+an object touching another object or a wall at the same depth joins its cluster.
+
 DBSCAN backends: scikit-learn (always) and Open3D (``pip install 'vrpc[open3d]'``) behind
 :func:`dbscan`; both implement the same definition (core point: at least ``min_samples`` points,
 itself included, within ``eps``).

@@ -27,6 +27,12 @@
   least 0.15 m over at least 0.25 m, bin after bin, no bin holding 60 % of it (a box face rises
   at once).
 * **Motion state** of people comes from the tracker (:mod:`vrpc.perceive.track`).
+
+Limitations: the ground is assumed at the map's z = 0 under the robot (the stairs profile is
+relative to the first bins, so a robot standing on a landing still works); stairs closer than the
+camera's lowest ray (about 0.5 m for a camera 0.33 m up, no pitch) are not seen; a lying person
+seen end-on is placed from an assumed body length; with box-only detections a lying person seen
+at a grazing angle may be only partly clustered (masks do better).
 """
 
 from __future__ import annotations
