@@ -204,6 +204,7 @@ def test_dropped_frame_and_empty_frame():
     dropped = SensorFrame(t=1.0, pose=fr.pose, intrinsics=K, dropped=True)
     res = Perception(SimDetector()).process(dropped, kn := _knowledge())
     assert res.detections == () and res.dropped == {} and kn.version == 0
+    assert not res.fresh
     empty = render_frame(SyntheticScene(), K, fr.camera_pose)
     res = Perception(SimDetector()).process(empty, kn)
     assert res.observations == () and res.dropped == {}
@@ -239,3 +240,13 @@ def test_garbage_never_crashes_and_every_detection_is_accounted_for(
     for o in res.observations:
         assert all(math.isfinite(v) for v in o.position)
         assert o.size is not None and all(math.isfinite(v) and v >= 0 for v in o.size)
+
+
+def test_frames_without_images_repeat_the_last_scene_facts():
+    p = Perception(SimDetector())
+    kn = _knowledge()
+    res = p.process(_frame(), kn)
+    assert res.fresh and res.scene.lying_person_in_view
+    between = SensorFrame(t=0.05, pose=_FRAME.pose, intrinsics=K)  # no images this tick
+    res2 = p.process(between, kn)
+    assert not res2.fresh and res2.scene is res.scene and res2.observations == ()

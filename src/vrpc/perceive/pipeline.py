@@ -111,6 +111,8 @@ class PerceptionResult:
         timings_ms: Stage → wall time [ms] (``detect``, ``cluster``, ``track``, ``scene``,
             ``coverage``, ``total``).
         knowledge_version: ``knowledge.version`` after the update (``-1`` if it has none).
+        fresh: The frame had a usable depth image and camera pose; when not (frames between
+            camera ticks, dropped frames), ``scene`` repeats the last fresh scene facts.
     """
 
     t: float
@@ -121,6 +123,7 @@ class PerceptionResult:
     dropped: Mapping[str, int]
     timings_ms: Mapping[str, float]
     knowledge_version: int = -1
+    fresh: bool = True
 
 
 def _check_depth(frame: SensorFrame) -> tuple[NDArray[np.float32] | None, str | None]:
@@ -184,6 +187,8 @@ class Perception:
         )
         self.tracker = Tracker(cfg.tracker, cfg.person_classes)
         self.dropped_total: Counter[str] = Counter()
+        self.last_scene = SceneFacts()
+        """The scene facts of the last frame that had an image."""
 
     def process(self, frame: SensorFrame, knowledge: KnowledgeStore) -> PerceptionResult:
         """Run the whole pipeline on one frame and update ``knowledge``.
@@ -318,7 +323,12 @@ class Perception:
         depth_stairs = None
         if cfg.stairs_from_depth and view is not None:
             depth_stairs = stairs_from_depth(view.depth, intr, view.camera_pose, cfg.stairs)
-        facts = scene_facts(people, stairs_dists, depth_stairs, cfg.stairs_range_m)
+        fresh = view is not None
+        if fresh:
+            facts = scene_facts(people, stairs_dists, depth_stairs, cfg.stairs_range_m)
+            self.last_scene = facts
+        else:  # no image this tick: the scene is what the camera showed last
+            facts = self.last_scene
         t4 = time.perf_counter()
         timings["scene"] = (t4 - t3) * 1e3
 
@@ -345,6 +355,7 @@ class Perception:
             dropped=dict(dropped),
             timings_ms=timings,
             knowledge_version=int(getattr(knowledge, "version", -1)),
+            fresh=fresh,
         )
 
     def _check_detection(
