@@ -214,7 +214,9 @@ def min_area_rect(xy: FloatArray) -> Rect:
     return _rect_from(float(angles[k]), umin[k], umax[k], vmin[k], vmax[k])
 
 
-def fit_rect(xy: FloatArray, steps: int = 45, max_points: int = 200) -> Rect:
+def fit_rect(
+    xy: FloatArray, steps: int = 45, max_points: int = 200, face_band_m: float = 0.05
+) -> Rect:
     """The bounding rectangle on whose edges the points lie best (a box's visible faces).
 
     The minimum-area rectangle is ambiguous for the L-shaped footprint of two visible faces (its
@@ -227,6 +229,8 @@ def fit_rect(xy: FloatArray, steps: int = 45, max_points: int = 200) -> Rect:
         xy: N×2 points [m].
         steps: Coarse orientation grid size over 90°.
         max_points: Points used to score orientations (evenly sub-sampled).
+        face_band_m: Width of the band of a visible face's noisy points [m]; a side holding a
+            face is placed at their median (``0``: at the outermost point).
     """
     pts = np.asarray(xy, dtype=np.float64)
     hull = _hull(pts)
@@ -255,8 +259,28 @@ def fit_rect(xy: FloatArray, steps: int = 45, max_points: int = 200) -> Rect:
     a0 = best(coarse)
     step = math.pi / 2 / steps
     a1 = best(a0 + np.arange(-step, step + 1e-12, math.radians(0.25)))
-    _, _, umin_f, umax_f, vmin_f, vmax_f = _rects_at(pts, np.array([a1]))
-    return _rect_from(a1, umin_f[0], umax_f[0], vmin_f[0], vmax_f[0])
+    u, v, umin_f, umax_f, vmin_f, vmax_f = _rects_at(pts, np.array([a1]))
+    lo_u, hi_u = _face_extent(u[0], float(umin_f[0]), float(umax_f[0]), face_band_m)
+    lo_v, hi_v = _face_extent(v[0], float(vmin_f[0]), float(vmax_f[0]), face_band_m)
+    return _rect_from(a1, lo_u, hi_u, lo_v, hi_v)
+
+
+def _face_extent(c: FloatArray, lo: float, hi: float, band: float) -> tuple[float, float]:
+    """The two edges of a rectangle along one axis, a visible face's edge mid-way in its points.
+
+    A face's noisy points form a band; its outer envelope would add ~2.5 σ of depth noise to the
+    size, so a face side is placed mid-way in the band.
+
+    A side counts as a face when at least 20 % of the points lie within ``band`` of it; its edge
+    is then the median of those points. Other sides (the ends of a face) keep the extreme point.
+    """
+    if band <= 0 or len(c) < 10:
+        return lo, hi
+    out = []
+    for edge, near in ((lo, c <= lo + band), (hi, c >= hi - band)):
+        n = int(np.count_nonzero(near))
+        out.append(float(np.median(c[near])) if n >= 0.2 * len(c) else edge)
+    return out[0], out[1]
 
 
 def _pca_rect(pts: FloatArray) -> Rect:
