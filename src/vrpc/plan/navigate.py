@@ -316,7 +316,8 @@ class Navigator:
         sub_free = self._free[i0:i1, j0:j1]
         gy = self.grid.ys[i0:i1, None]
         gx = self.grid.xs[None, j0:j1]
-        within = ((gx - target[0]) ** 2 + (gy - target[1]) ** 2) <= (reach_m * 0.8) ** 2
+        inner = max(0.5 * reach_m, reach_m - self.config.goal_tolerance_m - 0.1)
+        within = ((gx - target[0]) ** 2 + (gy - target[1]) ** 2) <= inner**2
         cand = sub_free & within & np.isfinite(field[i0:i1, j0:j1])
         if not cand.any():
             return None

@@ -728,6 +728,13 @@ class PaperExecutive(Executive):
         super()._on_transition(before, after, forced)
         self._greedy2_target = None
         if forced:
+            # the automaton moved by a letter the plan did not intend: continue with the first
+            # subtask that starts from the new state, if the plan has one
+            for k in itertools.chain(range(self.index, len(self.subtasks)), range(self.index)):
+                edge = getattr(self.subtasks[k], "nba_edge", None)
+                if edge is not None and edge[0] == after:
+                    self.index = k
+                    break
             return
         self.index += 1
         if self.index >= len(self.subtasks):

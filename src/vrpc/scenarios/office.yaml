@@ -46,7 +46,7 @@ robot:
   camera: {width: 320, height: 240, fov_deg: 70, hz: 10, range_m: 6.0}
 task:
   formula: "F(water & X F(bag & X F human@(AreaA | AreaB))) | F(bag & X F(water & X F human@(AreaA | AreaB)))"
-  reach_m: 0.8
+  reach_m: 1.0
   cycles: 0
   weights: {prefix: 1.0, suffix: 1.0}
 limits: {max_time_s: 300}
