@@ -55,8 +55,6 @@ class TLRRTParams:
         step_m: Steering step η [m] (``None``: a quarter of the map's smaller side).
         bias: Probability of a biased sample (toward the next automaton transition's set).
         max_goals: Most suffix trees (accepting product nodes pooled within ``step_m / 2``).
-        first_iters: In first-solution mode, iterations a suffix tree gets before the prefix tree
-            grows again.
         max_iters: Hard limit of sampling iterations over all trees.
         gamma: Scale of the RRT* near-radius ``γ·sqrt(log n / n)`` relative to the theoretical
             ``2·sqrt(1.5·area/π)``.
@@ -67,7 +65,6 @@ class TLRRTParams:
     step_m: float | None = None
     bias: float = 0.8
     max_goals: int = 8
-    first_iters: int = 600
     max_iters: int = 200_000
     gamma: float = 1.2
     polish: bool = True
@@ -409,12 +406,16 @@ class TLRRTStar:
             here = float(fld.at(np.array([fx]))[0])
             if here > 2 * self._grid.cell if self._grid else 0.0:
                 path = fld.walk(fx, self.step)
-                # the farthest point of the descent that the node sees
-                k = len(path) - 1
-                while k >= 0:
-                    if self.space.checker.segment_free(fx, path[k]):
-                        return path[k], n
-                    k = k // 2 if k > 1 else -1
+                # a point near the farthest point of the descent that the node sees
+                cell = self._grid.cell if self._grid else 0.0
+                for frac in (1.0, 0.75, 0.5, 0.3, 0.15, 0.0):
+                    if not path:
+                        break
+                    k = int(frac * (len(path) - 1))
+                    j = self.rng.uniform(-0.5 * cell, 0.5 * cell, 2)
+                    x = (path[k][0] + float(j[0]), path[k][1] + float(j[1]))
+                    if self.space.checker.segment_free(fx, x):
+                        return x, n
         p = targets[int(self.rng.integers(len(targets)))]
         x = (float(p[0]), float(p[1]))
         return x, tree.by_state[qmin].nearest(*x)
@@ -541,8 +542,7 @@ class TLRRTStar:
                 self.first_solution_s = time.perf_counter() - self._t0
             if found and deadline is None:
                 break
-            active = [s for s in self.suffixes if deadline is not None
-                      or s.iters < self.params.first_iters]
+            active = list(self.suffixes)
             if active and (not self.goals or rr % (len(active) + 1) != 0):
                 s = active[rr % len(active)]
                 self._grow_suffix(s)

@@ -42,7 +42,8 @@ def _patch(poly: Any, **kw: Any) -> Any:
     for ring in [poly.exterior, *poly.interiors]:
         c = np.asarray(ring.coords)
         verts.extend([(float(x), float(y)) for x, y in c])
-        codes.extend([MplPath.MOVETO] + [MplPath.LINETO] * (len(c) - 2) + [MplPath.CLOSEPOLY])
+        codes.extend(int(k) for k in [MplPath.MOVETO, *[MplPath.LINETO] * (len(c) - 2),
+                                      MplPath.CLOSEPOLY])
     return PathPatch(MplPath(verts, codes), **kw)
 
 

@@ -93,7 +93,10 @@ class CollisionChecker:
         self.bounds = bounds
         xmin, ymin, xmax, ymax = bounds
         union = shapely.union_all(list(obstacles)) if obstacles else Polygon()
-        self.inflated: BaseGeometry = union.buffer(radius) if radius > 0 else union
+        # the buffer's polygonal arcs circumscribe the true round inflation, so a point outside
+        # ``inflated`` is at least ``radius`` from every obstacle (conservative by < 0.05 %)
+        self.inflated: BaseGeometry = (union.buffer(radius / math.cos(math.pi / 64), quad_segs=16)
+                                       if radius > 0 else union)
         inner = shapely.box(xmin + radius, ymin + radius, xmax - radius, ymax - radius)
         self.free: BaseGeometry = inner.difference(self.inflated)
         self._prep_inflated: PreparedGeometry = prep(self.inflated)
