@@ -91,7 +91,8 @@ def main() -> None:
             })
             r = rows[-1]
             print(f"{name:15s} {mode:13s} time {r['time_median_s']:7.3f} "
-                  f"[{r['time_min_s']:.3f}, {r['time_max_s']:.3f}] s   cost {r['cost_median']:9.4f} "
+                  f"[{r['time_min_s']:.3f}, {r['time_max_s']:.3f}] s   "
+                  f"cost {r['cost_median']:9.4f} "
                   f"[{r['cost_min']:.4f}, {r['cost_max']:.4f}]   optimum {r['optimal_cost']:9.4f} "
                   f"({r['exact_time_s']:.1f} s)   gap {r['gap_median_pct']:+6.2f}%   "
                   f"<=5%: {r['within_5pct_share']:.2f}", flush=True)
