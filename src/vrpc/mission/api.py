@@ -193,10 +193,10 @@ def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool,
                                faults=FaultConfig(drop_probability=camera_drop, seed=seed + 7919))
         return KinematicBase(scn, seed, config=kcfg)
     try:
-        from vrpc.sim.a1 import A1Robot  # type: ignore[attr-defined]
+        from vrpc.sim.a1 import A1Robot
     except ImportError as exc:  # pragma: no cover - depends on the legged stack
         raise VrpcError("the legged A1 robot is not available in this build") from exc
-    return A1Robot(scn, seed, video=video)
+    return A1Robot(scn, seed, video=video, camera_drop=camera_drop)
 
 
 def _omniscient_length(scn: Scenario, seed: int) -> float:

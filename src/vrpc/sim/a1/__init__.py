@@ -1,5 +1,9 @@
-"""The simulated Unitree A1: its MJCF, standalone grounds, and the legged ``Robot``."""
+"""The simulated Unitree A1: its MJCF, grounds, and the legged ``Robot`` alone or in a world.
 
+:class:`A1Sim` walks on its own grounds; :class:`A1Robot` walks in a scenario's world.
+"""
+
+from vrpc.sim.a1.heightmap import FootholdHeightMap, HeightGridConfig
 from vrpc.sim.a1.model import (
     A1_XML,
     JOINT_NAMES,
@@ -9,13 +13,18 @@ from vrpc.sim.a1.model import (
     robot_params,
 )
 from vrpc.sim.a1.robot import A1Sim, WalkLog
+from vrpc.sim.a1.scenario_robot import A1Robot, A1RobotConfig
 from vrpc.sim.a1.terrain import FlatGround, StairsGround, build_world
 
 __all__ = [
     "A1_XML",
     "JOINT_NAMES",
+    "A1Robot",
+    "A1RobotConfig",
     "A1Sim",
     "FlatGround",
+    "FootholdHeightMap",
+    "HeightGridConfig",
     "StairsGround",
     "WalkLog",
     "a1_model",

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -206,6 +207,7 @@ class A1Sim:
         self.events: list[ControlEvent] = []
         self._index()
         self.steps_taken = 0
+        self.physics_s = 0.0
         self._blas_threads = blas_threads
         self._blas: Any = None
         if blas_threads is not None:
@@ -374,7 +376,9 @@ class A1Sim:
             lg.position.append(st.base_pos)
             lg.rpy.append(matrix_to_euler_zyx(st.base_rot))
             lg.gait.append(self.controller.gait.name)
+        t0 = time.perf_counter()
         mujoco.mj_step(self.model, d)
+        self.physics_s += time.perf_counter() - t0
         self.steps_taken += 1
 
     def _sync_events(self) -> None:
