@@ -646,13 +646,14 @@ class VrpcExecutive(Executive):
             all_sites.extend(self.sites(p, knowledge, here))
         if not all_sites:
             return None
-        beliefs = self._valid_beliefs(knowledge)
+        # what a site is credited with: its own proposition and the regions it lies in (another
+        # target that happens to be near is not counted: the robot's stand-off point may be out
+        # of its reach; passing targets are still taken by the monitor when they are in reach)
         letters = []
         for s in all_sites:
-            letter = set(self.labeling.label(s.point[0], s.point[1], beliefs))
-            if s.anchor is not None:
-                letter |= set(self.labeling.label(s.anchor[0], s.anchor[1], beliefs))
-            letter.add(s.prop)  # optimism for search sites; instances satisfy their prop
+            spot = s.anchor if s.anchor is not None else s.point
+            letter = set(self.labeling.map.regions_at(*spot)) & set(self.labeling.region_props)
+            letter.add(s.prop)
             letters.append(frozenset(letter))
         start_cost = [self._distance_from_robot(here, s.point) for s in all_sites]
         penalty = [self.config.search_penalty_m if s.kind == "search" else 0.0 for s in all_sites]

@@ -1,0 +1,121 @@
+"""The closed loop on the simulator: the paper's stories, baselines, faults, determinism."""
+
+import dataclasses
+import json
+import math
+
+import pytest
+
+from vrpc.mission.api import run_scenario
+from vrpc.perceive import SimNoise
+from vrpc.world import load_scenario
+
+FAST_CAMERA = (160, 120, 5.0)  # the bench camera: quick to render, still enough to see targets
+
+
+def kinds(summary, kind):
+    return [e for e in summary["events"] if e["kind"] == kind]
+
+
+@pytest.fixture(scope="module")
+def office_vrpc(tmp_path_factory):
+    out = tmp_path_factory.mktemp("office")
+    return run_scenario("office", seed=0, executive="vrpc", out_dir=out), out
+
+
+def test_office_story_and_outputs(office_vrpc):
+    result, out = office_vrpc
+    s = result.summary
+    assert s["success"], s["reason"]
+    # the prior map was wrong twice (water in C, bag in D): gates, then a search finds both in A
+    assert len(kinds(s, "gate")) >= 1
+    assert kinds(s, "explore") or kinds(s, "search")
+    done = [st["prop"] for st in s["subtasks"]]
+    assert set(done[:2]) == {"water", "bag"} and done[2].startswith("human@")
+    scn = load_scenario("office")
+    for st in s["subtasks"][:2]:
+        # water and bag are really in area A: the robot visited them there
+        assert scn.map.in_regions(*st["position"], ("AreaA",))
+    # the outputs of shared/DESIGN.md
+    written = json.loads((out / "summary.json").read_text())
+    for key in ("scenario", "seed", "robot", "executive", "success", "reason", "sim_time_s",
+                "wall_time_s", "path_length_m", "collisions", "falls", "min_person_distance_m",
+                "subtasks", "nba_trace", "events", "gait_time_s", "decision_ms"):
+        assert key in written, key
+    assert written["nba_trace"][0]["t"] == 0.0
+    for name in ("trajectory.png", "nba_timeline.png", "events.jsonl", "log.mcap"):
+        assert (out / name).stat().st_size > 0, name
+    assert (out / "trajectory.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    lines = (out / "events.jsonl").read_text().splitlines()
+    assert len(lines) == len(result.record.events.events)
+
+
+def test_mcap_log_is_readable(office_vrpc):
+    from mcap.reader import make_reader
+
+    _, out = office_vrpc
+    with (out / "log.mcap").open("rb") as f:
+        reader = make_reader(f)
+        topics = {ch.topic for ch in reader.get_summary().channels.values()}
+        n = sum(1 for _ in reader.iter_messages(topics=["/robot/pose"]))
+    assert {"/robot/pose", "/perception/detections", "/perception/tracks",
+            "/mission/events"} <= topics
+    assert n > 50
+
+
+def test_hospital_gate_then_greedy_story():
+    r = run_scenario("hospital", seed=0, executive="vrpc", camera=FAST_CAMERA)
+    s = r.summary
+    assert s["success"], s["reason"]
+    scn = load_scenario("hospital")
+    gates = kinds(s, "gate")
+    assert gates and gates[0]["detail"]["object_id"] == "doctor_1"
+    doctor = next(st for st in s["subtasks"] if st["prop"].startswith("doctor"))
+    assert scn.map.in_regions(*doctor["position"], ("RoomC",))  # the doctor was found in C
+    greedy_can = [e for e in kinds(s, "greedy") if e["detail"]["prop"] == "can"]
+    assert greedy_can, "the unknown trash can a should be taken by the greedy mechanism"
+    can = next(st for st in s["subtasks"] if st["prop"] == "can")
+    assert math.dist(can["position"], (16.5, 7.0)) <= scn.task.reach_m + 0.05  # can a, not b
+    assert s["collisions"] == 0
+    assert s["min_person_distance_m"] >= 0.5
+
+
+def test_static_baseline_fails_where_the_prior_is_wrong():
+    r = run_scenario("office", seed=0, executive="static", camera=FAST_CAMERA, max_time_s=90)
+    assert not r.summary["success"]
+    assert "time limit" in r.summary["reason"]
+
+
+def test_paper_executive_succeeds_on_office():
+    r = run_scenario("office", seed=0, executive="paper", camera=FAST_CAMERA)
+    assert r.summary["success"], r.summary["reason"]
+    assert kinds(r.summary, "gate")
+
+
+def test_same_seed_same_run():
+    a = run_scenario("office", seed=3, executive="vrpc", camera=FAST_CAMERA).summary
+    b = run_scenario("office", seed=3, executive="vrpc", camera=FAST_CAMERA).summary
+    for s in (a, b):
+        s.pop("wall_time_s")
+        s.pop("decision_ms")
+    assert a == b
+
+
+def test_faulty_detector_and_dropped_frames_still_succeed():
+    noise = SimNoise(miss_rate=0.3, false_positives_per_frame=0.05, box_jitter_px=2.0)
+    r = run_scenario("office", seed=1, executive="vrpc", camera=FAST_CAMERA, detector_noise=noise,
+                     camera_drop=0.2)
+    s = r.summary
+    assert s["success"], s["reason"]
+    assert r.record.events.count("camera_dropped") > 0
+
+
+def test_target_that_never_exists_ends_with_a_reason():
+    scn = load_scenario("office")
+    objs = tuple(o for o in scn.objects if o.cls != "human")
+    r = run_scenario(dataclasses.replace(scn, objects=objs), seed=0, camera=FAST_CAMERA,
+                     max_time_s=400)
+    s = r.summary
+    assert not s["success"]
+    assert s["reason"]
+    assert s["sim_time_s"] <= 400.5
