@@ -15,6 +15,9 @@ Every tree edge, the closing edge of a suffix included, is a product move that
 the exact labels along the segment read by the automaton with at most one transition (see
 :mod:`vrpc.plan.space`).
 
+The best loop is then *entered where it is cheapest*: the prefix may end at any waypoint of the
+loop (the loop subdivided where the split moves stay allowed) that a prefix-tree node reaches with
+an allowed move, and the loop is rotated to start there (it still holds its accepting waypoint).
 The lasso found is finally *polished*: shortcut (skip waypoints when the direct move is allowed
 with the same states) and vertex sliding (move each waypoint toward the straight line between its
 neighbours while the moves stay allowed), which keeps it a valid product path and only lowers the
@@ -56,6 +59,7 @@ class TLRRTParams:
         bias: Probability of a biased sample (toward the next automaton transition's set).
         max_goals: Most suffix trees (accepting product nodes pooled within ``step_m / 2``).
         max_iters: Hard limit of sampling iterations over all trees.
+        max_time_s: Hard limit of wall time in first-solution mode [s].
         gamma: Scale of the RRT* near-radius ``γ·sqrt(log n / n)`` relative to the theoretical
             ``2·sqrt(1.5·area/π)``.
         polish: Whether to shortcut and slide the final lasso.
@@ -66,6 +70,7 @@ class TLRRTParams:
     bias: float = 0.8
     max_goals: int = 8
     max_iters: int = 200_000
+    max_time_s: float = 60.0
     gamma: float = 1.2
     polish: bool = True
     pool_size: int = 256
@@ -533,9 +538,13 @@ class TLRRTStar:
         """
         self._t0 = time.perf_counter()
         deadline = None if budget_s is None else self._t0 + float(budget_s)
+        give_up = self._t0 + self.params.max_time_s
         rr = 0
         while self.iterations < self.params.max_iters:
-            if deadline is not None and time.perf_counter() > deadline:
+            now = time.perf_counter()
+            if deadline is not None and now > deadline:
+                break
+            if deadline is None and now > give_up:
                 break
             found = self._best() is not None
             if found and self.first_solution_s is None:
