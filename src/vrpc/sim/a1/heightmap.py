@@ -12,8 +12,10 @@ at each foothold. It answers, in order:
 3. otherwise the floor, ``0``.
 
 The elevation grid keeps per cell the highest depth point of the last frame that saw the cell,
-among points up to ``max_step_m`` above the floor: higher points are walls, furniture or people,
-not ground to step on (the navigator keeps the robot away from them). Cells whose height is within
+among points up to ``max_step_m`` above the ground under the robot; higher points are walls,
+furniture or people, not ground to step on (the navigator keeps the robot away from them). A cell
+whose points spread over more than ``max_spread_m`` in height is a vertical face (the foot of a
+wall, a person's leg), not a tread, and is left as it was. Cells whose height is within
 ``floor_band_m`` of 0 are stored as floor (depth noise on a flat floor does not bend footholds).
 """
 
@@ -40,7 +42,8 @@ class HeightGridConfig:
     Attributes:
         cell_m: Cell size [m].
         size_m: Side of the square grid centred on the robot [m].
-        max_step_m: Highest point kept as ground [m] (above: an obstacle, not a step).
+        max_step_m: Highest point kept as ground, above the ground under the robot [m].
+        max_spread_m: Largest height spread of a cell's points for it to be a tread [m].
         floor_band_m: Heights within this band of 0 count as floor [m].
         max_range_m: Depth farther than this is not used [m] (far points are sparse and noisy).
         stride: Pixel stride of the back-projection.
@@ -50,6 +53,7 @@ class HeightGridConfig:
     cell_m: float = 0.05
     size_m: float = 8.0
     max_step_m: float = 0.30
+    max_spread_m: float = 0.10
     floor_band_m: float = 0.025
     max_range_m: float = 4.0
     stride: int = 2
@@ -113,7 +117,8 @@ class FootholdHeightMap:
         dst_i = slice(max(0, -si), min(n, n - si))
         src_j = slice(max(0, sj), min(n, n + sj))
         dst_j = slice(max(0, -sj), min(n, n - sj))
-        new[dst_i, dst_j] = self._grid[src_i, src_j]
+        if abs(si) < n and abs(sj) < n:
+            new[dst_i, dst_j] = self._grid[src_i, src_j]
         self._grid = new
         self._origin = self._origin + shift * c
 
@@ -141,7 +146,7 @@ class FootholdHeightMap:
         z = d[ok]
         pc = np.stack([u[ok] * z, v[ok] * z, z], axis=1)
         pm = pc @ camera_pose[:3, :3].T + camera_pose[:3, 3]
-        keep = pm[:, 2] <= cfg.max_step_m
+        keep = pm[:, 2] <= self(*robot_xy) + cfg.max_step_m
         pm = pm[keep]
         if len(pm) == 0:
             return 0
@@ -154,8 +159,10 @@ class FootholdHeightMap:
         flat = ij[:, 0] * n + ij[:, 1]
         counts = np.bincount(flat, minlength=n * n)
         top = np.full(n * n, -np.inf)
+        low = np.full(n * n, np.inf)
         np.maximum.at(top, flat, zz)
-        cells = np.flatnonzero(counts >= cfg.min_points)
+        np.minimum.at(low, flat, zz)
+        cells = np.flatnonzero((counts >= cfg.min_points) & (top - low <= cfg.max_spread_m))
         vals = top[cells]
         vals = np.where(np.abs(vals) < cfg.floor_band_m, 0.0, np.maximum(vals, 0.0))
         g = self._grid.reshape(-1)
