@@ -72,7 +72,7 @@ def test_gait_switches_on_the_move_and_commands_are_clamped(hospital):
         speeds.append((f.t, f.velocity.vx, f.gait))
     switches = [e for e in robot.sim.events if e.kind == "gait_switch"]
     assert switches, "the scheduler never switched"
-    t_sw = switches[0].t - robot._time0
+    t_sw = switches[0].t - robot.t0_s
     assert 2.4 < t_sw < 3.5
     # on the move: the body never stops during the switch
     near = [v for t, v, _ in speeds if t_sw - 0.5 < t < t_sw + 1.0]

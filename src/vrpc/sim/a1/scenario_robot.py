@@ -23,17 +23,19 @@ Truth for the referee (never for the mind): :attr:`A1Robot.pose`, :meth:`A1Robot
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
 
 from vrpc.control.gait import get_gait
-from vrpc.control.locomotion import LocomotionConfig
+from vrpc.control.locomotion import LocomotionConfig, LocomotionController
 from vrpc.errors import ControlError
 from vrpc.robot import CameraIntrinsics, Channel, GaitName, Pose2D, SensorFrame, Twist
 from vrpc.sim.a1.heightmap import FootholdHeightMap, HeightGridConfig
@@ -134,7 +136,9 @@ class A1Robot:
                                            use_depth=cfg.depth_footholds)
         self.sim = A1Sim.in_world(model, data, PREFIX, terrain_height=self.heightmap,
                                   gait="trot", config=cfg.locomotion, backend=cfg.backend,
-                                  intrinsics=self.intrinsics, start=(x, y, yaw))
+                                  intrinsics=self.intrinsics, start=(x, y, yaw),
+                                  blas_threads=None)
+        self._blas = _blas_limiter()
         self.renderer: Renderer | None = (Renderer(self.world, max(640, cam.width),
                                                    max(480, cam.height)) if render else None)
         self._period = 1.0 / cam.hz
@@ -152,11 +156,13 @@ class A1Robot:
         self._index_geoms()
         objs = self.compiled.objects
         self._people = [i for i, o in enumerate(objs) if isinstance(o.shape, PersonShape)]
-        self._time0 = 0.0
         self._mpc_ms_seen = 0
-        if cfg.settle_s > 0:
-            self._advance(cfg.settle_s)
+        # the body's clock (and the people's scripts) start after the settling
         self._time0 = float(data.time)
+        if cfg.settle_s > 0:
+            self._time0 += round(cfg.settle_s / model.opt.timestep) * float(model.opt.timestep)
+            self._advance(self._time0 - float(data.time))
+        self.world.set_time(self.time_s)
 
     # -- geometry tables
     def _index_geoms(self) -> None:
@@ -177,6 +183,11 @@ class A1Robot:
     def time_s(self) -> float:
         """The body's clock [s] (zero after the initial settling)."""
         return float(self.world.data.time) - self._time0
+
+    @property
+    def t0_s(self) -> float:
+        """Physics time at which the body's clock starts [s] (``sim.events`` carry physics time)."""
+        return self._time0
 
     @property
     def pose(self) -> Pose2D:
@@ -252,7 +263,7 @@ class A1Robot:
     # -- truth and helpers
     def truth_positions(self, t: float | None = None) -> dict[str, XY]:
         """Object id → true position at ``t`` [s] on the body's clock (default: now) [m]."""
-        return self.world.truth_positions(None if t is None else t + self._time0)
+        return self.world.truth_positions(t)
 
     def push(self, force_n: tuple[float, float, float], duration_s: float) -> None:
         """Push the trunk with a world-frame force [N] for ``duration_s`` [s] (then let go)."""
@@ -277,31 +288,35 @@ class A1Robot:
         self.close()
 
     def _advance(self, duration_s: float) -> None:
-        d = self.world.data
         dt_phys = float(self.compiled.model.opt.timestep)
         n_total = max(1, round(duration_s / dt_phys))
         chunk = max(1, round(self.config.people_dt_s / dt_phys))
         ctrl = self.sim.controller
         done = 0
-        while done < n_total:
-            k = min(chunk, n_total - done)
-            self.world.set_time(float(d.time) + k * dt_phys)
-            t0 = time.perf_counter()
-            phys0 = self.sim.physics_s
-            self.sim.step(k * dt_phys)
-            wall = time.perf_counter() - t0
-            phys = self.sim.physics_s - phys0
-            mpc_ms = ctrl.mpc_times_ms
-            new = mpc_ms[self._mpc_ms_seen:]
-            self._mpc_ms_seen = len(mpc_ms)
-            mpc = 1e-3 * float(sum(new))
-            self.timing_s["mpc"] += mpc
-            self.timing_s["physics"] += phys
-            self.timing_s["control"] += max(0.0, wall - phys - mpc)
-            done += k
-            self._check_contacts()
-            self._track_people()
+        with self._blas.limit(limits=1) if self._blas is not None else contextlib.nullcontext():
+            while done < n_total:
+                done += self._chunk(min(chunk, n_total - done), dt_phys, ctrl)
         self.world.mark_dirty()
+
+    def _chunk(self, k: int, dt_phys: float, ctrl: LocomotionController) -> int:
+        """``k`` physics steps with the people placed at their end; contacts and distances."""
+        d = self.world.data
+        self.world.set_time(max(0.0, float(d.time) + k * dt_phys - self._time0))
+        t0 = time.perf_counter()
+        phys0 = self.sim.physics_s
+        self.sim.step(k * dt_phys)
+        wall = time.perf_counter() - t0
+        phys = self.sim.physics_s - phys0
+        mpc_ms = ctrl.mpc_times_ms
+        new = mpc_ms[self._mpc_ms_seen:]
+        self._mpc_ms_seen = len(mpc_ms)
+        mpc = 1e-3 * float(sum(new))
+        self.timing_s["mpc"] += mpc
+        self.timing_s["physics"] += phys
+        self.timing_s["control"] += max(0.0, wall - phys - mpc)
+        self._check_contacts()
+        self._track_people()
+        return k
 
     def _check_contacts(self) -> None:
         d = self.world.data
@@ -333,6 +348,15 @@ class A1Robot:
         objs = self.compiled.objects
         dmin = min(math.dist(p.xy, truth[objs[i].id]) for i in self._people)
         self.min_person_distance_m = min(self.min_person_distance_m, dmin)
+
+
+def _blas_limiter() -> Any:
+    """A threadpoolctl controller (BLAS pinned to one thread while stepping), or ``None``."""
+    try:
+        from threadpoolctl import ThreadpoolController
+    except ImportError:  # threadpoolctl comes with scikit-learn; without it, no limit
+        return None
+    return ThreadpoolController()
 
 
 def _under(model: mujoco.MjModel, body: int, root: int) -> bool:
