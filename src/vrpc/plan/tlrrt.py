@@ -531,13 +531,15 @@ class TLRRTStar:
 
         Args:
             budget_s: ``None``: stop at the first lasso found (first-solution mode); otherwise keep
-                refining every tree for this many seconds of wall time (anytime mode) [s].
+                refining every tree for 80 % of this wall time, then rotate and polish the best
+                lassos (anytime mode; the whole call may overrun the budget slightly) [s].
 
         Raises:
             PlanningError: no lasso was found within the iteration limit (or the budget).
         """
         self._t0 = time.perf_counter()
-        deadline = None if budget_s is None else self._t0 + float(budget_s)
+        # trees grow for 80 % of the budget; rotation and polishing use the rest
+        deadline = None if budget_s is None else self._t0 + 0.8 * float(budget_s)
         give_up = self._t0 + self.params.max_time_s
         rr = 0
         while self.iterations < self.params.max_iters:
@@ -622,7 +624,11 @@ class TLRRTStar:
         for k in range(1, len(loop)):
             x, q = loop[k]
             opts = []
-            for pid in tree.points.near(x[0], x[1], self.step):
+            near = tree.points.near(x[0], x[1], self.step)
+            if len(near) > 48:
+                near.sort(key=lambda i: math.dist(tree.point_xy[i], x))
+                near = near[:48]
+            for pid in near:
                 p = tree.point_xy[pid]
                 for n in tree.at[p]:
                     opts.append((tree.cost[n] + math.dist(p, x), n))
