@@ -70,8 +70,12 @@ class RunConfig:
         control_dt_s: Period of the mind's loop [s].
         max_time_s: Simulated time limit [s].
         person_keepout_m: Robot centre to person centre distance the navigator keeps [m].
+        bystander_keepout_m: The same for people who are not targets of the task [m].
         lying_keepout_m: The same for a lying person (centre of the body) [m].
         obstacle_memory_s: How long a person seen stays an obstacle [s].
+        predict_s: Horizons at which a moving person's future position is kept clear [s].
+        evade_horizon_s: A walking person predicted to come closer than the keep-out within
+            this time makes the robot side-step [s].
         exec_config: Executive parameters.
         nav_config: Navigation parameters.
         policy_config: Gait policy parameters.
@@ -81,8 +85,11 @@ class RunConfig:
     control_dt_s: float = 0.1
     max_time_s: float = 600.0
     person_keepout_m: float = 0.62
+    bystander_keepout_m: float = 1.0
     lying_keepout_m: float = 1.4
     obstacle_memory_s: float = 3.0
+    predict_s: tuple[float, ...] = (0.0, 0.5, 1.0, 1.5, 2.0)
+    evade_horizon_s: float = 2.5
     exec_config: ExecConfig = field(default_factory=ExecConfig)
     nav_config: NavConfig = field(default_factory=NavConfig)
     policy_config: PolicyConfig = field(default_factory=PolicyConfig)
@@ -197,6 +204,9 @@ class MissionRunner:
         self.events = EventLog()
         self.last_perception: Any = None
         self._map_clear = world_map.checker(0.15)
+        labeling = getattr(self.executive, "labeling", None)
+        self._target_classes = frozenset(t.cls for t in labeling.targets.values()) if labeling \
+            else frozenset()
 
     # -- helpers
     def _people_obstacles(self, t: float) -> list[DynamicObstacle]:
@@ -209,10 +219,18 @@ class MissionRunner:
             if age > cfg.obstacle_memory_s and b.moving:
                 continue
             lying = b.posture == "lying"
-            keep = cfg.lying_keepout_m if lying else cfg.person_keepout_m
-            r = max(0.05, keep - self.nav.radius)
-            out.append(DynamicObstacle(b.position, r, t + cfg.obstacle_memory_s,
-                                       "lying_person" if lying else "person"))
+            keep = cfg.lying_keepout_m if lying else (
+                cfg.person_keepout_m if b.cls in self._target_classes else cfg.bystander_keepout_m)
+            r = max(0.05, keep - self.nav.radius - self.nav.config.margin_m)
+            kind = "lying_person" if lying else "person"
+            # where the person is now (extrapolated from the last sighting), and where a walking
+            # person is going: people do not step aside for the robot
+            vx, vy = b.velocity if b.moving else (0.0, 0.0)
+            for tau in cfg.predict_s if b.moving else (0.0,):
+                dt = max(0.0, t - b.last_seen_s) + tau
+                p = (b.position[0] + vx * dt, b.position[1] + vy * dt)
+                grow = 0.15 * tau  # uncertainty grows with the horizon
+                out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, kind))
         return out
 
     def _object_obstacles(self, t: float) -> list[DynamicObstacle]:
@@ -249,6 +267,47 @@ class MissionRunner:
         if len(xy) == 0:
             return xy
         return xy[self._map_clear.points_free(xy)]
+
+    def _evasion(self, t: float, pose: Pose2D, speed: float) -> Twist | None:
+        """A side-step away from a walking person on a collision course, or ``None``.
+
+        For each moving person (constant-velocity prediction from the last sighting), the time
+        ``t*`` and distance of closest approach to the robot standing still are computed; when the
+        distance is under the keep-out within ``evade_horizon_s``, the robot moves across the
+        person's line, to the side away from it, into free space [body-frame twist].
+        """
+        cfg = self.config
+        best: tuple[float, np.ndarray] | None = None
+        here = np.array(pose.xy)
+        for b in self.knowledge.beliefs():
+            if b.cls not in PERSON_CLASSES or not b.moving or b.last_seen_s is None:
+                continue
+            if t - b.last_seen_s > 1.0:
+                continue
+            v = np.array(b.velocity)
+            sp = float(np.linalg.norm(v))
+            if sp < 0.2:
+                continue
+            p = np.array(b.position) + v * (t - b.last_seen_s)
+            rel = here - p
+            tc = float(np.clip(rel @ v / (sp * sp), 0.0, cfg.evade_horizon_s))
+            closest = rel - v * tc
+            d = float(np.linalg.norm(closest))
+            if d < cfg.person_keepout_m + 0.25 and (best is None or tc < best[0]):
+                n = np.array([-v[1], v[0]]) / sp
+                side = n if float(closest @ n) >= 0 else -n
+                best = (tc, side)
+        if best is None:
+            return None
+        side = best[1]
+        for direction in (side, -side):
+            probe = here + direction * 0.5
+            if self.nav.is_free(float(probe[0]), float(probe[1])):
+                bx, by = pose.to_body(float(here[0] + direction[0]), float(here[1] + direction[1]))
+                norm = math.hypot(bx, by) or 1.0
+                s = min(speed, 0.6)
+                return Twist(s * bx / norm, s * by / norm, 0.0)
+        return Twist()
 
     def _lying_known(self) -> list[XY]:
         return [b.position for b in self.knowledge.beliefs()
@@ -329,8 +388,12 @@ class MissionRunner:
             if frame.bumped:
                 backoff_until = t + 0.6
                 self.nav.reset_path()
+            evade = self._evasion(t, frame.pose, gait.speed_limit_mps)
             if t < backoff_until:
                 twist = Twist(-0.2, 0.0, 0.0)  # back away from what we touched, then replan
+            elif evade is not None:
+                twist = evade
+                self.nav.reset_path()
             elif decision.mode == "look":
                 twist = Twist(0.0, 0.0, self.executive.config.look_rate)
             elif decision.goal is not None:

@@ -198,7 +198,7 @@ class Navigator:
         self.obstacles: list[DynamicObstacle] = []
         self.forbidden: NDArray[np.bool_] = np.zeros(self.grid.shape, dtype=bool)
         self._free = self.grid.static_free.copy()
-        self._graph = self.grid.static_graph
+        self._graph_cache: csr_matrix | None = self.grid.static_graph
         self._graph_key: tuple[object, ...] = ()
         self.version = 0
         self._occupied_t = np.full(self.grid.shape, -np.inf)
@@ -253,14 +253,24 @@ class Navigator:
         self.version += 1
         free = self.grid.static_free & ~self.forbidden & ~self._depth_mask
         for o in self.obstacles:
-            free &= ~self._disc_mask(o.position, o.radius + self.radius)
+            free &= ~self._disc_mask(o.position, o.radius + self.radius + self.config.margin_m)
         self._free = free
-        self._graph = self.grid.graph(free)
+        self._graph_cache = None  # built on the next search, not on every obstacle update
+
+    @property
+    def _graph(self) -> csr_matrix:
+        if self._graph_cache is None:
+            self._graph_cache = self.grid.graph(self._free)
+        return self._graph_cache
 
     def _disc_mask(self, c: XY, r: float) -> NDArray[np.bool_]:
-        gx = self.grid.xs[None, :]
-        gy = self.grid.ys[:, None]
-        return np.asarray(((gx - c[0]) ** 2 + (gy - c[1]) ** 2) <= r * r)
+        mask = np.zeros(self.grid.shape, dtype=bool)
+        i0, j0 = self.grid.cell(c[0] - r, c[1] - r)
+        i1, j1 = self.grid.cell(c[0] + r, c[1] + r)
+        gx = self.grid.xs[None, j0:j1 + 1]
+        gy = self.grid.ys[i0:i1 + 1, None]
+        mask[i0:i1 + 1, j0:j1 + 1] = ((gx - c[0]) ** 2 + (gy - c[1]) ** 2) <= r * r
+        return mask
 
     def _path_blocked(self) -> bool:
         if not self.path:

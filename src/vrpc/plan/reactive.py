@@ -644,8 +644,10 @@ class VrpcExecutive(Executive):
         all_sites: list[Site] = []
         for p in props:
             all_sites.extend(self.sites(p, knowledge, here))
+        self._no_site_reason = "no_sites"
         if not all_sites:
             return None
+        self._no_site_reason = "unreachable"
         # what a site is credited with: its own proposition and the regions it lies in (another
         # target that happens to be near is not counted: the robot's stand-off point may be out
         # of its reach; passing targets are still taken by the monitor when they are in reach)
@@ -684,7 +686,16 @@ class VrpcExecutive(Executive):
         return None
 
     def _maybe_give_up(self, t: float, knowledge: Knowledge) -> list[ExecEvent]:
-        """No site at all: every place has been searched; start a new round or give up."""
+        """No site at all: every place has been searched; start a new round or give up.
+
+        When sites exist but none can be reached now (people in the way), the robot waits.
+        """
+        if getattr(self, "_no_site_reason", "no_sites") == "unreachable":
+            if t - getattr(self, "_last_wait_event", -math.inf) >= 10.0:
+                self._last_wait_event = t
+                return [ExecEvent(t, "unreachable", {"reason": "every candidate is blocked; "
+                                                               "waiting"})]
+            return []
         key = f"state{self.state}"
         n = self.searched_rounds.get(key, 0) + 1
         self.searched_rounds[key] = n
