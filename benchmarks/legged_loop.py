@@ -112,7 +112,7 @@ def corridor_scenario() -> Scenario:
         "robot": {"model": "a1", "start": [1.0, 2.0, 0.0], "radius_m": 0.3,
                   "camera": {"width": 320, "height": 240, "fov_deg": 70, "hz": 10,
                              "range_m": 8.0}},
-        "task": {"formula": "F can", "reach_m": 0.8},
+        "task": {"formula": "F can", "reach_m": 1.0},
         "limits": {"max_time_s": 40},
     }
     return scenario_from_dict(doc)

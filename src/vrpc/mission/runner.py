@@ -329,6 +329,7 @@ class MissionRunner:
         detections: list[tuple[float, list[dict[str, Any]]]] = []
         next_progress = 1.0
         was_bumped = False
+        was_fallen = False
         backoff_until = -math.inf
         decision = None
         t = self.robot.time_s
@@ -341,9 +342,10 @@ class MissionRunner:
                 collisions += 1
                 self.events.add(t, "collision", position=[round(v, 2) for v in frame.pose.xy])
             was_bumped = frame.bumped
-            if frame.fallen:
+            if frame.fallen and not was_fallen:  # one fall per onset, not per tick down
                 falls += 1
                 self.events.add(t, "fall", position=[round(v, 2) for v in frame.pose.xy])
+            was_fallen = frame.fallen
             if frame.dropped:
                 self.events.add(t, "camera_dropped")
             scene = None
