@@ -127,8 +127,8 @@ def mission_rows(out_root: str | None, video: bool) -> list[dict[str, Any]]:
         res, body = _run_capturing(scn, out_dir=out, video=video)
         s = res.summary
         ev = s["events"]
-        switches = [f"{e['t']:.0f}s→{e['detail']['gait']} ({e['detail']['reason']})"
-                    for e in ev if e["kind"] == "gait_switch"]
+        switches = [f"{e['t']:.0f}s {_where(res.record.samples, e['t'])} -> {e['detail']['gait']} "
+                    f"({e['detail']['reason']})" for e in ev if e["kind"] == "gait_switch"]
         kinds = [e["kind"] for e in ev]
         rows.append({
             "scenario": name, "success": s["success"], "sim_time_s": s["sim_time_s"],
@@ -137,9 +137,17 @@ def mission_rows(out_root: str | None, video: bool) -> list[dict[str, Any]]:
             "collisions": s["collisions"], "min_person_distance_m": s["min_person_distance_m"],
             "gates": kinds.count("gate"), "greedy": kinds.count("greedy"),
             "walk_s": s["gait_time_s"].get("walk", 0.0), "gait_switches": switches,
+            "control_falls": body.falls,
         })
         body.close()
     return rows
+
+
+def _where(samples: list[Any], t: float) -> str:
+    """The robot's true position at the sample nearest ``t`` [s], as text."""
+    k = min(range(len(samples)), key=lambda i: abs(samples[i].t - t))
+    p = samples[k].true_pose or samples[k].pose
+    return f"({p.x:.1f}, {p.y:.1f})"
 
 
 def _print(rows: list[dict[str, Any]], title: str) -> None:

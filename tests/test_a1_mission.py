@@ -51,6 +51,8 @@ def test_a1_follows_a_goal_in_the_hospital_with_camera_frames(hospital):
         # 10 Hz camera on the simulation clock
         assert 95 <= frames <= 101
         assert robot.heightmap.depth_updates == frames
+        grid, _ = robot.heightmap.grid()  # the flat hospital floor measured flat, walls left out
+        assert np.isfinite(grid).sum() > 2000 and np.nanmax(np.abs(grid)) < 0.02
         truth = robot.pose
         assert math.dist(truth.xy, goal) < 0.4
         now = robot.sense().pose  # the simulator is its own state estimator

@@ -15,7 +15,8 @@ The elevation grid keeps per cell the highest depth point of the last frame that
 among points up to ``max_step_m`` above the ground under the robot; higher points are walls,
 furniture or people, not ground to step on (the navigator keeps the robot away from them). A cell
 whose points spread over more than ``max_spread_m`` in height is a vertical face (the foot of a
-wall, a person's leg), not a tread, and is left as it was. Cells whose height is within
+wall, a person's leg), not a tread, and is left as it was; so are cells at the map's walls and
+furniture. Cells whose height is within
 ``floor_band_m`` of 0 are stored as floor (depth noise on a flat floor does not bend footholds).
 """
 
@@ -44,6 +45,8 @@ class HeightGridConfig:
         size_m: Side of the square grid centred on the robot [m].
         max_step_m: Highest point kept as ground, above the ground under the robot [m].
         max_spread_m: Largest height spread of a cell's points for it to be a tread [m].
+        wall_margin_m: Cells this close to the map's walls and furniture are not updated (their
+            faces' feet are no ground to step on) [m].
         floor_band_m: Heights within this band of 0 count as floor [m].
         max_range_m: Depth farther than this is not used [m] (far points are sparse and noisy).
         stride: Pixel stride of the back-projection.
@@ -54,6 +57,7 @@ class HeightGridConfig:
     size_m: float = 8.0
     max_step_m: float = 0.30
     max_spread_m: float = 0.10
+    wall_margin_m: float = 0.06
     floor_band_m: float = 0.025
     max_range_m: float = 4.0
     stride: int = 2
@@ -78,6 +82,7 @@ class FootholdHeightMap:
         self.config = config or HeightGridConfig()
         self.use_depth = use_depth
         self._patches = [_Patch(t) for t in world_map.terrain]
+        self._free = world_map.checker(self.config.wall_margin_m)
         n = max(2, math.ceil(self.config.size_m / self.config.cell_m))
         self._n = n
         self._grid = np.full((n, n), np.nan)
@@ -163,6 +168,9 @@ class FootholdHeightMap:
         np.maximum.at(top, flat, zz)
         np.minimum.at(low, flat, zz)
         cells = np.flatnonzero((counts >= cfg.min_points) & (top - low <= cfg.max_spread_m))
+        if len(cells):
+            centres = (np.stack([cells // n, cells % n], axis=1) + 0.5) * c + self._origin
+            cells = cells[self._free.points_free(centres)]
         vals = top[cells]
         vals = np.where(np.abs(vals) < cfg.floor_band_m, 0.0, np.maximum(vals, 0.0))
         g = self._grid.reshape(-1)
