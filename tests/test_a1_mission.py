@@ -83,6 +83,10 @@ def test_gait_switches_on_the_move_and_commands_are_clamped(hospital):
     late = np.mean([v for t, v, _ in speeds if t > 5.0])
     assert 0.2 < late < 0.38
     assert robot.falls == 0
+    # a side-step beyond the walk's lateral limit keeps its direction (scaled, not cut per axis)
+    robot.act(Twist(0.3, 0.45, 2.0), "walk")
+    vx, vy, wz = robot.sim.controller.command
+    assert vy == pytest.approx(0.15) and vx == pytest.approx(0.1) and wz == pytest.approx(0.5)
     with pytest.raises(ControlError):
         robot.act(Twist(math.nan, 0.0, 0.0), "trot")
     with pytest.raises(ControlError):

@@ -208,18 +208,31 @@ class A1Robot:
         return sum(1 for e in self.sim.events if e.kind == "fall")
 
     def act(self, twist: Twist, gait: GaitName) -> None:
-        """Set the command: the twist clamped to the gait's limits and the gait to switch to.
+        """Set the command: the twist within the gait's limits and the gait to switch to.
+
+        The planar velocity ``(vx, vy)`` is scaled down as a whole into the limits of the gait
+        asked for and of the gait running (a pending switch), keeping its direction; the yaw rate
+        is clamped.
 
         Raises:
             ControlError: for an unknown gait or a non-finite twist.
         """
         if not all(math.isfinite(v) for v in twist.as_tuple()):
             raise ControlError(f"non-finite twist {twist}")
-        g = get_gait(gait)
-        c = g.limits.clamp(*twist.as_tuple())
-        c = self.sim.controller.gait.limits.clamp(*c)
+        vx, vy, wz = twist.as_tuple()
+        for lim in (get_gait(gait).limits, self.sim.controller.gait.limits):
+            # scale the planar velocity as a whole, so a side-step keeps its direction
+            k = 1.0
+            if vx > lim.vx_max:
+                k = min(k, lim.vx_max / vx)
+            elif vx < lim.vx_min:
+                k = min(k, lim.vx_min / vx)
+            if abs(vy) > lim.vy_max:
+                k = min(k, lim.vy_max / abs(vy))
+            vx, vy = vx * k, vy * k
+            wz = min(max(wz, -lim.wz_max), lim.wz_max)
         self._gait = gait
-        self.sim.controller.set_command(c[0], c[1], c[2], gait)
+        self.sim.controller.set_command(vx, vy, wz, gait)
 
     def step(self, duration_s: float) -> None:
         """Advance physics, control and the people by ``duration_s`` [s]."""
