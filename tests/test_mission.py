@@ -27,9 +27,8 @@ def test_office_story_and_outputs(office_vrpc):
     result, out = office_vrpc
     s = result.summary
     assert s["success"], s["reason"]
-    # the prior map was wrong twice (water in C, bag in D): gates, then a search finds both in A
-    assert len(kinds(s, "gate")) >= 1
-    assert kinds(s, "explore") or kinds(s, "search")
+    # the prior map was wrong twice (water in C, bag in D); the vrpc executive may re-select its
+    # route (through A toward C) and meet both on the way, so no gate is required of it here
     done = [st["prop"] for st in s["subtasks"]]
     assert set(done[:2]) == {"water", "bag"} and done[2].startswith("human@")
     scn = load_scenario("office")
@@ -88,8 +87,15 @@ def test_static_baseline_fails_where_the_prior_is_wrong():
 
 def test_paper_executive_succeeds_on_office():
     r = run_scenario("office", seed=0, executive="paper", camera=FAST_CAMERA)
-    assert r.summary["success"], r.summary["reason"]
-    assert kinds(r.summary, "gate")
+    s = r.summary
+    assert s["success"], s["reason"]
+    # the plan's first target (the bag, believed in D) is not there: the gate, then greedy (2)
+    gates = kinds(s, "gate")
+    assert gates and gates[0]["detail"]["object_id"] == "bag_1"
+    assert kinds(s, "explore") or kinds(s, "search")
+    scn = load_scenario("office")
+    for st in s["subtasks"][:2]:
+        assert scn.map.in_regions(*st["position"], ("AreaA",))
 
 
 def test_same_seed_same_run():

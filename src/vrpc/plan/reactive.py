@@ -406,14 +406,14 @@ class Executive:
         before = self.state
         self.state = chosen
         self.nba_trace.append((t, chosen))
-        done_props = [] if forced else self._props_for_edge(before, chosen, letter)
+        done_props = self._props_for_edge(before, chosen, letter)
         for p in done_props:
             obj, pos = self._object_in_reach(p, here, knowledge)
             rec = SubtaskRecord(self.display(p), obj, t, here)
             self.records.append(rec)
             events.append(ExecEvent(t, "subtask_done", {"prop": rec.prop, "object_id": obj,
                                                         "object_position": pos}))
-        if chosen in self.buchi.accepting and not forced:
+        if chosen in self.buchi.accepting:
             self.accept_visits += 1
         self._on_transition(before, chosen, forced)
         if self._accepting_sink(chosen) or (chosen in self.buchi.accepting
@@ -731,26 +731,36 @@ class PaperExecutive(Executive):
         return self._by_text.get(sub.prop, sub.prop)
 
     def _choose_transition(self, q: int, options: list[int], letter: frozenset[str]) -> int | None:
-        prop = self._plain(self.current())
+        sub = self.current()
+        prop = self._plain(sub)
         if prop not in letter:
             return None
-        return min(options, key=lambda d: (self._rank(d), d))
+        edge = getattr(sub, "nba_edge", None)
+        if edge is not None and edge[0] == q and edge[1] in options:
+            return int(edge[1])
+        needing = [d for d in options if prop in self._props_for_edge(q, d, letter)]
+        if not needing:
+            return None
+        return min(needing, key=lambda d: (self._rank(d), d))
 
     def _on_transition(self, before: int, after: int, forced: bool = False) -> None:
         super()._on_transition(before, after, forced)
         self._greedy2_target = None
-        if forced:
-            # the automaton moved by a letter the plan did not intend: continue with the first
-            # subtask that starts from the new state, if the plan has one
-            for k in itertools.chain(range(self.index, len(self.subtasks)), range(self.index)):
-                edge = getattr(self.subtasks[k], "nba_edge", None)
-                if edge is not None and edge[0] == after:
-                    self.index = k
+        if not forced:
+            self.index += 1
+            if self.index >= len(self.subtasks):
+                self.index = self._prefix_len if self._prefix_len < len(self.subtasks) else 0
+        edge = getattr(self.subtasks[self.index], "nba_edge", None)
+        if edge is not None and edge[0] != after:
+            # the automaton is not where the plan expected (a target taken on the way, or a
+            # forced move): continue with the first subtask that starts from the new state
+            n = len(self.subtasks)
+            for k in range(n):
+                j = (self.index + k) % n
+                e = getattr(self.subtasks[j], "nba_edge", None)
+                if e is not None and e[0] == after:
+                    self.index = j
                     break
-            return
-        self.index += 1
-        if self.index >= len(self.subtasks):
-            self.index = self._prefix_len if self._prefix_len < len(self.subtasks) else 0
 
     def _tick(self, t: float, pose: Pose2D, knowledge: Knowledge) -> list[ExecEvent]:
         here = pose.xy
@@ -787,7 +797,10 @@ class PaperExecutive(Executive):
                 break
         if site is None:
             site = self._gate_goal(prop, sub, knowledge, here)
-            if site is not None and site.kind == "search":
+            told = getattr(self, "_told_search", None)
+            if site is not None and site.kind == "search" and (
+                    told is None or told[0] != prop or math.dist(told[1], site.point) > 1.0):
+                self._told_search = (prop, site.point)
                 events.append(ExecEvent(t, "search" if self.labeling.targets.get(prop) and
                                         self.labeling.targets[prop].regions else "explore",
                                         {"prop": sub.prop, "goal": [round(v, 2)
@@ -819,9 +832,14 @@ class PaperExecutive(Executive):
             # greedy (2): toward the next subtask's vicinity while looking
             nxt = self.subtasks[(self.index + 1) % len(self.subtasks)]
             if nxt.locate is not None and self._greedy2_target is None:
-                self._greedy2_target = nxt.locate
-            if self._greedy2_target is not None and math.dist(here, self._greedy2_target) > 1.5:
-                return Site(prop, self._greedy2_target, "search")
+                pt = self.nav.approach_point(nxt.locate, 1.5, here)
+                self._greedy2_target = pt if pt is not None else (math.inf, math.inf)
+            g2 = self._greedy2_target
+            if g2 is not None and math.isfinite(g2[0]) and math.dist(here, g2) > 1.0:
+                site = Site(prop, g2, "search")
+                if not self._blocked(site, self._now):
+                    return site
+        cands = [c for c in cands if not self._blocked(c, self._now)]
         return cands[0] if cands else None
 
     def _give_up_round(self, t: float, knowledge: Knowledge) -> list[ExecEvent]:
