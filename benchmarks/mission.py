@@ -1,4 +1,4 @@
-"""Monte-Carlo missions: success, path length, path ratio to an omniscient plan, decision time, speed.
+"""Monte-Carlo missions: success, path, path ratio to an omniscient plan, decision time, speed.
 
 For each scenario and executive, runs episodes over seeds ``0..N-1`` (the scenarios draw the
 doctor's room, the human's area, ... from the seed) with the kinematic robot and a 160×120 camera
@@ -17,11 +17,11 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-import argparse  # noqa: E402
-import json  # noqa: E402
-import time  # noqa: E402
+import argparse
+import json
+import time
 
-from vrpc.bench import EpisodeSpec, aggregate, run_episodes  # noqa: E402
+from vrpc.bench import EpisodeSpec, aggregate, run_episodes
 
 
 def _fmt(stats: dict, digits: int = 2) -> str:

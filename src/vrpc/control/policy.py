@@ -33,13 +33,19 @@ class SceneLike(Protocol):
     """What the policy reads of :class:`vrpc.perceive.scene.SceneFacts`."""
 
     @property
-    def stairs_ahead(self) -> bool: ...
+    def stairs_ahead(self) -> bool:
+        """Stairs ahead within range."""
+        ...
 
     @property
-    def lying_static_person_positions(self) -> Sequence[XY]: ...
+    def lying_static_person_positions(self) -> Sequence[XY]:
+        """Positions of lying, static people in view [m]."""
+        ...
 
     @property
-    def moving_people(self) -> int: ...
+    def moving_people(self) -> int:
+        """Number of moving people in view."""
+        ...
 
 
 @dataclass(frozen=True)

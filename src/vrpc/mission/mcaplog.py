@@ -49,7 +49,7 @@ class McapLog:
 
     def write(self, topic: str, t: float, message: dict[str, Any]) -> None:
         """Write one message at time ``t`` [s] (simulation clock)."""
-        ns = int(round(t * 1e9))
+        ns = round(t * 1e9)
         self._seq += 1
         self._writer.add_message(self._channels[topic], log_time=ns, publish_time=ns,
                                  data=json.dumps(message).encode(), sequence=self._seq)

@@ -1,4 +1,6 @@
-"""Outputs of a run: ``summary.json``, ``events.jsonl``, ``trajectory.png``, ``nba_timeline.png``,
+"""Outputs of a run: summary, events, trajectory and timeline pictures, the MCAP log, video.
+
+The files are ``summary.json``, ``events.jsonl``, ``trajectory.png``, ``nba_timeline.png``,
 ``log.mcap`` and, on request, ``video.mp4``.
 
 :class:`Recorder` writes the streaming outputs (MCAP log, video) tick by tick; :func:`write_reports`
@@ -56,9 +58,10 @@ class Recorder:
         t = frame.t
         self.log.write("/robot/pose", t, {"x": frame.pose.x, "y": frame.pose.y,
                                           "yaw": frame.pose.yaw, "gait": frame.gait})
+        goal = list(decision.goal) if decision.goal else None
         self.log.write("/mission/state", t, {"nba_state": decision.nba_state,
                                              "mode": decision.mode, "prop": decision.prop,
-                                             "goal": list(decision.goal) if decision.goal else None})
+                                             "goal": goal})
         if perception is not None:
             dets = [{"cls": d.cls, "score": float(d.score),
                      "box": [float(v) for v in d.box_xyxy]} for d in perception.detections]
@@ -67,7 +70,8 @@ class Recorder:
             self.log.write("/perception/tracks", t, {"tracks": tracks})
         events = runner.events.events
         for e in events[self._n_events:]:
-            self.log.write("/mission/events", e.t, {"kind": e.kind, "detail": e.to_json()["detail"]})
+            self.log.write("/mission/events", e.t,
+                           {"kind": e.kind, "detail": e.to_json()["detail"]})
         self._n_events = len(events)
         if self.video is not None and frame.rgb is not None:
             self.video.add(frame, decision, perception)

@@ -8,6 +8,7 @@ length, distance to people) and to draw truth in the reports; it is never passed
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -46,7 +47,9 @@ PERSON_CLASSES: frozenset[str] = frozenset(
 class PerceptionLike(Protocol):
     """What the runner needs of :class:`vrpc.perceive.Perception`."""
 
-    def process(self, frame: SensorFrame, knowledge: Knowledge) -> Any: ...
+    def process(self, frame: SensorFrame, knowledge: Knowledge) -> Any:
+        """Update ``knowledge`` from one frame; the result has ``scene`` and ``detections``."""
+        ...
 
 
 class Referee(Protocol):
@@ -131,7 +134,7 @@ class RunRecord:
     def path_length_m(self, truth: bool = True) -> float:
         """Length of the path walked [m] (true poses when recorded)."""
         pts = [(s.true_pose if (truth and s.true_pose) else s.pose).xy for s in self.samples]
-        return float(sum(math.dist(a, b) for a, b in zip(pts[:-1], pts[1:], strict=True)))
+        return float(sum(math.dist(a, b) for a, b in itertools.pairwise(pts)))
 
 
 def make_executive(

@@ -1,5 +1,6 @@
-"""The run's video (``--video``): robot camera with detections, a third-person view and the top map,
-with the time, gait, NBA state and what the robot is doing written on each frame.
+"""The run's video (``--video``): camera with detections, third-person view, top map.
+
+Each frame also shows the time, gait, NBA state and what the robot is doing.
 
 Needs the ``video`` extra (imageio with its bundled ffmpeg). Frames are composed with matplotlib's
 Agg canvas, one persistent figure whose images are updated in place.
@@ -89,7 +90,7 @@ class VideoWriter:
         self.title.set_text(f"t={frame.t:6.1f}s  gait={frame.gait:<4}  NBA={decision.nba_state}"
                             f"  {decision.mode} {what}")
         self.fig.canvas.draw()
-        buf = np.asarray(self.fig.canvas.buffer_rgba())[..., :3]
+        buf = np.asarray(self.fig.canvas.buffer_rgba())[..., :3]  # type: ignore[attr-defined]
         self.writer.append_data(np.ascontiguousarray(buf))
         self.frames += 1
 

@@ -154,7 +154,8 @@ class GridMap:
             if di and dj:  # no corner cutting
                 ok &= free[i0 + di:i1 + di, j0:j1] & free[i0:i1, j0 + dj:j1 + dj]
             step = self.res * math.hypot(di, dj)
-            pen = 0.5 * (self.penalty[i0:i1, j0:j1] + self.penalty[i0 + di:i1 + di, j0 + dj:j1 + dj])
+            here = self.penalty[i0:i1, j0:j1]
+            pen = 0.5 * (here + self.penalty[i0 + di:i1 + di, j0 + dj:j1 + dj])
             src.append(idx[i0:i1, j0:j1][ok])
             dst.append(idx[i0 + di:i1 + di, j0 + dj:j1 + dj][ok])
             w.append((step * pen)[ok])
@@ -168,7 +169,7 @@ class GridMap:
         i, j = self.cell(x, y)
         if free[i, j]:
             return i, j
-        r = int(math.ceil(max_m / self.res))
+        r = math.ceil(max_m / self.res)
         i0, i1 = max(0, i - r), min(self.shape[0], i + r + 1)
         j0, j1 = max(0, j - r), min(self.shape[1], j + r + 1)
         sub = free[i0:i1, j0:j1]
@@ -203,7 +204,7 @@ class Navigator:
         self.version = 0
         self._occupied_t = np.full(self.grid.shape, -np.inf)
         self._depth_mask = np.zeros(self.grid.shape, dtype=bool)
-        self._disk = _disk(int(math.ceil((radius + self.config.margin_m) / self.grid.res)))
+        self._disk = _disk(math.ceil((radius + self.config.margin_m) / self.grid.res))
         self.goal: XY | None = None
         self.path: list[XY] = []
         self._path_index = 0
@@ -319,7 +320,7 @@ class Navigator:
         """A free point within ``reach_m`` [m] of ``target``, the nearest to ``origin`` by path."""
         field = self.distances_from(*origin)
         rows, cols = self.grid.shape
-        r = int(math.ceil(reach_m / self.grid.res))
+        r = math.ceil(reach_m / self.grid.res)
         i, j = self.grid.cell(*target)
         i0, i1 = max(0, i - r), min(rows, i + r + 1)
         j0, j1 = max(0, j - r), min(cols, j + r + 1)

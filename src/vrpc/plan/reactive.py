@@ -57,22 +57,33 @@ class SubtaskLike(Protocol):
     """What the executive reads of a pre-plan subtask (:class:`vrpc.plan.Subtask`)."""
 
     @property
-    def prop(self) -> str: ...
+    def prop(self) -> str:
+        """Display text of the goal proposition."""
+        ...
 
     @property
-    def locate(self) -> XY | None: ...
+    def locate(self) -> XY | None:
+        """Where the plan expects the target [m]."""
+        ...
 
     @property
-    def bind(self) -> Sequence[str]: ...
+    def bind(self) -> Sequence[str]:
+        """Allowed regions."""
+        ...
 
     @property
-    def part(self) -> str: ...
+    def part(self) -> str:
+        """``prefix`` or ``suffix``."""
+        ...
 
 
 @dataclass(frozen=True)
 class ExecEvent:
-    """Something the executive did: ``kind`` is one of ``subtask_done``, ``gate``, ``greedy``,
-    ``explore``, ``replan``, ``search``, ``unreachable``, ``violation``."""
+    """Something the executive did.
+
+    ``kind`` is one of ``subtask_done``, ``gate``, ``greedy``, ``explore``, ``replan``, ``search``,
+    ``unreachable``, ``violation``.
+    """
 
     t: float
     kind: str
@@ -341,7 +352,7 @@ class Executive:
 
             poly = self.labeling.map.regions[region]
             cache[region] = shapely.contains_xy(poly, gx, gy) & grid.static_free
-        return cache[region]  # type: ignore[no-any-return]
+        return cache[region]
 
     def _seen_mask(self, knowledge: Knowledge) -> NDArray[np.bool_]:
         grid = self.nav.grid
@@ -605,8 +616,7 @@ class VrpcExecutive(Executive):
             self.mode = "idle"
             events += self._maybe_give_up(t, knowledge)
         else:
-            self.mode = {"instance": "target", "search": "search", "region": "target"}[
-                self.goal_site.kind]
+            self.mode = "search" if self.goal_site.kind == "search" else "target"
         return events
 
     def _explain(self, t: float, here: XY, old: Site | None, new: Site | None) -> list[ExecEvent]:
@@ -705,7 +715,8 @@ class VrpcExecutive(Executive):
             return []
         knowledge.reset_coverage()
         self.ruled_out.clear()
-        return [ExecEvent(t, "explore", {"round": n + 1, "reason": "map searched; searching again"})]
+        return [ExecEvent(t, "explore", {"round": n + 1,
+                                         "reason": "map searched; searching again"})]
 
 
 class PaperExecutive(Executive):
@@ -853,7 +864,8 @@ class PaperExecutive(Executive):
         knowledge.reset_coverage()
         self.ruled_out.clear()
         self._greedy2_target = None
-        return [ExecEvent(t, "explore", {"round": n + 1, "reason": "map searched; searching again"})]
+        return [ExecEvent(t, "explore", {"round": n + 1,
+                                         "reason": "map searched; searching again"})]
 
 
 class StaticExecutive(Executive):
