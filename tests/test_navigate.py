@@ -1,5 +1,6 @@
 """Navigation: paths stay free, distances are path lengths, obstacles force detours."""
 
+import itertools
 import math
 
 import numpy as np
@@ -28,11 +29,11 @@ def test_path_is_collision_free_and_goes_through_the_door():
     path = nav.plan((2.0, 1.0), (8.0, 1.0))
     assert path is not None
     checker = m.checker(0.3)
-    for a, b in zip(path[:-1], path[1:], strict=True):
+    for a, b in itertools.pairwise(path):
         assert checker.segment_free(a, b), (a, b)
     assert any(4.4 < p[1] < 5.6 and 4.0 < p[0] < 6.0 for p in path) or max(
         p[1] for p in path) > 4.4
-    length = sum(math.dist(a, b) for a, b in zip(path[:-1], path[1:], strict=True))
+    length = sum(math.dist(a, b) for a, b in itertools.pairwise(path))
     # the straight line is 6 m; through the door it is at least 2 * hypot(3, 3.4)
     assert length >= 2 * math.hypot(3.0, 3.4) - 0.3
 
@@ -43,7 +44,7 @@ def test_distance_field_matches_path_length_roughly():
     d = nav.distance_at(field, 8.0, 1.0)
     path = nav.plan((2.0, 1.0), (8.0, 1.0))
     assert path is not None
-    length = sum(math.dist(a, b) for a, b in zip(path[:-1], path[1:], strict=True))
+    length = sum(math.dist(a, b) for a, b in itertools.pairwise(path))
     assert length <= d + 1e-6  # the field includes the clearance penalty (>= 1 per metre)
     assert d < 2.0 * length
 

@@ -44,12 +44,20 @@ class EpisodeSpec:
 def _run_one(spec: EpisodeSpec) -> dict[str, Any]:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     os.environ.setdefault("OMP_NUM_THREADS", "1")
+    from vrpc.errors import VrpcError
     from vrpc.mission.api import run_scenario
 
-    result = run_scenario(spec.scenario, seed=spec.seed, robot=spec.robot,  # type: ignore[arg-type]
-                          executive=spec.executive,  # type: ignore[arg-type]
-                          max_time_s=spec.max_time_s, camera=spec.camera, out_dir=None,
-                          omniscient=spec.omniscient)
+    try:
+        result = run_scenario(spec.scenario, seed=spec.seed,
+                              robot=spec.robot,  # type: ignore[arg-type]
+                              executive=spec.executive,  # type: ignore[arg-type]
+                              max_time_s=spec.max_time_s, camera=spec.camera, out_dir=None,
+                              omniscient=spec.omniscient)
+    except VrpcError as exc:  # an episode that cannot even start is a failed episode
+        return {"scenario": spec.scenario, "seed": spec.seed, "executive": spec.executive,
+                "robot": spec.robot, "success": False, "reason": f"error: {exc}",
+                "sim_time_s": 0.0, "wall_time_s": 0.0, "path_length_m": 0.0, "collisions": 0,
+                "decision_ms": {"median": 0.0, "max": 0.0}}
     return result.summary
 
 
