@@ -222,6 +222,7 @@ class Executive:
         self.reason = "running"
         self._display = {p: t.text for p, t in labeling.targets.items()}
         self._now = 0.0
+        self._blocked_now = False
         self._dead = self._dead_states()
 
     @property
@@ -333,10 +334,20 @@ class Executive:
             free &= mask
         unseen = free & ~self._seen_mask(knowledge)
         if not unseen.any():
+            if (self._regions_mask(regions) & ~self._seen_mask(knowledge)).any():
+                self._blocked_now = True  # unseen places exist, but none is reachable now
             return None
         sub = np.where(unseen, field, np.inf)
         k = np.unravel_index(int(np.argmin(sub)), sub.shape)
         return grid.center(int(k[0]), int(k[1]))
+
+    def _regions_mask(self, regions: Sequence[str]) -> NDArray[np.bool_]:
+        if not regions:
+            return self.nav.grid.static_free
+        mask = np.zeros(self.nav.grid.shape, dtype=bool)
+        for r in regions:
+            mask |= self._region_mask(r)
+        return mask
 
     def _robot_field(self, here: XY) -> NDArray[np.float64]:
         self._distance_from_robot(here, here)
@@ -375,9 +386,12 @@ class Executive:
             return [Site(prop, pt, "region")] if pt is not None else []
         beliefs = lab.instances(prop, self._valid_beliefs(knowledge))
         out = [Site(prop, b.position, "instance", b.id, b.confirmed, b.position) for b in beliefs]
-        out = [s for s in out if not self._blocked(s, self._now)]
+        kept = [s for s in out if not self._blocked(s, self._now)]
+        if kept:
+            return kept
         if out:
-            return out
+            self._blocked_now = True  # believed instances exist but cannot be reached now
+            return []
         regions = lab.targets[prop].regions
         pt = self._region_search_point(knowledge, regions, here)
         if pt is None:
@@ -652,9 +666,10 @@ class VrpcExecutive(Executive):
         q0 = self.state
         props = list(self.labeling.props)
         all_sites: list[Site] = []
+        self._blocked_now = False
         for p in props:
             all_sites.extend(self.sites(p, knowledge, here))
-        self._no_site_reason = "no_sites"
+        self._no_site_reason = "unreachable" if self._blocked_now else "no_sites"
         if not all_sites:
             return None
         self._no_site_reason = "unreachable"
@@ -706,6 +721,9 @@ class VrpcExecutive(Executive):
                 return [ExecEvent(t, "unreachable", {"reason": "every candidate is blocked; "
                                                                "waiting"})]
             return []
+        if t - getattr(self, "_last_round_t", -math.inf) < 10.0:
+            return []
+        self._last_round_t = t
         key = f"state{self.state}"
         n = self.searched_rounds.get(key, 0) + 1
         self.searched_rounds[key] = n
