@@ -13,7 +13,8 @@ max over repeats. BLAS is pinned to one thread; the loop runs on one core.
 
 Table 2 (``--missions``): the issue's acceptance runs, one each: ``hospital`` and
 ``hospital_large`` with the A1, and a person stepping into the robot's path in a corridor. These
-take minutes.
+take minutes. ``stairs_visitor``: hospital_large's corridor, the robot climbing the stairs while
+a visitor walks down the corridor at it.
 """
 
 from __future__ import annotations
@@ -118,11 +119,34 @@ def corridor_scenario() -> Scenario:
     return scenario_from_dict(doc)
 
 
+def stairs_visitor_scenario() -> Scenario:
+    """hospital_large's corridor: the robot climbs the stairs while a visitor walks down at it."""
+    from importlib.resources import files
+
+    import yaml
+
+    doc = yaml.safe_load(files("vrpc.scenarios").joinpath("hospital_large.yaml").read_text())
+    can = next(o for o in doc["objects"] if o["id"] == "can_2")
+    doc["name"] = "stairs_visitor"
+    doc["objects"] = [
+        {**can, "prior": {"position": can["position"]}},
+        {"id": "visitor_1", "class": "visitor", "shape": "person",
+         "motion": {"type": "patrol", "waypoints": [[27.0, 12.5], [10.0, 12.2]], "speed": 0.7,
+                    "pause": 3.0}},
+    ]
+    doc["robot"]["model"] = "a1"
+    doc["robot"]["start"] = [15.0, 12.0, 0.0]
+    doc["task"] = {"formula": "F can", "reach_m": 1.0}
+    doc["limits"] = {"max_time_s": 90}
+    return scenario_from_dict(doc)
+
+
 def mission_rows(out_root: str | None, video: bool) -> list[dict[str, Any]]:
     rows = []
     for name, scn in (("hospital", load_scenario("hospital")),
                       ("hospital_large", load_scenario("hospital_large")),
-                      ("corridor_person", corridor_scenario())):
+                      ("corridor_person", corridor_scenario()),
+                      ("stairs_visitor", stairs_visitor_scenario())):
         out = None if out_root is None else os.path.join(out_root, name)
         res, body = _run_capturing(scn, out_dir=out, video=video)
         s = res.summary

@@ -303,13 +303,18 @@ class MissionRunner:
         if best is None:
             return None
         side = best[1]
-        for direction in (side, -side):
-            probe = here + direction * 0.5
-            if self.nav.is_free(float(probe[0]), float(probe[1])):
-                bx, by = pose.to_body(float(here[0] + direction[0]), float(here[1] + direction[1]))
-                norm = math.hypot(bx, by) or 1.0
-                s = min(speed, 0.6)
-                return Twist(s * bx / norm, s * by / norm, 0.0)
+        # the navigator's grid first; when it blocks both sides (it holds the person's own
+        # predicted discs, which cover the robot standing in the person's way), the static map
+        static = self.map.checker(self.nav.radius)
+        for free in (self.nav.is_free, static.point_free):
+            for direction in (side, -side):
+                probe = here + direction * 0.5
+                if free(float(probe[0]), float(probe[1])):
+                    bx, by = pose.to_body(float(here[0] + direction[0]),
+                                          float(here[1] + direction[1]))
+                    norm = math.hypot(bx, by) or 1.0
+                    s = min(speed, 0.6)
+                    return Twist(s * bx / norm, s * by / norm, 0.0)
         return Twist()
 
     def _lying_known(self) -> list[XY]:
