@@ -107,10 +107,10 @@ def test_same_seed_same_run():
     assert a == b
 
 
-def test_faulty_detector_and_dropped_frames_still_succeed():
+def test_faulty_detector_noisy_depth_and_dropped_frames_still_succeed():
     noise = SimNoise(miss_rate=0.3, false_positives_per_frame=0.05, box_jitter_px=2.0)
     r = run_scenario("office", seed=1, executive="vrpc", camera=FAST_CAMERA, detector_noise=noise,
-                     camera_drop=0.2)
+                     camera_drop=0.2, depth_noise=0.01)
     s = r.summary
     assert s["success"], s["reason"]
     assert r.record.events.count("camera_dropped") > 0

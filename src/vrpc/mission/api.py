@@ -90,6 +90,7 @@ def run_scenario(
     omniscient: bool = False,
     detector_noise: Any = None,
     camera_drop: float = 0.0,
+    depth_noise: float = 0.0,
     progress: Callable[[float, float], None] | None = None,
     config: RunConfig | None = None,
 ) -> MissionResult:
@@ -108,6 +109,7 @@ def run_scenario(
             ``omniscient_path_m`` (benchmarks' path ratio).
         detector_noise: A :class:`vrpc.perceive.SimNoise` (default: perfect detector).
         camera_drop: Probability that a camera frame is dropped.
+        depth_noise: Relative standard deviation of the depth noise (0.01: 1 % of the range).
         progress: Called with ``(t, max_t)`` as the run goes.
         config: Run parameters (executive, navigation, policy); ``executive`` and ``max_time_s``
             above override it.
@@ -127,7 +129,7 @@ def run_scenario(
                               else scn.limits.max_time_s)
     planned = plan_scenario(scn, seed=seed)
     knowledge = prior_knowledge(scn.map, [(p.id, p.cls, p.position) for p in episode.prior])
-    body = _make_robot(scn, seed, model, video, camera_drop)
+    body = _make_robot(scn, seed, model, video, camera_drop, depth_noise)
     classes = sorted(scn.classes)
     perception = Perception(SimDetector(detector_noise, classes=classes, seed=seed),
                             classes=classes)
@@ -183,14 +185,15 @@ def run_scenario(
 
 
 def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool,
-                camera_drop: float) -> Any:
+                camera_drop: float, depth_noise: float = 0.0) -> Any:
     if model == "kinematic":
         from vrpc.sim.kinematic import FaultConfig, KinematicBase, KinematicConfig
 
         channels: tuple[Any, ...] = ("rgb", "depth", "segmentation") if video else (
             "depth", "segmentation")
         kcfg = KinematicConfig(channels=channels,
-                               faults=FaultConfig(drop_probability=camera_drop, seed=seed + 7919))
+                               faults=FaultConfig(drop_probability=camera_drop,
+                                                  depth_noise_rel=depth_noise, seed=seed + 7919))
         return KinematicBase(scn, seed, config=kcfg)
     try:
         from vrpc.sim.a1 import A1Robot

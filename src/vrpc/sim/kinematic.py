@@ -75,12 +75,15 @@ class FaultConfig:
         pose_noise_m: Standard deviation of the Gaussian noise on the reported position [m]
             (each frame independently; the camera pose stays true).
         yaw_noise_rad: Standard deviation of the noise on the reported yaw [rad].
+        depth_noise_rel: Standard deviation of the Gaussian depth noise relative to the depth
+            (a stereo camera's error grows with range; 0.01 is 1 cm at 1 m, 5 cm at 5 m).
         seed: Seed of the fault stream (independent of the episode's seed).
     """
 
     drop_probability: float = 0.0
     pose_noise_m: float = 0.0
     yaw_noise_rad: float = 0.0
+    depth_noise_rel: float = 0.0
     seed: int = 0
 
 
@@ -257,6 +260,9 @@ class KinematicBase:
                                           channels=self.config.channels, range_m=cam.range_m,
                                           camera="robot")
                 rgb, depth, seg = im.rgb, im.depth, im.segmentation
+                if depth is not None and self.config.faults.depth_noise_rel > 0:
+                    noise = self._fault_rng.standard_normal(depth.shape).astype(np.float32)
+                    depth = depth * (1.0 + np.float32(self.config.faults.depth_noise_rel) * noise)
         bumped, self._bumped = self._bumped, False
         faults = self.config.faults
         pose = self.pose
