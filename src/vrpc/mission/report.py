@@ -173,7 +173,7 @@ def draw_timeline(path: Path, record: RunRecord, summary: dict[str, Any]) -> Non
 
     ts = np.array([s.t for s in record.samples])
     qs = np.array([s.nba_state for s in record.samples])
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 4), dpi=100, sharex=True,
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 4.6), dpi=100, sharex=True,
                                  gridspec_kw={"height_ratios": [3, 1]})
     a1.step(ts, qs, where="post", color="#1f77b4")
     acc = set(record.executive.buchi.accepting)
@@ -188,7 +188,7 @@ def draw_timeline(path: Path, record: RunRecord, summary: dict[str, Any]) -> Non
         a1.axvline(e.t, color="#d62728", lw=0.8, ls=":")
     a1.set_ylabel("NBA state")
     a1.set_title("automaton state (green dashed: accepting; purple: subtask done; red: gate)",
-                 fontsize=9)
+                 fontsize=9, pad=62)
     walk = np.array([s.gait == "walk" for s in record.samples], dtype=float)
     a2.fill_between(ts, 0, walk, step="post", color="#ff7f0e", alpha=0.6)
     a2.set_yticks([0, 1], ["trot", "walk"])
