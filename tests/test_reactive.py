@@ -1,0 +1,76 @@
+"""The reactive executive's decisions on hand-made knowledge (no simulator)."""
+
+from vrpc.plan import scenario_labeling, task_automaton
+from vrpc.plan.lasso import Subtask
+from vrpc.plan.navigate import Navigator
+from vrpc.plan.reactive import PaperExecutive, VrpcExecutive
+from vrpc.robot import Pose2D
+from vrpc.world import Knowledge, ObjectBelief, load_scenario
+
+
+def office_parts():
+    scn = load_scenario("office")
+    lab = scenario_labeling(scn)
+    nba = task_automaton(scn.task.formula, lab)
+    return scn, lab, nba, Navigator(scn.map, scn.robot.radius_m)
+
+
+def seen(id_, cls, xy, t=0.0):
+    return ObjectBelief(id_, cls, xy, "seen", True, last_seen_s=t)
+
+
+def test_vrpc_takes_the_order_the_world_offers():
+    scn, lab, nba, nav = office_parts()
+    # both orders are allowed; the bag is much closer to the robot than the water
+    kn = Knowledge(scn.map, [seen("w", "water", (1.2, 1.2)), seen("b", "bag", (9.0, 2.0)),
+                             seen("h", "human", (9.5, 3.0))])
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    d = ex.update(0.0, Pose2D(10.5, 2.5, 3.14), kn)
+    assert d.prop == "bag"
+    # mirrored: the water is closer
+    kn2 = Knowledge(scn.map, [seen("w", "water", (9.0, 2.0)), seen("b", "bag", (1.2, 1.2)),
+                              seen("h", "human", (9.5, 3.0))])
+    ex2 = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    assert ex2.update(0.0, Pose2D(10.5, 2.5, 3.14), kn2).prop == "water"
+
+
+def test_only_confirmed_targets_move_the_automaton():
+    scn, lab, nba, nav = office_parts()
+    here = (9.0, 2.5)
+    prior = ObjectBelief("b", "bag", (9.0, 2.0), "prior", False)
+    kn = Knowledge(scn.map, [prior])
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    ex.update(0.0, Pose2D(*here, 0.0), kn)
+    assert ex.state == min(nba.initial)  # the prior map alone never confirms (the gate)
+    kn.upsert(seen("b", "bag", (9.0, 2.0), 0.1), 0.1)
+    d = ex.update(0.1, Pose2D(*here, 0.0), kn)
+    assert ex.state != min(nba.initial)
+    assert d.events[0].kind == "subtask_done"  # then it explores for the unknown water
+    assert ex.records[0].prop == "bag" and ex.records[0].object_id == "b"
+
+
+def test_paper_greedy_takes_a_closer_confirmed_instance_in_bind():
+    scn = load_scenario("hospital")
+    lab = scenario_labeling(scn)
+    nba = task_automaton(scn.task.formula, lab)
+    nav = Navigator(scn.map, scn.robot.radius_m)
+    first = nba.edges[min(nba.initial)]
+    to_nurse = next(d for g, d in first if any("nurse" in c.pos for c in g.cubes) and d != 0)
+    subs = [Subtask("nurse@RoomA", (4.0, 3.5), ("RoomA",), (0, to_nurse), "suffix", "nurse",
+                    "nurse_1")]
+    kn = Knowledge(scn.map, [ObjectBelief("nurse_1", "nurse", (4.0, 3.5), "prior", False)])
+    ex = PaperExecutive(nba, lab, nav, subs, cycles=1)
+    pose = Pose2D(6.0, 5.0, 0.0)
+    assert ex.update(0.0, pose, kn).goal is not None
+    # a second nurse is confirmed in room A, closer than the planned one: greedy (1)
+    kn.upsert(seen("seen:nurse:1", "nurse", (6.5, 4.0)), 0.1)
+    d = ex.update(0.1, pose, kn)
+    kinds = [e.kind for e in d.events]
+    assert "greedy" in kinds
+    assert ex.goal_site is not None and ex.goal_site.belief_id == "seen:nurse:1"
+    # a confirmed nurse outside room A does not satisfy bind[i]: no switch to it
+    ex2 = PaperExecutive(nba, lab, nav, subs, cycles=1)
+    kn2 = Knowledge(scn.map, [ObjectBelief("nurse_1", "nurse", (4.0, 3.5), "prior", False),
+                              seen("seen:nurse:2", "nurse", (6.5, 7.0))])
+    ex2.update(0.0, pose, kn2)
+    assert ex2.goal_site is not None and ex2.goal_site.belief_id == "nurse_1"
