@@ -125,3 +125,10 @@ def test_target_that_never_exists_ends_with_a_reason():
     assert not s["success"]
     assert s["reason"]
     assert s["sim_time_s"] <= 400.5
+
+
+def test_replan_baseline_replans_when_knowledge_changes():
+    r = run_scenario("office", seed=0, executive="replan", camera=FAST_CAMERA)
+    s = r.summary
+    assert s["success"], s["reason"]
+    assert kinds(s, "replan")
