@@ -132,3 +132,16 @@ def test_replan_baseline_replans_when_knowledge_changes():
     s = r.summary
     assert s["success"], s["reason"]
     assert kinds(s, "replan")
+
+
+def test_video_is_written(tmp_path):
+    pytest.importorskip("imageio_ffmpeg")
+    import imageio.v2 as iio
+
+    r = run_scenario("office", seed=0, camera=FAST_CAMERA, video=True, max_time_s=3.0,
+                     out_dir=tmp_path)
+    assert r.files["video"].stat().st_size > 0
+    reader = iio.get_reader(str(r.files["video"]))
+    frame = reader.get_data(0)
+    assert frame.ndim == 3 and frame.shape[1] > frame.shape[0]  # camera | chase | top, side by side
+    assert reader.count_frames() >= 10
