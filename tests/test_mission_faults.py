@@ -99,3 +99,14 @@ def test_cli_bench_runs_episodes(tmp_path, capsys):
     rows = json.loads(out.read_text())["rows"]
     assert rows[0]["executive"] == "vrpc" and rows[0]["episodes"] == 2
     assert 0.0 <= rows[0]["success_rate"] <= 1.0
+
+
+def test_cli_bench_on_ray_without_the_extra_says_how_to_install(capsys):
+    pytest.importorskip  # keeps the import list honest
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        assert main(["bench", "office", "--episodes", "1", "--ray", "auto"]) == 2
+        assert "vrpc[ray]" in capsys.readouterr().err
+    else:
+        pytest.skip("ray is installed")
