@@ -102,7 +102,6 @@ def test_cli_bench_runs_episodes(tmp_path, capsys):
 
 
 def test_cli_bench_on_ray_without_the_extra_says_how_to_install(capsys):
-    pytest.importorskip  # keeps the import list honest
     try:
         import ray  # noqa: F401
     except ImportError:
