@@ -203,13 +203,54 @@ def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool,
 
 
 def _omniscient_length(scn: Scenario, seed: int) -> float:
-    """Length of the plan made on the true object positions (prefix + cycles × suffix) [m]."""
+    """Path length of the plan made on the true object positions, to the same success [m].
+
+    The omniscient robot walks its lasso (prefix, then the suffix loop) until it has entered an
+    accepting state ``max(1, cycles)`` times, the rule the executives succeed by.
+    """
     from vrpc.plan import plan_scenario
 
     ep = scn.episode(seed)
     truth = _scenario_with_prior(scn, {i.id: i.start for i in ep.objects})
     p = plan_scenario(truth, seed=seed)
-    return round(p.plan.prefix_length + scn.task.cycles * p.plan.suffix_length, 2)
+    return round(accepting_length(p.plan, p.buchi.accepting, max(1, scn.task.cycles)), 2)
+
+
+def accepting_length(plan: Any, accepting: Any, visits: int) -> float:
+    """Length along a lasso [m] up to its ``visits``-th transition into an accepting state."""
+    import itertools
+    import math as _m
+
+    def walk(points: list[XY], part: str) -> list[tuple[float, bool]]:
+        out = []
+        trans = [tr for tr in plan.transitions if tr.part == part]
+        run = 0.0
+        for k, (a, b) in enumerate(itertools.pairwise(points)):
+            for tr in trans:
+                if tr.segment == k and tr.target in accepting and tr.source not in accepting:
+                    out.append((run + _m.dist(a, tr.point), True))
+            run += _m.dist(a, b)
+        out.append((run, False))
+        return out
+
+    pre = walk(plan.prefix_points, "prefix")
+    suf = walk(plan.suffix_points, "suffix")
+    if not any(hit for _, hit in pre + suf):
+        return float(plan.prefix_length + max(1, visits) * plan.suffix_length)
+    base, count = 0.0, 0
+    for d, hit in pre:
+        if hit:
+            count += 1
+            if count >= visits:
+                return base + d
+    base += pre[-1][0]
+    while True:
+        for d, hit in suf:
+            if hit:
+                count += 1
+                if count >= visits:
+                    return base + d
+        base += suf[-1][0]
 
 
 def _scenario_with_prior(scn: Scenario, truth: dict[str, XY]) -> Scenario:

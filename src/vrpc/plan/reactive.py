@@ -177,7 +177,9 @@ class Executive:
         labeling: The labelling function.
         navigator: The navigator (for path distances; the runner follows its paths).
         subtasks: The pre-plan's subtasks (prefix then suffix).
-        cycles: Suffix loops to complete for success (0: the prefix alone).
+        cycles: Accepting loops to complete for success: the run succeeds at its
+            ``max(1, cycles)``-th entry into an accepting state, or at once on reaching an
+            accepting state whose self-loop is ``true`` (a co-safe task such as the office's).
         config: Parameters.
     """
 
@@ -205,9 +207,11 @@ class Executive:
         self.records: list[SubtaskRecord] = []
         self.nba_trace: list[tuple[float, int]] = [(0.0, self.state)]
         self.ruled_out: dict[str, float] = {}  # belief id -> time it was ruled out
+        self.gated_regions: set[str] = set()  # regions of failed locates: searched last
         self.searched_rounds: dict[str, int] = {}
         self._goal_site: Site | None = None
         self._approach: tuple[tuple[float, float], XY] | None = None
+        self._approach_shrink = 1.0
         self._unreachable_until: dict[tuple[str, int, int], float] = {}
         self.mode: Mode = "idle"
         self._look_until: float | None = None
@@ -247,10 +251,16 @@ class Executive:
             return None
         if site.kind != "instance" or site.anchor is None:
             return site.point
-        key = (round(site.anchor[0], 1), round(site.anchor[1], 1))
-        if self._approach is not None and math.dist(self._approach[0], key) < 0.3:
-            return self._approach[1]
-        pt = self.nav.approach_point(site.anchor, self.labeling.reach_m, here)
+        key = (site.anchor[0], site.anchor[1])
+        reach = self.labeling.reach_m
+        if self._approach is not None and math.dist(self._approach[0], key) < 0.1:
+            goal = self._approach[1]
+            if math.dist(here, goal) > 0.25 or math.dist(here, site.anchor) <= reach:
+                return goal
+            self._approach_shrink *= 0.8  # arrived but out of reach: stand closer
+        else:
+            self._approach_shrink = 1.0
+        pt = self.nav.approach_point(site.anchor, reach * self._approach_shrink, here)
         goal = pt if pt is not None else site.anchor
         self._approach = (key, goal)
         return goal
@@ -323,23 +333,35 @@ class Executive:
 
     def _region_search_point(self, knowledge: Knowledge, regions: Sequence[str],
                              here: XY) -> XY | None:
-        """N(x): the nearest free, unseen place of the regions (the whole map for ``()``)."""
+        """N(x): the nearest free, unseen place of the regions (the whole map for ``()``).
+
+        With several allowed regions, each one's nearest unseen place is scored by its path
+        distance plus the fraction of the region already seen times the region's size [m], so a
+        room mostly looked into (room B after its gate) yields to one not yet seen (room C).
+        """
         field = self._robot_field(here)
         grid = self.nav.grid
-        free = np.isfinite(field)
-        if regions:
-            mask = np.zeros(grid.shape, dtype=bool)
-            for r in regions:
-                mask |= self._region_mask(r)
-            free &= mask
-        unseen = free & ~self._seen_mask(knowledge)
-        if not unseen.any():
-            if (self._regions_mask(regions) & ~self._seen_mask(knowledge)).any():
-                self._blocked_now = True  # unseen places exist, but none is reachable now
-            return None
-        sub = np.where(unseen, field, np.inf)
-        k = np.unravel_index(int(np.argmin(sub)), sub.shape)
-        return grid.center(int(k[0]), int(k[1]))
+        reachable = np.isfinite(field)
+        seen = self._seen_mask(knowledge)
+        best: tuple[float, XY] | None = None
+        for group in ([r] for r in regions) if regions else [[]]:
+            area = self._regions_mask(group)
+            unseen = area & reachable & ~seen
+            if not unseen.any():
+                if (area & ~seen).any():
+                    self._blocked_now = True  # unseen places exist, but none is reachable now
+                continue
+            sub = np.where(unseen, field, np.inf)
+            k = np.unravel_index(int(np.argmin(sub)), sub.shape)
+            score = float(sub[k])
+            if group:
+                x0, y0, x1, y1 = self.labeling.map.regions[group[0]].bounds
+                frac = 1.0 if group[0] in self.gated_regions else self.region_seen_fraction(
+                    knowledge, group[0])
+                score += frac * max(x1 - x0, y1 - y0)
+            if best is None or score < best[0]:
+                best = (score, grid.center(int(k[0]), int(k[1])))
+        return best[1] if best is not None else None
 
     def _regions_mask(self, regions: Sequence[str]) -> NDArray[np.bool_]:
         if not regions:
@@ -442,7 +464,7 @@ class Executive:
             self.accept_visits += 1
         self._on_transition(before, chosen, forced)
         if self._accepting_sink(chosen) or (chosen in self.buchi.accepting
-                                            and self.accept_visits >= 1 + self.cycles):
+                                            and self.accept_visits >= max(1, self.cycles)):
             self.finished, self.success, self.reason = True, True, "task accepted"
         return events
 
@@ -562,6 +584,7 @@ class Executive:
         self._look_until = None
         assert site.belief_id is not None
         self.ruled_out[site.belief_id] = t
+        self.gated_regions |= self.labeling.map.regions_at(*site.point)
         self.goal_site = None
         return [ExecEvent(t, "gate", {"prop": self.display(site.prop), "object_id": site.belief_id,
                                       "locate": list(site.point)})]
@@ -611,6 +634,7 @@ class VrpcExecutive(Executive):
                 "locate": [round(v, 2) for v in site.point], "reason": "seen empty",
                 "distance_m": round(math.dist(here, site.point), 2)}))
             self.ruled_out[site.belief_id] = t
+            self.gated_regions |= self.labeling.map.regions_at(*site.point)
             site = self.goal_site = None
         if site is not None and site.kind == "instance" and not site.confirmed and self._arrived(
             here, site
@@ -733,6 +757,7 @@ class VrpcExecutive(Executive):
             return []
         knowledge.reset_coverage()
         self.ruled_out.clear()
+        self.gated_regions.clear()
         return [ExecEvent(t, "explore", {"round": n + 1,
                                          "reason": "map searched; searching again"})]
 
@@ -881,6 +906,7 @@ class PaperExecutive(Executive):
             return []
         knowledge.reset_coverage()
         self.ruled_out.clear()
+        self.gated_regions.clear()
         self._greedy2_target = None
         return [ExecEvent(t, "explore", {"round": n + 1,
                                          "reason": "map searched; searching again"})]
