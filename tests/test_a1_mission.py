@@ -180,3 +180,25 @@ def test_locomotion_config_reaches_the_controller(hospital):
     assert robot.sim.controller.config.accel_limit == 0.5
     assert robot.sense().depth is None  # no renderer, no images
     assert not robot.heightmap.use_depth
+
+
+def test_a1_walks_over_the_hospital_stairs_slowed_on_the_steps():
+    scn = load_scenario("hospital_large")
+    scn = dataclasses.replace(
+        scn, objects=(),
+        robot=dataclasses.replace(scn.robot, model="a1", start=(17.8, 12.0, 0.0)))
+    robot = A1Robot(scn, 0, render=False)
+    nav = Navigator(scn.map, scn.robot.radius_m)
+    top = 0.0
+    on_steps_cmd = []
+    while robot.time_s < 24.0 and robot.pose.x < 22.4:
+        f = robot.sense()
+        robot.act(nav.command(f.pose, (23.5, 12.0), f.t, 0.4).twist, "walk")
+        if 19.2 < robot.pose.x < 21.8:
+            on_steps_cmd.append(robot.sim.controller.command[0])
+        robot.step(0.1)
+        top = max(top, f.base_height_m)
+    assert robot.falls == 0
+    assert robot.pose.x > 22.2  # up six steps, over the landing and down again
+    assert top > 0.48 + 0.2  # the trunk rode over the top tread (0.48 m)
+    assert on_steps_cmd and max(on_steps_cmd) <= 0.22 + 1e-9

@@ -69,6 +69,9 @@ class A1RobotConfig:
         height_grid: The depth elevation grid's settings.
         settle_s: Time the robot stands still at the start, before the first frame [s].
         mjcf: A user's robot MJCF with vrpc's A1 names instead of vrpc's A1.
+        steps_speed_mps: Largest forward speed where the ground under the feet or 0.5 m ahead is
+            uneven (stairs) [m/s], sideways half of it: walking down 0.23 m treads at 0.3 m/s
+            tips the A1 over, at 0.25 m/s it does not (measured in hospital_large).
     """
 
     channels: tuple[Channel, ...] = ("depth", "segmentation")
@@ -79,6 +82,7 @@ class A1RobotConfig:
     height_grid: HeightGridConfig = field(default_factory=HeightGridConfig)
     settle_s: float = 0.3
     mjcf: str | Path | None = None
+    steps_speed_mps: float = 0.22
 
 
 class A1Robot:
@@ -211,8 +215,8 @@ class A1Robot:
         """Set the command: the twist within the gait's limits and the gait to switch to.
 
         The planar velocity ``(vx, vy)`` is scaled down as a whole into the limits of the gait
-        asked for and of the gait running (a pending switch), keeping its direction; the yaw rate
-        is clamped.
+        asked for and of the gait running (a pending switch), keeping its direction, and on
+        uneven ground (stairs) to ``config.steps_speed_mps``; the yaw rate is clamped.
 
         Raises:
             ControlError: for an unknown gait or a non-finite twist.
@@ -231,8 +235,25 @@ class A1Robot:
                 k = min(k, lim.vy_max / abs(vy))
             vx, vy = vx * k, vy * k
             wz = min(max(wz, -lim.wz_max), lim.wz_max)
+        if self._on_steps():
+            cap = self.config.steps_speed_mps
+            k = min(1.0, cap / abs(vx)) if abs(vx) > cap else 1.0
+            k = min(k, 0.5 * cap / abs(vy)) if abs(vy) > 0.5 * cap else k
+            vx, vy = vx * k, vy * k
         self._gait = gait
         self.sim.controller.set_command(vx, vy, wz, gait)
+
+    def _on_steps(self) -> bool:
+        """Whether the ground under the feet or just ahead is uneven (per the height map)."""
+        st = self.sim.state()
+        r = st.base_rot
+        fx, fy = float(r[0, 0]), float(r[1, 0])
+        n = math.hypot(fx, fy) or 1.0
+        fx, fy = fx / n, fy / n
+        x, y = float(st.base_pos[0]), float(st.base_pos[1])
+        hs = [self.heightmap(x + a * fx - b * fy, y + a * fy + b * fx)
+              for a in (-0.25, 0.0, 0.25, 0.5) for b in (-0.15, 0.15)]
+        return max(hs) - min(hs) > 0.02
 
     def step(self, duration_s: float) -> None:
         """Advance physics, control and the people by ``duration_s`` [s]."""
