@@ -544,11 +544,12 @@ class TLRRTStar:
         rr = 0
         while self.iterations < self.params.max_iters:
             now = time.perf_counter()
-            if deadline is not None and now > deadline:
-                break
-            if deadline is None and now > give_up:
-                break
             found = self._best() is not None
+            # the anytime budget ends the refinement, never the search for a first solution
+            if deadline is not None and now > deadline and found:
+                break
+            if now > give_up:
+                break
             if found and self.first_solution_s is None:
                 self.first_solution_s = time.perf_counter() - self._t0
             if found and deadline is None:

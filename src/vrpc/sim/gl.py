@@ -119,7 +119,9 @@ def configure_environment() -> Backend | None:
             os.environ["MUJOCO_GL"] = "disable"
         return None
     os.environ.setdefault("MUJOCO_GL", _chosen)
-    os.environ.setdefault("PYOPENGL_PLATFORM", _chosen)
+    # PyOpenGL must use the same platform as mujoco (an inherited value from a parent process
+    # that chose another backend would make mujoco refuse to start)
+    os.environ["PYOPENGL_PLATFORM"] = _chosen
     return _chosen
 
 
