@@ -145,3 +145,16 @@ def test_video_is_written(tmp_path):
     frame = reader.get_data(0)
     assert frame.ndim == 3 and frame.shape[1] > frame.shape[0]  # camera | chase | top, side by side
     assert reader.count_frames() >= 10
+
+
+def test_hospital_large_gait_follows_the_scene():
+    r = run_scenario("hospital_large", seed=0, camera=FAST_CAMERA, max_time_s=80)
+    switches = [(e["t"], e["detail"]["gait"], e["detail"]["reason"])
+                for e in kinds(r.summary, "gait_switch")]
+    walks = [(t, why) for t, g, why in switches if g == "walk"]
+    assert any("sleeping patient" in why for _, why in walks), switches
+    assert any("stairs" in why for _, why in walks), switches
+    # every walk period ends in trot again, with its reason
+    for t, _ in walks:
+        assert any(g == "trot" and t2 > t for t2, g, _ in switches), switches
+    assert r.summary["collisions"] == 0
