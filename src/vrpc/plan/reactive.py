@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
 
 import numpy as np
+import shapely
 from numpy.typing import NDArray
 
 from vrpc.plan.navigate import Navigator
@@ -227,6 +228,7 @@ class Executive:
         self._display = {p: t.text for p, t in labeling.targets.items()}
         self._now = 0.0
         self._blocked_now = False
+        self._last_round_t = -math.inf
         self._dead = self._dead_states()
 
     @property
@@ -381,8 +383,6 @@ class Executive:
         if region not in cache:
             grid = self.nav.grid
             gx, gy = np.meshgrid(grid.xs, grid.ys)
-            import shapely
-
             poly = self.labeling.map.regions[region]
             cache[region] = shapely.contains_xy(poly, gx, gy) & grid.static_free
         return cache[region]
@@ -589,6 +589,27 @@ class Executive:
         return [ExecEvent(t, "gate", {"prop": self.display(site.prop), "object_id": site.belief_id,
                                       "locate": list(site.point)})]
 
+    def _new_search_round(self, t: float, knowledge: Knowledge, key: str,
+                          what: str) -> list[ExecEvent]:
+        """Everything was searched: forget what was seen and search again, or give up.
+
+        Targets may move (a doctor walking between rooms), so a search is repeated up to
+        ``search_rounds`` times, at least 10 s apart, before the run ends without success.
+        """
+        if t - self._last_round_t < 10.0:
+            return []
+        self._last_round_t = t
+        n = self.searched_rounds.get(key, 0) + 1
+        self.searched_rounds[key] = n
+        if n > self.config.search_rounds:
+            self.fail(f"{what} after searching the map {self.config.search_rounds} times")
+            return []
+        knowledge.reset_coverage()
+        self.ruled_out.clear()
+        self.gated_regions.clear()
+        return [ExecEvent(t, "explore", {"round": n + 1,
+                                         "reason": "map searched; searching again"})]
+
     def fail(self, reason: str) -> None:
         """End the run without success (e.g. the time limit)."""
         if not self.finished:
@@ -745,21 +766,8 @@ class VrpcExecutive(Executive):
                 return [ExecEvent(t, "unreachable", {"reason": "every candidate is blocked; "
                                                                "waiting"})]
             return []
-        if t - getattr(self, "_last_round_t", -math.inf) < 10.0:
-            return []
-        self._last_round_t = t
-        key = f"state{self.state}"
-        n = self.searched_rounds.get(key, 0) + 1
-        self.searched_rounds[key] = n
-        if n > self.config.search_rounds:
-            self.fail("no target found for the next step of the task after searching the map "
-                      f"{self.config.search_rounds} times")
-            return []
-        knowledge.reset_coverage()
-        self.ruled_out.clear()
-        self.gated_regions.clear()
-        return [ExecEvent(t, "explore", {"round": n + 1,
-                                         "reason": "map searched; searching again"})]
+        return self._new_search_round(t, knowledge, f"state{self.state}",
+                                      "no target found for the next step of the task")
 
 
 class PaperExecutive(Executive):
@@ -897,19 +905,9 @@ class PaperExecutive(Executive):
         return cands[0] if cands else None
 
     def _give_up_round(self, t: float, knowledge: Knowledge) -> list[ExecEvent]:
-        key = f"sub{self.index}"
-        n = self.searched_rounds.get(key, 0) + 1
-        self.searched_rounds[key] = n
-        if n > self.config.search_rounds:
-            self.fail(f"{self.current().prop} not found after searching "
-                      f"{self.config.search_rounds} times")
-            return []
-        knowledge.reset_coverage()
-        self.ruled_out.clear()
-        self.gated_regions.clear()
         self._greedy2_target = None
-        return [ExecEvent(t, "explore", {"round": n + 1,
-                                         "reason": "map searched; searching again"})]
+        return self._new_search_round(t, knowledge, f"sub{self.index}",
+                                      f"{self.current().prop} not found")
 
 
 class StaticExecutive(Executive):
