@@ -226,6 +226,7 @@ class Executive:
         self.success = False
         self.reason = "running"
         self._display = {p: t.text for p, t in labeling.targets.items()}
+        self._target_classes = frozenset(t.cls for t in labeling.targets.values())
         self._now = 0.0
         self._blocked_now = False
         self._last_round_t = -math.inf
@@ -365,6 +366,21 @@ class Executive:
                 best = (score, grid.center(int(k[0]), int(k[1])))
         return best[1] if best is not None else None
 
+    def _unseen_near(self, knowledge: Knowledge, centre: XY, here: XY,
+                     radius_m: float) -> XY | None:
+        """The reachable unseen place within ``radius_m`` [m] of ``centre`` nearest the robot."""
+        field = self._robot_field(here)
+        grid = self.nav.grid
+        gx = grid.xs[None, :]
+        gy = grid.ys[:, None]
+        disc = ((gx - centre[0]) ** 2 + (gy - centre[1]) ** 2) <= radius_m**2
+        cand = disc & np.isfinite(field) & ~self._seen_mask(knowledge)
+        if not cand.any():
+            return None
+        sub = np.where(cand, field, np.inf)
+        k = np.unravel_index(int(np.argmin(sub)), sub.shape)
+        return grid.center(int(k[0]), int(k[1]))
+
     def _regions_mask(self, regions: Sequence[str]) -> NDArray[np.bool_]:
         if not regions:
             return self.nav.grid.static_free
@@ -418,7 +434,17 @@ class Executive:
         pt = self._region_search_point(knowledge, regions, here)
         if pt is None:
             return []
-        return [Site(prop, pt, "search")]
+        found = [Site(prop, pt, "search")]
+        if not regions:
+            # greedy (2) for the product search: also look next to where the other targets are
+            # believed to be, so that searching and the next subtask share the way
+            for b in self._valid_beliefs(knowledge):
+                if b.cls == lab.targets[prop].cls or b.cls not in self._target_classes:
+                    continue
+                near = self._unseen_near(knowledge, b.position, here, radius_m=3.0)
+                if near is not None and all(math.dist(near, f.point) > 1.0 for f in found):
+                    found.append(Site(prop, near, "search"))
+        return found
 
     def _region_search_point_any(self, region: str, here: XY) -> XY | None:
         field = self._robot_field(here)
