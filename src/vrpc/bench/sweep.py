@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -130,8 +130,3 @@ def aggregate(summaries: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "collisions": int(sum(s["collisions"] for s in summaries)),
         "failures": sorted({s["reason"] for s in summaries if not s.get("success")}),
     }
-
-
-def spec_dict(spec: EpisodeSpec) -> dict[str, Any]:
-    """An episode spec as a plain dict (for logs)."""
-    return asdict(spec)

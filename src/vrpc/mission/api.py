@@ -9,7 +9,6 @@ loop, and writes the outputs (``summary.json``, ``trajectory.png``, ``nba_timeli
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -28,7 +27,7 @@ from vrpc.mission.runner import (
 from vrpc.plan.reactive import ExecutiveName
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge
-from vrpc.world.scenario import CameraSpec, RobotSpec, Scenario, load_scenario
+from vrpc.world.scenario import RobotSpec, Scenario, load_scenario
 
 RobotName = Literal["kinematic", "a1"]
 
@@ -256,13 +255,3 @@ def accepting_length(plan: Any, accepting: Any, visits: int) -> float:
 def _scenario_with_prior(scn: Scenario, truth: dict[str, XY]) -> Scenario:
     objs = tuple(dataclasses.replace(o, prior=truth.get(o.id)) for o in scn.objects)
     return dataclasses.replace(scn, objects=objs)
-
-
-def write_summary(path: Path, summary: dict[str, Any]) -> None:
-    """Write ``summary.json``."""
-    path.write_text(json.dumps(summary, indent=2) + "\n")
-
-
-def default_camera() -> CameraSpec:
-    """The camera block's defaults."""
-    return CameraSpec()

@@ -10,7 +10,6 @@ writes the rest when the run is over. Pictures use matplotlib's Agg backend (no 
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Any
 
@@ -205,12 +204,6 @@ def require_video() -> None:
         import imageio_ffmpeg  # noqa: F401
     except ImportError as exc:
         raise DependencyNotInstalled("--video", "video") from exc
-
-
-def fmt_minutes(seconds: float) -> str:
-    """``m:ss``."""
-    return f"{int(seconds // 60)}:{int(math.fmod(seconds, 60)):02d}"
-
 
 
 def _draw_map(ax: Any, scenario: Scenario, episode: Episode) -> None:

@@ -8,7 +8,7 @@ and a change log with a version number, so readers can tell cheaply whether anyt
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
@@ -161,8 +161,3 @@ def _materially_different(a: ObjectBelief, b: ObjectBelief, tol_m: float = 0.05)
     moved = abs(a.position[0] - b.position[0]) > tol_m or abs(a.position[1] - b.position[1]) > tol_m
     return (moved or a.source != b.source or a.confirmed != b.confirmed or a.moving != b.moving
             or a.cls != b.cls or a.posture != b.posture)
-
-
-def seen_copy(belief: ObjectBelief, **changes: object) -> ObjectBelief:
-    """A copy of ``belief`` marked as seen and confirmed, with other fields changed."""
-    return replace(belief, source="seen", confirmed=True, **changes)  # type: ignore[arg-type]
