@@ -158,3 +158,20 @@ def test_hospital_large_gait_follows_the_scene():
     for t, _ in walks:
         assert any(g == "trot" and t2 > t for t2, g, _ in switches), switches
     assert r.summary["collisions"] == 0
+
+
+def test_office_map_found_stale_then_the_robot_searches_where_it_must_anyway():
+    # seed 4: the human is in area A. The bag is not where the map said (D); from then on the
+    # map's word on the water (C) is doubted, and area A, which must be searched for the human
+    # anyway, is searched for the bag and the water too: the robot never goes into C.
+    scn = load_scenario("office")
+    human = next(o for o in scn.episode(4).objects if o.id == "human_1")
+    assert scn.map.in_regions(*human.start, ("AreaA",))
+    r = run_scenario("office", seed=4, executive="vrpc", omniscient=True)
+    s = r.summary
+    assert s["success"], s["reason"]
+    gates = kinds(s, "gate")
+    assert gates and gates[0]["detail"]["object_id"] == "bag_1"
+    assert not any(scn.map.in_regions(*smp.true_pose.xy, ("AreaC",))
+                   for smp in r.record.samples if smp.true_pose is not None)
+    assert s["path_length_m"] <= 1.3 * s["omniscient_path_m"]

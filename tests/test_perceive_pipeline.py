@@ -250,3 +250,30 @@ def test_frames_without_images_repeat_the_last_scene_facts():
     between = SensorFrame(t=0.05, pose=_FRAME.pose, intrinsics=K)  # no images this tick
     res2 = p.process(between, kn)
     assert not res2.fresh and res2.scene is res.scene and res2.observations == ()
+
+
+def test_coverage_reaches_only_as_far_as_the_smallest_target_is_detected():
+    from vrpc.perceive.pipeline import coverage_range
+
+    # a 0.08 m × 0.25 m bottle covers 20 px at sqrt(fx fy w h / 20) [m]
+    k = intrinsics_from_fov(160, 120, 70)
+    r = coverage_range(k, (0.08, 0.25), 20)
+    assert r == pytest.approx(math.sqrt(k.fx * k.fy * 0.02 / 20))
+    assert coverage_range(intrinsics_from_fov(320, 240, 70), (0.08, 0.25), 20) == \
+        pytest.approx(2 * r)
+    # on a long bare floor, cells beyond that range stay unseen; without a target size they do not
+    sc = SyntheticScene()
+    sc.add_wall((12.0, 1.0), (12.0, 9.0))
+    pose = look_at_pose((1.0, 5.0, 0.6), (6.0, 5.0, 0.0))
+    fr = render_frame(sc, k, pose)
+    near, far = _knowledge(), _knowledge()
+    Perception(SimDetector(), config=PerceptionConfig(coverage_target_m=(0.08, 0.25),
+                                                      coverage_stride=2)).process(fr, near)
+    Perception(SimDetector(), config=PerceptionConfig(coverage_stride=2)).process(fr, far)
+    def farthest(kn):
+        _, cols = np.nonzero(kn.coverage)
+        return (cols.max() + 1) * kn.resolution - 1.0  # from the camera, to the cell's far edge
+
+    assert near.seen_at(1.0 + 0.8 * r, 5.0)
+    assert farthest(near) <= r + near.resolution
+    assert farthest(far) > r + 3.0

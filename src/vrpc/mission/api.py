@@ -113,7 +113,7 @@ def run_scenario(
         config: Run parameters (executive, navigation, policy); ``executive`` and ``max_time_s``
             above override it.
     """
-    from vrpc.perceive import Perception, SimDetector
+    from vrpc.perceive import Perception, PerceptionConfig, SimDetector
     from vrpc.plan import plan_scenario
 
     scn = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
@@ -131,7 +131,8 @@ def run_scenario(
     body = _make_robot(scn, seed, model, video, camera_drop, depth_noise)
     classes = sorted(scn.classes)
     perception = Perception(SimDetector(detector_noise, classes=classes, seed=seed),
-                            classes=classes)
+                            classes=classes, config=PerceptionConfig(
+                                coverage_target_m=smallest_target(scn, planned.labeling)))
 
     def replan(state: int, here: XY, view: Knowledge) -> Any:
         from vrpc.errors import PlanningError
@@ -181,6 +182,34 @@ def run_scenario(
         if recorder is not None:
             files.update(recorder.files)
     return MissionResult(summary, record, files)
+
+
+def smallest_target(scn: Scenario, labeling: Any) -> tuple[float, float] | None:
+    """``(width, height)`` [m] of the smallest object of the task's target classes.
+
+    The sizes are the classes' (what a detector trained on them knows), taken from the
+    scenario's object entries; a search counts a floor cell as seen only as far as an object of
+    this size would be detected there.
+    """
+    from vrpc.world.objects import BoxShape, CylinderShape, PersonShape
+
+    classes = {t.cls for t in labeling.targets.values()}
+    best: tuple[float, float] | None = None
+    for spec in scn.objects:
+        if spec.cls not in classes:
+            continue
+        shape = spec.shape
+        if isinstance(shape, PersonShape):
+            wh = (2.0 * shape.radius, shape.height)
+        elif isinstance(shape, CylinderShape):
+            wh = (2.0 * shape.radius, shape.height)
+        elif isinstance(shape, BoxShape):
+            wh = (min(shape.size[0], shape.size[1]), shape.size[2])
+        else:
+            continue
+        if best is None or wh[0] * wh[1] < best[0] * best[1]:
+            best = wh
+    return best
 
 
 def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool,

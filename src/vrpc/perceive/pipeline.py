@@ -54,9 +54,16 @@ from vrpc.perceive.track import (
     TrackState,
     View,
 )
-from vrpc.robot import SensorFrame
+from vrpc.robot import CameraIntrinsics, SensorFrame
 
 FloatArray = NDArray[np.float64]
+
+
+def coverage_range(intr: CameraIntrinsics, target_m: tuple[float, float],
+                   min_pixels: int) -> float:
+    """Distance [m] at which a ``(width, height)`` [m] object still covers ``min_pixels``."""
+    w, h = target_m
+    return math.sqrt(max(intr.fx * intr.fy * w * h, 0.0) / max(min_pixels, 1))
 
 
 @dataclass(frozen=True)
@@ -79,6 +86,10 @@ class PerceptionConfig:
         coverage_stride: Pixel stride of the floor points sent to ``Knowledge.mark_seen``
             (``0``: no coverage update).
         floor_band_m: Points within this of z = 0 count as floor for coverage [m].
+        coverage_target_m: ``(width, height)`` of the smallest object a search must find [m]:
+            floor is marked seen only as far as such an object still covers
+            ``coverage_min_pixels`` in the image (``None``: as far as depth reaches).
+        coverage_min_pixels: The detector's smallest reliable detection [px].
     """
 
     cluster: ClusterConfig = field(default_factory=ClusterConfig)
@@ -95,6 +106,8 @@ class PerceptionConfig:
     stairs_max_bearing_deg: float = 35.0
     coverage_stride: int = 8
     floor_band_m: float = 0.08
+    coverage_target_m: tuple[float, float] | None = None
+    coverage_min_pixels: int = 20
 
 
 @dataclass(frozen=True)
@@ -338,6 +351,10 @@ class Perception:
             if len(pc):
                 pm = camera_to_map(pc, view.camera_pose)
                 floor = np.abs(pm[:, 2]) <= cfg.floor_band_m
+                if cfg.coverage_target_m is not None:
+                    reach = coverage_range(intr, cfg.coverage_target_m, cfg.coverage_min_pixels)
+                    cam = view.camera_pose[:2, 3]
+                    floor &= np.hypot(pm[:, 0] - cam[0], pm[:, 1] - cam[1]) <= reach
                 mark = getattr(knowledge, "mark_seen", None)
                 if mark is not None and np.any(floor):
                     mark(pm[floor, :2], frame.t)

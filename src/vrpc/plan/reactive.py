@@ -41,6 +41,7 @@ from typing import Any, Literal, Protocol
 import numpy as np
 import shapely
 from numpy.typing import NDArray
+from scipy.ndimage import uniform_filter
 
 from vrpc.plan.navigate import Navigator
 from vrpc.robot import Pose2D
@@ -138,6 +139,13 @@ class ExecConfig:
         region_seen_fraction: A bind region counts as searched once this fraction is seen.
         search_rounds: Full searches of a target's regions before giving up (moving targets may
             be missed by one round).
+        doubt_penalty_m: Once the camera has found the prior map wrong about an object, extra
+            cost of the map's other unconfirmed positions (vrpc): they are places to look, no
+            surer than a search [m].
+        speck_radius_m: Neighbourhood over which a search place's unseen share is taken [m].
+        speck_cost_m: Extra cost of a search place with no unseen neighbourhood (vrpc) [m].
+        switch_margin_m: A search of one region yields to another search only when that plan
+            is cheaper by more than this (vrpc) [m].
     """
 
     look_s: float = 3.0
@@ -146,6 +154,10 @@ class ExecConfig:
     search_penalty_m: float = 4.0
     region_seen_fraction: float = 0.85
     search_rounds: int = 3
+    doubt_penalty_m: float = 4.0
+    speck_radius_m: float = 1.0
+    speck_cost_m: float = 2.0
+    switch_margin_m: float = 1.5
 
 
 @dataclass(frozen=True)
@@ -160,6 +172,11 @@ class Site:
         belief_id: The belief for ``instance`` sites.
         confirmed: The belief is camera-confirmed.
         anchor: The object's believed position (instances) [m].
+        extra_m: Extra cost of going there for a search: the seen fraction of the site's region
+            times the region's size, so that a room mostly looked into yields to one not yet
+            seen [m].
+        region: For a search site, the region searched (``""``: the part of the map no region
+            covers; ``None``: not said).
     """
 
     prop: str
@@ -168,6 +185,8 @@ class Site:
     belief_id: str | None = None
     confirmed: bool = False
     anchor: XY | None = None
+    extra_m: float = 0.0
+    region: str | None = None
 
 
 class Executive:
@@ -209,6 +228,7 @@ class Executive:
         self.nba_trace: list[tuple[float, int]] = [(0.0, self.state)]
         self.ruled_out: dict[str, float] = {}  # belief id -> time it was ruled out
         self.gated_regions: set[str] = set()  # regions of failed locates: searched last
+        self.disproved: set[str] = set()  # prior beliefs the camera found wrong (kept over rounds)
         self.searched_rounds: dict[str, int] = {}
         self._goal_site: Site | None = None
         self._approach: tuple[tuple[float, float], XY] | None = None
@@ -610,6 +630,7 @@ class Executive:
         self._look_until = None
         assert site.belief_id is not None
         self.ruled_out[site.belief_id] = t
+        self.disproved.add(site.belief_id)
         self.gated_regions |= self.labeling.map.regions_at(*site.point)
         self.goal_site = None
         return [ExecEvent(t, "gate", {"prop": self.display(site.prop), "object_id": site.belief_id,
@@ -681,6 +702,8 @@ class VrpcExecutive(Executive):
                 "locate": [round(v, 2) for v in site.point], "reason": "seen empty",
                 "distance_m": round(math.dist(here, site.point), 2)}))
             self.ruled_out[site.belief_id] = t
+            if not site.confirmed:
+                self.disproved.add(site.belief_id)
             self.gated_regions |= self.labeling.map.regions_at(*site.point)
             site = self.goal_site = None
         if site is not None and site.kind == "instance" and not site.confirmed and self._arrived(
@@ -732,6 +755,99 @@ class VrpcExecutive(Executive):
                                         "goal": [round(v, 2) for v in new.point]})]
         return []
 
+    def sites(self, prop: str, knowledge: Knowledge, here: XY) -> list[Site]:
+        """Candidate sites for the product search.
+
+        Believed instances; when there is none (or, once the camera has found the prior map
+        wrong about some object, when the instances are only the map's unconfirmed word), also
+        one search site per region the target may be in: the region's nearest unseen reachable
+        place, with the region's seen fraction times its size as extra cost. A search site that
+        several targets share is paid for once in :meth:`_select`, so the robot searches where
+        it has to search anyway (the human's areas) for the targets that may be anywhere.
+        """
+        lab = self.labeling
+        if prop in lab.region_props:
+            return super().sites(prop, knowledge, here)
+        beliefs = lab.instances(prop, self._valid_beliefs(knowledge))
+        out = [Site(prop, b.position, "instance", b.id, b.confirmed, b.position) for b in beliefs]
+        kept = [s for s in out if not self._blocked(s, self._now)]
+        if out and not kept:
+            self._blocked_now = True  # believed instances exist but cannot be reached now
+            return []
+        doubted = bool(self.disproved) and all(
+            not s.confirmed and s.belief_id is not None
+            and (knowledge.get(s.belief_id) is None
+                 or knowledge.get(s.belief_id).source == "prior")  # type: ignore[union-attr]
+            for s in kept)
+        if kept and not doubted:
+            return kept
+        found = kept + self._search_sites(prop, knowledge, here)
+        if not lab.targets[prop].regions:
+            # greedy (2) for the product search: also look next to where the other targets are
+            # believed to be, so that searching and the next subtask share the way
+            for b in self._valid_beliefs(knowledge):
+                if b.cls == lab.targets[prop].cls or b.cls not in self._target_classes:
+                    continue
+                near = self._unseen_near(knowledge, b.position, here, radius_m=3.0)
+                if near is not None and all(math.dist(near, f.point) > 1.0 for f in found):
+                    found.append(Site(prop, near, "search"))
+        return found
+
+    def _search_groups(self, prop: str) -> list[tuple[str, ...]]:
+        """The places a target may be: one group per region.
+
+        For a target without a bind constraint, every region of the map and what no region
+        covers (the empty group).
+        """
+        regions = self.labeling.targets[prop].regions
+        if regions:
+            return [(r,) for r in regions]
+        groups: list[tuple[str, ...]] = [(r,) for r in self.labeling.map.regions]
+        groups.append(())  # the rest of the map
+        return groups
+
+    def _search_sites(self, prop: str, knowledge: Knowledge, here: XY) -> list[Site]:
+        field = self._robot_field(here)
+        reachable = np.isfinite(field)
+        seen = self._seen_mask(knowledge)
+        grid = self.nav.grid
+        cache = self.__dict__.setdefault("_rest_mask", {})
+        window = max(1, round(2.0 * self.config.speck_radius_m / grid.res) | 1)
+        density = uniform_filter((grid.static_free & ~seen).astype(np.float64), size=window,
+                                 mode="constant")
+        out: list[Site] = []
+        for group in self._search_groups(prop):
+            if group:
+                area = self._region_mask(group[0])
+                x0, y0, x1, y1 = self.labeling.map.regions[group[0]].bounds
+                size = max(x1 - x0, y1 - y0)
+            else:
+                if "rest" not in cache:
+                    covered = np.zeros(grid.shape, dtype=bool)
+                    for r in self.labeling.map.regions:
+                        covered |= self._region_mask(r)
+                    cache["rest"] = grid.static_free & ~covered
+                area = cache["rest"]
+                w, h = self.labeling.map.size
+                size = max(w, h)
+            n = int(area.sum())
+            if n == 0:
+                continue
+            unseen = area & reachable & ~seen
+            if not unseen.any():
+                if (area & ~seen).any():
+                    self._blocked_now = True  # unseen places exist, but none is reachable now
+                continue
+            gated = bool(group) and group[0] in self.gated_regions
+            frac = 1.0 if gated else float((area & seen).sum()) / n
+            # the nearest unseen place, preferring the middle of unseen space to a speck left
+            # between seen ones (a narrow camera leaves many)
+            sub = np.where(unseen, field + self.config.speck_cost_m * (1.0 - density), np.inf)
+            k = np.unravel_index(int(np.argmin(sub)), sub.shape)
+            out.append(Site(prop, grid.center(int(k[0]), int(k[1])), "search",
+                            extra_m=frac * size, region=group[0] if group else ""))
+        return out
+
     def _select(self, here: XY, knowledge: Knowledge) -> Site | None:
         """Shortest path over (NBA state × sites) to the next accepting visit; its first site."""
         q0 = self.state
@@ -754,32 +870,62 @@ class VrpcExecutive(Executive):
             letter.add(s.prop)
             letters.append(frozenset(letter))
         start_cost = [self._distance_from_robot(here, s.point) for s in all_sites]
-        penalty = [self.config.search_penalty_m if s.kind == "search" else 0.0 for s in all_sites]
-        counter = itertools.count()
-        # node: (state, site index or -1 for the robot)
-        heap: list[tuple[float, int, int, int, int]] = [(0.0, next(counter), q0, -1, -1)]
-        best: dict[tuple[int, int], float] = {(q0, -1): 0.0}
-        while heap:
-            cost, _, q, si, first = heapq.heappop(heap)
-            if cost > best.get((q, si), math.inf) + 1e-9:
-                continue
-            if si >= 0 and (q in self.buchi.accepting):
-                return all_sites[first]
-            for g, d in self.buchi.edges.get(q, ()):
-                if d == q or d in self._dead:
+        penalty = [self.config.search_penalty_m + s.extra_m if s.kind == "search" else 0.0
+                   for s in all_sites]
+        if self.disproved:
+            for k, s in enumerate(all_sites):
+                if s.kind == "instance" and not s.confirmed:
+                    penalty[k] += self.config.doubt_penalty_m
+
+        def cheapest(firsts: set[int] | None) -> tuple[float, int | None]:
+            counter = itertools.count()
+            # node: (state, site index or -1 for the robot)
+            heap: list[tuple[float, int, int, int, int]] = [(0.0, next(counter), q0, -1, -1)]
+            best: dict[tuple[int, int], float] = {(q0, -1): 0.0}
+            while heap:
+                cost, _, q, si, first = heapq.heappop(heap)
+                if cost > best.get((q, si), math.inf) + 1e-9:
                     continue
-                for sj, s in enumerate(all_sites):
-                    if sj == si or not g.holds(letters[sj]):
+                if si >= 0 and (q in self.buchi.accepting):
+                    return cost, first
+                for g, d in self.buchi.edges.get(q, ()):
+                    if d == q or d in self._dead:
                         continue
-                    leg = start_cost[sj] if si < 0 else self._distance(all_sites[si].point, s.point)
-                    if not math.isfinite(leg):
-                        continue
-                    c = cost + leg + penalty[sj]
-                    key = (d, sj)
-                    if c < best.get(key, math.inf) - 1e-9:
-                        best[key] = c
-                        heapq.heappush(heap, (c, next(counter), d, sj, sj if si < 0 else first))
-        return None
+                    for sj, s in enumerate(all_sites):
+                        if sj == si or not g.holds(letters[sj]) or (
+                                si < 0 and firsts is not None and sj not in firsts):
+                            continue
+                        leg = start_cost[sj] if si < 0 else self._distance(all_sites[si].point,
+                                                                            s.point)
+                        if not math.isfinite(leg):
+                            continue
+                        # one look serves every target searched for at the same place
+                        shared = si >= 0 and all_sites[si].kind == "search" \
+                            and s.kind == "search" and all_sites[si].point == s.point
+                        c = cost + leg + (0.0 if shared else penalty[sj])
+                        key = (d, sj)
+                        if c < best.get(key, math.inf) - 1e-9:
+                            best[key] = c
+                            heapq.heappush(heap, (c, next(counter), d, sj,
+                                                  sj if si < 0 else first))
+            return math.inf, None
+
+        cost, first = cheapest(None)
+        if first is None:
+            return None
+        cur = self.goal_site
+        new = all_sites[first]
+        if cur is not None and cur.kind == "search" and cur.region is not None and not (
+                new.kind == "search" and new.prop == cur.prop and new.region == cur.region):
+            # hysteresis: keep searching the region being searched unless another plan is
+            # clearly cheaper (a narrow camera makes the nearest unseen place jump about)
+            same = {k for k, s in enumerate(all_sites) if s.kind == "search"
+                    and s.prop == cur.prop and s.region == cur.region}
+            if same and new.kind == "search":
+                c2, f2 = cheapest(same)
+                if f2 is not None and c2 <= cost + self.config.switch_margin_m:
+                    return all_sites[f2]
+        return new
 
     def _maybe_give_up(self, t: float, knowledge: Knowledge) -> list[ExecEvent]:
         """No site at all: every place has been searched; start a new round or give up.
