@@ -82,7 +82,8 @@ def test_hospital_gate_then_greedy_story():
 def test_static_baseline_fails_where_the_prior_is_wrong():
     r = run_scenario("office", seed=0, executive="static", camera=FAST_CAMERA, max_time_s=90)
     assert not r.summary["success"]
-    assert "time limit" in r.summary["reason"]
+    assert "without the task accepted" in r.summary["reason"]
+    assert r.summary["sim_time_s"] < 90
 
 
 def test_paper_executive_succeeds_on_office():

@@ -84,7 +84,7 @@ class ExecEvent:
     """Something the executive did.
 
     ``kind`` is one of ``subtask_done``, ``gate``, ``greedy``, ``explore``, ``replan``, ``search``,
-    ``unreachable``, ``violation``.
+    ``unreachable``, ``violation``, ``give_up`` (the static baseline walked its plan in vain).
     """
 
     t: float
@@ -1083,7 +1083,12 @@ class PaperExecutive(Executive):
 
 
 class StaticExecutive(Executive):
-    """Walks the pre-plan's path (prefix once, then the suffix loop) and never adapts."""
+    """Walks the pre-plan's path (prefix once, then the suffix loop) and never adapts.
+
+    The world it believes in does not change, so once it has walked the prefix and the suffix
+    loop one time more than the task's cycles ask for without the task accepted, it never will
+    be: the run ends there without success.
+    """
 
     name: ExecutiveName = "static"
 
@@ -1093,6 +1098,9 @@ class StaticExecutive(Executive):
         self.waypoints = [*path_prefix, *path_suffix[1:]]
         self._loop_start = max(0, len(path_prefix) - 1)
         self._k = 1 if len(self.waypoints) > 1 else 0
+        self._laps = 0
+        # a suffix with no way of its own (a co-safe task's accepting sink): the prefix is all
+        self._looping = len(self.waypoints) > self._loop_start + 1
 
     def _tick(self, t: float, pose: Pose2D, knowledge: Knowledge) -> list[ExecEvent]:
         if not self.waypoints:
@@ -1102,6 +1110,12 @@ class StaticExecutive(Executive):
         if math.dist(pose.xy, wp) <= 0.4:
             self._k += 1
             if self._k >= len(self.waypoints):
+                self._laps += 1
+                if not self._looping or self._laps > max(1, self.cycles):
+                    self.fail(f"walked the pre-plan's path ({self._laps} loop(s)) without the "
+                              "task accepted")
+                    self.mode = "idle"
+                    return [ExecEvent(t, "give_up", {"reason": self.reason})]
                 self._k = self._loop_start + 1 if self._loop_start + 1 < len(self.waypoints) else 0
             wp = self.waypoints[self._k]
         self.goal_site = Site("", wp, "region")
