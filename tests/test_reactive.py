@@ -1,5 +1,7 @@
 """The reactive executive's decisions on hand-made knowledge (no simulator)."""
 
+import numpy as np
+
 from vrpc.plan import scenario_labeling, task_automaton
 from vrpc.plan.lasso import Subtask
 from vrpc.plan.navigate import Navigator
@@ -74,3 +76,31 @@ def test_paper_greedy_takes_a_closer_confirmed_instance_in_bind():
                               seen("seen:nurse:2", "nurse", (6.5, 7.0))])
     ex2.update(0.0, pose, kn2)
     assert ex2.goal_site is not None and ex2.goal_site.belief_id == "nurse_1"
+
+
+def test_a_stale_map_makes_its_other_priors_places_to_search():
+    scn, lab, nba, nav = office_parts()
+    water = ObjectBelief("water_1", "water", (2.0, 5.6), "prior", False)
+    here = (8.9, 4.5)
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    kn = Knowledge(scn.map, [water])
+    # the map not yet found wrong: the water is where the map says, nothing else is proposed
+    assert [s.kind for s in ex.sites("water", kn, here)] == ["instance"]
+    # the camera found the bag's prior place empty: the map is stale
+    ex.disproved.add("bag_1")
+    sites = ex.sites("water", kn, here)
+    assert sites[0].kind == "instance"
+    regions = {s.region for s in sites if s.kind == "search"}
+    assert {"AreaA", "AreaB", "AreaC", "AreaD"} <= regions
+    # areas B and D were looked at on the way (the camera's coverage)
+    xs, ys = np.meshgrid(np.arange(6.1, 12.0, 0.2), np.arange(0.1, 8.0, 0.2))
+    kn.mark_seen(np.column_stack([xs.ravel(), ys.ravel()]), 0.0)
+    # the bag and the water may be anywhere, the human only in A or B (B is seen): one look
+    # into area A serves all three, so the robot goes there first and not to C
+    d = ex.update(0.0, Pose2D(*here, 0.0), kn)
+    assert d.goal is not None and scn.map.in_regions(*d.goal, ("AreaA",))
+    assert ex.goal_site is not None and ex.goal_site.kind == "search"
+    # without the doubt, the map's water in C is the way
+    ex2 = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    d2 = ex2.update(0.0, Pose2D(*here, 0.0), kn)
+    assert d2.goal is not None and not scn.map.in_regions(*d2.goal, ("AreaA",))
