@@ -10,7 +10,12 @@ detection that survived clustering) and:
    than ``gate_m`` being forbidden;
 3. **updates** matched tracks: the track keeps its recent measurements; the velocity is the
    least-squares slope of position over the last ``window_s`` (needs at least ``min_window_s`` of
-   history, else it is zero);
+   history; until then a moving track keeps its last velocity and a static one has none). A
+   confirmed track not hit for longer than ``coast_s`` may still take an observation within
+   ``prior_gate_m`` of its prediction (an object that reappears). A track hit again after such
+   a gap starts a fresh history: a walker re-seen within ``revive_s`` near where its walk leads
+   (the person the robot looked away from) stays moving with its velocity, anything else
+   restarts as static;
 4. **moving vs. jitter**: a track becomes *moving* when that speed exceeds ``moving_speed_mps`` and
    *static* again when it drops below ``still_speed_mps`` (hysteresis). Default threshold 0.25 m/s:
    the camera of a bumping quadruped (±5 cm of pose jitter) at 10 Hz gives a 1 s slope with a
@@ -117,6 +122,11 @@ class TrackerConfig:
         confirm_hits: Hits that confirm a track.
         tentative_timeout_s: A tentative track not hit for this long is dropped [s].
         coast_s: Longest constant-velocity prediction after the last hit [s].
+        revive_s: A moving track re-seen within this long after its last hit, near where its
+            walk leads (within ``revive_gate_m + revive_gate_growth_mps`` · gap), keeps its
+            velocity and stays moving [s].
+        revive_gate_m: Base radius of that test [m].
+        revive_gate_growth_mps: Growth of that radius with the unseen gap [m/s].
         window_s: History used for the velocity fit [s].
         min_window_s: Shortest history that gives a velocity [s].
         static_window_s: History averaged for a static track's position [s].
@@ -138,6 +148,9 @@ class TrackerConfig:
     confirm_hits: int = 3
     tentative_timeout_s: float = 1.0
     coast_s: float = 1.0
+    revive_s: float = 5.0
+    revive_gate_m: float = 0.5
+    revive_gate_growth_mps: float = 0.25
     window_s: float = 1.0
     min_window_s: float = 0.7
     static_window_s: float = 3.0
@@ -310,6 +323,20 @@ class Tracker:
         dt = min(max(0.0, t - tr.last_seen_s), self.config.coast_s)
         return tr.position + tr.velocity * dt if tr.moving else tr.position
 
+    def _predict_far(self, tr: _Track, t: float) -> FloatArray:
+        """Where a moving track's walk leads after the whole unseen gap (at most ``revive_s``)."""
+        dt = min(max(0.0, t - tr.last_seen_s), self.config.revive_s)
+        return tr.position + tr.velocity * dt if tr.moving else tr.position
+
+    def _walked_on(self, tr: _Track, xy: FloatArray, t: float) -> bool:
+        """Whether a stale track re-seen at ``xy`` is the same walker, walking on as it was."""
+        cfg = self.config
+        gap = t - tr.last_seen_s
+        if not tr.moving or gap > cfg.revive_s:
+            return False
+        gate = cfg.revive_gate_m + cfg.revive_gate_growth_mps * gap
+        return float(np.hypot(*(self._predict_far(tr, t) - xy))) <= gate
+
     def _refit(self, tr: _Track, t: float) -> None:
         cfg = self.config
         hist = np.asarray(tr.history, dtype=np.float64)
@@ -330,10 +357,10 @@ class Tracker:
                 tr.position = coef[0]
                 return
         else:
-            tr.velocity = np.zeros(2)
-            if tr.moving:  # not enough history to tell: keep the last measurement
+            if tr.moving:  # not enough history to tell: the last measurement, the last velocity
                 tr.position = hist[-1, 1:].copy()
                 return
+            tr.velocity = np.zeros(2)
         static = hist[hist[:, 0] >= t - cfg.static_window_s - 1e-9]
         tr.position = static[:, 1:].mean(axis=0)
 
@@ -412,6 +439,7 @@ class Tracker:
                     matched_obs[int(c)] = int(r)
         # second pass: revive stale confirmed tracks (not hit for coast_s) within prior_gate_m,
         # so an object that reappears away from where it was last seen keeps its identity
+        # (a walker is compared with where its walk leads after the whole unseen gap)
         stale = [
             i
             for i, tr in enumerate(tracks)
@@ -419,20 +447,25 @@ class Tracker:
         ]
         free = [j for j in range(len(observations)) if j not in matched_obs]
         if stale and free:
-            d2 = np.linalg.norm(pred[stale][:, None, :] - obs_xy[free][None, :, :], axis=2)
+            far = np.array([self._predict_far(tracks[i], t) for i in stale]).reshape(-1, 2)
+            d2 = np.minimum(
+                np.linalg.norm(pred[stale][:, None, :] - obs_xy[free][None, :, :], axis=2),
+                np.linalg.norm(far[:, None, :] - obs_xy[free][None, :, :], axis=2),
+            )
             same2 = np.array([[tracks[i].cls == observations[j].cls for j in free] for i in stale])
             cost2 = np.where(same2 & (d2 <= cfg.prior_gate_m), d2, 1e6)
             for r, c in zip(*linear_sum_assignment(cost2), strict=True):
                 if cost2[r, c] < 1e6:
-                    tr = tracks[stale[r]]
-                    tr.history.clear()
-                    tr.moving = False
-                    tr.velocity = np.zeros(2)
                     matched_obs[free[c]] = stale[r]
         hit_ids: set[int] = set()
         self.last_assignment = {}
         for oi, ti in matched_obs.items():
             tr, o = tracks[ti], observations[oi]
+            if t - tr.last_seen_s > cfg.coast_s:  # seen again after a gap: start a fresh history
+                if not self._walked_on(tr, obs_xy[oi], t):
+                    tr.moving = False
+                    tr.velocity = np.zeros(2)
+                tr.history.clear()
             tr.history.append((t, o.position[0], o.position[1]))
             while tr.history and tr.history[0][0] < t - max(cfg.static_window_s, cfg.window_s):
                 tr.history.popleft()
