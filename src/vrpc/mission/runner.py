@@ -78,7 +78,13 @@ class RunConfig:
         obstacle_memory_s: How long a person seen stays an obstacle [s].
         predict_s: Horizons at which a moving person's future position is kept clear [s].
         evade_horizon_s: A walking person predicted to come closer than the keep-out within
-            this time makes the robot side-step [s].
+            this time makes the robot side-step [s]; the horizon grows (up to
+            ``evade_max_horizon_s``) to the time the gait's side-step needs to reach
+            ``evade_clearance_m`` off the person's line.
+        evade_max_horizon_s: Longest look-ahead of the side-step [s].
+        evade_clearance_m: Distance off a walking person's line the side-step aims for [m].
+        evade_line_error: Uncertainty of a walking person's predicted miss distance per metre
+            of walk still ahead before the closest approach (unitless).
         exec_config: Executive parameters.
         nav_config: Navigation parameters.
         policy_config: Gait policy parameters.
@@ -93,6 +99,9 @@ class RunConfig:
     obstacle_memory_s: float = 3.0
     predict_s: tuple[float, ...] = (0.0, 0.5, 1.0, 1.5, 2.0)
     evade_horizon_s: float = 2.5
+    evade_max_horizon_s: float = 6.0
+    evade_clearance_m: float = 0.8
+    evade_line_error: float = 0.15
     exec_config: ExecConfig = field(default_factory=ExecConfig)
     nav_config: NavConfig = field(default_factory=NavConfig)
     policy_config: PolicyConfig = field(default_factory=PolicyConfig)
@@ -207,6 +216,8 @@ class MissionRunner:
         self.events = EventLog()
         self.last_perception: Any = None
         self._map_clear = world_map.checker(0.15)
+        self._evade_side: dict[str, np.ndarray] = {}
+        """Belief id of a person being evaded → the side (map-frame unit vector) chosen."""
         labeling = getattr(self.executive, "labeling", None)
         self._target_classes = frozenset(t.cls for t in labeling.targets.values()) if labeling \
             else frozenset()
@@ -271,51 +282,120 @@ class MissionRunner:
             return xy
         return xy[self._map_clear.points_free(xy)]
 
-    def _evasion(self, t: float, pose: Pose2D, speed: float) -> Twist | None:
+    def _room(self, here: np.ndarray, direction: np.ndarray, reach_m: float = 2.0) -> float:
+        """Free distance from ``here`` along ``direction`` on the static map, to ``reach_m`` [m]."""
+        free = self.map.checker(self.nav.radius).point_free
+        d = 0.0
+        while d < reach_m:
+            q = here + direction * (d + 0.1)
+            if not free(float(q[0]), float(q[1])):
+                break
+            d += 0.1
+        return d
+
+    def _evasion(self, t: float, pose: Pose2D, speed: float, gait: str = "trot") -> Twist | None:
         """A side-step away from a walking person on a collision course, or ``None``.
 
-        For each moving person (constant-velocity prediction from the last sighting), the time
-        ``t*`` and distance of closest approach to the robot standing still are computed; when the
-        distance is under the keep-out within ``evade_horizon_s``, the robot moves across the
-        person's line, to the side away from it, into free space [body-frame twist].
+        For each walking person (constant-velocity prediction from the last sighting, kept
+        ``obstacle_memory_s`` while out of view), the time ``t*`` and distance of closest
+        approach to the robot standing still are computed. A distance under the keep-out
+        within the horizon (long enough for the gait's side-step to reach
+        ``evade_clearance_m``) starts an *encounter* with that person: the robot picks a side
+        of the person's line once (the side it is already on, else the one with more free room
+        on the map) and keeps it until the encounter ends (hysteresis: it ends a little farther
+        out than it starts). While the person still comes closer and the robot is not yet clear
+        of the line, the robot also backs away along the person's walk, which buys time for
+        the slow side-step of the walk gait. Never toward the person, never into a wall; the
+        command is a body-frame twist within the gait's limits, without rotation.
         """
+        from vrpc.control.gait import GAITS
+
         cfg = self.config
-        best: tuple[float, np.ndarray] | None = None
         here = np.array(pose.xy)
+        lim = GAITS[gait].limits if gait in GAITS else GAITS["trot"].limits
+        lateral = min(lim.vy_max, speed)
+        start = cfg.person_keepout_m + 0.25
+        threats: list[tuple[float, str, np.ndarray, float, np.ndarray]] = []
         for b in self.knowledge.beliefs():
             if b.cls not in PERSON_CLASSES or not b.moving or b.last_seen_s is None:
                 continue
-            if t - b.last_seen_s > 1.0:
+            age = t - b.last_seen_s
+            if age > cfg.obstacle_memory_s:
                 continue
             v = np.array(b.velocity)
             sp = float(np.linalg.norm(v))
             if sp < 0.2:
                 continue
-            p = np.array(b.position) + v * (t - b.last_seen_s)
-            rel = here - p
-            tc = float(np.clip(rel @ v / (sp * sp), 0.0, cfg.evade_horizon_s))
+            rel = here - (np.array(b.position) + v * age)
+            tc = max(0.0, float(rel @ v) / (sp * sp))
             closest = rel - v * tc
             d = float(np.linalg.norm(closest))
-            if d < cfg.person_keepout_m + 0.25 and (best is None or tc < best[0]):
-                n = np.array([-v[1], v[0]]) / sp
-                side = n if float(closest @ n) >= 0 else -n
-                best = (tc, side)
-        if best is None:
+            # the walk's direction is known to a few degrees: the miss distance far ahead is not
+            near = max(0.0, d - min(cfg.evade_line_error * sp * tc, 0.6))
+            active = b.id in self._evade_side
+            need = max(0.0, cfg.evade_clearance_m - near) / max(lateral, 0.05) + 1.0
+            horizon = min(max(cfg.evade_horizon_s, need), cfg.evade_max_horizon_s)
+            if near < start + (0.15 if active else 0.0) and \
+                    tc <= horizon + (1.0 if active else 0.0):
+                threats.append((tc, b.id, v, d, closest))
+        live = {th[1] for th in threats}
+        for gone in [key for key in self._evade_side if key not in live]:
+            del self._evade_side[gone]
+        if not threats:
             return None
-        side = best[1]
-        # the navigator's grid first; when it blocks both sides (it holds the person's own
-        # predicted discs, which cover the robot standing in the person's way), the static map
-        static = self.map.checker(self.nav.radius)
-        for free in (self.nav.is_free, static.point_free):
-            for direction in (side, -side):
-                probe = here + direction * 0.5
-                if free(float(probe[0]), float(probe[1])):
-                    bx, by = pose.to_body(float(here[0] + direction[0]),
-                                          float(here[1] + direction[1]))
-                    norm = math.hypot(bx, by) or 1.0
-                    s = min(speed, 0.6)
-                    return Twist(s * bx / norm, s * by / norm, 0.0)
-        return Twist()
+        tc, bid, v, d, closest = min(threats, key=lambda th: th[0])
+        sp = float(np.linalg.norm(v))
+        along = v / sp
+        n = np.array([-v[1], v[0]]) / sp
+        side = self._evade_side.get(bid)
+        if side is None:
+            off = float(closest @ n)
+            if abs(off) > 0.2:
+                side = n if off > 0 else -n
+            else:
+                side = n if self._room(here, n) >= self._room(here, -n) else -n
+        else:
+            side = n if float(side @ n) >= 0 else -n  # the same side of the (re-estimated) line
+        self._evade_side[bid] = side
+        # the side-step first, then backing away along the walk while it is still needed
+        want_side = self._room(here, side, 0.4) >= 0.3
+        want_back = tc > 0.0 and d < cfg.evade_clearance_m and self._room(here, along, 0.4) >= 0.3
+        c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+
+        def body(w: np.ndarray) -> tuple[float, float]:
+            return float(c * w[0] + s * w[1]), float(-s * w[0] + c * w[1])
+
+        def fits(x: float, y: float) -> float:
+            """The largest scale in [0, 1] that keeps ``(x, y)`` inside the gait's limits."""
+            k = 1.0
+            if x > lim.vx_max:
+                k = min(k, lim.vx_max / x)
+            elif x < lim.vx_min:
+                k = min(k, lim.vx_min / x)
+            if abs(y) > lim.vy_max:
+                k = min(k, lim.vy_max / abs(y))
+            return k
+
+        vx = vy = 0.0
+        if want_side:
+            sx, sy = body(side * lateral)
+            k = fits(sx, sy)
+            vx, vy = sx * k, sy * k
+        if want_back:
+            bx, by = body(along * min(-lim.vx_min, speed))
+            # the most of the back-off that still fits next to the side-step
+            lo, hi = 0.0, 1.0
+            for _ in range(12):
+                mid = 0.5 * (lo + hi)
+                if fits(vx + mid * bx, vy + mid * by) >= 1.0 - 1e-9:
+                    lo = mid
+                else:
+                    hi = mid
+            vx, vy = vx + lo * bx, vy + lo * by
+        norm = math.hypot(vx, vy)
+        if norm > speed > 0:
+            vx, vy = vx * speed / norm, vy * speed / norm
+        return Twist(vx, vy, 0.0)
 
     def _lying_known(self) -> list[XY]:
         return [b.position for b in self.knowledge.beliefs()
@@ -339,6 +419,7 @@ class MissionRunner:
         was_bumped = False
         was_fallen = False
         backoff_until = -math.inf
+        objects_seen: frozenset[tuple[int, int, float]] = frozenset()
         decision = None
         t = self.robot.time_s
         while True:
@@ -391,14 +472,22 @@ class MissionRunner:
             if gait.switched:
                 self.events.add(t, "gait_switch", gait=gait.gait, reason=gait.reason)
             people = self._people_obstacles(t)
-            self.nav.set_obstacles(people + self._object_obstacles(t), t)
+            objects = self._object_obstacles(t)
+            self.nav.set_obstacles(people + objects, t)
+            # a newly seen (or moved) object may sit on a straight stretch of the path between
+            # two clear waypoints, where the navigator's blocked-path test does not look: replan
+            seen = frozenset((round(o.position[0] / 0.2), round(o.position[1] / 0.2),
+                              round(o.radius, 1)) for o in objects)
+            if seen != objects_seen:
+                objects_seen = seen
+                self.nav.reset_path()
             if frame.depth is not None:
                 self.nav.set_seen_points(self._depth_obstacle_points(frame), t)
             twist = Twist()
             if frame.bumped:
                 backoff_until = t + 0.6
                 self.nav.reset_path()
-            evade = self._evasion(t, frame.pose, gait.speed_limit_mps)
+            evade = self._evasion(t, frame.pose, gait.speed_limit_mps, gait.gait)
             if t < backoff_until:
                 twist = Twist(-0.2, 0.0, 0.0)  # back away from what we touched, then replan
             elif evade is not None:
