@@ -1,6 +1,7 @@
 """Legged closed loop: real-time factor of the whole mission loop with the A1, and its stages.
 
-    python benchmarks/legged_loop.py [--repeats 3] [--sim-s 30] [--missions] [--json OUT]
+    python benchmarks/legged_loop.py [--repeats 3] [--sim-s 30] [--missions] [--only A,B]
+                                     [--no-timing] [--json OUT]
 
 Table 1 (timing): the mission loop (sense → perception → executive → navigation → gait policy →
 act → step) on ``hospital`` with the legged A1 and a 320×240 camera at 10 Hz, for ``--sim-s``
@@ -141,12 +142,22 @@ def stairs_visitor_scenario() -> Scenario:
     return scenario_from_dict(doc)
 
 
-def mission_rows(out_root: str | None, video: bool) -> list[dict[str, Any]]:
+MISSIONS = ("hospital", "hospital_large", "corridor_person", "stairs_visitor")
+
+
+def _mission(name: str) -> Scenario:
+    if name == "corridor_person":
+        return corridor_scenario()
+    if name == "stairs_visitor":
+        return stairs_visitor_scenario()
+    return load_scenario(name)
+
+
+def mission_rows(out_root: str | None, video: bool,
+                 names: tuple[str, ...] = MISSIONS) -> list[dict[str, Any]]:
     rows = []
-    for name, scn in (("hospital", load_scenario("hospital")),
-                      ("hospital_large", load_scenario("hospital_large")),
-                      ("corridor_person", corridor_scenario()),
-                      ("stairs_visitor", stairs_visitor_scenario())):
+    for name in names:
+        scn = _mission(name)
         out = None if out_root is None else os.path.join(out_root, name)
         res, body = _run_capturing(scn, out_dir=out, video=video)
         s = res.summary
@@ -194,16 +205,24 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--sim-s", type=float, default=30.0, help="simulated seconds per repeat")
     ap.add_argument("--missions", action="store_true", help="also run the acceptance missions")
+    ap.add_argument("--only", default=",".join(MISSIONS),
+                    help="comma-separated missions to run (default: all)")
+    ap.add_argument("--no-timing", action="store_true", help="skip the timing table")
     ap.add_argument("--out", default=None, help="folder for the missions' outputs")
     ap.add_argument("--video", action="store_true", help="write the missions' videos")
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
-    rows = timing_rows(args.repeats, args.sim_s)
-    _print(rows, f"Legged loop on hospital, A1, 320x240 depth+segmentation at 10 Hz, "
-                 f"{args.sim_s:g} s simulated x {args.repeats} (median, min, max)")
+    names = tuple(n.strip() for n in args.only.split(",") if n.strip())
+    unknown = [n for n in names if n not in MISSIONS]
+    if unknown:
+        ap.error(f"unknown mission(s) {', '.join(unknown)}; known: {', '.join(MISSIONS)}")
+    rows = [] if args.no_timing else timing_rows(args.repeats, args.sim_s)
+    if rows:
+        _print(rows, f"Legged loop on hospital, A1, 320x240 depth+segmentation at 10 Hz, "
+                     f"{args.sim_s:g} s simulated x {args.repeats} (median, min, max)")
     out: dict[str, Any] = {"rows": rows}
     if args.missions:
-        mrows = mission_rows(args.out, args.video)
+        mrows = mission_rows(args.out, args.video, names)
         _print(mrows, "Acceptance missions with the A1 (one run each, seed 0)")
         out["missions"] = mrows
     if args.json:

@@ -298,15 +298,17 @@ class MissionRunner:
 
         For each walking person (constant-velocity prediction from the last sighting, kept
         ``obstacle_memory_s`` while out of view), the time ``t*`` and distance of closest
-        approach to the robot standing still are computed. A distance under the keep-out
-        within the horizon (long enough for the gait's side-step to reach
-        ``evade_clearance_m``) starts an *encounter* with that person: the robot picks a side
-        of the person's line once (the side it is already on, else the one with more free room
-        on the map) and keeps it until the encounter ends (hysteresis: it ends a little farther
-        out than it starts). While the person still comes closer and the robot is not yet clear
-        of the line, the robot also backs away along the person's walk, which buys time for
-        the slow side-step of the walk gait. Never toward the person, never into a wall; the
-        command is a body-frame twist within the gait's limits, without rotation.
+        approach to the robot standing still are computed; the distance is taken smaller by
+        ``evade_line_error`` per metre the person still walks before it (the walk's direction
+        is uncertain). A distance under the keep-out within the horizon (long enough for the
+        gait's side-step to reach ``evade_clearance_m``) starts an *encounter* with that
+        person: the robot picks a side of the person's line once (the side it is already on,
+        else the one with more free room on the map) and keeps it until the encounter ends
+        (hysteresis: it ends a little farther out than it starts), unless the person's line
+        moves well past the robot to that side. While the person still comes closer and the
+        robot is not yet clear of the line, the robot also backs away along the person's walk,
+        which buys time for the slow side-step of the walk gait. Never into a wall; the command
+        is a body-frame twist within the gait's limits, without rotation [m/s, rad/s].
         """
         from vrpc.control.gait import GAITS
 
@@ -348,14 +350,16 @@ class MissionRunner:
         along = v / sp
         n = np.array([-v[1], v[0]]) / sp
         side = self._evade_side.get(bid)
+        off = float(closest @ n)
+        if side is not None:
+            side = n if float(side @ n) >= 0 else -n  # the same side of the (re-estimated) line
+            if abs(off) > 0.45 and float(side @ n) * off < 0:
+                side = None  # not jitter of the line estimate: the person really is elsewhere
         if side is None:
-            off = float(closest @ n)
             if abs(off) > 0.2:
                 side = n if off > 0 else -n
             else:
                 side = n if self._room(here, n) >= self._room(here, -n) else -n
-        else:
-            side = n if float(side @ n) >= 0 else -n  # the same side of the (re-estimated) line
         self._evade_side[bid] = side
         # the side-step first, then backing away along the walk while it is still needed
         want_side = self._room(here, side, 0.4) >= 0.3
