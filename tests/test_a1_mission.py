@@ -173,9 +173,9 @@ def test_person_stepping_into_the_path_is_kept_clear_of():
 
 
 def _stairs_head_on() -> object:
-    """A 12 m × 4 m corridor with stairs across it: the A1 walks up to them (walk gait, its
-    side-step 0.15 m/s, 0.11 m/s at the foot of the stairs) while a visitor walks down the
-    corridor straight at it."""
+    """A 12 m × 4 m corridor with stairs across it (x 6–8 m) and a can beyond. A visitor stands
+    in the corridor past the stairs; the A1 (walk gait: stairs ahead) climbs over and waits in
+    front of it, and at 30 s the visitor walks off straight at the robot (0.7 m/s)."""
     doc = {
         "name": "stairs_head_on",
         "map": {"size": [12.0, 4.0],
@@ -188,8 +188,8 @@ def _stairs_head_on() -> object:
             {"id": "can_1", "class": "can", "shape": {"cylinder": [0.2, 0.6]},
              "position": [10.5, 2.0], "prior": {"position": [10.5, 2.0]}},
             {"id": "visitor_1", "class": "visitor", "shape": "person",
-             "motion": {"type": "patrol", "waypoints": [[9.5, 2.1], [1.0, 2.0]], "speed": 0.7,
-                        "pause": 30.0}}],
+             "motion": {"type": "script",
+                        "keyframes": [[0.0, 9.5, 2.1], [30.0, 9.5, 2.1], [42.1, 1.0, 2.0]]}}],
         "robot": {"model": "a1", "start": [4.6, 2.0, 0.0], "radius_m": 0.3,
                   "camera": {"width": 160, "height": 120, "fov_deg": 70, "hz": 10,
                              "range_m": 8.0}},
@@ -199,9 +199,9 @@ def _stairs_head_on() -> object:
     return scenario_from_dict(doc)
 
 
-def test_walker_coming_head_on_at_the_stairs_is_kept_clear_of():
-    # before the evasion kept its side and backed away along the walk, the slow side-step of
-    # the walk gait left 0.38 m and a bump here
+def test_walker_setting_off_head_on_at_the_a1_is_kept_clear_of():
+    # before (a new walker's velocity after 0.7 s; a side-step re-chosen every tick, without
+    # backing away) this came to 0.37 m and a bump
     from vrpc.mission.api import run_scenario
 
     res = run_scenario(_stairs_head_on(), seed=0, robot="a1")
@@ -209,8 +209,8 @@ def test_walker_coming_head_on_at_the_stairs_is_kept_clear_of():
     assert s["success"], s["reason"]
     assert s["falls"] == 0 and s["collisions"] == 0
     assert s["min_person_distance_m"] >= 0.5
-    walks = [e for e in s["events"] if e["kind"] == "gait_switch"]
-    assert walks and walks[0]["detail"]["gait"] == "walk"  # the encounter was in the walk gait
+    switches = [e for e in s["events"] if e["kind"] == "gait_switch"]
+    assert switches and switches[0]["detail"]["gait"] == "walk"
 
 
 def _evasion_runner():

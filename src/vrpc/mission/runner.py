@@ -307,8 +307,9 @@ class MissionRunner:
         (hysteresis: it ends a little farther out than it starts), unless the person's line
         moves well past the robot to that side. While the person still comes closer and the
         robot is not yet clear of the line, the robot also backs away along the person's walk,
-        which buys time for the slow side-step of the walk gait. Never into a wall; the command
-        is a body-frame twist within the gait's limits, without rotation [m/s, rad/s].
+        which buys time for the slow side-step of the walk gait (not on stairs). Never into a
+        wall; the command is a body-frame twist within the gait's limits, without rotation
+        [m/s, rad/s].
         """
         from vrpc.control.gait import GAITS
 
@@ -339,13 +340,13 @@ class MissionRunner:
             horizon = min(max(cfg.evade_horizon_s, need), cfg.evade_max_horizon_s)
             if near < start + (0.15 if active else 0.0) and \
                     tc <= horizon + (1.0 if active else 0.0):
-                threats.append((tc, b.id, v, d, closest))
+                threats.append((tc, b.id, v, near, closest))
         live = {th[1] for th in threats}
         for gone in [key for key in self._evade_side if key not in live]:
             del self._evade_side[gone]
         if not threats:
             return None
-        tc, bid, v, d, closest = min(threats, key=lambda th: th[0])
+        tc, bid, v, near, closest = min(threats, key=lambda th: th[0])
         sp = float(np.linalg.norm(v))
         along = v / sp
         n = np.array([-v[1], v[0]]) / sp
@@ -363,7 +364,12 @@ class MissionRunner:
         self._evade_side[bid] = side
         # the side-step first, then backing away along the walk while it is still needed
         want_side = self._room(here, side, 0.4) >= 0.3
-        want_back = tc > 0.0 and d < cfg.evade_clearance_m and self._room(here, along, 0.4) >= 0.3
+        # (never backing up or down a flight of stairs: that tips the legged robot over)
+        back_to = here + along * 0.5
+        want_back = (tc > 0.0 and near < cfg.evade_clearance_m
+                     and self._room(here, along, 0.4) >= 0.3
+                     and self.map.stairs_at(float(here[0]), float(here[1]), 0.15) is None
+                     and self.map.stairs_at(float(back_to[0]), float(back_to[1]), 0.15) is None)
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
 
         def body(w: np.ndarray) -> tuple[float, float]:
