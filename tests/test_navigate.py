@@ -113,3 +113,19 @@ def test_approach_point_within_reach_and_free(target):
     assert p is not None
     assert math.dist(p, target) <= 1.0
     assert nav.is_free(*p)
+
+
+def test_an_obstacle_between_two_waypoints_blocks_the_path():
+    nav = Navigator(corridor_map(), 0.3)
+    nav.command(Pose2D(1.0, 1.0, 0.0), (4.2, 3.8), 0.0, 0.5)
+    assert len(nav.path) >= 2
+    # the middle of the longest straight stretch, well away from both of its waypoints
+    a, b = max(itertools.pairwise(nav.path), key=lambda ab: math.dist(*ab))
+    assert math.dist(a, b) > 1.5
+    mid = (0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]))
+    assert all(math.dist(mid, p) > 0.6 for p in nav.path)
+    assert nav.set_obstacles([DynamicObstacle(mid, 0.1, 100.0)], 0.0)
+    # elsewhere in the room, it does not
+    nav2 = Navigator(corridor_map(), 0.3)
+    nav2.command(Pose2D(1.0, 1.0, 0.0), (4.2, 3.8), 0.0, 0.5)
+    assert not nav2.set_obstacles([DynamicObstacle((1.0, 5.2), 0.1, 100.0)], 0.0)

@@ -16,6 +16,7 @@ pose every tick, and the path is replanned when the robot strays from it.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -274,13 +275,25 @@ class Navigator:
         return mask
 
     def _path_blocked(self) -> bool:
+        """Whether a cell on the rest of the path is no longer free.
+
+        The waypoints and the straight stretches between them are sampled every half cell.
+        """
         if not self.path:
             return False
-        for p in self.path[self._path_index:]:
-            i, j = self.grid.cell(*p)
-            if not self._free[i, j]:
-                return True
-        return False
+        rest = np.asarray(self.path[self._path_index:], dtype=float)
+        if len(rest) > 1:
+            step = 0.5 * self.grid.res
+            pieces = [rest[:1]]
+            for a, b in itertools.pairwise(rest):
+                n = max(2, int(math.dist(a, b) / step) + 1)
+                u = np.linspace(0.0, 1.0, n)[1:, None]
+                pieces.append(a + u * (b - a))
+            rest = np.concatenate(pieces)
+        h, w = self.grid.shape
+        j = np.clip(np.floor(rest[:, 0] / self.grid.res).astype(int), 0, w - 1)
+        i = np.clip(np.floor(rest[:, 1] / self.grid.res).astype(int), 0, h - 1)
+        return not bool(self._free[i, j].all())
 
     # -- queries
     def distances_from(self, x: float, y: float, static: bool = False) -> NDArray[np.float64]:
