@@ -429,6 +429,7 @@ class MissionRunner:
         was_bumped = False
         was_fallen = False
         backoff_until = -math.inf
+        objects_seen: frozenset[tuple[int, int, float]] = frozenset()
         decision = None
         t = self.robot.time_s
         while True:
@@ -483,6 +484,13 @@ class MissionRunner:
             people = self._people_obstacles(t)
             objects = self._object_obstacles(t)
             self.nav.set_obstacles(people + objects, t)
+            # a newly seen (or moved) object changes the ways around it: plan afresh (the
+            # navigator itself replans only when its path is blocked)
+            seen = frozenset((round(o.position[0] / 0.2), round(o.position[1] / 0.2),
+                              round(o.radius, 1)) for o in objects)
+            if seen != objects_seen:
+                objects_seen = seen
+                self.nav.reset_path()
             if frame.depth is not None:
                 self.nav.set_seen_points(self._depth_obstacle_points(frame), t)
             twist = Twist()
