@@ -363,7 +363,6 @@ class Executive:
         room mostly looked into (room B after its gate) yields to one not yet seen (room C).
         """
         field = self._robot_field(here)
-        grid = self.nav.grid
         reachable = np.isfinite(field)
         seen = self._seen_mask(knowledge)
         best: tuple[float, XY] | None = None
@@ -375,15 +374,14 @@ class Executive:
                     self._blocked_now = True  # unseen places exist, but none is reachable now
                 continue
             sub = np.where(unseen, field, np.inf)
-            k = np.unravel_index(int(np.argmin(sub)), sub.shape)
-            score = float(sub[k])
+            point, score = self._cheapest_cell(sub)
             if group:
                 x0, y0, x1, y1 = self.labeling.map.regions[group[0]].bounds
                 frac = 1.0 if group[0] in self.gated_regions else self.region_seen_fraction(
                     knowledge, group[0])
                 score += frac * max(x1 - x0, y1 - y0)
             if best is None or score < best[0]:
-                best = (score, grid.center(int(k[0]), int(k[1])))
+                best = (score, point)
         return best[1] if best is not None else None
 
     def _unseen_near(self, knowledge: Knowledge, centre: XY, here: XY,
@@ -397,9 +395,12 @@ class Executive:
         cand = disc & np.isfinite(field) & ~self._seen_mask(knowledge)
         if not cand.any():
             return None
-        sub = np.where(cand, field, np.inf)
-        k = np.unravel_index(int(np.argmin(sub)), sub.shape)
-        return grid.center(int(k[0]), int(k[1]))
+        return self._cheapest_cell(np.where(cand, field, np.inf))[0]
+
+    def _cheapest_cell(self, cost: NDArray[np.float64]) -> tuple[XY, float]:
+        """Centre of the grid cell of least ``cost`` [m], and that cost."""
+        k = np.unravel_index(int(np.argmin(cost)), cost.shape)
+        return self.nav.grid.center(int(k[0]), int(k[1])), float(cost[k])
 
     def _regions_mask(self, regions: Sequence[str]) -> NDArray[np.bool_]:
         if not regions:
@@ -442,38 +443,54 @@ class Executive:
         if prop in lab.region_props:
             pt = self._region_search_point_any(prop, here)
             return [Site(prop, pt, "region")] if pt is not None else []
-        beliefs = lab.instances(prop, self._valid_beliefs(knowledge))
-        out = [Site(prop, b.position, "instance", b.id, b.confirmed, b.position) for b in beliefs]
-        kept = [s for s in out if not self._blocked(s, self._now)]
-        if kept:
-            return kept
-        if out:
-            self._blocked_now = True  # believed instances exist but cannot be reached now
-            return []
+        kept = self._instance_sites(prop, knowledge)
+        if kept is None or kept:
+            return kept or []
         regions = lab.targets[prop].regions
         pt = self._region_search_point(knowledge, regions, here)
         if pt is None:
             return []
         found = [Site(prop, pt, "search")]
         if not regions:
-            # greedy (2) for the product search: also look next to where the other targets are
-            # believed to be, so that searching and the next subtask share the way
-            for b in self._valid_beliefs(knowledge):
-                if b.cls == lab.targets[prop].cls or b.cls not in self._target_classes:
-                    continue
-                near = self._unseen_near(knowledge, b.position, here, radius_m=3.0)
-                if near is not None and all(math.dist(near, f.point) > 1.0 for f in found):
-                    found.append(Site(prop, near, "search"))
+            found += self._near_other_targets(prop, knowledge, here, found)
         return found
+
+    def _instance_sites(self, prop: str, knowledge: Knowledge) -> list[Site] | None:
+        """The believed instances of a target not held unreachable now.
+
+        ``None`` (and ``_blocked_now`` set) when instances are believed but none can be reached.
+        """
+        beliefs = self.labeling.instances(prop, self._valid_beliefs(knowledge))
+        out = [Site(prop, b.position, "instance", b.id, b.confirmed, b.position) for b in beliefs]
+        kept = [s for s in out if not self._blocked(s, self._now)]
+        if out and not kept:
+            self._blocked_now = True
+            return None
+        return kept
+
+    def _near_other_targets(self, prop: str, knowledge: Knowledge, here: XY,
+                            found: Sequence[Site]) -> list[Site]:
+        """Greedy (2) for the product search: look next to the other targets' believed places.
+
+        For a target that may be anywhere, so that searching and the next subtask share the
+        way; none within 1 m of ``found`` or of each other.
+        """
+        cls = self.labeling.targets[prop].cls
+        out: list[Site] = []
+        for b in self._valid_beliefs(knowledge):
+            if b.cls == cls or b.cls not in self._target_classes:
+                continue
+            near = self._unseen_near(knowledge, b.position, here, radius_m=3.0)
+            if near is not None and all(math.dist(near, f.point) > 1.0 for f in [*found, *out]):
+                out.append(Site(prop, near, "search"))
+        return out
 
     def _region_search_point_any(self, region: str, here: XY) -> XY | None:
         field = self._robot_field(here)
         mask = self._region_mask(region) & np.isfinite(field)
         if not mask.any():
             return None
-        sub = np.where(mask, field, np.inf)
-        k = np.unravel_index(int(np.argmin(sub)), sub.shape)
-        return self.nav.grid.center(int(k[0]), int(k[1]))
+        return self._cheapest_cell(np.where(mask, field, np.inf))[0]
 
     # ------------------------------------------------------------------ progress
     def _advance(self, t: float, here: XY, knowledge: Knowledge,
@@ -765,33 +782,25 @@ class VrpcExecutive(Executive):
         several targets share is paid for once in :meth:`_select`, so the robot searches where
         it has to search anyway (the human's areas) for the targets that may be anywhere.
         """
-        lab = self.labeling
-        if prop in lab.region_props:
+        if prop in self.labeling.region_props:
             return super().sites(prop, knowledge, here)
-        beliefs = lab.instances(prop, self._valid_beliefs(knowledge))
-        out = [Site(prop, b.position, "instance", b.id, b.confirmed, b.position) for b in beliefs]
-        kept = [s for s in out if not self._blocked(s, self._now)]
-        if out and not kept:
-            self._blocked_now = True  # believed instances exist but cannot be reached now
+        kept = self._instance_sites(prop, knowledge)
+        if kept is None:
             return []
-        doubted = bool(self.disproved) and all(
-            not s.confirmed and s.belief_id is not None
-            and (knowledge.get(s.belief_id) is None
-                 or knowledge.get(s.belief_id).source == "prior")  # type: ignore[union-attr]
-            for s in kept)
+        doubted = bool(self.disproved) and all(self._map_word(s, knowledge) for s in kept)
         if kept and not doubted:
             return kept
         found = kept + self._search_sites(prop, knowledge, here)
-        if not lab.targets[prop].regions:
-            # greedy (2) for the product search: also look next to where the other targets are
-            # believed to be, so that searching and the next subtask share the way
-            for b in self._valid_beliefs(knowledge):
-                if b.cls == lab.targets[prop].cls or b.cls not in self._target_classes:
-                    continue
-                near = self._unseen_near(knowledge, b.position, here, radius_m=3.0)
-                if near is not None and all(math.dist(near, f.point) > 1.0 for f in found):
-                    found.append(Site(prop, near, "search"))
+        if not self.labeling.targets[prop].regions:
+            found += self._near_other_targets(prop, knowledge, here, found)
         return found
+
+    @staticmethod
+    def _map_word(site: Site, knowledge: Knowledge) -> bool:
+        """Whether an instance site stands only on the prior map's word (never confirmed)."""
+        b = knowledge.get(site.belief_id) if site.belief_id is not None else None
+        return not site.confirmed and site.belief_id is not None and (
+            b is None or b.source == "prior")
 
     def _search_groups(self, prop: str) -> list[tuple[str, ...]]:
         """The places a target may be: one group per region.
@@ -811,7 +820,6 @@ class VrpcExecutive(Executive):
         reachable = np.isfinite(field)
         seen = self._seen_mask(knowledge)
         grid = self.nav.grid
-        cache = self.__dict__.setdefault("_rest_mask", {})
         window = max(1, round(2.0 * self.config.speck_radius_m / grid.res) | 1)
         density = uniform_filter((grid.static_free & ~seen).astype(np.float64), size=window,
                                  mode="constant")
@@ -822,12 +830,7 @@ class VrpcExecutive(Executive):
                 x0, y0, x1, y1 = self.labeling.map.regions[group[0]].bounds
                 size = max(x1 - x0, y1 - y0)
             else:
-                if "rest" not in cache:
-                    covered = np.zeros(grid.shape, dtype=bool)
-                    for r in self.labeling.map.regions:
-                        covered |= self._region_mask(r)
-                    cache["rest"] = grid.static_free & ~covered
-                area = cache["rest"]
+                area = self._rest_mask()
                 w, h = self.labeling.map.size
                 size = max(w, h)
             n = int(area.sum())
@@ -843,10 +846,18 @@ class VrpcExecutive(Executive):
             # the nearest unseen place, preferring the middle of unseen space to a speck left
             # between seen ones (a narrow camera leaves many)
             sub = np.where(unseen, field + self.config.speck_cost_m * (1.0 - density), np.inf)
-            k = np.unravel_index(int(np.argmin(sub)), sub.shape)
-            out.append(Site(prop, grid.center(int(k[0]), int(k[1])), "search",
-                            extra_m=frac * size, region=group[0] if group else ""))
+            out.append(Site(prop, self._cheapest_cell(sub)[0], "search", extra_m=frac * size,
+                            region=group[0] if group else ""))
         return out
+
+    def _rest_mask(self) -> NDArray[np.bool_]:
+        """Free cells that no region of the map covers (cached)."""
+        cache = self.__dict__.setdefault("_rest_masks", {})
+        if "rest" not in cache:
+            covered = self._regions_mask(list(self.labeling.map.regions)) \
+                if self.labeling.map.regions else np.zeros(self.nav.grid.shape, dtype=bool)
+            cache["rest"] = self.nav.grid.static_free & ~covered
+        return cache["rest"]
 
     def _select(self, here: XY, knowledge: Knowledge) -> Site | None:
         """Shortest path over (NBA state × sites) to the next accepting visit; its first site."""
