@@ -1,4 +1,4 @@
-"""Benchmark of vrpc.spec.translate: time and automaton size.
+"""Benchmark of vrpc.ltl.translate: time and automaton size.
 
 Three formula sets:
 
@@ -30,8 +30,8 @@ import statistics
 import time
 from typing import Any
 
-from vrpc.spec import parse, random_formula, to_spot, translate
-from vrpc.spec.translation import build_raw, formula_aps
+from vrpc.ltl import parse, random_formula, to_spot, translate
+from vrpc.ltl.translation import build_raw, formula_aps
 
 SIZE_TABLE = [
     ("GF a & GF b", 3, 3),

@@ -21,7 +21,7 @@ def _not_built(name: str) -> int:
 # --------------------------------------------------------------------------- ltl
 def _cmd_ltl_translate(args: argparse.Namespace) -> int:
     from vrpc.errors import SpecError
-    from vrpc.spec import parse, translate
+    from vrpc.ltl import parse, translate
 
     if (args.formula is None) == (args.file is None):
         raise SpecError("give one FORMULA or -F FILE")

@@ -32,7 +32,7 @@ from vrpc.plan.reactive import (
     VrpcExecutive,
 )
 from vrpc.robot import Pose2D, Robot, SensorFrame, Twist
-from vrpc.spec.automaton import Buchi
+from vrpc.ltl.automaton import Buchi
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge, ObjectBelief
 from vrpc.world.labeling import Labeling

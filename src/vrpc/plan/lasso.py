@@ -24,7 +24,7 @@ class Waypoint:
 
     Attributes:
         xy: Position [m].
-        state: Automaton state (the original state number of the :class:`~vrpc.spec.Buchi`).
+        state: Automaton state (the original state number of the :class:`~vrpc.ltl.Buchi`).
     """
 
     xy: XY

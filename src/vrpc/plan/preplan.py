@@ -20,7 +20,7 @@ from vrpc.plan.lasso import LassoPlan, Subtask
 from vrpc.plan.product import exact_lasso
 from vrpc.plan.space import ProductSpace, build_space, diagnose_infeasible
 from vrpc.plan.tlrrt import TLRRTParams, TLRRTStar
-from vrpc.spec import Buchi, ConstrainedTask, translate
+from vrpc.ltl import Buchi, ConstrainedTask, translate
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import ObjectBelief
 from vrpc.world.labeling import Labeling

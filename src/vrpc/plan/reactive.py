@@ -45,8 +45,8 @@ from scipy.ndimage import uniform_filter
 
 from vrpc.plan.navigate import Navigator
 from vrpc.robot import Pose2D
-from vrpc.spec.automaton import Buchi
-from vrpc.spec.guard import Guard
+from vrpc.ltl.automaton import Buchi
+from vrpc.ltl.guard import Guard
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge, ObjectBelief
 from vrpc.world.labeling import Labeling

@@ -38,7 +38,7 @@ from shapely.geometry.base import BaseGeometry
 from shapely.ops import polylabel
 
 from vrpc.errors import PlanningError
-from vrpc.spec import Buchi
+from vrpc.ltl import Buchi
 from vrpc.world.geometry import XY, CollisionChecker
 from vrpc.world.knowledge import ObjectBelief
 from vrpc.world.labeling import Labeling

@@ -1,6 +1,6 @@
 """The labelling function L(x): which of the task's propositions hold at a robot position.
 
-Each plain proposition of a :class:`~vrpc.spec.ConstrainedTask` is one of:
+Each plain proposition of a :class:`~vrpc.ltl.ConstrainedTask` is one of:
 
 * a **region** proposition (a region's own name): true while the robot is inside that region;
 * a **target** proposition (``class`` or ``class@(B | C)``): true where the robot is within
@@ -17,7 +17,7 @@ from collections.abc import Collection, Iterable, Mapping
 from dataclasses import dataclass
 
 from vrpc.errors import ScenarioError
-from vrpc.spec import ConstrainedTask, atoms
+from vrpc.ltl import ConstrainedTask, atoms
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import ObjectBelief
 from vrpc.world.worldmap import WorldMap

@@ -556,7 +556,7 @@ class _Loader:
     def task(self, d: Any, path: str, world: WorldMap) -> TaskSpec:
         d = self.mapping(d, path, ["formula", "reach_m", "cycles", "weights"], ["formula"])
         formula = self.string(d["formula"], f"{path}.formula")
-        from vrpc.spec import ConstrainedTask
+        from vrpc.ltl import ConstrainedTask
 
         try:
             ct = ConstrainedTask.parse(formula)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import random
 from collections.abc import Sequence
 
-from vrpc.spec.syntax import (
+from vrpc.ltl.syntax import (
     FALSE,
     TRUE,
     And,

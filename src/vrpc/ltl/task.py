@@ -11,9 +11,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from vrpc.spec.parser import parse
-from vrpc.spec.printer import mangle
-from vrpc.spec.syntax import (
+from vrpc.ltl.parser import parse
+from vrpc.ltl.printer import mangle
+from vrpc.ltl.syntax import (
     And,
     AtProp,
     Binary,

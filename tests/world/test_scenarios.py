@@ -12,7 +12,7 @@ import yaml
 from shapely.geometry import Point
 
 from vrpc.errors import ScenarioError
-from vrpc.spec import ConstrainedTask
+from vrpc.ltl import ConstrainedTask
 from vrpc.world import (
     Knowledge,
     ObjectBelief,

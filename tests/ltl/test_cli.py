@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from vrpc.cli import main
-from vrpc.spec import read_hoa, translate
+from vrpc.ltl import read_hoa, translate
 
 
 def test_hoa_output_reads_back(capsys: pytest.CaptureFixture[str]) -> None:

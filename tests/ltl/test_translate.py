@@ -1,4 +1,4 @@
-"""LTL → Büchi translation of vrpc.spec, checked against the LTL semantics on lasso words."""
+"""LTL → Büchi translation of vrpc.ltl, checked against the LTL semantics on lasso words."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from vrpc.spec import (
+from vrpc.ltl import (
     Buchi,
     Guard,
     holds,
@@ -18,7 +18,7 @@ from vrpc.spec import (
     to_spot,
     translate,
 )
-from vrpc.spec.syntax import And, Binary, Not, Or, children
+from vrpc.ltl.syntax import And, Binary, Not, Or, children
 
 APS = ["a", "b", "c", "d"]
 
@@ -328,7 +328,7 @@ def test_rewriting_rules_keep_the_language(text: str) -> None:
 
 
 def test_letter_sets_and_cube_cover() -> None:
-    from vrpc.spec.reduce import Letters
+    from vrpc.ltl.reduce import Letters
 
     rng = random.Random(17)
     for k in range(0, 6):

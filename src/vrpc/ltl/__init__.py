@@ -1,4 +1,4 @@
-"""vrpc.spec: LTL task syntax, constrained tasks, semantics on lasso words, LTL → Büchi automata.
+"""vrpc.ltl: the LTL engine: task syntax, constrained tasks, semantics on lasso words, LTL → Büchi automata.
 
 The public API::
 
@@ -10,14 +10,14 @@ The public API::
     holds(f, prefix, cycle)                # exact LTL semantics on lasso words
 """
 
-from vrpc.spec.automaton import Buchi
-from vrpc.spec.formats import read_hoa
-from vrpc.spec.guard import Cube, Guard
-from vrpc.spec.parser import parse
-from vrpc.spec.printer import to_latex, to_spin, to_spot
-from vrpc.spec.randltl import random_formula, random_lasso
-from vrpc.spec.semantics import holds
-from vrpc.spec.syntax import (
+from vrpc.ltl.automaton import Buchi
+from vrpc.ltl.formats import read_hoa
+from vrpc.ltl.guard import Cube, Guard
+from vrpc.ltl.parser import parse
+from vrpc.ltl.printer import to_latex, to_spin, to_spot
+from vrpc.ltl.randltl import random_formula, random_lasso
+from vrpc.ltl.semantics import holds
+from vrpc.ltl.syntax import (
     FALSE,
     TRUE,
     And,
@@ -39,8 +39,8 @@ from vrpc.spec.syntax import (
     Xor,
     atoms,
 )
-from vrpc.spec.task import Binding, ConstrainedTask
-from vrpc.spec.translation import translate
+from vrpc.ltl.task import Binding, ConstrainedTask
+from vrpc.ltl.translation import translate
 
 __all__ = [
     "FALSE",

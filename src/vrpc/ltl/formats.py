@@ -8,10 +8,10 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 from vrpc.errors import SpecError
-from vrpc.spec.guard import Cube, Guard
+from vrpc.ltl.guard import Cube, Guard
 
 if TYPE_CHECKING:
-    from vrpc.spec.automaton import Buchi
+    from vrpc.ltl.automaton import Buchi
 
 
 def _hoa_string(s: str) -> str:
@@ -173,7 +173,7 @@ def read_hoa(text: str) -> list[Buchi]:
     Raises:
         SpecError: On anything else or a malformed text.
     """
-    from vrpc.spec.automaton import Buchi
+    from vrpc.ltl.automaton import Buchi
 
     toks = _hoa_tokens(text)
     autos: list[Buchi] = []

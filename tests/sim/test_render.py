@@ -15,7 +15,7 @@ import pytest
 from shapely.geometry import LineString, Point
 from shapely.ops import unary_union
 
-from sim_scenes import room
+from tests.sim_scenes import room
 from vrpc.cli import main
 from vrpc.robot import NO_OBJECT, CameraIntrinsics, Pose2D
 from vrpc.sim import (

@@ -1,4 +1,4 @@
-"""Parser, printers and constrained tasks of vrpc.spec."""
+"""Parser, printers and constrained tasks of vrpc.ltl."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import random
 import pytest
 
 from vrpc.errors import SpecError
-from vrpc.spec import (
+from vrpc.ltl import (
     And,
     AtProp,
     ConstrainedTask,
@@ -32,7 +32,7 @@ from vrpc.spec import (
     to_spin,
     to_spot,
 )
-from vrpc.spec.syntax import FALSE, TRUE, Formula
+from vrpc.ltl.syntax import FALSE, TRUE, Formula
 
 a, b, c = Prop("a"), Prop("b"), Prop("c")
 

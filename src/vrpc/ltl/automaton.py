@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 from vrpc.errors import SpecError
-from vrpc.spec.guard import Cube, Guard
-from vrpc.spec.reduce import MAX_LETTER_APS, LetterAut, Letters, reduce, sccs
+from vrpc.ltl.guard import Cube, Guard
+from vrpc.ltl.reduce import MAX_LETTER_APS, LetterAut, Letters, reduce, sccs
 
 
 @dataclass(frozen=True, eq=False)
@@ -155,7 +155,7 @@ class Buchi:
     # ------------------------------------------------------------------ formats
     def to_hoa(self, name: str | None = None) -> str:
         """The automaton in HOA v1 (explicit labels, state-based Büchi acceptance)."""
-        from vrpc.spec.formats import write_hoa
+        from vrpc.ltl.formats import write_hoa
 
         return write_hoa(self, name)
 
@@ -167,19 +167,19 @@ class Buchi:
             SpecError: If the text is not HOA v1 or uses what this reader lacks (transition-based
                 acceptance, implicit labels, other acceptance conditions).
         """
-        from vrpc.spec.formats import read_hoa
+        from vrpc.ltl.formats import read_hoa
 
         return read_hoa(text)[0]
 
     def to_never(self, formula: str | None = None) -> str:
         """The automaton as a Spin never claim."""
-        from vrpc.spec.formats import write_never
+        from vrpc.ltl.formats import write_never
 
         return write_never(self, formula)
 
     def to_dot(self, name: str | None = None) -> str:
         """The automaton in Graphviz DOT."""
-        from vrpc.spec.formats import write_dot
+        from vrpc.ltl.formats import write_dot
 
         return write_dot(self, name)
 

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 from collections.abc import Set as AbstractSet
 
 from vrpc.errors import SpecError
-from vrpc.spec.syntax import (
+from vrpc.ltl.syntax import (
     And,
     AtProp,
     Const,

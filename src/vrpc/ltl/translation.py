@@ -17,7 +17,7 @@ The pipeline:
 3. **Degeneralisation per strongly connected component**: a state ``(q, level)`` counts the
    acceptance sets met since the last accepting visit, over the promises that occur in ``q``'s
    component only.
-4. **Reductions on the state-based automaton** (:mod:`vrpc.spec.reduce`): removal of states
+4. **Reductions on the state-based automaton** (:mod:`vrpc.ltl.reduce`): removal of states
    that reach no accepting cycle, acceptance saturation, quotient by direct simulation (which
    merges equivalent states) and pruning of edges to simulated "little brothers", repeated to a
    fixpoint.
@@ -30,11 +30,11 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 from vrpc.errors import SpecError
-from vrpc.spec.automaton import Buchi, empty_buchi, from_letter_aut
-from vrpc.spec.guard import Cube, Guard
-from vrpc.spec.parser import parse
-from vrpc.spec.reduce import MAX_LETTER_APS, LetterAut, Letters, reduce, sccs
-from vrpc.spec.syntax import (
+from vrpc.ltl.automaton import Buchi, empty_buchi, from_letter_aut
+from vrpc.ltl.guard import Cube, Guard
+from vrpc.ltl.parser import parse
+from vrpc.ltl.reduce import MAX_LETTER_APS, LetterAut, Letters, reduce, sccs
+from vrpc.ltl.syntax import (
     And,
     AtProp,
     Const,

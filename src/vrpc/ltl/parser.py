@@ -28,7 +28,7 @@ import re
 from dataclasses import dataclass
 
 from vrpc.errors import SpecError
-from vrpc.spec.syntax import (
+from vrpc.ltl.syntax import (
     FALSE,
     TRUE,
     And,
@@ -45,9 +45,9 @@ from vrpc.spec.syntax import (
     WeakUntil,
     Xor,
 )
-from vrpc.spec.syntax import Finally as _F
-from vrpc.spec.syntax import Globally as _G
-from vrpc.spec.syntax import Next as _X
+from vrpc.ltl.syntax import Finally as _F
+from vrpc.ltl.syntax import Globally as _G
+from vrpc.ltl.syntax import Next as _X
 
 _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _SYMBOLS: tuple[tuple[str, str], ...] = (

@@ -6,7 +6,7 @@ import re
 from collections.abc import Callable
 
 from vrpc.errors import SpecError
-from vrpc.spec.syntax import (
+from vrpc.ltl.syntax import (
     And,
     AtProp,
     Binary,

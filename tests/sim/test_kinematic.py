@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from sim_scenes import room
+from tests.sim_scenes import room
 from vrpc.errors import ControlError
 from vrpc.robot import Robot, Twist
 from vrpc.sim import TROT_LIMITS, WALK_LIMITS, FaultConfig, KinematicBase, KinematicConfig
