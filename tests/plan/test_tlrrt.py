@@ -16,8 +16,8 @@ from shapely.geometry import LineString
 
 from vrpc.cli import main
 from vrpc.errors import PlanningError
-from vrpc.plan import PlanResult, plan_from, plan_scenario, prior_beliefs
 from vrpc.ltl import ConstrainedTask, holds
+from vrpc.plan import PlanResult, plan_from, plan_scenario, prior_beliefs
 from vrpc.world import ObjectBelief, load_scenario, scenario_from_dict, scenario_path
 from vrpc.world.labeling import Labeling
 

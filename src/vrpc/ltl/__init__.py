@@ -1,4 +1,4 @@
-"""vrpc.ltl: the LTL engine: task syntax, constrained tasks, semantics on lasso words, LTL → Büchi automata.
+"""vrpc.ltl: the LTL engine: syntax, constrained tasks, lasso semantics, LTL → Büchi automata.
 
 The public API::
 

@@ -18,6 +18,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from vrpc.control.policy import GaitPolicy, PolicyConfig
+from vrpc.ltl.automaton import Buchi
 from vrpc.mission.events import Event, EventLog
 from vrpc.plan.navigate import DynamicObstacle, NavConfig, Navigator
 from vrpc.plan.reactive import (
@@ -32,7 +33,6 @@ from vrpc.plan.reactive import (
     VrpcExecutive,
 )
 from vrpc.robot import Pose2D, Robot, SensorFrame, Twist
-from vrpc.ltl.automaton import Buchi
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge, ObjectBelief
 from vrpc.world.labeling import Labeling

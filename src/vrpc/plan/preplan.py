@@ -15,12 +15,12 @@ from typing import Any
 import numpy as np
 
 from vrpc.errors import PlanningError
+from vrpc.ltl import Buchi, ConstrainedTask, translate
 from vrpc.plan.decompose import decompose
 from vrpc.plan.lasso import LassoPlan, Subtask
 from vrpc.plan.product import exact_lasso
 from vrpc.plan.space import ProductSpace, build_space, diagnose_infeasible
 from vrpc.plan.tlrrt import TLRRTParams, TLRRTStar
-from vrpc.ltl import Buchi, ConstrainedTask, translate
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import ObjectBelief
 from vrpc.world.labeling import Labeling

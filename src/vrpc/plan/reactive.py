@@ -43,10 +43,10 @@ import shapely
 from numpy.typing import NDArray
 from scipy.ndimage import uniform_filter
 
-from vrpc.plan.navigate import Navigator
-from vrpc.robot import Pose2D
 from vrpc.ltl.automaton import Buchi
 from vrpc.ltl.guard import Guard
+from vrpc.plan.navigate import Navigator
+from vrpc.robot import Pose2D
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge, ObjectBelief
 from vrpc.world.labeling import Labeling

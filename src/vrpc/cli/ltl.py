@@ -1,0 +1,58 @@
+"""``vrpc ltl``: LTL tools (translation to Büchi automata)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from vrpc.cli.common import Parser
+
+
+def _cmd_ltl_translate(args: argparse.Namespace) -> int:
+    from vrpc.errors import SpecError
+    from vrpc.ltl import parse, translate
+
+    if (args.formula is None) == (args.file is None):
+        raise SpecError("give one FORMULA or -F FILE")
+    items: list[tuple[str, str]] = []  # (where, formula text)
+    if args.file is not None:
+        try:
+            with open(args.file, encoding="utf-8") as fh:
+                lines = fh.read().splitlines()
+        except OSError as exc:
+            raise SpecError(f"cannot read {args.file}: {exc.strerror}") from exc
+        for no, line in enumerate(lines, 1):
+            if line.strip() and not line.lstrip().startswith("#"):
+                items.append((f"{args.file}:{no}: ", line))
+    else:
+        items.append(("", args.formula))
+    for where, text in items:
+        try:
+            aut = translate(parse(text))
+        except SpecError as exc:
+            raise SpecError(where + exc.reason, exc.formula, exc.column) from exc
+        if args.format == "hoa":
+            sys.stdout.write(aut.to_hoa(text.strip()))
+        elif args.format == "never":
+            sys.stdout.write(aut.to_never(text.strip()))
+        elif args.format == "dot":
+            sys.stdout.write(aut.to_dot(text.strip()))
+        else:
+            st = aut.stats()
+            line = (
+                f"states={st['states']} edges={st['edges']} acceptance={st['acceptance']} "
+                f"empty={'yes' if st['empty'] else 'no'}"
+            )
+            print(f"{text.strip()}\t{line}" if args.file is not None else line)
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``vrpc ltl`` and its sub-commands."""
+    ltl = sub.add_parser("ltl", help="LTL tools")
+    ltl_sub = ltl.add_subparsers(dest="ltl_command", required=True, parser_class=Parser)
+    tr = ltl_sub.add_parser("translate", help="translate LTL to a Büchi automaton")
+    tr.add_argument("formula", nargs="?", help="an LTL formula in Spot's syntax")
+    tr.add_argument("-F", "--file", help="read one formula per line from FILE")
+    tr.add_argument("--format", choices=["hoa", "never", "dot", "stats"], default="hoa")
+    tr.set_defaults(func=_cmd_ltl_translate)
