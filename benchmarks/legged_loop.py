@@ -33,7 +33,7 @@ import statistics
 import time
 from typing import Any
 
-import vrpc.mission.api as api
+import vrpc.mission.simulate as api
 from vrpc.world import Scenario, load_scenario, scenario_from_dict
 
 STAGES = ("render", "heightmap", "perception", "planning", "mpc", "control", "physics", "other")

@@ -52,6 +52,57 @@ class Twist:
 
 
 @dataclass(frozen=True)
+class VelocityLimits:
+    """Command limits of a gait in the body frame (:data:`vrpc.control.gait.GAITS` has the table).
+
+    Attributes:
+        vx_min: Most backward forward speed [m/s] (negative).
+        vx_max: Largest forward speed [m/s].
+        vy_max: Largest sideways speed, either side [m/s].
+        wz_max: Largest yaw rate, either way [rad/s].
+    """
+
+    vx_min: float
+    vx_max: float
+    vy_max: float
+    wz_max: float
+
+    def clamp(self, vx: float, vy: float, wz: float) -> tuple[float, float, float]:
+        """The command ``(vx, vy, wz)`` clamped into the limits, component by component."""
+        return (
+            min(max(vx, self.vx_min), self.vx_max),
+            min(max(vy, -self.vy_max), self.vy_max),
+            min(max(wz, -self.wz_max), self.wz_max),
+        )
+
+    def fit_scale(self, vx: float, vy: float) -> float:
+        """The largest ``k`` in [0, 1] with ``k·(vx, vy)`` inside the planar limits.
+
+        Scaling the planar velocity as a whole keeps its direction (a side-step stays a
+        side-step), unlike :meth:`clamp`.
+        """
+        k = 1.0
+        if vx > self.vx_max:
+            k = min(k, self.vx_max / vx)
+        elif vx < self.vx_min:
+            k = min(k, self.vx_min / vx)
+        if abs(vy) > self.vy_max:
+            k = min(k, self.vy_max / abs(vy))
+        return k
+
+    def fit(self, twist: Twist) -> Twist:
+        """``twist`` with its planar part scaled into the limits and its yaw rate clamped."""
+        k = self.fit_scale(twist.vx, twist.vy)
+        return Twist(twist.vx * k, twist.vy * k,
+                     min(max(twist.wz, -self.wz_max), self.wz_max))
+
+    def intersect(self, other: VelocityLimits) -> VelocityLimits:
+        """The limits that satisfy both."""
+        return VelocityLimits(max(self.vx_min, other.vx_min), min(self.vx_max, other.vx_max),
+                              min(self.vy_max, other.vy_max), min(self.wz_max, other.wz_max))
+
+
+@dataclass(frozen=True)
 class Pose2D:
     """A planar pose in the map frame: position [m] and yaw [rad]."""
 

@@ -2,10 +2,10 @@
 
 import numpy as np
 
+from vrpc.execute import PaperExecutive, VrpcExecutive
+from vrpc.navigate import Navigator
 from vrpc.plan import scenario_labeling, task_automaton
 from vrpc.plan.lasso import Subtask
-from vrpc.plan.navigate import Navigator
-from vrpc.plan.reactive import PaperExecutive, VrpcExecutive
 from vrpc.robot import Pose2D
 from vrpc.world import Knowledge, ObjectBelief, load_scenario
 

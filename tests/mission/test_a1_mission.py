@@ -10,7 +10,7 @@ import pytest
 
 from vrpc.control.locomotion import LocomotionConfig
 from vrpc.errors import ControlError
-from vrpc.plan.navigate import Navigator
+from vrpc.navigate import Navigator
 from vrpc.robot import Robot, Twist
 from vrpc.sim.a1 import A1Robot, FootholdHeightMap
 from vrpc.sim.kinematic import KinematicBase
@@ -163,7 +163,7 @@ def _corridor(person: bool) -> object:
 
 @pytest.mark.slow
 def test_person_stepping_into_the_path_is_kept_clear_of():
-    from vrpc.mission.api import run_scenario
+    from vrpc.mission import run_scenario
 
     res = run_scenario(_corridor(True), seed=0, robot="a1")
     s = res.summary
@@ -202,7 +202,7 @@ def _stairs_head_on() -> object:
 def test_walker_setting_off_head_on_at_the_a1_is_kept_clear_of():
     # before (a new walker's velocity after 0.7 s; a side-step re-chosen every tick, without
     # backing away) this came to 0.37 m and a bump
-    from vrpc.mission.api import run_scenario
+    from vrpc.mission import run_scenario
 
     res = run_scenario(_stairs_head_on(), seed=0, robot="a1")
     s = res.summary
@@ -211,68 +211,6 @@ def test_walker_setting_off_head_on_at_the_a1_is_kept_clear_of():
     assert s["min_person_distance_m"] >= 0.5
     switches = [e for e in s["events"] if e["kind"] == "gait_switch"]
     assert switches and switches[0]["detail"]["gait"] == "walk"
-
-
-def _evasion_runner():
-    from vrpc.mission.runner import MissionRunner, make_executive, prior_knowledge
-    from vrpc.perceive import Perception, SimDetector
-    from vrpc.plan import plan_scenario
-
-    scn = _corridor(False)
-    planned = plan_scenario(scn, seed=0)
-    body = A1Robot(scn, 0, render=False)
-    kn = prior_knowledge(scn.map, [(p.id, p.cls, p.position) for p in scn.episode(0).prior])
-    runner = MissionRunner(
-        body, scn.map, scn.robot.radius_m, kn, Perception(SimDetector(), classes=["can"]),
-        lambda nav: make_executive("vrpc", planned.buchi, planned.labeling, nav,
-                                   planned.subtasks, 1))
-    return runner, body
-
-
-def test_evasion_keeps_its_side_and_backs_away_from_a_walker_head_on():
-    from vrpc.robot import Pose2D
-    from vrpc.world.knowledge import ObjectBelief
-
-    runner, body = _evasion_runner()
-    try:
-        def seen(y: float, x: float = 5.0, vx: float = -0.7, t: float = 10.0) -> None:
-            runner.knowledge.upsert(ObjectBelief("seen:visitor:1", "visitor", (x, y), "seen", True,
-                                                 True, (vx, 0.0), t), t)
-
-        pose = Pose2D(2.0, 1.3, 0.0)  # 1.3 m from the south wall, 2.7 m from the north one
-        seen(1.35)  # its line passes 5 cm north of the robot: the roomier north side is taken
-        tw = runner._evasion(10.0, pose, 0.4, "walk")
-        assert tw is not None and tw.wz == 0.0
-        assert tw.vy == pytest.approx(0.15, abs=1e-6)  # the walk gait's whole side-step
-        assert -0.2 - 1e-9 <= tw.vx < -0.1  # and backing away along the walk
-        # the line estimate jitters 0.25 m to the far side of the robot: the side stays
-        seen(1.55, t=10.1)
-        tw = runner._evasion(10.1, pose, 0.4, "walk")
-        assert tw is not None and tw.vy > 0.1
-        # a fresh encounter with the same estimate would go south (the side the robot is on)
-        runner._evade_side.clear()
-        tw = runner._evasion(10.1, pose, 0.4, "walk")
-        assert tw is not None and tw.vy < -0.1
-        # committed to the south, the line moving 0.5 m to the south of the robot turns it round
-        seen(0.8, t=10.15)
-        tw = runner._evasion(10.15, pose, 0.4, "walk")
-        assert tw is not None and tw.vy > 0.1
-        # trot: the side-step is twice as fast
-        tw = runner._evasion(10.15, pose, 0.8, "trot")
-        assert tw is not None and tw.vy == pytest.approx(0.3, abs=1e-6)
-        # someone walking by 1.6 m off, or already past, is no threat; the encounter ends
-        seen(2.9, t=10.2)
-        assert runner._evasion(10.2, pose, 0.4, "walk") is None
-        assert runner._evade_side == {}
-        seen(1.3, x=1.0, t=10.3)
-        assert runner._evasion(10.3, pose, 0.4, "walk") is None
-        # out of view for 2.5 s (the robot looked away): predicted on, still evaded
-        seen(1.35, x=6.0, t=10.4)
-        tw = runner._evasion(12.9, pose, 0.4, "walk")
-        assert tw is not None and abs(tw.vy) > 0.1
-        assert runner._evasion(13.5, pose, 0.4, "walk") is None  # forgotten after 3 s
-    finally:
-        body.close()
 
 
 def test_locomotion_config_reaches_the_controller(hospital):

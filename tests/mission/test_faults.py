@@ -4,7 +4,7 @@ import pytest
 
 from vrpc.cli import main
 from vrpc.errors import VrpcError
-from vrpc.mission.api import run_scenario
+from vrpc.mission import run_scenario
 from vrpc.world import scenario_from_dict
 
 CAMERA = (160, 120, 5.0)

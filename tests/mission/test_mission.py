@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from vrpc.mission.api import run_scenario
+from vrpc.mission import run_scenario
 from vrpc.perceive import SimNoise
 from vrpc.world import load_scenario
 

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from vrpc.plan.navigate import DynamicObstacle, Navigator
+from vrpc.navigate import DynamicObstacle, Navigator
 from vrpc.robot import Pose2D
 from vrpc.world import Wall, WorldMap
 from vrpc.world.geometry import box_polygon

@@ -45,7 +45,7 @@ def _run_one(spec: EpisodeSpec) -> dict[str, Any]:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     from vrpc.errors import VrpcError
-    from vrpc.mission.api import run_scenario
+    from vrpc.mission import run_scenario
 
     try:
         result = run_scenario(spec.scenario, seed=spec.seed,

@@ -28,7 +28,7 @@ def _print_run(result: object, out: str) -> None:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from vrpc.mission.api import run_scenario
+    from vrpc.mission import run_scenario
     from vrpc.world import load_scenario
 
     scn = load_scenario(args.scenario)
@@ -49,7 +49,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    from vrpc.mission.api import run_scenario
+    from vrpc.mission import run_scenario
 
     print("vrpc demo: the paper's hospital (simulation 1) with the kinematic robot; the prior map "
           "puts the doctor in room B, but the doctor is in room C, and an unknown trash can "

@@ -14,34 +14,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from vrpc.errors import ControlError
+from vrpc.robot import VelocityLimits
 
 LEGS: tuple[str, str, str, str] = ("LF", "LH", "RH", "RF")
 """Leg names in the order used by every array in :mod:`vrpc.control`."""
-
-
-@dataclass(frozen=True)
-class VelocityLimits:
-    """Command limits of a gait in the body frame.
-
-    Attributes:
-        vx_min: Most backward forward speed [m/s] (negative).
-        vx_max: Largest forward speed [m/s].
-        vy_max: Largest sideways speed, either side [m/s].
-        wz_max: Largest yaw rate, either way [rad/s].
-    """
-
-    vx_min: float
-    vx_max: float
-    vy_max: float
-    wz_max: float
-
-    def clamp(self, vx: float, vy: float, wz: float) -> tuple[float, float, float]:
-        """The command ``(vx, vy, wz)`` clamped into the limits."""
-        return (
-            min(max(vx, self.vx_min), self.vx_max),
-            min(max(vy, -self.vy_max), self.vy_max),
-            min(max(wz, -self.wz_max), self.wz_max),
-        )
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,8 @@ import numpy as np
 
 from vrpc.errors import DependencyNotInstalled
 from vrpc.mission.mcaplog import McapLog
-from vrpc.mission.runner import MissionRunner, RunRecord
+from vrpc.mission.record import RunRecord
+from vrpc.mission.runner import MissionRunner
 from vrpc.robot import SensorFrame
 from vrpc.world.scenario import Episode, Scenario
 

@@ -26,7 +26,6 @@ proposition may be taken true or false wherever a guard needs it (see :class:`La
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -39,6 +38,7 @@ from shapely.ops import polylabel
 
 from vrpc.errors import PlanningError
 from vrpc.ltl import Buchi
+from vrpc.ltl.graph import on_cycle, steps_to
 from vrpc.world.geometry import XY, CollisionChecker
 from vrpc.world.knowledge import ObjectBelief
 from vrpc.world.labeling import Labeling
@@ -303,7 +303,8 @@ class CompiledBuchi:
         self.all_states = (1 << self.n) - 1
         # feasible accepting states: on a cycle of the feasible transition graph
         self.graph = [sorted({q2 for q2, _ in self.edges[q]}) for q in range(self.n)]
-        self.accepting = frozenset(f for f in self.accepting_all if self._on_cycle(f))
+        succ = dict(enumerate(self.graph))
+        self.accepting = frozenset(f for f in self.accepting_all if on_cycle(succ, f))
 
     def cube_set(self, c: _Cube) -> BaseGeometry:
         """Free points satisfying a cube (wildcards count as satisfiable)."""
@@ -322,19 +323,6 @@ class CompiledBuchi:
                     area = area.difference(self.field.prop_set(p))
         self._set_cache[key] = area
         return area
-
-    def _on_cycle(self, f: int) -> bool:
-        seen = set()
-        todo = deque(self.graph[f])
-        while todo:
-            q = todo.popleft()
-            if q == f:
-                return True
-            if q in seen:
-                continue
-            seen.add(q)
-            todo.extend(self.graph[q])
-        return False
 
     # -- letters
     def succ(self, q: int, letter: int) -> int:
@@ -438,28 +426,8 @@ class CompiledBuchi:
         A target counts as reached only by a transition (so a target's own distance is the
         length of its shortest cycle).
         """
-        tset = set(targets)
-        rev: list[list[int]] = [[] for _ in range(self.n)]
-        for q in range(self.n):
-            for q2 in self.graph[q]:
-                if q2 != q:
-                    rev[q2].append(q)
-        dist = [math.inf] * self.n
-        todo: deque[int] = deque()
-        for t in tset:
-            for p in rev[t]:
-                if dist[p] > 1:
-                    dist[p] = 1
-                    todo.append(p)
-            if t in self.graph[t] and dist[t] > 1:
-                dist[t] = 1
-        while todo:
-            q = todo.popleft()
-            for p in rev[q]:
-                if dist[p] > dist[q] + 1:
-                    dist[p] = dist[q] + 1
-                    todo.append(p)
-        return dist
+        steps = steps_to(dict(enumerate(self.graph)), targets)
+        return [steps[q] for q in range(self.n)]
 
 
 def bits(mask: int) -> list[int]:

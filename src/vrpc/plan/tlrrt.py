@@ -31,13 +31,14 @@ import math
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import shapely
 from shapely.geometry.base import BaseGeometry
 
 from vrpc.errors import PlanningError
-from vrpc.plan.geodesic import FreeGrid, GeodesicField
+from vrpc.navigate.grid import FreeGrid, GeodesicField
 from vrpc.plan.lasso import LassoPlan, Part, Transition, Waypoint
 from vrpc.plan.space import ProductSpace, bits, diagnose_infeasible
 from vrpc.world.geometry import XY
@@ -298,6 +299,7 @@ class TLRRTStar:
         self._free_i = 0
         self.iterations = 0
         self._grid: FreeGrid | None = None
+        self._grid_graph: Any = None
         self._fields: dict[object, GeodesicField] = {}
         self._t0 = time.perf_counter()
         self.first_solution_s: float | None = None
@@ -359,9 +361,10 @@ class TLRRTStar:
         if f is None:
             if self._grid is None:
                 wm = self.space.field.labeling.map
-                self._grid = FreeGrid(self.space.checker, self.space.free,
-                                      max(wm.size) / 160.0)
-            f = self._grid.field(targets)
+                self._grid = FreeGrid.within(self.space.checker, self.space.free,
+                                             max(wm.size) / 160.0)
+                self._grid_graph = self._grid.graph()
+            f = self._grid.geodesic(targets, self._grid_graph)
             self._fields[key] = f
         return f
 
@@ -409,10 +412,10 @@ class TLRRTStar:
             n = best[int(self.rng.integers(len(best)))]
             fx = tree.xy[n]
             here = float(fld.at(np.array([fx]))[0])
-            if here > 2 * self._grid.cell if self._grid else 0.0:
+            if here > 2 * self._grid.res if self._grid else 0.0:
                 path = fld.walk(fx, self.step)
                 # a point near the farthest point of the descent that the node sees
-                cell = self._grid.cell if self._grid else 0.0
+                cell = self._grid.res if self._grid else 0.0
                 for frac in (1.0, 0.75, 0.5, 0.3, 0.15, 0.0):
                     if not path:
                         break

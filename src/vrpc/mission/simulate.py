@@ -9,22 +9,16 @@ loop, and writes the outputs (``summary.json``, ``trajectory.png``, ``nba_timeli
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
 from vrpc.errors import VrpcError
-from vrpc.mission.runner import (
-    MissionRunner,
-    RunConfig,
-    RunRecord,
-    make_executive,
-    prior_knowledge,
-    summary_dict,
-)
-from vrpc.plan.reactive import ExecutiveName
+from vrpc.execute import ExecutiveName, make_executive
+from vrpc.mission.record import RunRecord, summary_dict
+from vrpc.mission.referee import SimReferee
+from vrpc.mission.runner import MissionRunner, RunConfig
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge
 from vrpc.world.scenario import RobotSpec, Scenario, load_scenario
@@ -45,26 +39,6 @@ class MissionResult:
     summary: dict[str, Any]
     record: RunRecord
     files: dict[str, Path]
-
-
-class _SimReferee:
-    """Truth from the simulator, for measurement only."""
-
-    def __init__(self, robot: Any) -> None:
-        self.robot = robot
-        self.people = [i for i, o in enumerate(robot.compiled.objects)
-                       if type(o.shape).__name__ == "PersonShape"]
-
-    def true_pose(self) -> Any:
-        return self.robot.pose
-
-    def person_distance(self) -> float:
-        if not self.people:
-            return math.inf
-        truth = self.robot.truth_positions()
-        objs = self.robot.compiled.objects
-        x, y = self.robot.pose.xy
-        return min(math.dist((x, y), truth[objs[i].id]) for i in self.people)
 
 
 def _with_camera(scn: Scenario, camera: tuple[int, int, float] | None) -> Scenario:
@@ -127,7 +101,7 @@ def run_scenario(
                               max_time_s=max_time_s if max_time_s is not None
                               else scn.limits.max_time_s)
     planned = plan_scenario(scn, seed=seed)
-    knowledge = prior_knowledge(scn.map, [(p.id, p.cls, p.position) for p in episode.prior])
+    knowledge = Knowledge.from_prior(scn.map, [(p.id, p.cls, p.position) for p in episode.prior])
     body = _make_robot(scn, seed, model, video, camera_drop, depth_noise)
     classes = sorted(scn.classes)
     perception = Perception(SimDetector(detector_noise, classes=classes, seed=seed),
@@ -161,7 +135,7 @@ def run_scenario(
 
         recorder = Recorder(out, scn, body, video=video)
     runner = MissionRunner(body, scn.map, scn.robot.radius_m, knowledge, perception, factory,
-                           cfg, referee=_SimReferee(body),
+                           cfg, referee=SimReferee(body),
                            on_tick=recorder.on_tick if recorder else None, progress=progress)
     try:
         record = runner.run()

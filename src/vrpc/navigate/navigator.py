@@ -1,14 +1,14 @@
-"""Navigation on the known map: grid shortest paths, dynamic obstacles, and path following.
+"""The navigator: shortest paths on the known map, replanned around what is seen, and followed.
 
-The map is rasterised once per robot radius into a grid of free cells (the footprint inflated
-obstacles of :class:`~vrpc.world.geometry.CollisionChecker`). Shortest paths are computed by
-Dijkstra over the 8-connected grid with :func:`scipy.sparse.csgraph.dijkstra` (C speed), with a
-clearance penalty that keeps the robot off walls and a wider berth around people. One search from
-the robot gives the path length to *every* cell, so the executive can rank many candidate goals
-with a single call (:meth:`Navigator.distances_from`).
+The map is rasterised once per robot radius (:class:`~vrpc.navigate.grid.FreeGrid`, the footprint
+inflated obstacles of :class:`~vrpc.world.geometry.CollisionChecker`). Shortest paths are Dijkstra
+over the 8-connected grid, with a clearance penalty that keeps the robot off walls; one search
+from the robot gives the path length to *every* cell, so the executive can rank many candidate
+goals with a single call (:meth:`Navigator.distances_from`).
 
 Obstacles the camera sees but the map lacks (people, unknown furniture) are added as
-:class:`DynamicObstacle` discs that expire; a path they block is replanned. Path following is pure
+:class:`DynamicObstacle` discs that expire (:mod:`vrpc.navigate.avoid` makes them), and depth
+points as short-lived occupied cells; a path they block is replanned. Path following is pure
 pursuit with a look-ahead, slowing near people and turning in place when the heading error is
 large, which also serves a drifting legged body: the pursuit point is recomputed from the measured
 pose every tick, and the path is replanned when the robot strays from it.
@@ -27,11 +27,10 @@ from scipy import ndimage
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from vrpc.navigate.grid import FreeGrid
 from vrpc.robot import Pose2D, Twist
 from vrpc.world.geometry import XY
 from vrpc.world.worldmap import WorldMap
-
-_NEIGHBOURS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
 
 
 @dataclass(frozen=True)
@@ -106,84 +105,6 @@ class NavStatus:
     path_length_m: float
 
 
-class GridMap:
-    """The free-space grid of a map for one robot radius, with its static edge weights.
-
-    Args:
-        world_map: The map.
-        radius: Robot footprint radius [m].
-        config: Navigation parameters.
-    """
-
-    def __init__(self, world_map: WorldMap, radius: float, config: NavConfig) -> None:
-        self.map = world_map
-        self.res = config.resolution_m
-        xs, ys = world_map.grid(self.res)
-        self.xs, self.ys = xs, ys
-        self.shape = (len(ys), len(xs))
-        gx, gy = np.meshgrid(xs, ys)
-        checker = world_map.checker(radius + config.margin_m)
-        free = checker.points_free(np.column_stack([gx.ravel(), gy.ravel()])).reshape(self.shape)
-        self.static_free: NDArray[np.bool_] = free
-        clearance = ndimage.distance_transform_edt(free) * self.res
-        self.penalty = 1.0 + config.clearance_weight * np.clip(
-            1.0 - clearance / max(config.clearance_m, 1e-6), 0.0, 1.0
-        )
-        self.static_graph = self.graph(free)
-
-    def cell(self, x: float, y: float) -> tuple[int, int]:
-        """Row and column of the cell holding ``(x, y)`` (clipped to the grid)."""
-        j = int(np.clip(math.floor(x / self.res), 0, self.shape[1] - 1))
-        i = int(np.clip(math.floor(y / self.res), 0, self.shape[0] - 1))
-        return i, j
-
-    def center(self, i: int, j: int) -> XY:
-        """Centre of cell ``(i, j)`` [m]."""
-        return (float(self.xs[j]), float(self.ys[i]))
-
-    def graph(self, free: NDArray[np.bool_]) -> csr_matrix:
-        """The 8-connected grid graph over ``free`` cells with clearance-weighted lengths."""
-        rows, cols = self.shape
-        idx = np.arange(rows * cols).reshape(self.shape)
-        src, dst, w = [], [], []
-        for di, dj in _NEIGHBOURS:
-            i0, i1 = max(0, -di), rows - max(0, di)
-            j0, j1 = max(0, -dj), cols - max(0, dj)
-            a = free[i0:i1, j0:j1]
-            b = free[i0 + di:i1 + di, j0 + dj:j1 + dj]
-            ok = a & b
-            if di and dj:  # no corner cutting
-                ok &= free[i0 + di:i1 + di, j0:j1] & free[i0:i1, j0 + dj:j1 + dj]
-            step = self.res * math.hypot(di, dj)
-            here = self.penalty[i0:i1, j0:j1]
-            pen = 0.5 * (here + self.penalty[i0 + di:i1 + di, j0 + dj:j1 + dj])
-            src.append(idx[i0:i1, j0:j1][ok])
-            dst.append(idx[i0 + di:i1 + di, j0 + dj:j1 + dj][ok])
-            w.append((step * pen)[ok])
-        n = rows * cols
-        return csr_matrix((np.concatenate(w), (np.concatenate(src), np.concatenate(dst))),
-                          shape=(n, n))
-
-    def nearest_free(self, free: NDArray[np.bool_], x: float, y: float,
-                     max_m: float = 1.5) -> tuple[int, int] | None:
-        """The free cell nearest to ``(x, y)`` within ``max_m`` [m], or ``None``."""
-        i, j = self.cell(x, y)
-        if free[i, j]:
-            return i, j
-        r = math.ceil(max_m / self.res)
-        i0, i1 = max(0, i - r), min(self.shape[0], i + r + 1)
-        j0, j1 = max(0, j - r), min(self.shape[1], j + r + 1)
-        sub = free[i0:i1, j0:j1]
-        if not sub.any():
-            return None
-        ii, jj = np.nonzero(sub)
-        d = (self.ys[ii + i0] - y) ** 2 + (self.xs[jj + j0] - x) ** 2
-        k = int(np.argmin(d))
-        if d[k] > max_m**2:
-            return None
-        return int(ii[k] + i0), int(jj[k] + j0)
-
-
 class Navigator:
     """Paths to goals on the known map, replanned around what the camera sees, and followed.
 
@@ -195,12 +116,19 @@ class Navigator:
 
     def __init__(self, world_map: WorldMap, radius: float, config: NavConfig | None = None) -> None:
         self.config = config or NavConfig()
-        self.grid = GridMap(world_map, radius, self.config)
+        cfg = self.config
+        self.grid = FreeGrid.for_robot(world_map, radius + cfg.margin_m, cfg.resolution_m)
+        clearance = ndimage.distance_transform_edt(self.grid.free) * self.grid.res
+        self.penalty: NDArray[np.float64] = 1.0 + cfg.clearance_weight * np.clip(
+            1.0 - clearance / max(cfg.clearance_m, 1e-6), 0.0, 1.0)
+        """Cost factor of each cell: 1 far from walls, up to ``1 + clearance_weight`` at them."""
+        self.static_graph = self.grid.graph(cost=self.penalty, corner_cutting=False)
+        """The map's graph without dynamic obstacles (clearance-weighted, no corner cutting)."""
         self.radius = radius
         self.obstacles: list[DynamicObstacle] = []
         self.forbidden: NDArray[np.bool_] = np.zeros(self.grid.shape, dtype=bool)
-        self._free = self.grid.static_free.copy()
-        self._graph_cache: csr_matrix | None = self.grid.static_graph
+        self._free = self.grid.free.copy()
+        self._graph_cache: csr_matrix | None = self.static_graph
         self._graph_key: tuple[object, ...] = ()
         self.version = 0
         self._occupied_t = np.full(self.grid.shape, -np.inf)
@@ -253,26 +181,18 @@ class Navigator:
             return
         self._graph_key = key
         self.version += 1
-        free = self.grid.static_free & ~self.forbidden & ~self._depth_mask
+        free = self.grid.free & ~self.forbidden & ~self._depth_mask
         for o in self.obstacles:
-            free &= ~self._disc_mask(o.position, o.radius + self.radius + self.config.margin_m)
+            free &= ~self.grid.disc(o.position, o.radius + self.radius + self.config.margin_m)
         self._free = free
         self._graph_cache = None  # built on the next search, not on every obstacle update
 
     @property
     def _graph(self) -> csr_matrix:
         if self._graph_cache is None:
-            self._graph_cache = self.grid.graph(self._free)
+            self._graph_cache = self.grid.graph(self._free, cost=self.penalty,
+                                                 corner_cutting=False)
         return self._graph_cache
-
-    def _disc_mask(self, c: XY, r: float) -> NDArray[np.bool_]:
-        mask = np.zeros(self.grid.shape, dtype=bool)
-        i0, j0 = self.grid.cell(c[0] - r, c[1] - r)
-        i1, j1 = self.grid.cell(c[0] + r, c[1] + r)
-        gx = self.grid.xs[None, j0:j1 + 1]
-        gy = self.grid.ys[i0:i1 + 1, None]
-        mask[i0:i1 + 1, j0:j1 + 1] = ((gx - c[0]) ** 2 + (gy - c[1]) ** 2) <= r * r
-        return mask
 
     def _path_blocked(self) -> bool:
         """Whether a cell on the rest of the path is no longer free.
@@ -306,19 +226,19 @@ class Navigator:
             y: Start [m].
             static: Use the map alone, without dynamic obstacles and forbidden cells.
         """
-        free = self.grid.static_free if static else self._free
+        free = self.grid.free if static else self._free
         start = self.grid.nearest_free(free, x, y)
         if start is None:
             return np.full(self.grid.shape, np.inf)
         i, j = start
-        graph = self.grid.static_graph if static else self._graph
+        graph = self.static_graph if static else self._graph
         d = dijkstra(graph, directed=False, indices=i * self.grid.shape[1] + j)
         return np.asarray(d).reshape(self.grid.shape)
 
     def distance_at(self, field: NDArray[np.float64], x: float, y: float,
                     tolerance_m: float = 1.0, static: bool = False) -> float:
         """Value of a distance field at the free cell nearest ``(x, y)`` (within tolerance)."""
-        c = self.grid.nearest_free(self.grid.static_free if static else self._free, x, y,
+        c = self.grid.nearest_free(self.grid.free if static else self._free, x, y,
                                    tolerance_m)
         if c is None:
             return math.inf
@@ -375,7 +295,7 @@ class Navigator:
         n = max(2, int(math.dist(a, b) / (self.grid.res * 0.5)) + 1)
         for u in np.linspace(0.0, 1.0, n):
             i, j = self.grid.cell(a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1]))
-            if not self._free[i, j] or self.grid.penalty[i, j] > 1.0 + 0.6 * (
+            if not self._free[i, j] or self.penalty[i, j] > 1.0 + 0.6 * (
                 self.config.clearance_weight
             ):
                 return False

@@ -1,0 +1,257 @@
+r"""Candidate goals for a proposition: believed instances, and places to search.
+
+:class:`SiteModel` keeps what the executive has learnt about places (the beliefs the gate ruled
+out, the regions of failed locates, the prior positions the camera disproved, the sites held
+unreachable for a while) and turns the current belief into :class:`~vrpc.execute.types.Site`
+values:
+
+* **instances**: the believed objects of the proposition's class inside its bind regions;
+* **N(x)** (:meth:`SiteModel.search_point`): the closest free, unseen place satisfying ``bind``,
+  a room mostly looked into yielding to one not yet seen (the paper's gate goal);
+* **search sites** (:meth:`SiteModel.search_sites`): one per region the target may be in, at
+  its nearest unseen reachable place, preferring the middle of unseen space to a speck;
+* **greedy (2)** (:meth:`SiteModel.near_other_targets`): unseen places next to the other
+  targets' believed positions, for a target that may be anywhere.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from vrpc.execute.search import PathCosts, SearchMap
+from vrpc.execute.types import ExecConfig, Site
+from vrpc.navigate import Navigator
+from vrpc.world.geometry import XY
+from vrpc.world.knowledge import Knowledge, ObjectBelief
+from vrpc.world.labeling import Labeling
+
+
+class SiteModel:
+    """Sites for the task's propositions, and what the executive has learnt about places.
+
+    Args:
+        labeling: The labelling function (targets, regions, reach).
+        navigator: The navigator (its grid and path lengths).
+        config: Executive parameters.
+
+    Attributes:
+        search: The search map (regions and coverage on the navigator's grid).
+        costs: Path lengths from the robot and between sites.
+        ruled_out: Belief id → time the gate ruled it out (a later sighting revives it).
+        gated_regions: Regions of failed locates: searched last.
+        disproved: Prior beliefs the camera found wrong (kept over search rounds).
+        blocked_now: Set by the last queries when places exist but none can be reached now.
+    """
+
+    def __init__(self, labeling: Labeling, navigator: Navigator, config: ExecConfig) -> None:
+        self.labeling = labeling
+        self.nav = navigator
+        self.config = config
+        self.search = SearchMap(navigator, labeling.map)
+        self.costs = PathCosts(navigator)
+        self.ruled_out: dict[str, float] = {}
+        self.gated_regions: set[str] = set()
+        self.disproved: set[str] = set()
+        self.blocked_now = False
+        self._unreachable_until: dict[tuple[str, int, int], float] = {}
+        self._target_classes = frozenset(t.cls for t in labeling.targets.values())
+
+    # ------------------------------------------------------------------ bookkeeping
+    @staticmethod
+    def key(site: Site) -> tuple[str, int, int]:
+        """A site's identity for holds: its proposition and half-metre cell."""
+        return (site.prop, round(site.point[0] * 2), round(site.point[1] * 2))
+
+    def hold(self, site: Site, until_s: float) -> None:
+        """Skip ``site`` until time ``until_s`` [s] (the navigator found no path to it)."""
+        self._unreachable_until[self.key(site)] = until_s
+
+    def blocked(self, site: Site, t: float) -> bool:
+        """Whether ``site`` is held unreachable at time ``t`` [s]."""
+        return self._unreachable_until.get(self.key(site), -math.inf) > t
+
+    def rule_out(self, site: Site, t: float, disproved: bool) -> None:
+        """The gate: the site's belief is not where it was believed (at time ``t`` [s]).
+
+        Args:
+            site: An instance site.
+            t: Time [s].
+            disproved: The belief was the prior map's word (so the map is stale).
+        """
+        assert site.belief_id is not None
+        self.ruled_out[site.belief_id] = t
+        if disproved:
+            self.disproved.add(site.belief_id)
+        self.gated_regions |= self.labeling.map.regions_at(*site.point)
+
+    def new_round(self) -> None:
+        """A new search round: ruled-out beliefs and gated regions are given another chance."""
+        self.ruled_out.clear()
+        self.gated_regions.clear()
+
+    # ------------------------------------------------------------------ instances
+    def valid_beliefs(self, knowledge: Knowledge) -> list[ObjectBelief]:
+        """The beliefs not ruled out (or seen again since they were)."""
+        out = []
+        for b in knowledge.beliefs():
+            ruled = self.ruled_out.get(b.id)
+            if ruled is not None and not (b.last_seen_s is not None and b.last_seen_s > ruled):
+                continue
+            out.append(b)
+        return out
+
+    def instance_sites(self, prop: str, knowledge: Knowledge, t: float) -> list[Site] | None:
+        """The believed instances of a target not held unreachable at ``t`` [s].
+
+        ``None`` (and :attr:`blocked_now` set) when instances are believed but none can be
+        reached.
+        """
+        beliefs = self.labeling.instances(prop, self.valid_beliefs(knowledge))
+        out = [Site(prop, b.position, "instance", b.id, b.confirmed, b.position) for b in beliefs]
+        kept = [s for s in out if not self.blocked(s, t)]
+        if out and not kept:
+            self.blocked_now = True
+            return None
+        return kept
+
+    @staticmethod
+    def map_word(site: Site, knowledge: Knowledge) -> bool:
+        """Whether an instance site stands only on the prior map's word (never confirmed)."""
+        b = knowledge.get(site.belief_id) if site.belief_id is not None else None
+        return not site.confirmed and site.belief_id is not None and (
+            b is None or b.source == "prior")
+
+    # ------------------------------------------------------------------ places to search
+    def search_point(self, knowledge: Knowledge, regions: Sequence[str],
+                     here: XY) -> XY | None:
+        """N(x): the nearest free, unseen place of the regions (the whole map for ``()``).
+
+        With several allowed regions, each one's nearest unseen place is scored by its path
+        distance plus the fraction of the region already seen times the region's size [m], so a
+        room mostly looked into (room B after its gate) yields to one not yet seen (room C).
+        """
+        field = self.costs.from_robot(here)
+        reachable = np.isfinite(field)
+        seen = self.search.seen_mask(knowledge)
+        best: tuple[float, XY] | None = None
+        for group in ([r] for r in regions) if regions else [[]]:
+            area = self.search.regions_mask(group)
+            unseen = area & reachable & ~seen
+            if not unseen.any():
+                if (area & ~seen).any():
+                    self.blocked_now = True  # unseen places exist, but none is reachable now
+                continue
+            point, score = self.search.cheapest(np.where(unseen, field, np.inf))
+            if group:
+                frac = 1.0 if group[0] in self.gated_regions else self.search.seen_fraction(
+                    knowledge, group[0])
+                score += frac * self.search.region_size(group[0])
+            if best is None or score < best[0]:
+                best = (score, point)
+        return best[1] if best is not None else None
+
+    def unseen_near(self, knowledge: Knowledge, centre: XY, here: XY,
+                    radius_m: float) -> XY | None:
+        """The reachable unseen place within ``radius_m`` [m] of ``centre`` nearest the robot."""
+        field = self.costs.from_robot(here)
+        cand = self.search.disc(centre, radius_m) & np.isfinite(field) & \
+            ~self.search.seen_mask(knowledge)
+        if not cand.any():
+            return None
+        return self.search.cheapest(np.where(cand, field, np.inf))[0]
+
+    def near_other_targets(self, prop: str, knowledge: Knowledge, here: XY,
+                           found: Sequence[Site]) -> list[Site]:
+        """Greedy (2) for the product search: look next to the other targets' believed places.
+
+        For a target that may be anywhere, so that searching and the next subtask share the
+        way; none within 1 m of ``found`` or of each other.
+        """
+        cls = self.labeling.targets[prop].cls
+        out: list[Site] = []
+        for b in self.valid_beliefs(knowledge):
+            if b.cls == cls or b.cls not in self._target_classes:
+                continue
+            near = self.unseen_near(knowledge, b.position, here, radius_m=3.0)
+            if near is not None and all(math.dist(near, f.point) > 1.0 for f in [*found, *out]):
+                out.append(Site(prop, near, "search"))
+        return out
+
+    def region_point(self, region: str, here: XY) -> XY | None:
+        """The reachable free place of ``region`` nearest the robot (a region proposition)."""
+        field = self.costs.from_robot(here)
+        mask = self.search.region_mask(region) & np.isfinite(field)
+        if not mask.any():
+            return None
+        return self.search.cheapest(np.where(mask, field, np.inf))[0]
+
+    def search_groups(self, prop: str) -> list[tuple[str, ...]]:
+        """The places a target may be: one group per region.
+
+        For a target without a bind constraint, every region of the map and what no region
+        covers (the empty group).
+        """
+        regions = self.labeling.targets[prop].regions
+        if regions:
+            return [(r,) for r in regions]
+        groups: list[tuple[str, ...]] = [(r,) for r in self.labeling.map.regions]
+        groups.append(())  # the rest of the map
+        return groups
+
+    def search_sites(self, prop: str, knowledge: Knowledge, here: XY) -> list[Site]:
+        """One search site per region the target may be in (see the module doc).
+
+        Each site's extra cost is the region's seen fraction (1 once its locate failed) times
+        the region's size, so a region mostly looked into yields to one not yet seen.
+        """
+        cfg = self.config
+        field = self.costs.from_robot(here)
+        reachable = np.isfinite(field)
+        seen = self.search.seen_mask(knowledge)
+        density = self.search.unseen_density(seen, cfg.speck_radius_m)
+        out: list[Site] = []
+        for group in self.search_groups(prop):
+            region = group[0] if group else None
+            area = self.search.region_mask(group[0]) if group else self.search.rest_mask()
+            n = int(area.sum())
+            if n == 0:
+                continue
+            unseen = area & reachable & ~seen
+            if not unseen.any():
+                if (area & ~seen).any():
+                    self.blocked_now = True  # unseen places exist, but none is reachable now
+                continue
+            gated = region is not None and region in self.gated_regions
+            frac = 1.0 if gated else float((area & seen).sum()) / n
+            # the nearest unseen place, preferring the middle of unseen space to a speck left
+            # between seen ones (a narrow camera leaves many)
+            sub = np.where(unseen, field + cfg.speck_cost_m * (1.0 - density), np.inf)
+            out.append(Site(prop, self.search.cheapest(sub)[0], "search",
+                            extra_m=frac * self.search.region_size(region),
+                            region=region if region is not None else ""))
+        return out
+
+    # ------------------------------------------------------------------ the paper's rule
+    def sites(self, prop: str, knowledge: Knowledge, here: XY, t: float) -> list[Site]:
+        """Candidate sites for a proposition: believed instances, else places to search."""
+        lab = self.labeling
+        if prop in lab.region_props:
+            pt = self.region_point(prop, here)
+            return [Site(prop, pt, "region")] if pt is not None else []
+        kept = self.instance_sites(prop, knowledge, t)
+        if kept is None or kept:
+            return kept or []
+        regions = lab.targets[prop].regions
+        pt = self.search_point(knowledge, regions, here)
+        if pt is None:
+            return []
+        found = [Site(prop, pt, "search")]
+        if not regions:
+            found += self.near_other_targets(prop, knowledge, here, found)
+        return found
+
+
+__all__ = ["SiteModel"]

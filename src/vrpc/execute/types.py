@@ -1,0 +1,146 @@
+"""The executive's values: its configuration, the subtasks it reads, sites, decisions, records."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal, Protocol
+
+from vrpc.events import Event
+from vrpc.world.geometry import XY
+
+ExecutiveName = Literal["vrpc", "paper", "static", "replan"]
+"""The executives (``--executive``)."""
+
+Mode = Literal["target", "search", "explore", "look", "waypoint", "idle", "done"]
+"""What the robot is doing."""
+
+
+class SubtaskLike(Protocol):
+    """What the executive reads of a pre-plan subtask (:class:`vrpc.plan.Subtask`)."""
+
+    @property
+    def prop(self) -> str:
+        """Display text of the goal proposition."""
+        ...
+
+    @property
+    def locate(self) -> XY | None:
+        """Where the plan expects the target [m]."""
+        ...
+
+    @property
+    def bind(self) -> Sequence[str]:
+        """Allowed regions."""
+        ...
+
+    @property
+    def part(self) -> str:
+        """``prefix`` or ``suffix``."""
+        ...
+
+    @property
+    def nba_edge(self) -> tuple[int, int] | None:
+        """The automaton transition ``(source, target)`` the subtask enables, if the plan knows."""
+        ...
+
+
+@dataclass(frozen=True)
+class SubtaskRecord:
+    """A completed subtask: display proposition, object, time [s] and robot position [m]."""
+
+    prop: str
+    object_id: str | None
+    done_at_s: float
+    position: XY
+
+
+@dataclass(frozen=True)
+class Decision:
+    """The executive's output for one tick.
+
+    Attributes:
+        goal: Point for the navigator [m], or ``None`` (stand, or look around).
+        mode: What the robot is doing.
+        prop: The target proposition pursued (display text), if any.
+        events: Events raised this tick.
+        finished: The run is over (``success`` says how).
+        success: The task was accepted.
+        reason: Why the run ended (or what the robot is doing).
+        nba_state: The automaton state of the run.
+    """
+
+    goal: XY | None
+    mode: Mode
+    prop: str | None
+    events: tuple[Event, ...]
+    finished: bool
+    success: bool
+    reason: str
+    nba_state: int
+
+
+@dataclass(frozen=True)
+class ExecConfig:
+    """Executive parameters.
+
+    Attributes:
+        look_s: Time spent looking around at a goal whose target is not confirmed [s].
+        look_rate: Yaw rate while looking around [rad/s].
+        decide_every_s: Re-decide at least this often even when nothing changed [s].
+        search_penalty_m: Extra cost of a site that is only a place to search (vrpc) [m].
+        region_seen_fraction: A bind region counts as searched once this fraction is seen.
+        search_rounds: Full searches of a target's regions before giving up (moving targets may
+            be missed by one round).
+        doubt_penalty_m: Once the camera has found the prior map wrong about an object, extra
+            cost of the map's other unconfirmed positions (vrpc): they are places to look, no
+            surer than a search [m].
+        speck_radius_m: Neighbourhood over which a search place's unseen share is taken [m].
+        speck_cost_m: Extra cost of a search place with no unseen neighbourhood (vrpc) [m].
+        switch_margin_m: A search of one region yields to another search only when that plan
+            is cheaper by more than this (vrpc) [m].
+    """
+
+    look_s: float = 3.0
+    look_rate: float = 1.2
+    decide_every_s: float = 2.0
+    search_penalty_m: float = 4.0
+    region_seen_fraction: float = 0.85
+    search_rounds: int = 3
+    doubt_penalty_m: float = 4.0
+    speck_radius_m: float = 1.0
+    speck_cost_m: float = 2.0
+    switch_margin_m: float = 1.5
+
+
+@dataclass(frozen=True)
+class Site:
+    """A candidate goal for a target proposition.
+
+    Attributes:
+        prop: Plain proposition it may satisfy.
+        point: Where to go [m].
+        kind: ``instance`` (a believed object), ``search`` (an unseen place of a bind region),
+            ``region`` (a region proposition's place).
+        belief_id: The belief for ``instance`` sites.
+        confirmed: The belief is camera-confirmed.
+        anchor: The object's believed position (instances) [m].
+        extra_m: Extra cost of going there for a search: the seen fraction of the site's region
+            times the region's size, so that a room mostly looked into yields to one not yet
+            seen [m].
+        region: For a search site, the region searched (``""``: the part of the map no region
+            covers; ``None``: not said).
+    """
+
+    prop: str
+    point: XY
+    kind: Literal["instance", "search", "region"]
+    belief_id: str | None = None
+    confirmed: bool = False
+    anchor: XY | None = None
+    extra_m: float = 0.0
+    region: str | None = None
+
+
+__all__ = ["Decision", "ExecConfig", "ExecutiveName", "Mode", "Site", "SubtaskLike",
+           "SubtaskRecord"]

@@ -1,0 +1,227 @@
+r"""The ``vrpc`` executive: the paper's gate and greedy, re-selecting among accepting continuations.
+
+At each decision (knowledge changed, the goal was reached, or every ``decide_every_s``) it
+computes the cheapest way to the next accepting visit by Dijkstra over (NBA state × candidate
+sites) with the current knowledge, the edges costing path lengths (plus a search penalty at
+places that are only to be searched), and goes to that way's first site. So a disjunctive task
+takes the order the world offers, a target passed on the way is taken (greedy (1)), and, for a
+target that may be anywhere, searching shares its way with the next subtask (greedy (2)). The
+graph has a few dozen nodes: well under a millisecond.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import math
+from typing import Any, Literal
+
+from vrpc.events import Event, EventKind
+from vrpc.execute.base import Executive
+from vrpc.execute.types import ExecutiveName, Site
+from vrpc.robot import Pose2D
+from vrpc.world.geometry import XY
+from vrpc.world.knowledge import Knowledge
+
+
+class VrpcExecutive(Executive):
+    """Gate and greedy, plus re-selection among accepting continuations (see module doc)."""
+
+    name: ExecutiveName = "vrpc"
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._planned: dict[str, XY] = {}
+        by_text = {t.text: p for p, t in self.labeling.targets.items()}
+        for sub in self.subtasks:
+            plain = by_text.get(sub.prop, sub.prop)
+            if sub.locate is not None and plain not in self._planned:
+                self._planned[plain] = (float(sub.locate[0]), float(sub.locate[1]))
+        self._greedy_told: set[tuple[str, str]] = set()
+        self._last_decide_t = -math.inf
+        self._last_version = -1
+        self._no_site_reason: Literal["no_sites", "unreachable"] = "no_sites"
+        self._last_wait_event = -math.inf
+
+    def _tick(self, t: float, pose: Pose2D, knowledge: Knowledge) -> list[Event]:
+        here = pose.xy
+        events: list[Event] = []
+        site = self._refresh(knowledge)
+        if site is not None and site.kind == "instance" and site.belief_id is not None \
+                and knowledge.get(site.belief_id) is None:
+            # the gate: the camera saw the believed place empty before we got there
+            events.append(Event(t, "gate", {
+                "prop": self.display(site.prop), "object_id": site.belief_id,
+                "locate": [round(v, 2) for v in site.point], "reason": "seen empty",
+                "distance_m": round(math.dist(here, site.point), 2)}))
+            self.sites_model.rule_out(site, t, disproved=not site.confirmed)
+            site = self.goal_site = None
+        if site is not None and site.kind == "instance" and not site.confirmed and self._arrived(
+            here, site
+        ):
+            events += self._look_or_gate(t, site, knowledge)
+            if self.mode == "look":
+                return events
+            site = None
+        stale = (knowledge.version != self._last_version
+                 or t - self._last_decide_t >= self.config.decide_every_s)
+        if site is None or stale or (site.kind != "instance" and self._arrived(here, site)):
+            new = self._select(here, knowledge)
+            self._last_decide_t, self._last_version = t, knowledge.version
+            events += self._explain(t, here, site, new)
+            self.goal_site = new
+        if self.goal_site is None:
+            self.mode = "idle"
+            events += self._maybe_give_up(t, knowledge)
+        else:
+            self.mode = "search" if self.goal_site.kind == "search" else "target"
+        return events
+
+    def _explain(self, t: float, here: XY, old: Site | None, new: Site | None) -> list[Event]:
+        if new is None or old == new:
+            return []
+        if new.kind == "instance" and new.confirmed and new.belief_id is not None:
+            planned = self._planned.get(new.prop)
+            instead: str | None = None
+            if old is not None and old.prop == new.prop and old.kind == "instance" \
+                    and old.belief_id != new.belief_id:
+                instead = old.belief_id
+            elif planned is not None and new.anchor is not None and math.dist(
+                    planned, new.anchor) > 0.5 and math.dist(here, new.anchor) < math.dist(
+                    here, planned):
+                instead = f"locate {planned[0]:.1f},{planned[1]:.1f}"
+            key = (new.prop, new.belief_id)
+            if instead is not None and key not in self._greedy_told:
+                self._greedy_told.add(key)
+                return [Event(t, "greedy", {"prop": self.display(new.prop),
+                                                "object_id": new.belief_id,
+                                                "instead_of": instead})]
+            return []
+        if new.kind == "search" and (old is None or old.kind != "search"):
+            regions = self.labeling.targets[new.prop].regions if new.prop in self.labeling.targets \
+                else ()
+            kind: EventKind = "explore" if not regions else "search"
+            return [Event(t, kind, {"prop": self.display(new.prop), "regions": list(regions),
+                                    "goal": [round(v, 2) for v in new.point]})]
+        return []
+
+    def sites(self, prop: str, knowledge: Knowledge, here: XY) -> list[Site]:
+        """Candidate sites for the product search.
+
+        Believed instances; when there is none (or, once the camera has found the prior map
+        wrong about some object, when the instances are only the map's unconfirmed word), also
+        one search site per region the target may be in: the region's nearest unseen reachable
+        place, with the region's seen fraction times its size as extra cost. A search site that
+        several targets share is paid for once in :meth:`_select`, so the robot searches where
+        it has to search anyway (the human's areas) for the targets that may be anywhere.
+        """
+        model = self.sites_model
+        if prop in self.labeling.region_props:
+            return super().sites(prop, knowledge, here)
+        kept = model.instance_sites(prop, knowledge, self._now)
+        if kept is None:
+            return []
+        doubted = bool(model.disproved) and all(model.map_word(s, knowledge) for s in kept)
+        if kept and not doubted:
+            return kept
+        found = kept + model.search_sites(prop, knowledge, here)
+        if not self.labeling.targets[prop].regions:
+            found += model.near_other_targets(prop, knowledge, here, found)
+        return found
+
+    def _select(self, here: XY, knowledge: Knowledge) -> Site | None:
+        """Shortest path over (NBA state × sites) to the next accepting visit; its first site."""
+        q0 = self.state
+        props = list(self.labeling.props)
+        all_sites: list[Site] = []
+        model = self.sites_model
+        model.blocked_now = False
+        for p in props:
+            all_sites.extend(self.sites(p, knowledge, here))
+        self._no_site_reason = "unreachable" if model.blocked_now else "no_sites"
+        if not all_sites:
+            return None
+        self._no_site_reason = "unreachable"
+        # what a site is credited with: its own proposition and the regions it lies in (another
+        # target that happens to be near is not counted: the robot's stand-off point may be out
+        # of its reach; passing targets are still taken by the monitor when they are in reach)
+        letters = []
+        for s in all_sites:
+            spot = s.anchor if s.anchor is not None else s.point
+            letter = set(self.labeling.map.regions_at(*spot)) & set(self.labeling.region_props)
+            letter.add(s.prop)
+            letters.append(frozenset(letter))
+        start_cost = [model.costs.robot_to(here, s.point) for s in all_sites]
+        penalty = [self.config.search_penalty_m + s.extra_m if s.kind == "search" else 0.0
+                   for s in all_sites]
+        if model.disproved:
+            for k, s in enumerate(all_sites):
+                if s.kind == "instance" and not s.confirmed:
+                    penalty[k] += self.config.doubt_penalty_m
+
+        def cheapest(firsts: set[int] | None) -> tuple[float, int | None]:
+            counter = itertools.count()
+            # node: (state, site index or -1 for the robot)
+            heap: list[tuple[float, int, int, int, int]] = [(0.0, next(counter), q0, -1, -1)]
+            best: dict[tuple[int, int], float] = {(q0, -1): 0.0}
+            while heap:
+                cost, _, q, si, first = heapq.heappop(heap)
+                if cost > best.get((q, si), math.inf) + 1e-9:
+                    continue
+                if si >= 0 and (q in self.buchi.accepting):
+                    return cost, first
+                for g, d in self.buchi.edges.get(q, ()):
+                    if d == q or d in self._dead:
+                        continue
+                    for sj, s in enumerate(all_sites):
+                        if sj == si or not g.holds(letters[sj]) or (
+                                si < 0 and firsts is not None and sj not in firsts):
+                            continue
+                        leg = start_cost[sj] if si < 0 else model.costs.between(
+                            all_sites[si].point, s.point)
+                        if not math.isfinite(leg):
+                            continue
+                        # one look serves every target searched for at the same place
+                        shared = si >= 0 and all_sites[si].kind == "search" \
+                            and s.kind == "search" and all_sites[si].point == s.point
+                        c = cost + leg + (0.0 if shared else penalty[sj])
+                        key = (d, sj)
+                        if c < best.get(key, math.inf) - 1e-9:
+                            best[key] = c
+                            heapq.heappush(heap, (c, next(counter), d, sj,
+                                                  sj if si < 0 else first))
+            return math.inf, None
+
+        cost, first = cheapest(None)
+        if first is None:
+            return None
+        cur = self.goal_site
+        new = all_sites[first]
+        if cur is not None and cur.kind == "search" and cur.region is not None and not (
+                new.kind == "search" and new.prop == cur.prop and new.region == cur.region):
+            # hysteresis: keep searching the region being searched unless another plan is
+            # clearly cheaper (a narrow camera makes the nearest unseen place jump about)
+            same = {k for k, s in enumerate(all_sites) if s.kind == "search"
+                    and s.prop == cur.prop and s.region == cur.region}
+            if same and new.kind == "search":
+                c2, f2 = cheapest(same)
+                if f2 is not None and c2 <= cost + self.config.switch_margin_m:
+                    return all_sites[f2]
+        return new
+
+    def _maybe_give_up(self, t: float, knowledge: Knowledge) -> list[Event]:
+        """No site at all: every place has been searched; start a new round or give up.
+
+        When sites exist but none can be reached now (people in the way), the robot waits.
+        """
+        if self._no_site_reason == "unreachable":
+            if t - self._last_wait_event >= 10.0:
+                self._last_wait_event = t
+                return [Event(t, "unreachable", {"reason": "every candidate is blocked; "
+                                                               "waiting"})]
+            return []
+        return self._new_search_round(t, knowledge, f"state{self.state}",
+                                      "no target found for the next step of the task")
+
+
+__all__ = ["VrpcExecutive"]

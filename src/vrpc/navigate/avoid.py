@@ -1,0 +1,293 @@
+"""Keeping clear of people and objects: keep-out discs for the navigator, and evasion.
+
+* :meth:`Avoidance.people` turns the people the robot believes in into
+  :class:`~vrpc.navigate.navigator.DynamicObstacle` discs: where each person is now (extrapolated
+  from the last sighting) and, for a walking person, where the walk leads over the next seconds
+  (people do not step aside for the robot), the disc growing with the horizon.
+* :meth:`Avoidance.objects` gives the objects believed to stand on the floor as discs of their
+  size.
+* :meth:`Avoidance.evasion` side-steps (and backs away from) a walking person on a collision
+  course, which the path planner alone reacts to too late.
+
+It reads only the robot's belief (:class:`~vrpc.world.knowledge.ObjectBelief`) and its pose
+estimate.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vrpc.navigate.navigator import DynamicObstacle
+from vrpc.robot import Pose2D, Twist, VelocityLimits
+from vrpc.world.classes import PERSON_CLASSES
+from vrpc.world.geometry import XY
+from vrpc.world.knowledge import ObjectBelief
+from vrpc.world.worldmap import WorldMap
+
+
+@dataclass(frozen=True)
+class AvoidConfig:
+    """How far to keep from people and objects, and how to evade walkers.
+
+    Attributes:
+        person_keepout_m: Robot centre to person centre distance kept from a person who is a
+            target of the task [m] (the robot must come within reach of them).
+        bystander_keepout_m: The same for people who are not targets [m].
+        lying_keepout_m: The same for a lying person (centre of the body) [m].
+        obstacle_memory_s: How long a person seen stays an obstacle [s].
+        predict_s: Horizons at which a moving person's future position is kept clear [s].
+        prediction_growth_mps: Growth of a predicted disc's radius per second of horizon (the
+            walk's uncertainty) [m/s].
+        min_disc_m: Smallest radius of a person's disc [m].
+        object_radius_m: Radius of an object of unknown size [m].
+        object_radius_range_m: Least and largest radius of an object's disc [m].
+        object_memory_s: How long an object's disc is kept [s] (objects stay where they are).
+        evade_horizon_s: A walking person predicted to come closer than the keep-out within
+            this time makes the robot side-step [s]; the horizon grows (up to
+            ``evade_max_horizon_s``) to the time the gait's side-step needs to reach
+            ``evade_clearance_m`` off the person's line.
+        evade_max_horizon_s: Longest look-ahead of the side-step [s].
+        evade_clearance_m: Distance off a walking person's line the side-step aims for [m].
+        evade_line_error: Uncertainty of a walking person's predicted miss distance per metre
+            of walk still ahead before the closest approach (unitless).
+        evade_max_line_error_m: Cap of that uncertainty [m].
+        evade_start_margin_m: An encounter starts when the miss distance is under the
+            keep-out plus this [m].
+        evade_hysteresis_m: An encounter ends this much farther out than it starts [m].
+        evade_hysteresis_s: ... and this much later in the horizon [s].
+        evade_min_walker_mps: People slower than this are not evaded (they are obstacles) [m/s].
+        evade_lead_s: Extra time added to the side-step's need when sizing the horizon [s].
+        evade_side_switch_m: The committed side is given up only when the person's line has
+            moved this far past the robot to that side [m].
+        evade_side_commit_m: Off the line by more than this, the robot keeps the side it is on;
+            closer, it takes the side with more free room [m].
+        evade_probe_m: How far ahead in a direction free room is checked before moving [m].
+        evade_min_room_m: Free room needed in that direction to move there [m].
+        evade_back_probe_m: The back-off is refused when stairs lie this far back [m].
+        stairs_margin_m: Margin of the stairs test [m].
+        room_reach_m: How far free room is measured to choose a side [m].
+        room_step_m: Step of the free-room measurement [m].
+    """
+
+    person_keepout_m: float = 0.62
+    bystander_keepout_m: float = 1.0
+    lying_keepout_m: float = 1.4
+    obstacle_memory_s: float = 3.0
+    predict_s: tuple[float, ...] = (0.0, 0.5, 1.0, 1.5, 2.0)
+    prediction_growth_mps: float = 0.15
+    min_disc_m: float = 0.05
+    object_radius_m: float = 0.25
+    object_radius_range_m: tuple[float, float] = (0.1, 1.0)
+    object_memory_s: float = 1e6
+    evade_horizon_s: float = 2.5
+    evade_max_horizon_s: float = 6.0
+    evade_clearance_m: float = 0.8
+    evade_line_error: float = 0.15
+    evade_max_line_error_m: float = 0.6
+    evade_start_margin_m: float = 0.25
+    evade_hysteresis_m: float = 0.15
+    evade_hysteresis_s: float = 1.0
+    evade_min_walker_mps: float = 0.2
+    evade_lead_s: float = 1.0
+    evade_side_switch_m: float = 0.45
+    evade_side_commit_m: float = 0.2
+    evade_probe_m: float = 0.4
+    evade_min_room_m: float = 0.3
+    evade_back_probe_m: float = 0.5
+    stairs_margin_m: float = 0.15
+    room_reach_m: float = 2.0
+    room_step_m: float = 0.1
+
+
+class Avoidance:
+    """Keep-outs and evasion for one robot on one map.
+
+    Args:
+        world_map: The map the robot knows (walls for free room, stairs).
+        radius_m: The robot's footprint radius [m].
+        margin_m: The navigator's extra inflation [m] (a disc's radius excludes it).
+        target_classes: Classes the task targets (their people get the shorter keep-out).
+        config: Parameters.
+    """
+
+    def __init__(self, world_map: WorldMap, radius_m: float, margin_m: float,
+                 target_classes: Iterable[str] = (), config: AvoidConfig | None = None) -> None:
+        self.map = world_map
+        self.radius = float(radius_m)
+        self.margin = float(margin_m)
+        self.target_classes = frozenset(target_classes)
+        self.config = config or AvoidConfig()
+        self._side: dict[str, NDArray[np.float64]] = {}
+        """Belief id of a person being evaded → the side (map-frame unit vector) chosen."""
+
+    # ------------------------------------------------------------------ keep-outs
+    def people(self, beliefs: Sequence[ObjectBelief], t: float) -> list[DynamicObstacle]:
+        """Discs around the people seen, now and along a walker's predicted way."""
+        cfg = self.config
+        out = []
+        for b in beliefs:
+            if b.cls not in PERSON_CLASSES or b.source != "seen" or b.last_seen_s is None:
+                continue
+            age = t - b.last_seen_s
+            if age > cfg.obstacle_memory_s and b.moving:
+                continue
+            lying = b.posture == "lying"
+            keep = cfg.lying_keepout_m if lying else (
+                cfg.person_keepout_m if b.cls in self.target_classes else cfg.bystander_keepout_m)
+            r = max(cfg.min_disc_m, keep - self.radius - self.margin)
+            kind = "lying_person" if lying else "person"
+            vx, vy = b.velocity if b.moving else (0.0, 0.0)
+            for tau in cfg.predict_s if b.moving else (0.0,):
+                dt = max(0.0, t - b.last_seen_s) + tau
+                p = (b.position[0] + vx * dt, b.position[1] + vy * dt)
+                grow = cfg.prediction_growth_mps * tau
+                out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, kind))
+        return out
+
+    def objects(self, beliefs: Sequence[ObjectBelief], t: float) -> list[DynamicObstacle]:
+        """Objects believed to stand on the floor (not people): discs of their size."""
+        cfg = self.config
+        lo, hi = cfg.object_radius_range_m
+        out = []
+        for b in beliefs:
+            if b.cls in PERSON_CLASSES:
+                continue
+            r = 0.5 * max(b.size[0], b.size[1]) if b.size else cfg.object_radius_m
+            out.append(DynamicObstacle(b.position, min(max(r, lo), hi),
+                                       t + cfg.object_memory_s, "object"))
+        return out
+
+    @staticmethod
+    def lying_people(beliefs: Sequence[ObjectBelief]) -> list[XY]:
+        """Positions of the lying, static people believed in [m] (the gait policy's quiet)."""
+        return [b.position for b in beliefs
+                if b.posture == "lying" and not b.moving and b.cls in PERSON_CLASSES]
+
+    # ------------------------------------------------------------------ evasion
+    def room(self, here: NDArray[np.float64], direction: NDArray[np.float64],
+             reach_m: float | None = None) -> float:
+        """Free distance from ``here`` along ``direction`` on the static map, to ``reach_m`` [m]."""
+        cfg = self.config
+        reach = cfg.room_reach_m if reach_m is None else reach_m
+        free = self.map.checker(self.radius).point_free
+        d = 0.0
+        while d < reach:
+            q = here + direction * (d + cfg.room_step_m)
+            if not free(float(q[0]), float(q[1])):
+                break
+            d += cfg.room_step_m
+        return d
+
+    def evasion(self, t: float, pose: Pose2D, beliefs: Sequence[ObjectBelief], speed: float,
+                limits: VelocityLimits) -> Twist | None:
+        """A side-step away from a walking person on a collision course, or ``None``.
+
+        For each walking person (constant-velocity prediction from the last sighting, kept
+        ``obstacle_memory_s`` while out of view), the time ``t*`` and distance of closest
+        approach to the robot standing still are computed; the distance is taken smaller by
+        ``evade_line_error`` per metre the person still walks before it (the walk's direction
+        is uncertain). A distance under the keep-out within the horizon (long enough for the
+        gait's side-step to reach ``evade_clearance_m``) starts an *encounter* with that
+        person: the robot picks a side of the person's line once (the side it is already on,
+        else the one with more free room on the map) and keeps it until the encounter ends
+        (hysteresis: it ends a little farther out than it starts), unless the person's line
+        moves well past the robot to that side. While the person still comes closer and the
+        robot is not yet clear of the line, the robot also backs away along the person's walk,
+        which buys time for the slow side-step of the walk gait (never on stairs: backing up
+        or down a flight tips a legged robot over). Never into a wall; the command is a
+        body-frame twist within ``limits``, without rotation [m/s, rad/s].
+
+        Args:
+            t: Time [s].
+            pose: The robot's pose estimate.
+            beliefs: What the robot believes in now.
+            speed: Largest speed allowed now [m/s].
+            limits: The gait's velocity limits.
+        """
+        cfg = self.config
+        here = np.array(pose.xy)
+        lateral = min(limits.vy_max, speed)
+        start = cfg.person_keepout_m + cfg.evade_start_margin_m
+        threats: list[tuple[float, str, NDArray[np.float64], float, NDArray[np.float64]]] = []
+        for b in beliefs:
+            if b.cls not in PERSON_CLASSES or not b.moving or b.last_seen_s is None:
+                continue
+            age = t - b.last_seen_s
+            if age > cfg.obstacle_memory_s:
+                continue
+            v = np.array(b.velocity)
+            sp = float(np.linalg.norm(v))
+            if sp < cfg.evade_min_walker_mps:
+                continue
+            rel = here - (np.array(b.position) + v * age)
+            tc = max(0.0, float(rel @ v) / (sp * sp))
+            closest = rel - v * tc
+            d = float(np.linalg.norm(closest))
+            near = max(0.0, d - min(cfg.evade_line_error * sp * tc, cfg.evade_max_line_error_m))
+            active = b.id in self._side
+            need = max(0.0, cfg.evade_clearance_m - near) / max(lateral, 0.05) + cfg.evade_lead_s
+            horizon = min(max(cfg.evade_horizon_s, need), cfg.evade_max_horizon_s)
+            if near < start + (cfg.evade_hysteresis_m if active else 0.0) and \
+                    tc <= horizon + (cfg.evade_hysteresis_s if active else 0.0):
+                threats.append((tc, b.id, v, near, closest))
+        live = {th[1] for th in threats}
+        for gone in [key for key in self._side if key not in live]:
+            del self._side[gone]
+        if not threats:
+            return None
+        tc, bid, v, near, closest = min(threats, key=lambda th: th[0])
+        sp = float(np.linalg.norm(v))
+        along = v / sp
+        n = np.array([-v[1], v[0]]) / sp
+        side = self._side.get(bid)
+        off = float(closest @ n)
+        if side is not None:
+            side = n if float(side @ n) >= 0 else -n  # the same side of the (re-estimated) line
+            if abs(off) > cfg.evade_side_switch_m and float(side @ n) * off < 0:
+                side = None  # not jitter of the line estimate: the person really is elsewhere
+        if side is None:
+            if abs(off) > cfg.evade_side_commit_m:
+                side = n if off > 0 else -n
+            else:
+                side = n if self.room(here, n) >= self.room(here, -n) else -n
+        self._side[bid] = side
+        want_side = self.room(here, side, cfg.evade_probe_m) >= cfg.evade_min_room_m
+        back_to = here + along * cfg.evade_back_probe_m
+        m = cfg.stairs_margin_m
+        want_back = (tc > 0.0 and near < cfg.evade_clearance_m
+                     and self.room(here, along, cfg.evade_probe_m) >= cfg.evade_min_room_m
+                     and self.map.stairs_at(float(here[0]), float(here[1]), m) is None
+                     and self.map.stairs_at(float(back_to[0]), float(back_to[1]), m) is None)
+        c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+
+        def body(w: NDArray[np.float64]) -> tuple[float, float]:
+            return float(c * w[0] + s * w[1]), float(-s * w[0] + c * w[1])
+
+        vx = vy = 0.0
+        if want_side:
+            sx, sy = body(side * lateral)
+            k = limits.fit_scale(sx, sy)
+            vx, vy = sx * k, sy * k
+        if want_back:
+            bx, by = body(along * min(-limits.vx_min, speed))
+            # the most of the back-off that still fits next to the side-step
+            lo, hi = 0.0, 1.0
+            for _ in range(12):
+                mid = 0.5 * (lo + hi)
+                if limits.fit_scale(vx + mid * bx, vy + mid * by) >= 1.0 - 1e-9:
+                    lo = mid
+                else:
+                    hi = mid
+            vx, vy = vx + lo * bx, vy + lo * by
+        norm = math.hypot(vx, vy)
+        if norm > speed > 0:
+            vx, vy = vx * speed / norm, vy * speed / norm
+        return Twist(vx, vy, 0.0)
+
+
+__all__ = ["AvoidConfig", "Avoidance"]

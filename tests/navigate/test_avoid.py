@@ -1,0 +1,88 @@
+"""Keep-outs and evasion on a small corridor built in the test (no simulator)."""
+
+import pytest
+
+from vrpc.control.gait import TROT, WALK
+from vrpc.navigate import Avoidance, AvoidConfig
+from vrpc.robot import Pose2D
+from vrpc.world import ObjectBelief, scenario_from_dict
+
+
+def _corridor_map():
+    doc = {
+        "name": "corridor",
+        "map": {"size": [11.0, 4.0],
+                "walls": [[[0, 0], [11, 0], [11, 4], [0, 4], [0, 0]]],
+                "regions": {"Hall": [[0, 0], [11, 0], [11, 4], [0, 4]]}},
+        "objects": [{"id": "can_1", "class": "can", "shape": {"cylinder": [0.2, 0.6]},
+                     "position": [9.0, 2.0]}],
+        "robot": {"model": "kinematic", "start": [1.0, 2.0, 0.0], "radius_m": 0.3},
+        "task": {"formula": "F can", "reach_m": 1.0},
+    }
+    return scenario_from_dict(doc).map
+
+
+def _walker(x: float, y: float, vx: float, t: float) -> ObjectBelief:
+    return ObjectBelief("seen:visitor:1", "visitor", (x, y), "seen", True, True, (vx, 0.0), t)
+
+
+def test_evasion_keeps_its_side_and_backs_away_from_a_walker_head_on():
+    avoid = Avoidance(_corridor_map(), 0.3, 0.12, target_classes=["can"])
+    pose = Pose2D(2.0, 1.3, 0.0)  # 1.3 m from the south wall, 2.7 m from the north one
+    # its line passes 5 cm north of the robot: the roomier north side is taken
+    tw = avoid.evasion(10.0, pose, [_walker(5.0, 1.35, -0.7, 10.0)], 0.4, WALK.limits)
+    assert tw is not None and tw.wz == 0.0
+    assert tw.vy == pytest.approx(0.15, abs=1e-6)  # the walk gait's whole side-step
+    assert -0.2 - 1e-9 <= tw.vx < -0.1  # and backing away along the walk
+    # the line estimate jitters 0.25 m to the far side of the robot: the side stays
+    now = [_walker(5.0, 1.55, -0.7, 10.1)]
+    tw = avoid.evasion(10.1, pose, now, 0.4, WALK.limits)
+    assert tw is not None and tw.vy > 0.1
+    # a fresh encounter with the same estimate would go south (the side the robot is on)
+    fresh = Avoidance(_corridor_map(), 0.3, 0.12, target_classes=["can"])
+    tw = fresh.evasion(10.1, pose, now, 0.4, WALK.limits)
+    assert tw is not None and tw.vy < -0.1
+    # committed to the south, the line moving 0.5 m to the south of the robot turns it round
+    now = [_walker(5.0, 0.8, -0.7, 10.15)]
+    tw = fresh.evasion(10.15, pose, now, 0.4, WALK.limits)
+    assert tw is not None and tw.vy > 0.1
+    # trot: the side-step is twice as fast
+    tw = fresh.evasion(10.15, pose, now, 0.8, TROT.limits)
+    assert tw is not None and tw.vy == pytest.approx(0.3, abs=1e-6)
+    # someone walking by 1.6 m off, or already past, is no threat
+    assert fresh.evasion(10.2, pose, [_walker(5.0, 2.9, -0.7, 10.2)], 0.4, WALK.limits) is None
+    assert fresh.evasion(10.3, pose, [_walker(1.0, 1.3, -0.7, 10.3)], 0.4, WALK.limits) is None
+    # out of view for 2.5 s (the robot looked away): predicted on, still evaded
+    gone = [_walker(6.0, 1.35, -0.7, 10.4)]
+    tw = fresh.evasion(12.9, pose, gone, 0.4, WALK.limits)
+    assert tw is not None and abs(tw.vy) > 0.1
+    assert fresh.evasion(13.5, pose, gone, 0.4, WALK.limits) is None  # forgotten after 3 s
+
+
+def test_keepouts_target_person_closer_than_bystander_and_walker_predicted():
+    cfg = AvoidConfig()
+    avoid = Avoidance(_corridor_map(), 0.3, 0.12, target_classes=["nurse"], config=cfg)
+    nurse = ObjectBelief("n", "nurse", (5.0, 2.0), "seen", True, last_seen_s=1.0)
+    visitor = ObjectBelief("v", "visitor", (8.0, 2.0), "seen", True, last_seen_s=1.0)
+    prior = ObjectBelief("p", "visitor", (3.0, 2.0), "prior", False)
+    discs = avoid.people([nurse, visitor, prior], 1.0)
+    assert [d.position for d in discs] == [(5.0, 2.0), (8.0, 2.0)]  # the map's word is no one
+    assert discs[0].radius == pytest.approx(cfg.person_keepout_m - 0.3 - 0.12)
+    assert discs[1].radius == pytest.approx(cfg.bystander_keepout_m - 0.3 - 0.12)
+    walker = _walker(5.0, 2.0, -1.0, 1.0)
+    way = avoid.people([walker], 2.0)  # one second after the sighting
+    assert len(way) == len(cfg.predict_s)
+    assert way[0].position == pytest.approx((4.0, 2.0))  # where the walk has led by now
+    assert way[-1].position == pytest.approx((4.0 - cfg.predict_s[-1], 2.0))
+    assert way[-1].radius > way[0].radius  # uncertainty grows with the horizon
+    assert avoid.people([walker], 1.0 + cfg.obstacle_memory_s + 0.1) == []  # forgotten
+
+
+def test_objects_are_discs_of_their_size_within_bounds():
+    avoid = Avoidance(_corridor_map(), 0.3, 0.12)
+    small = ObjectBelief("c", "can", (9.0, 2.0), "seen", True, size=(0.1, 0.1, 0.5))
+    big = ObjectBelief("s", "sofa", (4.0, 2.0), "seen", True, size=(3.0, 1.0, 0.8))
+    unknown = ObjectBelief("u", "bin", (6.0, 2.0), "prior", False)
+    r = [d.radius for d in avoid.objects([small, big, unknown], 0.0)]
+    lo, hi = AvoidConfig().object_radius_range_m
+    assert r == [lo, hi, AvoidConfig().object_radius_m]
