@@ -27,9 +27,9 @@ from vrpc.control.gait import get_gait, phase_distance
 from vrpc.control.legs import RobotParams
 from vrpc.control.mpc import ConvexMpc
 from vrpc.control.planner import PlannerRequest
+from vrpc.mission.walk import WalkConfig, run_walk
 from vrpc.robot import Twist
-from vrpc.sim.a1 import A1Sim
-from vrpc.sim.a1.walk import WalkConfig, run_walk
+from vrpc.sim.a1 import A1Body
 
 
 def walk_rows(scale: float) -> list[dict[str, object]]:
@@ -80,7 +80,7 @@ def walk_rows(scale: float) -> list[dict[str, object]]:
 
 
 def record_requests(gait: str, v: float, seconds: float) -> list[PlannerRequest]:
-    sim = A1Sim(gait=gait)  # type: ignore[arg-type]
+    sim = A1Body(gait=gait)  # type: ignore[arg-type]
     reqs: list[PlannerRequest] = []
     planner = sim.controller.planner
     orig = planner.plan
@@ -124,7 +124,7 @@ def timing_rows(repeats: int) -> list[dict[str, object]]:
             print_row(rows[-1])
     rtf, cpu_rtf = [], []
     for _ in range(repeats):
-        sim = A1Sim()
+        sim = A1Body()
         sim.act(Twist(0.5, 0.0, 0.0), "trot")
         t0, c0 = time.perf_counter(), time.process_time()
         sim.step(10.0)
@@ -145,7 +145,7 @@ def timing_rows(repeats: int) -> list[dict[str, object]]:
 
 @functools.cache
 def _a1_params() -> RobotParams:
-    return A1Sim().params
+    return A1Body().params
 
 
 def print_row(row: dict[str, object]) -> None:

@@ -11,8 +11,9 @@ import pytest
 from vrpc.control.locomotion import LocomotionConfig
 from vrpc.errors import ControlError
 from vrpc.navigate import Navigator
+from vrpc.perceive.elevation import ElevationMap
 from vrpc.robot import Robot, Twist
-from vrpc.sim.a1 import A1Robot, FootholdHeightMap
+from vrpc.sim.a1 import A1Robot
 from vrpc.sim.kinematic import KinematicBase
 from vrpc.world import load_scenario, scenario_from_dict
 
@@ -111,7 +112,7 @@ def test_push_on_the_trunk_while_trotting_is_recovered(hospital):
 def test_depth_grid_measures_stairs_the_map_does_not_know():
     scn = load_scenario("hospital_large")
     stairs = scn.map.terrain[0]
-    blind = FootholdHeightMap(dataclasses.replace(scn.map, terrain=()))
+    blind = ElevationMap(dataclasses.replace(scn.map, terrain=()))
     base = KinematicBase(scn, 0)
     try:
         for x in (17.9, 18.4):
@@ -132,7 +133,7 @@ def test_depth_grid_measures_stairs_the_map_does_not_know():
     # higher treads than a step above the robot's ground are not taken from this far
     assert blind(19.0 + 3.5 * stairs.run, 12.0) == 0.0
     # where the map has terrain, the map answers
-    known = FootholdHeightMap(scn.map)
+    known = ElevationMap(scn.map)
     assert known(19.0 + 3.5 * stairs.run, 12.0) == pytest.approx(heights[3])
     assert known.prior_silent(5.0, 5.0) and not known.prior_silent(20.0, 12.0)
 

@@ -8,20 +8,10 @@ import numpy as np
 import pytest
 
 from vrpc.perceive.camera import intrinsics_from_fov, look_at_pose
-from vrpc.perceive.cluster import (
-    ClusterConfig,
-    ClusterDrop,
-    available_backends,
-    clip_box,
-    cluster_detection,
-    dbscan,
-    fit_circle,
-    fit_rect,
-    footprint_estimate,
-    min_area_rect,
-    voxel_downsample,
-)
+from vrpc.perceive.cluster import ClusterConfig, ClusterDrop, clip_box, cluster_detection
+from vrpc.perceive.dbscan import available_backends, dbscan, voxel_downsample
 from vrpc.perceive.detect import SimDetector
+from vrpc.perceive.shapes import fit_circle, fit_rect, footprint_estimate, min_area_rect
 from vrpc.perceive.synthetic import Box, Cylinder, SyntheticScene, render_frame
 
 

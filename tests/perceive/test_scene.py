@@ -10,13 +10,9 @@ import pytest
 from vrpc.perceive.camera import intrinsics_from_fov, look_at_pose
 from vrpc.perceive.cluster import clip_box, cluster_detection
 from vrpc.perceive.detect import SimDetector
-from vrpc.perceive.scene import (
-    PersonObservation,
-    cylinder_fraction,
-    fit_person,
-    scene_facts,
-    stairs_from_depth,
-)
+from vrpc.perceive.person import cylinder_fraction, fit_person
+from vrpc.perceive.scene import PersonObservation, scene_facts
+from vrpc.perceive.stairs import stairs_from_depth
 from vrpc.perceive.synthetic import Box, SyntheticScene, person_shapes, render_frame, stairs_shapes
 
 

@@ -5,7 +5,7 @@ import pytest
 from vrpc.control.legs import A1_PARAMS
 from vrpc.errors import SimulationError
 from vrpc.robot import Twist
-from vrpc.sim.a1 import JOINT_NAMES, A1Sim, a1_model, a1_spec, attach_a1, robot_params
+from vrpc.sim.a1 import JOINT_NAMES, A1Body, a1_model, a1_spec, attach_a1, robot_params
 from vrpc.sim.a1.model import FOOT_SITES, UNITREE_LEGS
 
 
@@ -61,7 +61,7 @@ def test_user_mjcf_with_the_same_names(tmp_path):
     text = a1_model().read_text().replace('mass="4.713"', 'mass="6.0"')
     path = tmp_path / "heavy_a1.xml"
     path.write_text(text)
-    sim = A1Sim(mjcf=path)
+    sim = A1Body(mjcf=path)
     assert sim.params.mass_kg == pytest.approx(A1_PARAMS.mass_kg + 6.0 - 4.713)
     sim.step(1.0)
     assert sim.state().base_pos[2] > 0.22
@@ -81,7 +81,7 @@ def test_drive_an_a1_attached_into_another_world():
     attach_a1(world, pos=(0.5, -0.5, 0.4), prefix="a1/")
     m = world.compile()
     d = mujoco.MjData(m)
-    sim = A1Sim.in_world(m, d, prefix="a1/", start=(0.5, -0.5, 0.3))
+    sim = A1Body.in_world(m, d, prefix="a1/", start=(0.5, -0.5, 0.3))
     assert sim.sense().pose.yaw == pytest.approx(0.3, abs=1e-6)
     sim.act(Twist(0.3, 0.0, 0.0), "trot")
     sim.step(2.5)

@@ -9,9 +9,9 @@ import pytest
 
 from vrpc.control.gait import TROT, WALK, phase_distance
 from vrpc.control.locomotion import CommandClampedWarning
+from vrpc.mission.walk import WalkConfig, follow_path, run_walk
 from vrpc.robot import Robot, SensorFrame, Twist
-from vrpc.sim.a1 import A1Sim, StairsGround
-from vrpc.sim.a1.walk import WalkConfig, follow_path, run_walk
+from vrpc.sim.a1 import A1Body, StairsGround
 
 
 def _no_fall(res):
@@ -71,7 +71,7 @@ def test_turns_in_place():
 
 
 def test_follows_a_curved_path():
-    sim = A1Sim()
+    sim = A1Body()
     r = 1.2
     ang = np.linspace(-math.pi / 2, 0.4 * math.pi, 40)
     path = [(r * math.cos(t), r + r * math.sin(t)) for t in ang]
@@ -84,7 +84,7 @@ def test_follows_a_curved_path():
 @pytest.mark.parametrize("start_x", [0.4, 3.3])
 def test_walk_gait_climbs_and_descends_the_stairs(start_x):
     g = StairsGround()
-    sim = A1Sim(terrain=g, gait="walk", start=(start_x, 0.0, 0.0))
+    sim = A1Body(terrain=g, gait="walk", start=(start_x, 0.0, 0.0))
     z0 = g.height(start_x, 0.0)
     for _ in range(int(12.0 / 0.05)):
         fr = sim.sense()
@@ -103,7 +103,7 @@ def test_walk_gait_climbs_and_descends_the_stairs(start_x):
 
 
 def test_sim_is_a_robot_and_clamps_commands():
-    sim = A1Sim(gait="walk")
+    sim = A1Body(gait="walk")
     assert isinstance(sim, Robot)
     with warnings.catch_warnings(record=True) as rec:
         warnings.simplefilter("always")
@@ -121,7 +121,7 @@ def test_sim_is_a_robot_and_clamps_commands():
 
 
 def test_lie_down_and_stand_up():
-    sim = A1Sim(start_lying=True)
+    sim = A1Body(start_lying=True)
     sim.step(1.8)
     assert sim.controller.mode == "locomotion" and sim.state().base_pos[2] > 0.24
     sim.lie_down()
@@ -133,7 +133,7 @@ def test_lie_down_and_stand_up():
 
 
 def test_fall_is_detected_reported_and_the_robot_stands_up():
-    sim = A1Sim()
+    sim = A1Body()
     sim.step(0.5)
     sim.push((0.0, 450.0, 0.0), 0.1)  # a hard shove sideways
     sim.step(1.0)
@@ -172,7 +172,7 @@ def test_failed_solves_fall_back_and_are_counted_in_the_loop():
     from vrpc.control.mpc import MpcConfig
 
     bad = LocomotionConfig(mpc=MpcConfig(fz_min_n=200.0, fz_max_n=100.0))
-    sim = A1Sim(config=bad)
+    sim = A1Body(config=bad)
     sim.step(0.3)
     c = sim.controller
     assert c.qp_failures == len(c.mpc_times_ms) > 5
@@ -211,7 +211,7 @@ def test_another_contact_force_planner_can_drive_the_robot():
 
     planner = Recording()
     assert isinstance(planner, ContactForcePlanner)
-    sim = A1Sim(planner=planner)
+    sim = A1Body(planner=planner)
     sim.act(Twist(0.3, 0.0, 0.0), "trot")
     sim.step(2.0)
     req = planner.requests[-1]

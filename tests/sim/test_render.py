@@ -297,6 +297,22 @@ def test_cli_view_bad_input_exits_2(tmp_path: Path, capsys) -> None:
     assert "cannot write" in capsys.readouterr().err
 
 
+def _clean_gl_env() -> dict[str, str]:
+    """This process's environment without the GL choices its own renderers made."""
+    import os
+
+    return {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
+
+
+def test_importing_vrpc_sim_chooses_no_backend() -> None:
+    code = ("import os\nimport vrpc.sim\n"
+            "print(os.environ.get('MUJOCO_GL'), os.environ.get('PYOPENGL_PLATFORM'))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60,
+                         env=_clean_gl_env())
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["None", "None"]
+
+
 def test_osmesa_renders_or_says_why() -> None:
     code = ("import os; os.environ['MUJOCO_GL']='osmesa'\n"
             "from vrpc.errors import RenderError\n"
@@ -306,7 +322,8 @@ def test_osmesa_renders_or_says_why() -> None:
             "try:\n    r = Renderer(w, 64, 48)\nexcept RenderError as e:\n    print('NO', e)\n"
             "else:\n    im = r.render(camera_pose(2, 8, 0, 0), 64, 48, fovy_deg=60,"
             " channels=('depth',))\n    print('OK', float(im.depth[24, 32]))\n    r.close()\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60,
+                         env=_clean_gl_env())
     assert out.returncode == 0, out.stderr
     if out.stdout.startswith("OK"):
         assert float(out.stdout.split()[1]) == pytest.approx(24 - 0.075 - 2.22, abs=0.01)
@@ -319,7 +336,8 @@ def test_no_headless_backend_is_a_render_error() -> None:
             "from vrpc.errors import RenderError\n"
             "from vrpc.sim import gl\n"
             "try:\n    gl.create_context(8, 8)\nexcept RenderError as e:\n    print('OK', e)\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60,
+                         env=_clean_gl_env())
     assert out.stdout.startswith("OK") and "EGL or OSMesa" in out.stdout
 
 

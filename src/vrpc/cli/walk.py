@@ -7,7 +7,8 @@ import sys
 
 
 def _cmd_walk(args: argparse.Namespace) -> int:
-    from vrpc.sim.a1.walk import WalkConfig, run_walk, write_walk_outputs
+    from vrpc.mission.walk import WalkConfig, run_walk
+    from vrpc.mission.walk_report import write_walk_outputs
 
     cfg = WalkConfig(
         gait=args.gait,

@@ -126,7 +126,7 @@ class LegGeometry:
 
 def _default_inertia() -> Mat3:
     # Composite inertia about the whole robot's CoM of vrpc's A1 MJCF in its standing pose
-    # (computed with MuJoCo from the URDF link inertias; see vrpc.sim.a1.robot_params).
+    # (computed with MuJoCo from the URDF link inertias; see vrpc.sim.a1.model.robot_params).
     return ((0.153, 0.0, -0.011), (0.0, 0.389, 0.0), (-0.011, 0.0, 0.409))
 
 

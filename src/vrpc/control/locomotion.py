@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -44,6 +44,7 @@ from vrpc.control.swing import (
     raibert_foothold,
     safe_foothold,
 )
+from vrpc.events import Event
 
 FArray = NDArray[np.float64]
 Mode = Literal["passive", "stand_up", "locomotion", "lie_down", "lying", "fallen"]
@@ -51,22 +52,6 @@ Mode = Literal["passive", "stand_up", "locomotion", "lie_down", "lying", "fallen
 
 class CommandClampedWarning(UserWarning):
     """A velocity command beyond the gait's limits was clamped."""
-
-
-@dataclass(frozen=True)
-class ControlEvent:
-    """Something the controller reports.
-
-    Attributes:
-        t: Time [s].
-        kind: ``"fall"``, ``"gait_switch"``, ``"command_clamped"``, ``"qp_failure"``,
-            ``"stand_up"``, ``"lie_down"``, ``"righting_needed"``.
-        detail: Kind-specific values.
-    """
-
-    t: float
-    kind: str
-    detail: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -164,7 +149,7 @@ class LocomotionController:
         self.planner: ContactForcePlanner = planner or ConvexMpc(params, self.config.mpc)
         self.terrain: HeightMap = terrain or flat_ground
         self.scheduler = GaitScheduler(get_gait(gait))
-        self.events: list[ControlEvent] = []
+        self.events: list[Event] = []
         self.mpc_times_ms: list[float] = []
         self.needs_righting = False
         self._recovering = False
@@ -241,7 +226,7 @@ class LocomotionController:
                 )
                 t = self._last_t or 0.0
                 self.events.append(
-                    ControlEvent(t, "command_clamped", {"asked": [vx, vy, wz], "used": list(c)})
+                    Event(t, "command_clamped", {"asked": [vx, vy, wz], "used": list(c)})
                 )
             self._last_clamp = (vx, vy, wz)
         else:
@@ -341,7 +326,7 @@ class LocomotionController:
         if self._mode == "locomotion" and self._fallen(st):
             rpy = st.rpy()
             self.events.append(
-                ControlEvent(
+                Event(
                     st.t,
                     "fall",
                     {
@@ -377,11 +362,11 @@ class LocomotionController:
                 tau = tau + self._stand_feedforward(st)
             if t_in >= dur + 0.2:
                 if mode == "stand_up":
-                    self.events.append(ControlEvent(st.t, "stand_up", {}))
+                    self.events.append(Event(st.t, "stand_up", {}))
                     self._recovering = False
                     self._enter("locomotion")
                 else:
-                    self.events.append(ControlEvent(st.t, "lie_down", {}))
+                    self.events.append(Event(st.t, "lie_down", {}))
                     self._enter("lying")
         else:  # lying
             tau = self._joint_pd(st, np.tile(np.asarray(self.params.q_lie), 4))
@@ -391,7 +376,7 @@ class LocomotionController:
                     self._enter("stand_up")
                 elif not self.needs_righting:
                     self.needs_righting = True
-                    self.events.append(ControlEvent(st.t, "righting_needed", {}))
+                    self.events.append(Event(st.t, "righting_needed", {}))
         tau = np.clip(tau, -self._tau_max, self._tau_max)
         pos, _, _ = self._feet(st)
         return ControlOutput(tau, self._mode, all_down, pos)
@@ -474,7 +459,7 @@ class LocomotionController:
         if switch is not None:
             self._next_plan_t = -math.inf  # replan at once with the new contact plan
             self.events.append(
-                ControlEvent(
+                Event(
                     st.t,
                     "gait_switch",
                     {"from": switch.old, "to": switch.new, "mismatch": round(switch.mismatch, 3)},
@@ -566,7 +551,7 @@ class LocomotionController:
         plan = self.planner.plan(req)
         if self.planner.failures > before:
             self.events.append(
-                ControlEvent(st.t, "qp_failure", {"failures": self.planner.failures})
+                Event(st.t, "qp_failure", {"failures": self.planner.failures})
             )
         self.mpc_times_ms.append(float(plan.total_ms))
         self._plan = plan
@@ -574,7 +559,6 @@ class LocomotionController:
 
 __all__ = [
     "CommandClampedWarning",
-    "ControlEvent",
     "ControlOutput",
     "LocomotionConfig",
     "LocomotionController",

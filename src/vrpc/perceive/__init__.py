@@ -1,11 +1,14 @@
 """vrpc.perceive: what the camera shows, turned into object knowledge.
 
 The pipeline (:class:`Perception`) runs, per :class:`vrpc.robot.SensorFrame`: a 2D
-:class:`Detector` → per detection, the depth points in its box or mask, DBSCAN, the object's
-cluster, centroid and convex-hull size (:mod:`~vrpc.perceive.cluster`) → people placed by the
-human cylinder (:mod:`~vrpc.perceive.scene`) → map-frame tracks with moving-vs-jitter
-classification, confirmation and forgetting (:mod:`~vrpc.perceive.track`), which update
-:class:`vrpc.world.knowledge.Knowledge` → :class:`SceneFacts` for the gait policy.
+:class:`Detector` → per detection, the depth points in its box or mask, DBSCAN
+(:mod:`~vrpc.perceive.dbscan`), the object's cluster, centroid and size
+(:mod:`~vrpc.perceive.cluster`, :mod:`~vrpc.perceive.shapes`) → people placed by the human
+cylinder (:mod:`~vrpc.perceive.person`), stairs found in depth (:mod:`~vrpc.perceive.stairs`)
+→ map-frame tracks with moving-vs-jitter classification, confirmation and forgetting
+(:mod:`~vrpc.perceive.track`), which update :class:`vrpc.world.knowledge.Knowledge` →
+:class:`SceneFacts` for the gait policy. Beside it: obstacle points from depth
+(:mod:`~vrpc.perceive.obstacles`) and the elevation map (:mod:`~vrpc.perceive.elevation`).
 
 It reads only sensor frames, never simulator truth.
 """
@@ -19,15 +22,8 @@ from vrpc.perceive.camera import (
     map_to_camera,
     project_points,
 )
-from vrpc.perceive.cluster import (
-    Cluster,
-    ClusterConfig,
-    Footprint,
-    available_backends,
-    cluster_detection,
-    dbscan,
-    footprint_estimate,
-)
+from vrpc.perceive.cluster import Cluster, ClusterConfig, cluster_detection
+from vrpc.perceive.dbscan import available_backends, dbscan
 from vrpc.perceive.detect import (
     Detection,
     Detector,
@@ -37,25 +33,24 @@ from vrpc.perceive.detect import (
     SimNoise,
     nms,
 )
+from vrpc.perceive.obstacles import DepthObstacles, ObstacleConfig
+from vrpc.perceive.person import PersonFit, fit_person
 from vrpc.perceive.pipeline import Perception, PerceptionConfig, PerceptionResult
-from vrpc.perceive.scene import (
-    PersonFit,
-    PersonObservation,
-    SceneFacts,
-    StairsConfig,
-    fit_person,
-    stairs_from_depth,
-)
+from vrpc.perceive.scene import PersonObservation, SceneFacts
+from vrpc.perceive.shapes import Footprint, footprint_estimate
+from vrpc.perceive.stairs import StairsConfig, stairs_from_depth
 from vrpc.perceive.track import Observation, Tracker, TrackerConfig, TrackState, View
 
 __all__ = [
     "Cluster",
     "ClusterConfig",
+    "DepthObstacles",
     "Detection",
     "Detector",
     "Footprint",
     "HogPersonDetector",
     "Observation",
+    "ObstacleConfig",
     "OnnxYoloDetector",
     "Perception",
     "PerceptionConfig",

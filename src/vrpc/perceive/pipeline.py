@@ -28,24 +28,12 @@ from numpy.typing import NDArray
 
 from vrpc.errors import DetectorError
 from vrpc.perceive.camera import camera_to_map, depth_to_points
-from vrpc.perceive.cluster import (
-    ClusterConfig,
-    ClusterDrop,
-    clip_box,
-    cluster_detection,
-    footprint_estimate,
-)
+from vrpc.perceive.cluster import ClusterConfig, ClusterDrop, clip_box, cluster_detection
 from vrpc.perceive.detect import Detection, Detector
-from vrpc.perceive.scene import (
-    DEFAULT_PERSON_CLASSES,
-    DEFAULT_STAIRS_CLASSES,
-    PersonObservation,
-    SceneFacts,
-    StairsConfig,
-    fit_person,
-    scene_facts,
-    stairs_from_depth,
-)
+from vrpc.perceive.person import fit_person
+from vrpc.perceive.scene import PersonObservation, SceneFacts, scene_facts
+from vrpc.perceive.shapes import footprint_estimate
+from vrpc.perceive.stairs import StairsConfig, stairs_from_depth
 from vrpc.perceive.track import (
     KnowledgeStore,
     Observation,
@@ -55,6 +43,7 @@ from vrpc.perceive.track import (
     View,
 )
 from vrpc.robot import CameraIntrinsics, SensorFrame
+from vrpc.world.classes import PERSON_CLASSES, STAIRS_CLASSES
 
 FloatArray = NDArray[np.float64]
 
@@ -95,8 +84,8 @@ class PerceptionConfig:
     cluster: ClusterConfig = field(default_factory=ClusterConfig)
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
     stairs: StairsConfig = field(default_factory=StairsConfig)
-    person_classes: frozenset[str] = DEFAULT_PERSON_CLASSES
-    stairs_classes: frozenset[str] = DEFAULT_STAIRS_CLASSES
+    person_classes: frozenset[str] = PERSON_CLASSES
+    stairs_classes: frozenset[str] = STAIRS_CLASSES
     min_score: float = 0.3
     max_range_m: float = 8.0
     person_radius_m: float = 0.2

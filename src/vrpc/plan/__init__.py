@@ -1,7 +1,7 @@
-"""vrpc.plan: offline pre-planning (TL-RRT*, exact baseline, decomposition) and online planning.
+"""vrpc.plan: offline pre-planning: TL-RRT*, the exact product baseline, lasso plans, decomposition.
 
-The offline names are re-exported here; ``navigate`` and ``reactive`` are imported from their
-modules.
+What runs online lives elsewhere: the executives in :mod:`vrpc.execute`, navigation in
+:mod:`vrpc.navigate`.
 """
 
 from vrpc.plan.decompose import decompose

@@ -1,7 +1,7 @@
 """The simulator: MuJoCo worlds compiled from scenarios, a rendered RGB-D camera, kinematic robots.
 
-Importing :mod:`vrpc.sim` chooses the headless OpenGL backend (EGL, else OSMesa) before mujoco's GL
-code is first imported; see :mod:`vrpc.sim.gl`.
+Importing :mod:`vrpc.sim` has no side effect: the headless OpenGL backend (EGL, else OSMesa) is
+chosen when the first :class:`Renderer` is made; see :mod:`vrpc.sim.gl`.
 
 Public names:
     * :func:`compile_world` → :class:`CompiledWorld` (the MuJoCo model of one episode),
@@ -13,11 +13,7 @@ Public names:
       :func:`top_view`, :func:`third_person_pose`, :func:`look_at`, :func:`project`.
 """
 
-from vrpc.sim import gl as _gl
-
-_gl.configure_environment()
-
-from vrpc.sim.camera import (  # noqa: E402
+from vrpc.sim.camera import (
     CameraMount,
     TopView,
     camera_pose,
@@ -26,8 +22,8 @@ from vrpc.sim.camera import (  # noqa: E402
     third_person_pose,
     top_view,
 )
-from vrpc.sim.compile import CompiledWorld, PersonFigure, compile_world  # noqa: E402
-from vrpc.sim.kinematic import (  # noqa: E402
+from vrpc.sim.compile import CompiledWorld, PersonFigure, compile_world
+from vrpc.sim.kinematic import (
     TROT_LIMITS,
     WALK_LIMITS,
     Contact,
@@ -36,10 +32,10 @@ from vrpc.sim.kinematic import (  # noqa: E402
     KinematicBase,
     KinematicConfig,
 )
-from vrpc.sim.png import write_png  # noqa: E402
-from vrpc.sim.render import ALL_CHANNELS, Images, Renderer  # noqa: E402
-from vrpc.sim.views import render_view, snapshot  # noqa: E402
-from vrpc.sim.world import SimWorld  # noqa: E402
+from vrpc.sim.png import write_png
+from vrpc.sim.render import ALL_CHANNELS, Images, Renderer
+from vrpc.sim.views import render_view, snapshot
+from vrpc.sim.world import SimWorld
 
 __all__ = [
     "ALL_CHANNELS",

@@ -2,8 +2,9 @@
 
 MuJoCo's Python bindings and PyOpenGL fix their platform when they are first imported, from the
 ``MUJOCO_GL`` and ``PYOPENGL_PLATFORM`` environment variables. :func:`configure_environment` runs
-when :mod:`vrpc.sim` is imported (before anything there imports mujoco's GL code): it leaves a
-user's explicit choice alone, otherwise it probes EGL with ``ctypes`` (a device display that
+when the first renderer is made (vrpc makes its contexts with mujoco's EGL or OSMesa class
+directly, so mujoco's own import-time choice does not matter): it leaves a user's explicit choice
+alone, otherwise it probes EGL with ``ctypes`` (a device display that
 initialises) and falls back to OSMesa when its library is present. :func:`create_context` then makes
 an offscreen context with the chosen backend, or raises :class:`~vrpc.errors.RenderError` saying
 what was tried.

@@ -1,9 +1,11 @@
-"""The simulated Unitree A1: its MJCF, grounds, and the legged ``Robot`` alone or in a world.
+"""The simulated Unitree A1: its MJCF, grounds, and the legged body alone or in a world.
 
-:class:`A1Sim` walks on its own grounds; :class:`A1Robot` walks in a scenario's world.
+:class:`A1Body` is the A1 in MuJoCo with its locomotion controller, on its own grounds
+(:class:`FlatGround`, :class:`StairsGround`) or inside another model; :class:`A1Robot` is the A1
+in a scenario's world, a :class:`vrpc.robot.Robot`.
 """
 
-from vrpc.sim.a1.heightmap import FootholdHeightMap, HeightGridConfig
+from vrpc.sim.a1.body import A1Body, WalkLog
 from vrpc.sim.a1.model import (
     A1_XML,
     JOINT_NAMES,
@@ -12,19 +14,16 @@ from vrpc.sim.a1.model import (
     attach_a1,
     robot_params,
 )
-from vrpc.sim.a1.robot import A1Sim, WalkLog
-from vrpc.sim.a1.scenario_robot import A1Robot, A1RobotConfig
+from vrpc.sim.a1.robot import A1Robot, A1RobotConfig
 from vrpc.sim.a1.terrain import FlatGround, StairsGround, build_world
 
 __all__ = [
     "A1_XML",
     "JOINT_NAMES",
+    "A1Body",
     "A1Robot",
     "A1RobotConfig",
-    "A1Sim",
     "FlatGround",
-    "FootholdHeightMap",
-    "HeightGridConfig",
     "StairsGround",
     "WalkLog",
     "a1_model",

@@ -1,10 +1,24 @@
-"""``A1Sim``: the simulated Unitree A1 as a :class:`vrpc.robot.Robot`.
+"""``A1Robot``: the legged Unitree A1 in a scenario's world, as a :class:`vrpc.robot.Robot`.
 
-Twist and gait in (:meth:`A1Sim.act`), torques out at the physics rate: every physics step reads
-the body's state, runs the :class:`~vrpc.control.locomotion.LocomotionController` and writes the
-12 motor torques. :meth:`A1Sim.sense` returns a :class:`~vrpc.robot.SensorFrame` with the base
-pose, velocity, gait and fall flag, and the trunk camera's pose; it renders no images (camera
-rendering in scenario worlds belongs to :mod:`vrpc.sim`'s renderer).
+The scenario's episode is compiled into MuJoCo (:func:`~vrpc.sim.compile.compile_world`) with the
+A1 attached (prefix ``a1/``) in place of the kinematic base; :class:`~vrpc.sim.a1.body.A1Body`
+drives it with the locomotion controller (convex MPC, gait scheduler, swing legs). The robot walks
+on the world's floor and stairs and touches its walls, furniture and people physically.
+
+* :meth:`A1Robot.act` passes the twist (clamped to the gait's limits, and to the next gait's while
+  a switch is pending) and the gait name to the controller, whose scheduler switches gait on the
+  move at a safe phase.
+* :meth:`A1Robot.step` advances physics (2 ms steps) in chunks of ``people_dt_s``; before each
+  chunk the moving people are put where their scripts say (mocap bodies).
+* :meth:`A1Robot.sense` returns the body's pose, velocity, gait and fall flag and, at the camera's
+  rate (``scenario.robot.camera.hz`` on the simulation clock), depth and segmentation (and RGB when
+  asked) rendered from the A1's head camera, which moves with the trunk (bobbing, pitching on the
+  stairs). With ``camera_drop`` a due frame is dropped with that probability (seeded stream).
+* Footholds and the trunk's height follow :class:`~vrpc.perceive.elevation.ElevationMap`: the
+  prior map's terrain, and the depth camera's elevation grid where the map is silent.
+
+Truth for the referee (never for the mind): :attr:`A1Robot.pose`, :meth:`A1Robot.truth_positions`,
+:attr:`A1Robot.collisions`, :attr:`A1Robot.min_person_distance_m`, :attr:`A1Robot.falls`.
 """
 
 from __future__ import annotations
@@ -12,387 +26,379 @@ from __future__ import annotations
 import contextlib
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import mujoco
 import numpy as np
-from numpy.typing import NDArray
 
-from vrpc.control.locomotion import ControlEvent, LocomotionConfig, LocomotionController
-from vrpc.control.planner import ContactForcePlanner, RobotState
-from vrpc.control.rotation import matrix_to_euler_zyx
-from vrpc.control.swing import HeightMap, flat_ground
-from vrpc.errors import SimulationError
-from vrpc.robot import CameraIntrinsics, GaitName, Pose2D, SensorFrame, Twist
-from vrpc.sim.a1.model import CAMERA, FOOT_SITES, JOINT_NAMES, TRUNK, UNITREE_LEGS, robot_params
-from vrpc.sim.a1.terrain import FlatGround, Ground, StairsGround, build_world
+from vrpc.control.gait import get_gait
+from vrpc.control.locomotion import LocomotionConfig, LocomotionController
+from vrpc.errors import ControlError
+from vrpc.perceive.elevation import ElevationConfig, ElevationMap
+from vrpc.robot import CameraIntrinsics, Channel, GaitName, Pose2D, SensorFrame, Twist
+from vrpc.sim.a1.body import A1Body
+from vrpc.sim.a1.model import TRUNK, attach_a1
+from vrpc.sim.compile import CompiledWorld, compile_world
+from vrpc.sim.kinematic import Contact
+from vrpc.sim.render import Renderer
+from vrpc.sim.world import SimWorld
+from vrpc.world.geometry import XY
+from vrpc.world.objects import PersonShape
+from vrpc.world.scenario import Episode, Scenario
 
-FArray = NDArray[np.float64]
-TerrainName = Literal["flat", "stairs"]
+PREFIX = "a1/"
+"""Name prefix of the A1's bodies, joints and geoms in the scenario world."""
+
+STAND_TRUNK_Z_M = 0.30
+"""Trunk height above the floor at the start [m] (the controller settles it to its stand height)."""
 
 
-@dataclass
-class WalkLog:
-    """Per-physics-step records kept while :attr:`A1Sim.recording` is on.
+@dataclass(frozen=True)
+class A1RobotConfig:
+    """Settings of :class:`A1Robot`.
 
     Attributes:
-        t: Time [s].
-        contact: Measured foot contacts, ``LF, LH, RH, RF``.
-        planned: Scheduled contacts.
-        velocity: Body-frame ``(vx, vy, wz)`` [m/s, m/s, rad/s].
-        command: Commanded ``(vx, vy, wz)`` after clamping.
-        position: Trunk ``(x, y, z)`` [m].
-        rpy: Trunk roll, pitch, yaw [rad].
-        gait: Gait name in use.
+        channels: Camera channels rendered at each camera tick.
+        locomotion: Controller settings.
+        backend: QP backend of the convex MPC.
+        people_dt_s: Period at which moving people are placed and contacts checked [s].
+        depth_footholds: Fold depth frames into the foothold height map.
+        height_grid: The depth elevation grid's settings.
+        settle_s: Time the robot stands still at the start, before the first frame [s].
+        mjcf: A user's robot MJCF with vrpc's A1 names instead of vrpc's A1.
+        steps_speed_mps: Largest forward speed where the ground under the feet or 0.5 m ahead is
+            uneven (stairs) [m/s], sideways half of it: walking down 0.23 m treads at 0.3 m/s
+            tips the A1 over, at 0.25 m/s it does not (measured in hospital_large).
     """
 
-    t: list[float] = field(default_factory=list)
-    contact: list[NDArray[np.bool_]] = field(default_factory=list)
-    planned: list[NDArray[np.bool_]] = field(default_factory=list)
-    velocity: list[FArray] = field(default_factory=list)
-    command: list[tuple[float, float, float]] = field(default_factory=list)
-    position: list[FArray] = field(default_factory=list)
-    rpy: list[FArray] = field(default_factory=list)
-    gait: list[str] = field(default_factory=list)
+    channels: tuple[Channel, ...] = ("depth", "segmentation")
+    locomotion: LocomotionConfig = field(default_factory=LocomotionConfig)
+    backend: str = "proxsuite"
+    people_dt_s: float = 0.01
+    depth_footholds: bool = True
+    height_grid: ElevationConfig = field(default_factory=ElevationConfig)
+    settle_s: float = 0.3
+    mjcf: str | Path | None = None
+    steps_speed_mps: float = 0.22
 
 
-class A1Sim:
-    """A Unitree A1 walking in its own MuJoCo world (flat floor or stairs).
+class A1Robot:
+    """The legged A1 in a compiled scenario world; implements :class:`~vrpc.robot.Robot`.
 
     Args:
-        terrain: ``"flat"``, ``"stairs"`` (6 steps of 0.08 m rise, 0.30 m run, up and down) or a
-            ground object from :mod:`vrpc.sim.a1.terrain`.
-        gait: Starting gait.
-        start: Start ``(x, y, yaw)`` [m, m, rad].
-        mjcf: A user's robot MJCF with vrpc's A1 joint names, instead of vrpc's A1.
-        timestep_s: Physics step [s]; the controller runs at this rate.
-        config: Controller settings.
-        backend: QP backend of the convex MPC (``"proxsuite"`` or ``"osqp"``).
-        start_lying: Spawn lying down and stand up first.
-        intrinsics: Camera intrinsics reported in sensor frames.
-        planner: A contact-force planner instead of the convex MPC (e.g. a centroidal NMPC).
-        blas_threads: BLAS threads allowed while stepping (``None``: leave as is). The MPC's small
-            matrix products run far slower with several BLAS threads on a loaded machine.
+        scenario: The scenario (map, objects, robot block with start and camera).
+        seed: Episode seed (objects' positions and presence; the camera-drop stream).
+        video: Also render RGB at camera ticks (the mission video needs it).
+        camera_drop: Probability that a due camera frame is dropped.
+        config: Further settings.
+        render: ``False`` creates no renderer (frames then carry no images).
+        episode: An explicit episode instead of ``scenario.episode(seed)``.
+
+    Attributes:
+        compiled: The compiled world; ``world``: its state and clock.
+        sim: The A1's simulation and controller (``sim.controller``, ``sim.events``).
+        heightmap: The foothold height map (prior map + depth).
+        renderer: The camera's renderer (also draws the video's views), or ``None``.
+        collisions: Contact onsets with walls, furniture or objects so far (truth).
+        contacts: Each contact onset (truth).
+        min_person_distance_m: Smallest centre-to-centre distance to a person so far [m] (truth).
+        timing_s: Wall time spent per stage: ``render``, ``physics`` (MuJoCo), ``control``
+            (controller without the planner), ``mpc`` (the contact-force planner), ``heightmap``.
+
+    Raises:
+        RenderError: when ``render`` and no headless OpenGL backend works.
     """
 
-    def __init__(
-        self,
-        terrain: TerrainName | Ground = "flat",
-        gait: GaitName = "trot",
-        start: tuple[float, float, float] = (0.0, 0.0, 0.0),
-        mjcf: str | Path | None = None,
-        timestep_s: float = 0.002,
-        config: LocomotionConfig | None = None,
-        backend: str = "proxsuite",
-        start_lying: bool = False,
-        intrinsics: CameraIntrinsics | None = None,
-        blas_threads: int | None = 1,
-        planner: ContactForcePlanner | None = None,
-    ) -> None:
-        if isinstance(terrain, str):
-            if terrain == "flat":
-                ground: Ground = FlatGround()
-            elif terrain == "stairs":
-                ground = StairsGround()
-            else:
-                raise SimulationError(f"unknown terrain {terrain!r}; known: flat, stairs")
-        else:
-            ground = terrain
-        self.ground: Ground | None = ground
-        spec = build_world(ground, start=start, timestep_s=timestep_s, mjcf=mjcf)
-        model = spec.compile()
-        self._setup(
-            model,
-            mujoco.MjData(model),
-            "",
-            ground.height,
-            gait,
-            config,
-            backend,
-            start_lying,
-            intrinsics,
-            blas_threads,
-            planner,
-        )
-        self._place(start, lying=start_lying)
+    def __init__(self, scenario: Scenario, seed: int = 0, *, video: bool = False,
+                 camera_drop: float = 0.0, config: A1RobotConfig | None = None,
+                 render: bool = True, episode: Episode | None = None) -> None:
+        cfg = config or A1RobotConfig()
+        if video and "rgb" not in cfg.channels:
+            cfg = A1RobotConfig(**{**cfg.__dict__, "channels": ("rgb", *cfg.channels)})
+        self.config = cfg
+        self.scenario = scenario
+        x, y, yaw = (float(v) for v in scenario.robot.start)
+        z0 = scenario.map.height_at(x, y) + STAND_TRUNK_Z_M
 
-    @classmethod
-    def in_world(
-        cls,
-        model: mujoco.MjModel,
-        data: mujoco.MjData,
-        prefix: str = "",
-        terrain_height: HeightMap | None = None,
-        gait: GaitName = "trot",
-        config: LocomotionConfig | None = None,
-        backend: str = "proxsuite",
-        start_lying: bool = False,
-        intrinsics: CameraIntrinsics | None = None,
-        blas_threads: int | None = 1,
-        start: tuple[float, float, float] | None = None,
-        planner: ContactForcePlanner | None = None,
-    ) -> A1Sim:
-        """Drive an A1 that is part of another MuJoCo world (attached with :func:`attach_a1`).
+        def add_a1(spec: mujoco.MjSpec) -> None:
+            spec.option.timestep = 0.002
+            spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+            attach_a1(spec, pos=(x, y, z0), yaw=yaw, prefix=PREFIX, mjcf=cfg.mjcf)
 
-        Args:
-            model: The compiled world.
-            data: Its data; :meth:`step` advances the whole world.
-            prefix: The prefix the robot was attached with (e.g. ``"a1/"``).
-            terrain_height: Ground height map for footholds and trunk height; default flat.
-            gait: Starting gait.
-            config: Controller settings.
-            backend: QP backend.
-            start_lying: Start from the folded pose and stand up.
-            intrinsics: Camera intrinsics reported in sensor frames.
-            blas_threads: See :class:`A1Sim`.
-            start: If given, place the robot at ``(x, y, yaw)`` standing (or lying) on the ground.
-            planner: Contact-force planner instead of the convex MPC.
-        """
-        self = cls.__new__(cls)
-        self.ground = None
-        self._setup(
-            model,
-            data,
-            prefix,
-            terrain_height or flat_ground,
-            gait,
-            config,
-            backend,
-            start_lying,
-            intrinsics,
-            blas_threads,
-            planner,
-        )
-        if start is not None:
-            self._place(start, lying=start_lying)
-        return self
+        self.compiled: CompiledWorld = compile_world(
+            scenario, episode if episode is not None else scenario.episode(seed), robot=None,
+            extra=add_a1)
+        self.world = SimWorld(self.compiled)
+        model, data = self.compiled.model, self.world.data
+        cam = scenario.robot.camera
+        self.intrinsics = CameraIntrinsics.from_fov(cam.width, cam.height, cam.fov_deg,
+                                                    cam.range_m)
+        self.heightmap = ElevationMap(scenario.map, cfg.height_grid,
+                                           use_depth=cfg.depth_footholds)
+        self.sim = A1Body.in_world(model, data, PREFIX, terrain_height=self.heightmap,
+                                  gait="trot", config=cfg.locomotion, backend=cfg.backend,
+                                  intrinsics=self.intrinsics, start=(x, y, yaw),
+                                  blas_threads=None)
+        self._blas = _blas_limiter()
+        self.renderer: Renderer | None = (Renderer(self.world, max(640, cam.width),
+                                                   max(480, cam.height)) if render else None)
+        self._period = 1.0 / cam.hz
+        self._next_frame_t = 0.0
+        self._drop = float(camera_drop)
+        self._drop_rng = np.random.default_rng(seed + 7919)
+        self._gait: GaitName = "trot"
+        self.collisions = 0
+        self.contacts: list[Contact] = []
+        self.min_person_distance_m = math.inf
+        self._bumped = False
+        self._in_contact = False
+        self.timing_s: dict[str, float] = {"render": 0.0, "physics": 0.0, "control": 0.0,
+                                           "mpc": 0.0, "heightmap": 0.0}
+        self._index_geoms()
+        objs = self.compiled.objects
+        self._people = [i for i, o in enumerate(objs) if isinstance(o.shape, PersonShape)]
+        self._mpc_ms_seen = 0
+        # the body's clock (and the people's scripts) start after the settling
+        self._time0 = float(data.time)
+        if cfg.settle_s > 0:
+            self._time0 += round(cfg.settle_s / model.opt.timestep) * float(model.opt.timestep)
+            self._advance(self._time0 - float(data.time))
+        self.world.set_time(self.time_s)
 
-    def _setup(
-        self,
-        model: mujoco.MjModel,
-        data: mujoco.MjData,
-        prefix: str,
-        height: HeightMap,
-        gait: GaitName,
-        config: LocomotionConfig | None,
-        backend: str,
-        start_lying: bool,
-        intrinsics: CameraIntrinsics | None,
-        blas_threads: int | None,
-        planner: ContactForcePlanner | None = None,
-    ) -> None:
-        from vrpc.control.mpc.convex import ConvexMpc
+    # -- geometry tables
+    def _index_geoms(self) -> None:
+        m = self.compiled.model
+        trunk = m.body(PREFIX + TRUNK).id
+        robot_bodies = {b for b in range(m.nbody) if _under(m, b, trunk)}
+        self._robot_geom = np.array([int(m.geom_bodyid[g]) in robot_bodies
+                                     for g in range(m.ngeom)], dtype=bool)
+        ground = np.zeros(m.ngeom, dtype=bool)
+        for g in range(m.ngeom):
+            name = m.geom(g).name
+            if name == "floor" or name.startswith("stairs_"):
+                ground[g] = True
+        self._ground_geom = ground
 
-        self.model = model
-        self.data = data
-        self.prefix = prefix
-        self._height = height
-        self.params = robot_params(model, prefix=prefix)
-        cfg = config or LocomotionConfig()
-        if planner is None:
-            planner = ConvexMpc(self.params, cfg.mpc, backend=backend)
-        self.controller = LocomotionController(
-            self.params,
-            cfg,
-            planner=planner,
-            terrain=height,
-            gait=gait,
-            mode="stand_up" if start_lying else "locomotion",
-        )
-        self.intrinsics = intrinsics or CameraIntrinsics.from_fov(320, 240, 70.0)
-        self.recording = False
-        self.log = WalkLog()
-        self.events: list[ControlEvent] = []
-        self._index()
-        self.steps_taken = 0
-        self.physics_s = 0.0
-        self._blas_threads = blas_threads
-        self._blas: Any = None
-        if blas_threads is not None:
-            try:
-                from threadpoolctl import ThreadpoolController
-
-                self._blas = ThreadpoolController()
-            except ImportError:  # threadpoolctl comes with scikit-learn; without it, no limit
-                self._blas = None
-
-    # ------------------------------------------------------------------ setup
-    def _index(self) -> None:
-        m, px = self.model, self.prefix
-        self._trunk = m.body(px + TRUNK).id
-        root = int(m.body_jntadr[self._trunk])
-        self._qadr = int(m.jnt_qposadr[root])
-        self._vadr = int(m.jnt_dofadr[root])
-        joints = [m.joint(px + n) for n in JOINT_NAMES]
-        self._jq = np.array([j.qposadr[0] for j in joints])
-        self._jv = np.array([j.dofadr[0] for j in joints])
-        self._act = np.full(12, -1)
-        ids = [j.id for j in joints]
-        for a in range(m.nu):
-            if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT:
-                jid = int(m.actuator_trnid[a, 0])
-                if jid in ids:
-                    self._act[ids.index(jid)] = a
-        self._foot_geoms: list[set[int]] = []
-        for leg in UNITREE_LEGS:
-            body = m.body(f"{px}{leg}_foot").id
-            self._foot_geoms.append({g for g in range(m.ngeom) if m.geom_bodyid[g] == body})
-        self._feet_site = [m.site(px + s).id for s in FOOT_SITES]
-        self._cam = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, px + CAMERA))
-
-    def _place(self, start: tuple[float, float, float], lying: bool) -> None:
-        p = self.params
-        q_leg = np.asarray(p.q_lie if lying else p.q_stand, dtype=float)
-        foot_z = min(float(p.legs.foot_in_body(q_leg, i)[2]) for i in range(4))
-        z = self._height(start[0], start[1]) - foot_z + p.legs.foot_radius_m + 0.002
-        self.data.qpos[self._qadr : self._qadr + 3] = (start[0], start[1], max(z, 0.06))
-        yaw = start[2]
-        self.data.qpos[self._qadr + 3 : self._qadr + 7] = (
-            math.cos(yaw / 2),
-            0.0,
-            0.0,
-            math.sin(yaw / 2),
-        )
-        self.data.qpos[self._jq] = np.tile(q_leg, 4)
-        self.data.qvel[self._vadr : self._vadr + 6] = 0.0
-        self.data.qvel[self._jv] = 0.0
-        mujoco.mj_forward(self.model, self.data)
-
-    # ------------------------------------------------------------------ Robot protocol
+    # -- Robot protocol
     @property
     def time_s(self) -> float:
-        """Simulation time [s]."""
-        return float(self.data.time)
+        """The body's clock [s] (zero after the initial settling)."""
+        return float(self.world.data.time) - self._time0
+
+    @property
+    def t0_s(self) -> float:
+        """Physics time at which the body's clock starts [s] (``sim.events`` carry physics time)."""
+        return self._time0
+
+    @property
+    def pose(self) -> Pose2D:
+        """The trunk's true planar pose (truth: the mind reads it only through a frame)."""
+        st = self.sim.state()
+        r = st.base_rot
+        return Pose2D(float(st.base_pos[0]), float(st.base_pos[1]),
+                      math.atan2(float(r[1, 0]), float(r[0, 0])))
+
+    @property
+    def gait(self) -> GaitName:
+        """The gait the scheduler is running now."""
+        return "walk" if self.sim.controller.gait.name == "walk" else "trot"
+
+    @property
+    def falls(self) -> int:
+        """Fall events of the controller so far (truth)."""
+        return sum(1 for e in self.sim.events if e.kind == "fall")
 
     def act(self, twist: Twist, gait: GaitName) -> None:
-        """Command a body-frame twist and a gait (clamped to the gait's limits, with a warning)."""
-        self.controller.set_command(twist.vx, twist.vy, twist.wz, gait)
+        """Set the command: the twist within the gait's limits and the gait to switch to.
+
+        The planar velocity ``(vx, vy)`` is scaled down as a whole into the limits of the gait
+        asked for and of the gait running (a pending switch), keeping its direction, and on
+        uneven ground (stairs) to ``config.steps_speed_mps``; the yaw rate is clamped.
+
+        Raises:
+            ControlError: for an unknown gait or a non-finite twist.
+        """
+        if not all(math.isfinite(v) for v in twist.as_tuple()):
+            raise ControlError(f"non-finite twist {twist}")
+        vx, vy, wz = twist.as_tuple()
+        for lim in (get_gait(gait).limits, self.sim.controller.gait.limits):
+            # scale the planar velocity as a whole, so a side-step keeps its direction
+            k = 1.0
+            if vx > lim.vx_max:
+                k = min(k, lim.vx_max / vx)
+            elif vx < lim.vx_min:
+                k = min(k, lim.vx_min / vx)
+            if abs(vy) > lim.vy_max:
+                k = min(k, lim.vy_max / abs(vy))
+            vx, vy = vx * k, vy * k
+            wz = min(max(wz, -lim.wz_max), lim.wz_max)
+        if self._on_steps():
+            cap = self.config.steps_speed_mps
+            k = min(1.0, cap / abs(vx)) if abs(vx) > cap else 1.0
+            k = min(k, 0.5 * cap / abs(vy)) if abs(vy) > 0.5 * cap else k
+            vx, vy = vx * k, vy * k
+        self._gait = gait
+        self.sim.controller.set_command(vx, vy, wz, gait)
+
+    def _on_steps(self) -> bool:
+        """Whether the ground under the feet or just ahead is uneven (per the height map)."""
+        st = self.sim.state()
+        r = st.base_rot
+        fx, fy = float(r[0, 0]), float(r[1, 0])
+        n = math.hypot(fx, fy) or 1.0
+        fx, fy = fx / n, fy / n
+        x, y = float(st.base_pos[0]), float(st.base_pos[1])
+        hs = [self.heightmap(x + a * fx - b * fy, y + a * fy + b * fx)
+              for a in (-0.25, 0.0, 0.25, 0.5) for b in (-0.15, 0.15)]
+        return max(hs) - min(hs) > 0.02
 
     def step(self, duration_s: float) -> None:
-        """Advance physics and control by ``duration_s`` [s] (at least one physics step)."""
-        n = max(1, round(duration_s / self.model.opt.timestep))
-        ctx = (
-            self._blas.limit(limits=self._blas_threads)
-            if self._blas is not None
-            else contextlib.nullcontext()
-        )
-        with ctx:
-            for _ in range(n):
-                self._tick()
+        """Advance physics, control and the people by ``duration_s`` [s]."""
+        if duration_s > 0:
+            self._advance(duration_s)
 
     def sense(self) -> SensorFrame:
-        """Base pose, velocity, gait and fall flag; the camera pose; no images."""
-        st = self.state()
-        rpy = matrix_to_euler_zyx(st.base_rot)
-        vb = st.base_rot.T @ st.base_vel
-        cam = None
-        if self._cam >= 0:
-            r = self.data.cam_xmat[self._cam].reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])
-            cam = np.eye(4)
-            cam[:3, :3] = r
-            cam[:3, 3] = self.data.cam_xpos[self._cam]
-        name = self.controller.gait.name
+        """The frame now; images only at camera ticks (see the module docstring)."""
+        base = self.sim.sense()
+        t = self.time_s
+        rgb = depth = seg = None
+        pose_cv = None
+        dropped = False
+        if t >= self._next_frame_t - 1e-9:
+            self._next_frame_t = (math.floor(t / self._period + 1e-9) + 1) * self._period
+            if self._drop > 0 and self._drop_rng.random() < self._drop:
+                dropped = True
+            elif self.renderer is not None and base.camera_pose is not None:
+                pose_cv = base.camera_pose
+                cam = self.scenario.robot.camera
+                t0 = time.perf_counter()
+                self.world.mark_dirty()
+                im = self.renderer.render(pose_cv, cam.width, cam.height, fovy_deg=cam.fov_deg,
+                                          channels=self.config.channels, range_m=cam.range_m,
+                                          camera="robot")
+                t1 = time.perf_counter()
+                rgb, depth, seg = im.rgb, im.depth, im.segmentation
+                if depth is not None and self.config.depth_footholds:
+                    self.heightmap.update(depth, self.intrinsics, pose_cv, base.pose.xy)
+                self.timing_s["render"] += t1 - t0
+                self.timing_s["heightmap"] += time.perf_counter() - t1
+        bumped, self._bumped = self._bumped, False
+        classes: Mapping[int, str] | None = dict(self.compiled.classes) if seg is not None \
+            else None
         return SensorFrame(
-            t=self.time_s,
-            pose=Pose2D(float(st.base_pos[0]), float(st.base_pos[1]), float(rpy[2])),
-            intrinsics=self.intrinsics,
-            base_height_m=float(st.base_pos[2]),
-            velocity=Twist(float(vb[0]), float(vb[1]), float(st.base_omega[2])),
-            camera_pose=cam,
-            gait="walk" if name == "walk" else "trot",
-            fallen=self.controller.recovering,
-        )
+            t=t, pose=base.pose, intrinsics=self.intrinsics, base_height_m=base.base_height_m,
+            velocity=base.velocity, camera_pose=pose_cv, rgb=rgb, depth=depth, segmentation=seg,
+            segmentation_classes=classes, gait=base.gait, bumped=bumped, fallen=base.fallen,
+            dropped=dropped)
 
-    # ------------------------------------------------------------------ body
-    def state(self) -> RobotState:
-        """The body's true state (the simulator is its own state estimator)."""
-        d = self.data
-        q = d.qpos[self._qadr : self._qadr + 7]
-        rot = np.empty(9)
-        mujoco.mju_quat2Mat(rot, q[3:7])
-        r = rot.reshape(3, 3)
-        v = d.qvel[self._vadr : self._vadr + 6]
-        return RobotState(
-            t=float(d.time),
-            base_pos=np.array(q[0:3]),
-            base_rot=r,
-            base_vel=np.array(v[0:3]),
-            base_omega=r @ v[3:6],
-            q=np.array(d.qpos[self._jq]),
-            qd=np.array(d.qvel[self._jv]),
-            contact=self.foot_contacts(),
-        )
-
-    def foot_contacts(self) -> NDArray[np.bool_]:
-        """Whether each foot (``LF, LH, RH, RF``) touches anything."""
-        out = np.zeros(4, dtype=bool)
-        d = self.data
-        for k in range(d.ncon):
-            c = d.contact[k]
-            for i, geoms in enumerate(self._foot_geoms):
-                if c.geom1 in geoms or c.geom2 in geoms:
-                    out[i] = True
-        return out
+    # -- truth and helpers
+    def truth_positions(self, t: float | None = None) -> dict[str, XY]:
+        """Object id → true position at ``t`` [s] on the body's clock (default: now) [m]."""
+        return self.world.truth_positions(t)
 
     def push(self, force_n: tuple[float, float, float], duration_s: float) -> None:
-        """Apply a world-frame force at the trunk for ``duration_s`` [s] (then remove it)."""
-        self.data.xfrc_applied[self._trunk, 0:3] = force_n
-        self.step(duration_s)
-        self.data.xfrc_applied[self._trunk, 0:3] = 0.0
+        """Push the trunk with a world-frame force [N] for ``duration_s`` [s] (then let go)."""
+        d = self.world.data
+        trunk = self.compiled.model.body(PREFIX + TRUNK).id
+        d.xfrc_applied[trunk, 0:3] = force_n
+        try:
+            self._advance(duration_s)
+        finally:
+            d.xfrc_applied[trunk, 0:3] = 0.0
 
-    def stand_up(self) -> None:
-        """Ask the controller to stand up."""
-        self.controller.stand_up()
+    def close(self) -> None:
+        """Free the renderer (idempotent)."""
+        if self.renderer is not None:
+            self.renderer.close()
+            self.renderer = None
 
-    def lie_down(self) -> None:
-        """Ask the controller to lie down."""
-        self.controller.lie_down()
+    def __enter__(self) -> A1Robot:
+        return self
 
-    def _tick(self) -> None:
-        st = self.state()
-        out = self.controller.compute(st)
-        tau = out.tau
-        d = self.data
-        d.qfrc_applied[self._jv] = 0.0
-        for i in range(12):
-            a = self._act[i]
-            if a >= 0:
-                d.ctrl[a] = tau[i]
-            else:
-                d.qfrc_applied[self._jv[i]] = tau[i]
-        self._sync_events()
-        if self.controller.needs_righting:
-            self._right(st)
-        if self.recording:
-            lg = self.log
-            lg.t.append(st.t)
-            lg.contact.append(st.contact)
-            lg.planned.append(out.planned_contact)
-            vb = st.base_rot.T @ st.base_vel
-            lg.velocity.append(np.array([vb[0], vb[1], st.base_omega[2]]))
-            lg.command.append(self.controller.command)
-            lg.position.append(st.base_pos)
-            lg.rpy.append(matrix_to_euler_zyx(st.base_rot))
-            lg.gait.append(self.controller.gait.name)
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _advance(self, duration_s: float) -> None:
+        dt_phys = float(self.compiled.model.opt.timestep)
+        n_total = max(1, round(duration_s / dt_phys))
+        chunk = max(1, round(self.config.people_dt_s / dt_phys))
+        ctrl = self.sim.controller
+        done = 0
+        with self._blas.limit(limits=1) if self._blas is not None else contextlib.nullcontext():
+            while done < n_total:
+                done += self._chunk(min(chunk, n_total - done), dt_phys, ctrl)
+        self.world.mark_dirty()
+
+    def _chunk(self, k: int, dt_phys: float, ctrl: LocomotionController) -> int:
+        """``k`` physics steps with the people placed at their end; contacts and distances."""
+        d = self.world.data
+        self.world.set_time(max(0.0, float(d.time) + k * dt_phys - self._time0))
         t0 = time.perf_counter()
-        mujoco.mj_step(self.model, d)
-        self.physics_s += time.perf_counter() - t0
-        self.steps_taken += 1
+        phys0 = self.sim.physics_s
+        self.sim.step(k * dt_phys)
+        wall = time.perf_counter() - t0
+        phys = self.sim.physics_s - phys0
+        mpc_ms = ctrl.mpc_times_ms
+        new = mpc_ms[self._mpc_ms_seen:]
+        self._mpc_ms_seen = len(mpc_ms)
+        mpc = 1e-3 * float(sum(new))
+        self.timing_s["mpc"] += mpc
+        self.timing_s["physics"] += phys
+        self.timing_s["control"] += max(0.0, wall - phys - mpc)
+        self._check_contacts()
+        self._track_people()
+        return k
 
-    def _sync_events(self) -> None:
-        ev = self.controller.events
-        if len(ev) > len(self.events):
-            self.events.extend(ev[len(self.events) :])
+    def _check_contacts(self) -> None:
+        d = self.world.data
+        touched: str | None = None
+        for k in range(d.ncon):
+            c = d.contact[k]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if self._robot_geom[g1] == self._robot_geom[g2]:
+                continue
+            other = g2 if self._robot_geom[g1] else g1
+            if self._ground_geom[other]:
+                continue
+            obj = int(self.compiled.geom_object[other])
+            touched = self.compiled.objects[obj].id if obj >= 0 else "obstacle"
+            break
+        if touched is not None:
+            self._bumped = True
+            if not self._in_contact:
+                self.collisions += 1
+                p = self.pose
+                self.contacts.append(Contact(self.time_s, touched, (p.x, p.y)))
+        self._in_contact = touched is not None
 
-    def _right(self, st: RobotState) -> None:
-        """Put a robot that fell on its side back on its belly (a simulator-only rescue)."""
-        rpy = matrix_to_euler_zyx(st.base_rot)
-        self._place((float(st.base_pos[0]), float(st.base_pos[1]), float(rpy[2])), lying=True)
-        self.controller.events.append(ControlEvent(self.time_s, "righted", {"by": "simulator"}))
-        self.controller.righted()
-        self._sync_events()
+    def _track_people(self) -> None:
+        if not self._people:
+            return
+        truth = self.world.truth_positions()
+        p = self.pose
+        objs = self.compiled.objects
+        dmin = min(math.dist(p.xy, truth[objs[i].id]) for i in self._people)
+        self.min_person_distance_m = min(self.min_person_distance_m, dmin)
 
 
-__all__ = ["A1Sim", "TerrainName", "WalkLog"]
+def _blas_limiter() -> Any:
+    """A threadpoolctl controller (BLAS pinned to one thread while stepping), or ``None``."""
+    try:
+        from threadpoolctl import ThreadpoolController
+    except ImportError:  # threadpoolctl comes with scikit-learn; without it, no limit
+        return None
+    return ThreadpoolController()
+
+
+def _under(model: mujoco.MjModel, body: int, root: int) -> bool:
+    while body > 0:
+        if body == root:
+            return True
+        body = int(model.body_parentid[body])
+    return False
+
+
+__all__ = ["PREFIX", "A1Robot", "A1RobotConfig"]

@@ -1,6 +1,6 @@
-"""Terrain height for the A1's footholds and trunk height: the prior map, then the depth camera.
+"""The elevation map: ground height from the prior map's terrain, then the depth camera.
 
-:class:`FootholdHeightMap` is the ``terrain`` height map that
+:class:`ElevationMap` is the ``terrain`` height map that the A1's
 :class:`~vrpc.control.locomotion.LocomotionController` asks for the ground height under its hips and
 at each foothold. It answers, in order:
 
@@ -37,7 +37,7 @@ FArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
-class HeightGridConfig:
+class ElevationConfig:
     """The depth camera's elevation grid.
 
     Attributes:
@@ -64,7 +64,7 @@ class HeightGridConfig:
     min_points: int = 2
 
 
-class FootholdHeightMap:
+class ElevationMap:
     """A height map ``h(x, y)`` [m] from the prior map's terrain and the depth camera.
 
     Args:
@@ -76,10 +76,10 @@ class FootholdHeightMap:
         depth_updates: Depth frames folded into the grid so far.
     """
 
-    def __init__(self, world_map: WorldMap, config: HeightGridConfig | None = None,
+    def __init__(self, world_map: WorldMap, config: ElevationConfig | None = None,
                  use_depth: bool = True) -> None:
         self.map = world_map
-        self.config = config or HeightGridConfig()
+        self.config = config or ElevationConfig()
         self.use_depth = use_depth
         self._patches = [_Patch(t) for t in world_map.terrain]
         self._free = world_map.checker(self.config.wall_margin_m)
@@ -205,4 +205,4 @@ class _Patch:
         return self.heights[min(max(i, 0), len(self.heights) - 1)]
 
 
-__all__ = ["FootholdHeightMap", "HeightGridConfig"]
+__all__ = ["ElevationConfig", "ElevationMap"]

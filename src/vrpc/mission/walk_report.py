@@ -1,13 +1,14 @@
-"""Plots of a walk: base velocity against the command, and each leg's contact timeline."""
+"""A walk's outputs: ``summary.json``, ``details.json``, and the velocity and contact plots."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
 
 from vrpc.control.gait import LEGS
-from vrpc.sim.a1.walk import WalkResult
+from vrpc.mission.walk import WalkResult
 
 
 def _segments(t: np.ndarray, on: np.ndarray) -> list[tuple[float, float]]:
@@ -80,3 +81,18 @@ def plot_walk(result: WalkResult, out_dir: str | Path) -> list[Path]:
 
 
 __all__ = ["plot_walk"]
+
+
+def write_walk_outputs(result: WalkResult, out_dir: str | Path) -> list[Path]:
+    """Write ``summary.json``, ``details.json`` and the plots into ``out_dir``.
+
+    Returns:
+        The paths written.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    p1 = out / "summary.json"
+    p1.write_text(json.dumps(result.summary(), indent=2) + "\n")
+    p2 = out / "details.json"
+    p2.write_text(json.dumps(result.details(), indent=2, default=str) + "\n")
+    return [p1, p2, *plot_walk(result, out)]

@@ -1,6 +1,6 @@
 """Walk the A1 on its own and measure it: what ``vrpc walk`` and the locomotion benchmark run.
 
-:func:`run_walk` drives an :class:`~vrpc.sim.a1.robot.A1Sim` with a constant command (optionally
+:func:`run_walk` drives an :class:`~vrpc.sim.a1.body.A1Body` with a constant command (optionally
 switching gait every few seconds, or holding a straight line on the stairs) and returns a
 :class:`WalkResult` whose :meth:`~WalkResult.summary` is the ``summary.json`` of
 ``shared/DESIGN.md`` ("Walk"). :func:`follow_path` is a small pure-pursuit follower used to check
@@ -14,7 +14,6 @@ import time
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -25,7 +24,7 @@ from vrpc.control.locomotion import LocomotionConfig
 from vrpc.control.scheduler import GaitMeasurement, measure_gait
 from vrpc.errors import ControlError
 from vrpc.robot import GaitName, Twist
-from vrpc.sim.a1.robot import A1Sim, TerrainName, WalkLog
+from vrpc.sim.a1.body import A1Body, TerrainName, WalkLog
 
 FArray = NDArray[np.float64]
 
@@ -81,7 +80,7 @@ class WalkResult:
     """
 
     config: WalkConfig
-    sim: A1Sim
+    sim: A1Body
     log: WalkLog
     wall_s: float
     warnings: list[str] = field(default_factory=list)
@@ -196,7 +195,7 @@ class WalkResult:
         }
 
 
-def _line_hold(sim: A1Sim, base: tuple[float, float, float]) -> Twist:
+def _line_hold(sim: A1Body, base: tuple[float, float, float]) -> Twist:
     fr = sim.sense()
     vx, vy, wz = base
     yaw_err = -math.atan2(math.sin(fr.pose.yaw), math.cos(fr.pose.yaw))
@@ -209,7 +208,7 @@ def run_walk(config: WalkConfig, control_period_s: float = 0.05) -> WalkResult:
     The command is re-sent every ``control_period_s`` (as a navigator would); gait switches
     alternate between trot and walk every ``config.switch_every_s``.
     """
-    sim = A1Sim(
+    sim = A1Body(
         terrain=config.terrain,
         gait=config.gait,
         backend=config.backend,
@@ -244,7 +243,7 @@ def run_walk(config: WalkConfig, control_period_s: float = 0.05) -> WalkResult:
 
 
 def follow_path(
-    sim: A1Sim,
+    sim: A1Body,
     path: Sequence[tuple[float, float]],
     speed_mps: float,
     gait: GaitName = "trot",
@@ -297,23 +296,4 @@ def follow_path(
     return worst, sim.time_s - t0
 
 
-def write_walk_outputs(result: WalkResult, out_dir: str | Path) -> list[Path]:
-    """Write ``summary.json``, ``details.json`` and the plots into ``out_dir``.
-
-    Returns:
-        The paths written.
-    """
-    import json
-
-    from vrpc.sim.a1.plots import plot_walk
-
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    p1 = out / "summary.json"
-    p1.write_text(json.dumps(result.summary(), indent=2) + "\n")
-    p2 = out / "details.json"
-    p2.write_text(json.dumps(result.details(), indent=2, default=str) + "\n")
-    return [p1, p2, *plot_walk(result, out)]
-
-
-__all__ = ["WalkConfig", "WalkResult", "follow_path", "run_walk", "write_walk_outputs"]
+__all__ = ["WalkConfig", "WalkResult", "follow_path", "run_walk"]
