@@ -36,7 +36,7 @@ from typing import Any
 import vrpc.mission.simulate as api
 from vrpc.world import Scenario, load_scenario, scenario_from_dict
 
-STAGES = ("render", "heightmap", "perception", "planning", "mpc", "control", "physics", "other")
+STAGES = ("render", "elevation", "perception", "planning", "mpc", "control", "physics", "other")
 
 
 def _run_capturing(scn: Scenario | str, **kw: Any) -> tuple[api.MissionResult, Any]:
@@ -67,7 +67,7 @@ def timing_once(sim_s: float) -> dict[str, float]:
     sm = {k: sum(v) / 1e3 for k, v in rec.stage_ms.items()}
     parts = {
         "render": ts["render"],
-        "heightmap": ts["heightmap"],
+        "elevation": ts["elevation"],
         "perception": sm["perceive"],
         "planning": sm["decide"] + sm["navigate"],
         "mpc": ts["mpc"],

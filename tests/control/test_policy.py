@@ -61,3 +61,34 @@ def test_crowd_trots_and_no_chattering():
     assert switches <= 1
     crowd = Facts(moving_people=3)
     assert p.wanted(Pose2D(2.0, 8.0, 0.0), crowd)[0] == "trot"
+
+
+def test_uneven_ground_under_the_feet_caps_the_speed():
+    from vrpc.control.gait import GAITS
+    from vrpc.control.policy import GaitPolicy, PolicyConfig
+    from vrpc.robot import Pose2D
+    from vrpc.world import scenario_from_dict
+
+    doc = {"name": "steps", "map": {"size": [10.0, 4.0],
+                                    "walls": [[[0, 0], [10, 0], [10, 4], [0, 4], [0, 0]]],
+                                    "terrain": [{"type": "stairs",
+                                                 "polygon": [[4, 0], [6, 0], [6, 4], [4, 4]],
+                                                 "steps": 4, "rise": 0.1,
+                                                 "direction": [1, 0]}]},
+           "objects": [{"id": "c", "class": "can", "shape": {"cylinder": [0.2, 0.5]},
+                        "position": [8.0, 2.0]}],
+           "robot": {"model": "kinematic", "start": [1.0, 2.0, 0.0]},
+           "task": {"formula": "F can"}}
+    world = scenario_from_dict(doc).map
+    cfg = PolicyConfig()
+    pol = GaitPolicy(world, cfg)
+    far = pol.update(0.0, Pose2D(1.0, 2.0, 0.0), None)
+    assert not far.uneven and far.limits == GAITS[far.gait].limits
+    near = pol.update(1.0, Pose2D(3.7, 2.0, 0.0), None)  # the first tread 0.3-0.5 m ahead
+    assert near.uneven and near.gait == "walk"
+    assert near.speed_limit_mps == cfg.steps_speed_mps
+    assert near.limits.vy_max == 0.5 * cfg.steps_speed_mps
+    assert near.limits.vx_min == max(GAITS['walk'].limits.vx_min, -cfg.steps_speed_mps)
+    # the ground heights may come from elsewhere (the depth camera's elevation map)
+    flat = GaitPolicy(world, cfg, ground=lambda x, y: 0.0)
+    assert not flat.update(1.0, Pose2D(3.7, 2.0, 0.0), None).uneven

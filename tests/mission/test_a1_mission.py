@@ -51,8 +51,8 @@ def test_a1_follows_a_goal_in_the_hospital_with_camera_frames(hospital):
             robot.step(0.1)
         # 10 Hz camera on the simulation clock
         assert 95 <= frames <= 101
-        assert robot.heightmap.depth_updates == frames
-        grid, _ = robot.heightmap.grid()  # the flat hospital floor measured flat, walls left out
+        assert robot.elevation.depth_updates == frames
+        grid, _ = robot.elevation.grid()  # the flat hospital floor measured flat, walls left out
         assert np.isfinite(grid).sum() > 2000 and np.nanmax(np.abs(grid)) < 0.02
         truth = robot.pose
         assert math.dist(truth.xy, goal) < 0.4
@@ -221,21 +221,27 @@ def test_locomotion_config_reaches_the_controller(hospital):
     robot = A1Robot(hospital, 0, render=False, config=cfg)
     assert robot.sim.controller.config.accel_limit == 0.5
     assert robot.sense().depth is None  # no renderer, no images
-    assert not robot.heightmap.use_depth
+    assert not robot.elevation.use_depth
 
 
 def test_a1_walks_over_the_hospital_stairs_slowed_on_the_steps():
+    # the gait policy (not the body) slows the robot where the ground under its feet is uneven
+    from vrpc.control.policy import GaitPolicy
+
     scn = load_scenario("hospital_large")
     scn = dataclasses.replace(
         scn, objects=(),
         robot=dataclasses.replace(scn.robot, model="a1", start=(17.8, 12.0, 0.0)))
     robot = A1Robot(scn, 0, render=False)
     nav = Navigator(scn.map, scn.robot.radius_m)
+    policy = GaitPolicy(scn.map)
     top = 0.0
     on_steps_cmd = []
     while robot.time_s < 24.0 and robot.pose.x < 22.4:
         f = robot.sense()
-        robot.act(nav.command(f.pose, (23.5, 12.0), f.t, 0.4).twist, "walk")
+        limits, _ = policy.limits("walk", f.pose)
+        tw = nav.command(f.pose, (23.5, 12.0), f.t, limits.vx_max).twist
+        robot.act(limits.fit(tw), "walk")
         if 19.2 < robot.pose.x < 21.8:
             on_steps_cmd.append(robot.sim.controller.command[0])
         robot.step(0.1)
@@ -243,4 +249,5 @@ def test_a1_walks_over_the_hospital_stairs_slowed_on_the_steps():
     assert robot.falls == 0
     assert robot.pose.x > 22.2  # up six steps, over the landing and down again
     assert top > 0.48 + 0.2  # the trunk rode over the top tread (0.48 m)
+    assert on_steps_cmd and max(on_steps_cmd) <= policy.config.steps_speed_mps + 1e-9
     assert on_steps_cmd and max(on_steps_cmd) <= 0.22 + 1e-9

@@ -149,7 +149,8 @@ def test_video_is_written(tmp_path):
 
 
 def test_hospital_large_gait_follows_the_scene():
-    r = run_scenario("hospital_large", seed=0, camera=FAST_CAMERA, max_time_s=80)
+    # long enough for both stairs crossings and the ward (84 s at the gaits' own speed limits)
+    r = run_scenario("hospital_large", seed=0, camera=FAST_CAMERA, max_time_s=100)
     switches = [(e["t"], e["detail"]["gait"], e["detail"]["reason"])
                 for e in kinds(r.summary, "gait_switch")]
     walks = [(t, why) for t, g, why in switches if g == "walk"]

@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 
 from tests.sim_scenes import room
+from vrpc.control.gait import TROT, WALK
 from vrpc.errors import ControlError
 from vrpc.robot import Robot, Twist
-from vrpc.sim import TROT_LIMITS, WALK_LIMITS, FaultConfig, KinematicBase, KinematicConfig
+from vrpc.sim import TROT_ACCEL, WALK_ACCEL, FaultConfig, KinematicBase, KinematicConfig
 
 
 def test_is_a_robot_and_tracks_a_twist() -> None:
@@ -34,8 +35,10 @@ def test_is_a_robot_and_tracks_a_twist() -> None:
         assert rb.time_s == pytest.approx(3.0)
 
 
-@pytest.mark.parametrize(("gait", "lim"), [("trot", TROT_LIMITS), ("walk", WALK_LIMITS)])
-def test_speed_and_acceleration_limits(gait: str, lim) -> None:
+@pytest.mark.parametrize(("gait", "lim", "acc"), [("trot", TROT.limits, TROT_ACCEL),
+                                                  ("walk", WALK.limits, WALK_ACCEL)])
+def test_speed_and_acceleration_limits(gait: str, lim, acc) -> None:
+    # the gait's own velocity limits (the table the A1 and the policy use too)
     scn = room(start=(1.0, 3.0, 0.0))
     with KinematicBase(scn, render=False) as rb:
         rb.act(Twist(5.0, -5.0, 9.0), gait)  # type: ignore[arg-type]
@@ -48,9 +51,9 @@ def test_speed_and_acceleration_limits(gait: str, lim) -> None:
         assert s[:, 1].min() == pytest.approx(-lim.vy_max)
         assert s[:, 2].max() == pytest.approx(lim.wz_max)
         dv = np.diff(np.vstack([[0.0, 0.0, 0.0], s]), axis=0)
-        assert np.all(np.abs(dv[:, 0]) <= lim.ax_max * 0.05 + 1e-9)
-        assert np.all(np.abs(dv[:, 2]) <= lim.alpha_max * 0.05 + 1e-9)
-    assert WALK_LIMITS.vx_max < TROT_LIMITS.vx_max
+        assert np.all(np.abs(dv[:, 0]) <= acc.ax_max * 0.05 + 1e-9)
+        assert np.all(np.abs(dv[:, 2]) <= acc.alpha_max * 0.05 + 1e-9)
+    assert WALK.limits.vx_max < TROT.limits.vx_max
 
 
 def test_unknown_gait_and_bad_twist_are_control_errors() -> None:

@@ -14,13 +14,13 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from vrpc.control.gait import GAITS
-from vrpc.control.policy import GaitPolicy, PolicyConfig
+from vrpc.control.policy import GaitDecision, GaitPolicy, PolicyConfig
 from vrpc.events import EventLog
 from vrpc.execute import Decision, ExecConfig, Executive, ExecutiveName
 from vrpc.mission.record import RunRecord, Sample
 from vrpc.mission.referee import Referee
 from vrpc.navigate import Avoidance, AvoidConfig, NavConfig, Navigator
+from vrpc.perceive.elevation import ElevationMap
 from vrpc.perceive.obstacles import DepthObstacles
 from vrpc.robot import Robot, SensorFrame, Twist
 from vrpc.world.knowledge import Knowledge
@@ -103,7 +103,9 @@ class MissionRunner:
         self.perception = perception
         self.nav = Navigator(world_map, radius_m, self.config.nav_config)
         self.executive = executive_factory(self.nav)
-        self.policy = GaitPolicy(world_map, self.config.policy_config)
+        self.elevation = ElevationMap(world_map)
+        """The mind's ground heights: the map's terrain, then what the depth camera saw."""
+        self.policy = GaitPolicy(world_map, self.config.policy_config, ground=self.elevation)
         targets = frozenset(t.cls for t in self.executive.labeling.targets.values())
         self.avoid = Avoidance(world_map, radius_m, self.nav.config.margin_m, targets,
                                self.config.avoid_config)
@@ -121,6 +123,8 @@ class MissionRunner:
         """Fold a frame into the belief; a faulty detector becomes an event, not a crash."""
         if frame.depth is None:
             return None
+        if frame.camera_pose is not None:
+            self.elevation.update(frame.depth, frame.intrinsics, frame.camera_pose, frame.pose.xy)
         try:
             result = self.perception.process(frame, self.knowledge)
         except Exception as exc:
@@ -146,16 +150,16 @@ class MissionRunner:
             self.nav.set_seen_points(self.obstacles.points(frame), t)
         return people
 
-    def _command(self, frame: SensorFrame, decision: Decision, speed: float, gait: str,
+    def _command(self, frame: SensorFrame, decision: Decision, gait: GaitDecision,
                  people: list[Any]) -> Twist:
         """The twist for this tick: back off a bump, evade a walker, look around, or follow."""
         t = frame.t
         cfg = self.config
+        speed = gait.speed_limit_mps
         if frame.bumped:
             self._backoff_until = t + cfg.bump_backoff_s
             self.nav.reset_path()
-        limits = (GAITS[gait] if gait in GAITS else GAITS["trot"]).limits
-        evade = self.avoid.evasion(t, frame.pose, self.knowledge.beliefs(), speed, limits)
+        evade = self.avoid.evasion(t, frame.pose, self.knowledge.beliefs(), speed, gait.limits)
         if t < self._backoff_until:
             return Twist(-cfg.bump_backoff_mps, 0.0, 0.0)  # back away, then replan
         if evade is not None:
@@ -228,7 +232,7 @@ class MissionRunner:
             if gait.switched:
                 self.events.add(t, "gait_switch", gait=gait.gait, reason=gait.reason)
             people = self._update_obstacles(frame, t)
-            twist = self._command(frame, decision, gait.speed_limit_mps, gait.gait, people)
+            twist = gait.limits.fit(self._command(frame, decision, gait, people))
             c4 = time.perf_counter()
             self.robot.act(twist, gait.gait)
             gait_time[gait.gait] = gait_time.get(gait.gait, 0.0) + dt

@@ -8,7 +8,7 @@ Public names:
       :class:`SimWorld` (its data and clock; truth for reports and tests).
     * :class:`Renderer` → :class:`Images` (RGB, depth, segmentation; only the channels asked for).
     * :class:`KinematicBase` (a :class:`~vrpc.robot.Robot`) with :class:`KinematicConfig`,
-      :class:`GaitLimits`, :class:`FaultConfig`.
+      :class:`Accelerations`, :class:`FaultConfig`.
     * Views: :func:`render_view`, :func:`snapshot`; camera poses: :func:`camera_pose`,
       :func:`top_view`, :func:`third_person_pose`, :func:`look_at`, :func:`project`.
 """
@@ -24,11 +24,11 @@ from vrpc.sim.camera import (
 )
 from vrpc.sim.compile import CompiledWorld, PersonFigure, compile_world
 from vrpc.sim.kinematic import (
-    TROT_LIMITS,
-    WALK_LIMITS,
+    TROT_ACCEL,
+    WALK_ACCEL,
+    Accelerations,
     Contact,
     FaultConfig,
-    GaitLimits,
     KinematicBase,
     KinematicConfig,
 )
@@ -39,13 +39,13 @@ from vrpc.sim.world import SimWorld
 
 __all__ = [
     "ALL_CHANNELS",
-    "TROT_LIMITS",
-    "WALK_LIMITS",
+    "TROT_ACCEL",
+    "WALK_ACCEL",
+    "Accelerations",
     "CameraMount",
     "CompiledWorld",
     "Contact",
     "FaultConfig",
-    "GaitLimits",
     "Images",
     "KinematicBase",
     "KinematicConfig",

@@ -1,7 +1,8 @@
 """The kinematic base: moves as commanded, within limits, and never through obstacles.
 
 Each :meth:`KinematicBase.step` integrates the commanded twist in substeps of ``dt_s``. Per substep
-the body velocity moves toward the command, clamped to the gait's speed limits, by at most the
+the body velocity moves toward the command, clamped to the gait's velocity limits (the one table,
+:data:`vrpc.control.gait.GAITS`), by at most the
 gait's acceleration limits; the pose integrates it (midpoint yaw). A move is refused when the
 new footprint (a disc of ``scenario.robot.radius_m``) would touch a wall, furniture or the map's
 edge, or get closer to an object than before while overlapping it (objects: discs of their footprint
@@ -26,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vrpc.control.gait import GAITS
 from vrpc.errors import ControlError
 from vrpc.robot import CameraIntrinsics, Channel, GaitName, Pose2D, SensorFrame, Twist
 from vrpc.sim.camera import CameraMount, camera_pose
@@ -38,31 +40,23 @@ from vrpc.world.scenario import Episode, Scenario
 
 
 @dataclass(frozen=True)
-class GaitLimits:
-    """Speed and acceleration limits of the kinematic base in one gait.
+class Accelerations:
+    """How fast the kinematic base changes its velocity in one gait (its speeds are the gait's).
 
     Attributes:
-        vx_max: Largest forward speed [m/s].
-        vx_min: Most negative (backward) forward speed [m/s].
-        vy_max: Largest sideways speed, either way [m/s].
-        wz_max: Largest yaw rate, either way [rad/s].
         ax_max: Largest forward acceleration/deceleration [m/s²].
         ay_max: Largest sideways acceleration [m/s²].
         alpha_max: Largest yaw acceleration [rad/s²].
     """
 
-    vx_max: float
-    vx_min: float
-    vy_max: float
-    wz_max: float
     ax_max: float
     ay_max: float
     alpha_max: float
 
 
-TROT_LIMITS = GaitLimits(1.0, -0.5, 0.4, 1.5, 1.5, 1.0, 3.0)
-"""Trot: fast (the A1 trots at up to about 1 m/s indoors under convex MPC, Di Carlo et al. 2018)."""
-WALK_LIMITS = GaitLimits(0.4, -0.2, 0.2, 0.8, 0.8, 0.5, 2.0)
+TROT_ACCEL = Accelerations(1.5, 1.0, 3.0)
+"""Trot: brisk (the A1 trots up to about 1 m/s indoors under convex MPC, Di Carlo et al. 2018)."""
+WALK_ACCEL = Accelerations(0.8, 0.5, 2.0)
 """Walk: slow and careful (crowds, stairs)."""
 
 
@@ -92,7 +86,8 @@ class KinematicConfig:
     """Configuration of :class:`KinematicBase`.
 
     Attributes:
-        gaits: Limits per gait name.
+        accelerations: Acceleration limits per gait name (the velocity limits are the gait's
+            own, :data:`vrpc.control.gait.GAITS`).
         dt_s: Integration substep [s].
         mount: Camera mounting on the base.
         channels: Camera channels rendered at each camera tick.
@@ -101,8 +96,8 @@ class KinematicConfig:
             ``base_height_m`` on top of the terrain height) [m].
     """
 
-    gaits: Mapping[str, GaitLimits] = field(
-        default_factory=lambda: {"trot": TROT_LIMITS, "walk": WALK_LIMITS})
+    accelerations: Mapping[str, Accelerations] = field(
+        default_factory=lambda: {"trot": TROT_ACCEL, "walk": WALK_ACCEL})
     dt_s: float = 0.01
     mount: CameraMount = field(default_factory=CameraMount)
     channels: tuple[Channel, ...] = ALL_CHANNELS
@@ -208,8 +203,8 @@ class KinematicBase:
         Raises:
             ControlError: for a gait this body has no limits for, or a non-finite command.
         """
-        if gait not in self.config.gaits:
-            raise ControlError(f"unknown gait {gait!r}; known: {', '.join(self.config.gaits)}")
+        if gait not in GAITS or gait not in self.config.accelerations:
+            raise ControlError(f"unknown gait {gait!r}; known: {', '.join(GAITS)}")
         if not all(math.isfinite(v) for v in twist.as_tuple()):
             raise ControlError(f"non-finite twist {twist}")
         self._cmd = twist
@@ -221,11 +216,9 @@ class KinematicBase:
             return
         n = max(1, math.ceil(duration_s / self.config.dt_s - 1e-9))
         dt = duration_s / n
-        lim = self.config.gaits[self._gait]
-        cmd = np.array([min(max(self._cmd.vx, lim.vx_min), lim.vx_max),
-                        min(max(self._cmd.vy, -lim.vy_max), lim.vy_max),
-                        min(max(self._cmd.wz, -lim.wz_max), lim.wz_max)])
-        acc = np.array([lim.ax_max, lim.ay_max, lim.alpha_max]) * dt
+        cmd = np.array(GAITS[self._gait].limits.clamp(*self._cmd.as_tuple()))
+        a = self.config.accelerations[self._gait]
+        acc = np.array([a.ax_max, a.ay_max, a.alpha_max]) * dt
         t0 = self._t
         for k in range(n):
             t = t0 + (k + 1) * dt

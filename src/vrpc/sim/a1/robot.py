@@ -66,12 +66,9 @@ class A1RobotConfig:
         backend: QP backend of the convex MPC.
         people_dt_s: Period at which moving people are placed and contacts checked [s].
         depth_footholds: Fold depth frames into the foothold height map.
-        height_grid: The depth elevation grid's settings.
+        elevation: The depth elevation grid's settings.
         settle_s: Time the robot stands still at the start, before the first frame [s].
         mjcf: A user's robot MJCF with vrpc's A1 names instead of vrpc's A1.
-        steps_speed_mps: Largest forward speed where the ground under the feet or 0.5 m ahead is
-            uneven (stairs) [m/s], sideways half of it: walking down 0.23 m treads at 0.3 m/s
-            tips the A1 over, at 0.25 m/s it does not (measured in hospital_large).
     """
 
     channels: tuple[Channel, ...] = ("depth", "segmentation")
@@ -79,10 +76,9 @@ class A1RobotConfig:
     backend: str = "proxsuite"
     people_dt_s: float = 0.01
     depth_footholds: bool = True
-    height_grid: ElevationConfig = field(default_factory=ElevationConfig)
+    elevation: ElevationConfig = field(default_factory=ElevationConfig)
     settle_s: float = 0.3
     mjcf: str | Path | None = None
-    steps_speed_mps: float = 0.22
 
 
 class A1Robot:
@@ -100,13 +96,13 @@ class A1Robot:
     Attributes:
         compiled: The compiled world; ``world``: its state and clock.
         sim: The A1's simulation and controller (``sim.controller``, ``sim.events``).
-        heightmap: The foothold height map (prior map + depth).
+        elevation: The foothold elevation map (prior map + depth).
         renderer: The camera's renderer (also draws the video's views), or ``None``.
         collisions: Contact onsets with walls, furniture or objects so far (truth).
         contacts: Each contact onset (truth).
         min_person_distance_m: Smallest centre-to-centre distance to a person so far [m] (truth).
         timing_s: Wall time spent per stage: ``render``, ``physics`` (MuJoCo), ``control``
-            (controller without the planner), ``mpc`` (the contact-force planner), ``heightmap``.
+            (controller without the planner), ``mpc`` (the contact-force planner), ``elevation``.
 
     Raises:
         RenderError: when ``render`` and no headless OpenGL backend works.
@@ -136,9 +132,9 @@ class A1Robot:
         cam = scenario.robot.camera
         self.intrinsics = CameraIntrinsics.from_fov(cam.width, cam.height, cam.fov_deg,
                                                     cam.range_m)
-        self.heightmap = ElevationMap(scenario.map, cfg.height_grid,
+        self.elevation = ElevationMap(scenario.map, cfg.elevation,
                                            use_depth=cfg.depth_footholds)
-        self.sim = A1Body.in_world(model, data, PREFIX, terrain_height=self.heightmap,
+        self.sim = A1Body.in_world(model, data, PREFIX, terrain_height=self.elevation,
                                   gait="trot", config=cfg.locomotion, backend=cfg.backend,
                                   intrinsics=self.intrinsics, start=(x, y, yaw),
                                   blas_threads=None)
@@ -156,7 +152,7 @@ class A1Robot:
         self._bumped = False
         self._in_contact = False
         self.timing_s: dict[str, float] = {"render": 0.0, "physics": 0.0, "control": 0.0,
-                                           "mpc": 0.0, "heightmap": 0.0}
+                                           "mpc": 0.0, "elevation": 0.0}
         self._index_geoms()
         objs = self.compiled.objects
         self._people = [i for i, o in enumerate(objs) if isinstance(o.shape, PersonShape)]
@@ -215,8 +211,8 @@ class A1Robot:
         """Set the command: the twist within the gait's limits and the gait to switch to.
 
         The planar velocity ``(vx, vy)`` is scaled down as a whole into the limits of the gait
-        asked for and of the gait running (a pending switch), keeping its direction, and on
-        uneven ground (stairs) to ``config.steps_speed_mps``; the yaw rate is clamped.
+        asked for and of the gait running (a pending switch), keeping its direction; the yaw
+        rate is clamped. (How fast to go on stairs is the gait policy's decision.)
 
         Raises:
             ControlError: for an unknown gait or a non-finite twist.
@@ -226,34 +222,9 @@ class A1Robot:
         vx, vy, wz = twist.as_tuple()
         for lim in (get_gait(gait).limits, self.sim.controller.gait.limits):
             # scale the planar velocity as a whole, so a side-step keeps its direction
-            k = 1.0
-            if vx > lim.vx_max:
-                k = min(k, lim.vx_max / vx)
-            elif vx < lim.vx_min:
-                k = min(k, lim.vx_min / vx)
-            if abs(vy) > lim.vy_max:
-                k = min(k, lim.vy_max / abs(vy))
-            vx, vy = vx * k, vy * k
-            wz = min(max(wz, -lim.wz_max), lim.wz_max)
-        if self._on_steps():
-            cap = self.config.steps_speed_mps
-            k = min(1.0, cap / abs(vx)) if abs(vx) > cap else 1.0
-            k = min(k, 0.5 * cap / abs(vy)) if abs(vy) > 0.5 * cap else k
-            vx, vy = vx * k, vy * k
+            vx, vy, wz = lim.fit(Twist(vx, vy, wz)).as_tuple()
         self._gait = gait
         self.sim.controller.set_command(vx, vy, wz, gait)
-
-    def _on_steps(self) -> bool:
-        """Whether the ground under the feet or just ahead is uneven (per the height map)."""
-        st = self.sim.state()
-        r = st.base_rot
-        fx, fy = float(r[0, 0]), float(r[1, 0])
-        n = math.hypot(fx, fy) or 1.0
-        fx, fy = fx / n, fy / n
-        x, y = float(st.base_pos[0]), float(st.base_pos[1])
-        hs = [self.heightmap(x + a * fx - b * fy, y + a * fy + b * fx)
-              for a in (-0.25, 0.0, 0.25, 0.5) for b in (-0.15, 0.15)]
-        return max(hs) - min(hs) > 0.02
 
     def step(self, duration_s: float) -> None:
         """Advance physics, control and the people by ``duration_s`` [s]."""
@@ -282,9 +253,9 @@ class A1Robot:
                 t1 = time.perf_counter()
                 rgb, depth, seg = im.rgb, im.depth, im.segmentation
                 if depth is not None and self.config.depth_footholds:
-                    self.heightmap.update(depth, self.intrinsics, pose_cv, base.pose.xy)
+                    self.elevation.update(depth, self.intrinsics, pose_cv, base.pose.xy)
                 self.timing_s["render"] += t1 - t0
-                self.timing_s["heightmap"] += time.perf_counter() - t1
+                self.timing_s["elevation"] += time.perf_counter() - t1
         bumped, self._bumped = self._bumped, False
         classes: Mapping[int, str] | None = dict(self.compiled.classes) if seg is not None \
             else None
