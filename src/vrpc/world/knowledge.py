@@ -138,7 +138,12 @@ class Knowledge:
         return False
 
     def reset_coverage(self) -> None:
-        """Forget which cells were seen (to search again for targets that move)."""
+        """Forget which cells were seen: a new search round.
+
+        Perception owns the belief and marks what the camera sees; this is the one write the
+        executive makes into it, when every place of a search has been seen without the target
+        (which may have moved, like a doctor walking between rooms) and the search starts again.
+        """
         self._seen[:] = False
 
     @property
