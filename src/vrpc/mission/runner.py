@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -20,18 +20,34 @@ from vrpc.execute import Decision, ExecConfig, Executive, ExecutiveName
 from vrpc.mission.record import RunRecord, Sample
 from vrpc.mission.referee import Referee
 from vrpc.navigate import Avoidance, AvoidConfig, NavConfig, Navigator
+from vrpc.perceive.detect import Detection
 from vrpc.perceive.elevation import ElevationMap
 from vrpc.perceive.obstacles import DepthObstacles
+from vrpc.perceive.scene import SceneFacts
 from vrpc.robot import Robot, SensorFrame, Twist
 from vrpc.world.knowledge import Knowledge
 from vrpc.world.worldmap import WorldMap
 
 
+class PerceptionOutput(Protocol):
+    """What the runner reads of a frame's perception result (:class:`PerceptionResult`)."""
+
+    @property
+    def scene(self) -> SceneFacts | None:
+        """The facts the gait policy needs."""
+        ...
+
+    @property
+    def detections(self) -> Sequence[Detection]:
+        """The frame's 2-D detections."""
+        ...
+
+
 class PerceptionLike(Protocol):
     """What the runner needs of :class:`vrpc.perceive.Perception`."""
 
-    def process(self, frame: SensorFrame, knowledge: Knowledge) -> Any:
-        """Update ``knowledge`` from one frame; the result has ``scene`` and ``detections``."""
+    def process(self, frame: SensorFrame, knowledge: Knowledge) -> PerceptionOutput:
+        """Update ``knowledge`` from one frame."""
         ...
 
 
@@ -119,7 +135,7 @@ class MissionRunner:
         self._backoff_until = -math.inf
 
     # ------------------------------------------------------------------ stages
-    def _perceive(self, frame: SensorFrame) -> Any:
+    def _perceive(self, frame: SensorFrame) -> PerceptionOutput | None:
         """Fold a frame into the belief; a faulty detector becomes an event, not a crash."""
         if frame.depth is None:
             return None
@@ -206,8 +222,8 @@ class MissionRunner:
             if frame.dropped:
                 self.events.add(t, "camera_dropped")
             result = self._perceive(frame)
-            scene = getattr(result, "scene", None) if result is not None else None
-            dets = getattr(result, "detections", ()) if result is not None else ()
+            scene = result.scene if result is not None else None
+            dets = result.detections if result is not None else ()
             if dets:
                 detections.append((t, [{"cls": d.cls, "score": round(float(d.score), 3),
                                         "box": [round(float(v), 1) for v in d.box_xyxy]}
@@ -254,4 +270,4 @@ class MissionRunner:
         )
 
 
-__all__ = ["STAGES", "MissionRunner", "PerceptionLike", "RunConfig"]
+__all__ = ["STAGES", "MissionRunner", "PerceptionLike", "PerceptionOutput", "RunConfig"]
