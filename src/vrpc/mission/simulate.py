@@ -10,35 +10,18 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
 from vrpc.errors import VrpcError
-from vrpc.execute import ExecutiveName, make_executive
-from vrpc.mission.record import RunRecord, summary_dict
+from vrpc.execute import ExecutiveName
+from vrpc.mission.assemble import MissionResult, run_mission
 from vrpc.mission.referee import SimReferee
-from vrpc.mission.runner import MissionRunner, RunConfig
+from vrpc.mission.runner import RunConfig
 from vrpc.world.geometry import XY
-from vrpc.world.knowledge import Knowledge
 from vrpc.world.scenario import RobotSpec, Scenario, load_scenario
 
 RobotName = Literal["kinematic", "a1"]
-
-
-@dataclass(frozen=True)
-class MissionResult:
-    """What :func:`run_scenario` returns.
-
-    Attributes:
-        summary: The ``summary.json`` object.
-        record: The full record of the run.
-        files: Output name → path (empty when no ``out_dir``).
-    """
-
-    summary: dict[str, Any]
-    record: RunRecord
-    files: dict[str, Path]
 
 
 def _with_camera(scn: Scenario, camera: tuple[int, int, float] | None) -> Scenario:
@@ -87,8 +70,7 @@ def run_scenario(
         config: Run parameters (executive, navigation, policy); ``executive`` and ``max_time_s``
             above override it.
     """
-    from vrpc.perceive import Perception, PerceptionConfig, SimDetector
-    from vrpc.plan import plan_scenario
+    from vrpc.perceive import SimDetector
 
     scn = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     scn = _with_camera(scn, camera)
@@ -100,90 +82,29 @@ def run_scenario(
     cfg = dataclasses.replace(cfg, executive=executive,
                               max_time_s=max_time_s if max_time_s is not None
                               else scn.limits.max_time_s)
-    planned = plan_scenario(scn, seed=seed)
-    knowledge = Knowledge.from_prior(scn.map, [(p.id, p.cls, p.position) for p in episode.prior])
     body = _make_robot(scn, seed, model, video, camera_drop, depth_noise)
-    classes = sorted(scn.classes)
-    perception = Perception(SimDetector(detector_noise, classes=classes, seed=seed),
-                            classes=classes, config=PerceptionConfig(
-                                coverage_target_m=smallest_target(scn, planned.labeling)))
-
-    def replan(state: int, here: XY, view: Knowledge) -> Any:
-        from vrpc.errors import PlanningError
-        from vrpc.plan import plan_from
-
-        try:
-            res = plan_from(planned.labeling, planned.buchi, here, view.beliefs(),
-                            start_states=[state], radius_m=scn.robot.radius_m,
-                            w_prefix=scn.task.w_prefix, w_suffix=scn.task.w_suffix, seed=seed)
-        except PlanningError:
-            return None
-        return res.subtasks
-
-    def factory(nav: Any) -> Any:
-        return make_executive(executive, planned.buchi, planned.labeling, nav, planned.subtasks,
-                              scn.task.cycles, cfg.exec_config,
-                              prefix=planned.plan.prefix_points, suffix=planned.plan.suffix_points,
-                              replan=replan)
-
-    files: dict[str, Path] = {}
-    out = Path(out_dir) if out_dir is not None else None
+    detector = SimDetector(detector_noise, classes=sorted(scn.classes), seed=seed)
     recorder = None
-    if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
+    if out_dir is not None:
         from vrpc.mission.report import Recorder
 
-        recorder = Recorder(out, scn, body, video=video)
-    runner = MissionRunner(body, scn.map, scn.robot.radius_m, knowledge, perception, factory,
-                           cfg, referee=SimReferee(body),
-                           on_tick=recorder.on_tick if recorder else None, progress=progress)
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        recorder = Recorder(Path(out_dir), scn, body, video=video)
     try:
-        record = runner.run()
+        result = run_mission(scn, body, detector, seed=seed, prior=episode.prior, config=cfg,
+                             referee=SimReferee(body), truth=episode, out_dir=out_dir,
+                             recorder=recorder, progress=progress)
     finally:
-        if recorder is not None:
-            recorder.close()
         close = getattr(body, "close", None)
         if close is not None:
             close()
-    summary = summary_dict(record, scn.name, seed, model, executive)
-    summary["planned_cost"] = round(planned.plan.cost, 3)
     if omniscient:
-        summary["omniscient_path_m"] = _omniscient_length(scn, seed)
-    if out is not None:
-        from vrpc.mission.report import write_reports
+        result.summary["omniscient_path_m"] = _omniscient_length(scn, seed)
+        if out_dir is not None:
+            import json
 
-        files = write_reports(out, scn, episode, planned, record, summary)
-        if recorder is not None:
-            files.update(recorder.files)
-    return MissionResult(summary, record, files)
-
-
-def smallest_target(scn: Scenario, labeling: Any) -> tuple[float, float] | None:
-    """``(width, height)`` [m] of the smallest object of the task's target classes.
-
-    The sizes are the classes' (what a detector trained on them knows), taken from the
-    scenario's object entries; a search counts a floor cell as seen only as far as an object of
-    this size would be detected there.
-    """
-    from vrpc.world.objects import BoxShape, CylinderShape, PersonShape
-
-    classes = {t.cls for t in labeling.targets.values()}
-    best: tuple[float, float] | None = None
-    for spec in scn.objects:
-        if spec.cls not in classes:
-            continue
-        shape = spec.shape
-        if isinstance(shape, PersonShape):
-            wh = (2.0 * shape.radius, shape.height)
-        elif isinstance(shape, CylinderShape):
-            wh = (2.0 * shape.radius, shape.height)
-        elif isinstance(shape, BoxShape):
-            wh = (min(shape.size[0], shape.size[1]), shape.size[2])
-        else:
-            continue
-        if best is None or wh[0] * wh[1] < best[0] * best[1]:
-            best = wh
-    return best
+            result.files["summary"].write_text(json.dumps(result.summary, indent=2) + "\n")
+    return result
 
 
 def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool,
