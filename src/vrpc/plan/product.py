@@ -31,9 +31,10 @@ from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
 from vrpc.errors import PlanningError
+from vrpc.plan.compiled import bits
 from vrpc.plan.lasso import LassoPlan
-from vrpc.plan.space import ProductSpace, bits, diagnose_infeasible
-from vrpc.plan.tlrrt import make_lasso
+from vrpc.plan.polish import make_lasso
+from vrpc.plan.space import ProductSpace, diagnose_infeasible
 from vrpc.world.geometry import XY
 
 

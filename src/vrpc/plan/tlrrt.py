@@ -8,7 +8,8 @@ same product node. Both trees are RRT* trees: sampling biased toward the sets th
 automaton transitions that bring the tree closer to its target (fewest transitions over the pruned
 automaton), steering by at most ``step_m``, choosing the cheapest parent within the shrinking
 near-radius and rewiring neighbours through the new node. Neighbours are found with uniform grid
-hashes (one for all points, one per automaton state).
+hashes (one for all points, one per automaton state); the trees and hashes are
+:mod:`vrpc.plan.tree`.
 
 Every tree edge, the closing edge of a suffix included, is a product move that
 :meth:`~vrpc.plan.space.ProductSpace.move` allows: collision-free for the robot's radius and with
@@ -21,7 +22,7 @@ an allowed move, and the loop is rotated to start there (it still holds its acce
 The lasso found is finally *polished*: shortcut (skip waypoints when the direct move is allowed
 with the same states) and vertex sliding (move each waypoint toward the straight line between its
 neighbours while the moves stay allowed), which keeps it a valid product path and only lowers the
-cost ``w_prefix · prefix_length + w_suffix · suffix_length``.
+cost ``w_prefix · prefix_length + w_suffix · suffix_length`` (:mod:`vrpc.plan.polish`).
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ import itertools
 import math
 import time
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -39,16 +40,12 @@ from shapely.geometry.base import BaseGeometry
 
 from vrpc.errors import PlanningError
 from vrpc.navigate.grid import FreeGrid, GeodesicField
-from vrpc.plan.lasso import LassoPlan, Part, Transition, Waypoint
-from vrpc.plan.space import ProductSpace, bits, diagnose_infeasible
+from vrpc.plan.compiled import bits
+from vrpc.plan.lasso import LassoPlan
+from vrpc.plan.polish import Path, make_lasso, path_length, polish
+from vrpc.plan.space import ProductSpace, diagnose_infeasible
+from vrpc.plan.tree import ProductTree, Suffix
 from vrpc.world.geometry import XY
-
-Path = list[tuple[XY, int]]
-"""A product path: ``[(xy, compiled state), ...]``."""
-
-
-def _length(path: Path) -> float:
-    return sum(math.dist(a[0], b[0]) for a, b in itertools.pairwise(path))
 
 
 @dataclass(frozen=True)
@@ -77,177 +74,6 @@ class TLRRTParams:
     pool_size: int = 256
 
 
-# --------------------------------------------------------------------------- grid hash
-class GridIndex:
-    """A uniform grid hash of 2-D points for nearest and radius queries.
-
-    Args:
-        cell: Cell size [m].
-    """
-
-    def __init__(self, cell: float) -> None:
-        self.cell = float(cell)
-        self.cells: dict[tuple[int, int], list[int]] = {}
-        self.xy: dict[int, XY] = {}
-        self._lo = [0, 0]
-        self._hi = [-1, -1]
-
-    def _key(self, x: float, y: float) -> tuple[int, int]:
-        return (math.floor(x / self.cell), math.floor(y / self.cell))
-
-    def add(self, i: int, xy: XY) -> None:
-        """Insert item ``i`` at ``xy``."""
-        k = self._key(*xy)
-        self.cells.setdefault(k, []).append(i)
-        self.xy[i] = xy
-        if not self.xy or len(self.xy) == 1:
-            self._lo = [k[0], k[1]]
-            self._hi = [k[0], k[1]]
-        else:
-            self._lo = [min(self._lo[0], k[0]), min(self._lo[1], k[1])]
-            self._hi = [max(self._hi[0], k[0]), max(self._hi[1], k[1])]
-
-    def __len__(self) -> int:
-        return len(self.xy)
-
-    def near(self, x: float, y: float, radius: float) -> list[int]:
-        """Items within ``radius`` of ``(x, y)``."""
-        kx, ky = self._key(x, y)
-        r = math.ceil(radius / self.cell)
-        r2 = radius * radius
-        out = []
-        for i in range(kx - r, kx + r + 1):
-            for j in range(ky - r, ky + r + 1):
-                for n in self.cells.get((i, j), ()):
-                    px, py = self.xy[n]
-                    if (px - x) ** 2 + (py - y) ** 2 <= r2:
-                        out.append(n)
-        return out
-
-    def nearest(self, x: float, y: float) -> int:
-        """The item nearest to ``(x, y)`` (the index must not be empty)."""
-        kx, ky = self._key(x, y)
-        best, bd = -1, math.inf
-        ring = 0
-        span = max(self._hi[0] - self._lo[0], self._hi[1] - self._lo[1]) + 2
-        reach = max(abs(kx - self._lo[0]), abs(kx - self._hi[0]), abs(ky - self._lo[1]),
-                    abs(ky - self._hi[1])) + 1
-        while ring <= max(span, reach):
-            for i in range(kx - ring, kx + ring + 1):
-                for j in (ky - ring, ky + ring) if ring else (ky,):
-                    for n in self.cells.get((i, j), ()):
-                        px, py = self.xy[n]
-                        d = (px - x) ** 2 + (py - y) ** 2
-                        if d < bd:
-                            best, bd = n, d
-            if ring:
-                for j in range(ky - ring + 1, ky + ring):
-                    for i in (kx - ring, kx + ring):
-                        for n in self.cells.get((i, j), ()):
-                            px, py = self.xy[n]
-                            d = (px - x) ** 2 + (py - y) ** 2
-                            if d < bd:
-                                best, bd = n, d
-            if best >= 0 and (ring * self.cell) ** 2 >= bd:
-                break
-            ring += 1
-        if best < 0:
-            raise ValueError("empty index")
-        return best
-
-
-# --------------------------------------------------------------------------- trees
-@dataclass
-class _Tree:
-    """An RRT* tree in the product space."""
-
-    cell: float
-    xy: list[XY] = field(default_factory=list)
-    q: list[int] = field(default_factory=list)
-    parent: list[int] = field(default_factory=list)
-    cost: list[float] = field(default_factory=list)
-    children: list[list[int]] = field(default_factory=list)
-    at: dict[XY, list[int]] = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        self.points = GridIndex(self.cell)
-        self.by_state: dict[int, GridIndex] = {}
-        self.state_nodes: dict[int, list[int]] = {}
-        self.frontier: dict[object, tuple[int, list[tuple[float, int]]]] = {}
-        self.point_ids: dict[XY, int] = {}
-        self.point_xy: list[XY] = []
-
-    def add(self, xy: XY, q: int, parent: int, cost: float) -> int:
-        n = len(self.xy)
-        self.xy.append(xy)
-        self.q.append(q)
-        self.parent.append(parent)
-        self.cost.append(cost)
-        self.children.append([])
-        if parent >= 0:
-            self.children[parent].append(n)
-        if xy not in self.point_ids:
-            pid = len(self.point_xy)
-            self.point_ids[xy] = pid
-            self.point_xy.append(xy)
-            self.points.add(pid, xy)
-        self.at.setdefault(xy, []).append(n)
-        self.by_state.setdefault(q, GridIndex(self.cell)).add(n, xy)
-        self.state_nodes.setdefault(q, []).append(n)
-        return n
-
-    def closest(self, q: int, key: object, fld: GeodesicField, k: int = 6) -> list[int]:
-        """The ``k`` nodes of state ``q`` with the smallest field value (incremental)."""
-        done, top = self.frontier.get((q, key), (0, []))
-        nodes = self.state_nodes.get(q, [])
-        if done < len(nodes):
-            new = nodes[done:]
-            vals = fld.at(np.asarray([self.xy[n] for n in new]))
-            top = sorted([*top, *zip(vals.tolist(), new, strict=True)])[:k]
-            self.frontier[(q, key)] = (len(nodes), top)
-        return [n for v, n in top if math.isfinite(v)]
-
-    def reparent(self, n: int, parent: int, cost: float) -> None:
-        old = self.parent[n]
-        if old >= 0:
-            self.children[old].remove(n)
-        self.parent[n] = parent
-        self.children[parent].append(n)
-        delta = cost - self.cost[n]
-        stack = [n]
-        while stack:
-            m = stack.pop()
-            self.cost[m] += delta
-            stack.extend(self.children[m])
-
-    def path(self, n: int) -> list[int]:
-        out = []
-        while n >= 0:
-            out.append(n)
-            n = self.parent[n]
-        return out[::-1]
-
-
-@dataclass
-class _Suffix:
-    """A suffix tree rooted at an accepting goal node of the prefix tree."""
-
-    goal: int
-    tree: _Tree
-    root_xy: XY
-    root_q: int
-    dist: list[float]
-    closers: dict[int, float] = field(default_factory=dict)
-    iters: int = 0
-
-    def best(self) -> tuple[float, int] | None:
-        if not self.closers:
-            return None
-        n = min(self.closers, key=lambda m: self.tree.cost[m] + self.closers[m])
-        return self.tree.cost[n] + self.closers[n], n
-
-
-# --------------------------------------------------------------------------- planner
 class TLRRTStar:
     """TL-RRT* from a product state.
 
@@ -282,7 +108,7 @@ class TLRRTStar:
         self.start = (float(start_xy[0]), float(start_xy[1]))
         area = max(float(space.free.area), 1e-9)
         self.gamma = self.params.gamma * 2.0 * math.sqrt(1.5 * area / math.pi)
-        self.prefix = _Tree(self.step)
+        self.prefix = ProductTree(self.step)
         for q in sorted(set(start_states)):
             self.prefix.add(self.start, q, -1, 0.0)
         if not self.prefix.xy:
@@ -293,7 +119,7 @@ class TLRRTStar:
         if all(math.isinf(self.dist_pre[q]) for q in self.prefix.q):
             raise PlanningError(diagnose_infeasible(space, 0))
         self.goals: list[int] = []
-        self.suffixes: list[_Suffix] = []
+        self.suffixes: list[Suffix] = []
         self._pools: dict[tuple[int, int], list[np.ndarray]] = {}
         self._free_pool = self._sample_in(space.free, 4096)
         self._free_i = 0
@@ -368,7 +194,7 @@ class TLRRTStar:
             self._fields[key] = f
         return f
 
-    def _biased(self, tree: _Tree, dist: Sequence[float], target_q: int | None,
+    def _biased(self, tree: ProductTree, dist: Sequence[float], target_q: int | None,
                 root_xy: XY | None) -> tuple[XY, int] | None:
         """A biased sample and the node to extend from, or ``None``.
 
@@ -429,7 +255,7 @@ class TLRRTStar:
         return x, tree.by_state[qmin].nearest(*x)
 
     # -- one RRT* extension
-    def _extend(self, tree: _Tree, dist: Sequence[float], target_q: int | None = None,
+    def _extend(self, tree: ProductTree, dist: Sequence[float], target_q: int | None = None,
                 root_xy: XY | None = None) -> list[int]:
         """Sample, steer, connect to the best parents, rewire; returns the new nodes."""
         sample = self._biased(tree, dist, target_q, root_xy) \
@@ -501,15 +327,15 @@ class TLRRTStar:
                 return
         if len(self.suffixes) >= self.params.max_goals:
             return
-        tree = _Tree(self.step)
+        tree = ProductTree(self.step)
         tree.add(xy, q, -1, 0.0)
-        s = _Suffix(goal, tree, xy, q, self.nba.distances_to([q]))
+        s = Suffix(goal, tree, xy, q, self.nba.distances_to([q]))
         # standing still forever at the goal is a (zero-length) loop when q self-loops there
         if (self.nba.loops(self.space.field.letter(*xy)) >> q) & 1:
             s.closers[0] = 0.0
         self.suffixes.append(s)
 
-    def _grow_suffix(self, s: _Suffix) -> None:
+    def _grow_suffix(self, s: Suffix) -> None:
         for m in self._extend(s.tree, s.dist, s.root_q, s.root_xy):
             pcs_states = self.space.move(s.tree.xy[m], s.tree.q[m], s.root_xy)
             if (pcs_states >> s.root_q) & 1:
@@ -517,7 +343,7 @@ class TLRRTStar:
         s.iters += 1
         self.iterations += 1
 
-    def _best(self) -> tuple[float, _Suffix, int] | None:
+    def _best(self) -> tuple[float, Suffix, int] | None:
         out = None
         for s in self.suffixes:
             b = s.best()
@@ -597,7 +423,7 @@ class TLRRTStar:
         return make_lasso(self.space, out[1], out[2], self.w_prefix, self.w_suffix)
 
     def _cost(self, pre: Path, suf: Path) -> float:
-        return self.w_prefix * _length(pre) + self.w_suffix * _length(suf)
+        return self.w_prefix * path_length(pre) + self.w_suffix * path_length(suf)
 
     def _subdivide(self, suf: Path, parts: int = 8) -> Path:
         """The loop with extra waypoints along its segments where the split moves are allowed."""
@@ -638,7 +464,7 @@ class TLRRTStar:
                     opts.append((tree.cost[n] + math.dist(p, x), n))
             opts.sort()
             for c, n in opts:
-                if self.w_prefix * c + self.w_suffix * _length(suf) >= best[0]:
+                if self.w_prefix * c + self.w_suffix * path_length(suf) >= best[0]:
                     break
                 p = tree.xy[n]
                 if p == x and tree.q[n] == q:
@@ -653,149 +479,3 @@ class TLRRTStar:
                     best = (self._cost(new_pre, new_suf), new_pre, new_suf)
                     break
         return best[1], best[2]
-
-
-# --------------------------------------------------------------------------- polishing
-def _valid(space: ProductSpace, a: tuple[XY, int], b: tuple[XY, int]) -> bool:
-    if a[0] == b[0]:
-        return False
-    return bool((space.move(a[0], a[1], b[0]) >> b[1]) & 1)
-
-
-def _shortcut(space: ProductSpace, path: Path, keep_accepting: bool = False) -> Path:
-    """Skip waypoints where the direct move is allowed (a loop keeps its accepting ones)."""
-    out = [path[0]]
-    i = 0
-    while i < len(path) - 1:
-        j = len(path) - 1
-        if keep_accepting:
-            for k in range(i + 1, len(path)):
-                if path[k][1] in space.nba.accepting:
-                    j = k
-                    break
-        while j > i + 1 and not _valid(space, path[i], path[j]):
-            j -= 1
-        out.append(path[j])
-        i = j
-    return out
-
-
-def polish(space: ProductSpace, prefix: Path, suffix: Path, w_prefix: float, w_suffix: float,
-           rng: np.random.Generator, rounds: int = 40) -> tuple[Path, Path]:
-    """Shortcut and slide the waypoints of a lasso, keeping every move allowed.
-
-    Args:
-        space: The product space.
-        prefix: ``[(xy, state), ...]`` from the start to the accepting node.
-        suffix: The loop from the accepting node back to it (first = last).
-        w_prefix: Prefix weight.
-        w_suffix: Suffix weight.
-        rng: Random generator for the sliding perturbations.
-        rounds: Sliding rounds.
-
-    Returns:
-        The polished prefix and suffix (never costlier than the input).
-    """
-    prefix = _shortcut(space, prefix)
-    zero = len(suffix) == 2 and suffix[0][0] == suffix[1][0]
-    if not zero:
-        suffix = _shortcut(space, suffix, keep_accepting=True)
-    scale = 0.05 * max(space.field.labeling.map.size)
-    sigma = scale
-    for _ in range(rounds):
-        improved = False
-        # interior prefix waypoints
-        for i in range(1, len(prefix) - 1):
-            improved |= _slide(space, prefix, i, None, w_prefix, 0.0, rng, sigma)
-        if not zero:
-            for i in range(1, len(suffix) - 1):
-                improved |= _slide(space, suffix, i, None, w_suffix, 0.0, rng, sigma)
-            # the shared accepting waypoint
-            if len(prefix) >= 2:
-                improved |= _slide_anchor(space, prefix, suffix, w_prefix, w_suffix, rng, sigma)
-        if not improved:
-            sigma *= 0.5
-            if sigma < 1e-4 * scale:
-                break
-    prefix = _shortcut(space, prefix)
-    if not zero:
-        suffix = _shortcut(space, suffix, keep_accepting=True)
-    return prefix, suffix
-
-
-def _slide(space: ProductSpace, path: Path, i: int, _unused: None, w: float, _w2: float,
-           rng: np.random.Generator, sigma: float) -> bool:
-    a, b, c = path[i - 1], path[i], path[i + 1]
-    old = math.dist(a[0], b[0]) + math.dist(b[0], c[0])
-    mid = (0.5 * (a[0][0] + c[0][0]), 0.5 * (a[0][1] + c[0][1]))
-    cands = [(b[0][0] + lam * (mid[0] - b[0][0]), b[0][1] + lam * (mid[1] - b[0][1]))
-             for lam in (1.0, 0.5, 0.2)]
-    for _ in range(4):
-        dx, dy = rng.normal(0.0, sigma, 2)
-        cands.append((b[0][0] + dx, b[0][1] + dy))
-    for x in cands:
-        new = math.dist(a[0], x) + math.dist(x, c[0])
-        if new >= old - 1e-12:
-            continue
-        nb = (x, b[1])
-        if space.checker.point_free(*x) and _valid(space, a, nb) and _valid(space, nb, c):
-            path[i] = nb
-            return True
-    return False
-
-
-def _slide_anchor(space: ProductSpace, prefix: Path, suffix: Path, w_prefix: float,
-                  w_suffix: float, rng: np.random.Generator, sigma: float) -> bool:
-    a = prefix[-2]
-    anchor = prefix[-1]
-    s1, sn = suffix[1], suffix[-2]
-
-    def cost(x: XY) -> float:
-        return w_prefix * math.dist(a[0], x) + w_suffix * (math.dist(x, s1[0])
-                                                           + math.dist(sn[0], x))
-
-    old = cost(anchor[0])
-    cands = []
-    for _ in range(6):
-        dx, dy = rng.normal(0.0, sigma, 2)
-        cands.append((anchor[0][0] + dx, anchor[0][1] + dy))
-    for x in cands:
-        if cost(x) >= old - 1e-12 or not space.checker.point_free(*x):
-            continue
-        nb = (x, anchor[1])
-        if _valid(space, a, nb) and _valid(space, nb, s1) and _valid(space, sn, nb):
-            prefix[-1] = nb
-            suffix[0] = nb
-            suffix[-1] = nb
-            return True
-    return False
-
-
-# --------------------------------------------------------------------------- output
-def make_lasso(space: ProductSpace, prefix: Path, suffix: Path, w_prefix: float,
-               w_suffix: float) -> LassoPlan:
-    """Build the :class:`LassoPlan` value (original state numbers, transition points)."""
-    names = space.nba.names
-    trans: list[Transition] = []
-
-    def scan(path: Path, part: Part) -> None:
-        for i in range(len(path) - 1):
-            (a, q), (b, q2) = path[i], path[i + 1]
-            if a == b:
-                continue
-            pcs = space.pieces(a, b)
-            if pcs is None:
-                raise PlanningError("internal: plan segment collides")
-            for k, s0, s1 in space.nba.run(pcs, q, q2):
-                pc = pcs[k]
-                t = pc.t1 if pc.t0 == pc.t1 else 0.5 * (pc.t0 + pc.t1)
-                pt = (float(a[0] + t * (b[0] - a[0])), float(a[1] + t * (b[1] - a[1])))
-                trans.append(Transition(part, i, pt, names[s0], names[s1],
-                                        space.field.names(pc.letter)))
-
-    scan(prefix, "prefix")
-    scan(suffix, "suffix")
-    return LassoPlan(
-        tuple(Waypoint(x, names[q]) for x, q in prefix),
-        tuple(Waypoint(x, names[q]) for x, q in suffix),
-        tuple(trans), w_prefix, w_suffix)
