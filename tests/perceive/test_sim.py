@@ -11,7 +11,7 @@ import pytest
 from vrpc.errors import RenderError
 from vrpc.perceive import Perception, SimDetector
 from vrpc.world.knowledge import Knowledge
-from vrpc.world.scenario import load_scenario
+from vrpc.world.scenario_yaml import load_scenario
 
 sim = pytest.importorskip("vrpc.sim")
 

@@ -21,7 +21,8 @@ from vrpc.mission.referee import SimReferee
 from vrpc.mission.runner import MissionRunner, RunConfig
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge
-from vrpc.world.scenario import RobotSpec, Scenario, load_scenario
+from vrpc.world.scenario import RobotSpec, Scenario
+from vrpc.world.scenario_yaml import load_scenario
 
 RobotName = Literal["kinematic", "a1"]
 

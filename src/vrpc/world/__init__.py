@@ -25,6 +25,8 @@ from vrpc.world.scenario import (
     RobotSpec,
     Scenario,
     TaskSpec,
+)
+from vrpc.world.scenario_yaml import (
     bundled_scenarios,
     load_scenario,
     scenario_from_dict,
