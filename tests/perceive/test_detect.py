@@ -11,16 +11,8 @@ import pytest
 
 from vrpc.errors import DetectorError
 from vrpc.perceive.camera import intrinsics_from_fov, look_at_pose
-from vrpc.perceive.detect import (
-    Detection,
-    HogPersonDetector,
-    OnnxYoloDetector,
-    SimDetector,
-    SimNoise,
-    box_iou,
-    letterbox,
-    nms,
-)
+from vrpc.perceive.detect import Detection, SimDetector, SimNoise, box_iou, nms
+from vrpc.perceive.learned import HogPersonDetector, OnnxYoloDetector, letterbox
 from vrpc.perceive.synthetic import Box, Cylinder, SyntheticScene, person_shapes, render_frame
 from vrpc.robot import NO_OBJECT, CameraIntrinsics, Pose2D, SensorFrame
 

@@ -11,7 +11,8 @@ from vrpc.perceive.camera import intrinsics_from_fov, look_at_pose
 from vrpc.perceive.detect import SimDetector
 from vrpc.perceive.pipeline import Perception
 from vrpc.perceive.synthetic import Box, Cylinder, SyntheticScene, person_shapes, render_frame
-from vrpc.perceive.track import Observation, Tracker, TrackerConfig
+from vrpc.perceive.track import Tracker
+from vrpc.perceive.track_types import Observation, TrackerConfig
 from vrpc.world.knowledge import Knowledge, ObjectBelief
 from vrpc.world.worldmap import WorldMap
 

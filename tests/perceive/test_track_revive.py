@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from vrpc.perceive.track import Observation, Tracker
+from vrpc.perceive.track import Tracker
+from vrpc.perceive.track_types import Observation
 from vrpc.world.knowledge import Knowledge
 from vrpc.world.worldmap import WorldMap
 

@@ -24,22 +24,17 @@ from vrpc.perceive.camera import (
 )
 from vrpc.perceive.cluster import Cluster, ClusterConfig, cluster_detection
 from vrpc.perceive.dbscan import available_backends, dbscan
-from vrpc.perceive.detect import (
-    Detection,
-    Detector,
-    HogPersonDetector,
-    OnnxYoloDetector,
-    SimDetector,
-    SimNoise,
-    nms,
-)
+from vrpc.perceive.detect import Detection, Detector, SimDetector, SimNoise, nms
+from vrpc.perceive.emptiness import View
+from vrpc.perceive.learned import HogPersonDetector, OnnxYoloDetector
 from vrpc.perceive.obstacles import DepthObstacles, ObstacleConfig
 from vrpc.perceive.person import PersonFit, fit_person
 from vrpc.perceive.pipeline import Perception, PerceptionConfig, PerceptionResult
 from vrpc.perceive.scene import PersonObservation, SceneFacts
 from vrpc.perceive.shapes import Footprint, footprint_estimate
 from vrpc.perceive.stairs import StairsConfig, stairs_from_depth
-from vrpc.perceive.track import Observation, Tracker, TrackerConfig, TrackState, View
+from vrpc.perceive.track import Tracker
+from vrpc.perceive.track_types import Observation, TrackerConfig, TrackState
 
 __all__ = [
     "Cluster",

@@ -30,18 +30,13 @@ from vrpc.errors import DetectorError
 from vrpc.perceive.camera import camera_to_map, depth_to_points
 from vrpc.perceive.cluster import ClusterConfig, ClusterDrop, clip_box, cluster_detection
 from vrpc.perceive.detect import Detection, Detector
+from vrpc.perceive.emptiness import View
 from vrpc.perceive.person import fit_person
 from vrpc.perceive.scene import PersonObservation, SceneFacts, scene_facts
 from vrpc.perceive.shapes import footprint_estimate
 from vrpc.perceive.stairs import StairsConfig, stairs_from_depth
-from vrpc.perceive.track import (
-    KnowledgeStore,
-    Observation,
-    Tracker,
-    TrackerConfig,
-    TrackState,
-    View,
-)
+from vrpc.perceive.track import Tracker
+from vrpc.perceive.track_types import KnowledgeStore, Observation, TrackerConfig, TrackState
 from vrpc.robot import CameraIntrinsics, SensorFrame
 from vrpc.world.classes import PERSON_CLASSES, STAIRS_CLASSES
 
