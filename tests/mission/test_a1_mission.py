@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from vrpc.control.locomotion import LocomotionConfig
+from vrpc.control.locomotion_types import LocomotionConfig
 from vrpc.errors import ControlError
 from vrpc.navigate import Navigator
 from vrpc.perceive.elevation import ElevationMap

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from vrpc.control.gait import TROT, WALK, phase_distance
-from vrpc.control.locomotion import CommandClampedWarning
+from vrpc.control.locomotion_types import CommandClampedWarning
 from vrpc.mission.walk import WalkConfig, follow_path, run_walk
 from vrpc.robot import Robot, SensorFrame, Twist
 from vrpc.sim.a1 import A1Body, StairsGround
@@ -168,7 +168,7 @@ def test_cli_walk_writes_summary_and_plots(tmp_path, capsys):
 
 
 def test_failed_solves_fall_back_and_are_counted_in_the_loop():
-    from vrpc.control.locomotion import LocomotionConfig
+    from vrpc.control.locomotion_types import LocomotionConfig
     from vrpc.control.mpc import MpcConfig
 
     bad = LocomotionConfig(mpc=MpcConfig(fz_min_n=200.0, fz_max_n=100.0))

@@ -10,7 +10,8 @@
 
 from vrpc.control.gait import GAITS, LEGS, TROT, WALK, Gait, get_gait
 from vrpc.control.legs import A1_PARAMS, LegGeometry, RobotParams
-from vrpc.control.locomotion import LocomotionConfig, LocomotionController
+from vrpc.control.locomotion import LocomotionController
+from vrpc.control.locomotion_types import LocomotionConfig
 from vrpc.control.planner import ContactForcePlanner, RobotState
 from vrpc.control.policy import GaitDecision, GaitPolicy, PolicyConfig
 from vrpc.control.scheduler import GaitScheduler

@@ -18,16 +18,19 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
-from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from vrpc.control.gait import Gait, get_gait
 from vrpc.control.legs import RobotParams
+from vrpc.control.locomotion_types import (
+    CommandClampedWarning,
+    ControlOutput,
+    LocomotionConfig,
+    Mode,
+)
 from vrpc.control.mpc.convex import ConvexMpc
-from vrpc.control.mpc.qp import MpcConfig
 from vrpc.control.planner import (
     ContactForcePlanner,
     ForcePlan,
@@ -35,10 +38,10 @@ from vrpc.control.planner import (
     RobotState,
     force_at,
 )
+from vrpc.control.rotation import cross
 from vrpc.control.scheduler import GaitScheduler
 from vrpc.control.swing import (
     HeightMap,
-    SwingConfig,
     SwingTrajectory,
     flat_ground,
     raibert_foothold,
@@ -47,75 +50,6 @@ from vrpc.control.swing import (
 from vrpc.events import Event
 
 FArray = NDArray[np.float64]
-Mode = Literal["passive", "stand_up", "locomotion", "lie_down", "lying", "fallen"]
-
-
-class CommandClampedWarning(UserWarning):
-    """A velocity command beyond the gait's limits was clamped."""
-
-
-@dataclass(frozen=True)
-class LocomotionConfig:
-    """Controller settings.
-
-    Attributes:
-        mpc: Convex-MPC settings (used when no planner is passed in).
-        swing: Swing-leg settings.
-        mpc_period_s: Replanning period [s].
-        accel_limit: Largest change rate of the commanded planar speed [m/s²].
-        yaw_accel_limit: Largest change rate of the commanded yaw rate [rad/s²].
-        joint_kp: Joint stiffness for standing up, lying down and holding [N·m/rad].
-        joint_kd: Joint damping for those modes [N·m·s/rad].
-        swing_joint_kd: Joint damping of swing legs about the joint velocity that moves the foot
-            along its path [N·m·s/rad].
-        stand_up_s: Duration of standing up [s].
-        lie_down_s: Duration of lying down [s].
-        fall_height_m: Trunk height above the ground under which the robot has fallen [m].
-        fall_tilt_rad: Roll or pitch beyond which the robot has fallen [rad].
-        fallen_wait_s: Time spent limp after a fall before lying down [s].
-        recover: Stand up again after a fall.
-        height_filter_s: Time constant of the trunk-height reference on uneven ground [s].
-    """
-
-    mpc: MpcConfig = field(default_factory=MpcConfig)
-    swing: SwingConfig = field(default_factory=SwingConfig)
-    mpc_period_s: float = 0.02
-    accel_limit: float = 1.0
-    yaw_accel_limit: float = 2.0
-    joint_kp: float = 60.0
-    joint_kd: float = 2.0
-    swing_joint_kd: float = 0.8
-    stand_up_s: float = 1.2
-    lie_down_s: float = 1.0
-    fall_height_m: float = 0.18
-    fall_tilt_rad: float = 0.5
-    fallen_wait_s: float = 0.5
-    recover: bool = True
-    height_filter_s: float = 0.15
-
-
-@dataclass(frozen=True, eq=False)
-class ControlOutput:
-    """One control tick's result.
-
-    Attributes:
-        tau: Joint torques (12,) [N·m], order ``LF, LH, RH, RF`` × (hip, thigh, calf).
-        mode: The controller's mode.
-        planned_contact: Scheduled contact of each leg (4,) (all true outside locomotion).
-        foot_targets: Swing targets (or current positions of stance feet), world (4, 3) [m].
-    """
-
-    tau: FArray
-    mode: Mode
-    planned_contact: NDArray[np.bool_]
-    foot_targets: FArray
-
-
-def _cross(a: FArray, b: FArray) -> FArray:
-    """``a × b`` for 3-vectors (faster than ``np.cross`` for single vectors)."""
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
 
 
 def _min_jerk(s: float) -> float:
@@ -264,7 +198,7 @@ class LocomotionController:
             j = legs.jacobian(qi, i)
             pw = r @ pb
             pos[i] = st.base_pos + pw
-            vel[i] = st.base_vel + _cross(st.base_omega, pw) + r @ (j @ qdi)
+            vel[i] = st.base_vel + cross(st.base_omega, pw) + r @ (j @ qdi)
             jac.append(j)
         return pos, vel, jac
 
@@ -510,7 +444,7 @@ class LocomotionController:
                 force = sw.kp * (p_des - pos[i]) + sw.kd * (v_des - vel[i])
                 # joint damping about the joint velocity that moves the foot along the path
                 rel = p_des - st.base_pos
-                v_rel = r.T @ (v_des - st.base_vel - _cross(st.base_omega, rel))
+                v_rel = r.T @ (v_des - st.base_vel - cross(st.base_omega, rel))
                 jj = jac[i]
                 qd_des = np.linalg.solve(jj.T @ jj + 1e-4 * np.eye(3), jj.T @ v_rel)
                 tau[sl] = jj.T @ (r.T @ force) + cfg.swing_joint_kd * (qd_des - st.qd[sl])
@@ -557,10 +491,4 @@ class LocomotionController:
         self._plan = plan
 
 
-__all__ = [
-    "CommandClampedWarning",
-    "ControlOutput",
-    "LocomotionConfig",
-    "LocomotionController",
-    "Mode",
-]
+__all__ = ["LocomotionController"]

@@ -1,4 +1,7 @@
-"""Rotations and ZYX Euler angles (roll φ, pitch θ, yaw ψ; ``R = Rz(ψ) Ry(θ) Rx(φ)``)."""
+"""Rotations and ZYX Euler angles (roll φ, pitch θ, yaw ψ; ``R = Rz(ψ) Ry(θ) Rx(φ)``).
+
+Also the 3-vector cross product (:func:`cross`) next to its matrix (:func:`skew`).
+"""
 
 from __future__ import annotations
 
@@ -13,6 +16,13 @@ FArray = NDArray[np.float64]
 def skew(a: FArray) -> FArray:
     """The matrix ``[a]×`` with ``[a]× b = a × b``."""
     return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
+def cross(a: FArray, b: FArray) -> FArray:
+    """``a × b`` for 3-vectors (faster than ``np.cross`` for single vectors)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
 def rot_x(a: float) -> FArray:
@@ -54,6 +64,7 @@ def euler_rate_matrix(rpy: FArray) -> FArray:
 
 
 __all__ = [
+    "cross",
     "euler_rate_matrix",
     "euler_zyx_to_matrix",
     "matrix_to_euler_zyx",

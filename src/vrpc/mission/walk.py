@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vrpc.control.gait import get_gait
-from vrpc.control.locomotion import LocomotionConfig
+from vrpc.control.locomotion_types import LocomotionConfig
 from vrpc.control.scheduler import GaitMeasurement, measure_gait
 from vrpc.errors import ControlError
 from vrpc.robot import GaitName, Twist

@@ -20,7 +20,8 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from vrpc.control.locomotion import LocomotionConfig, LocomotionController
+from vrpc.control.locomotion import LocomotionController
+from vrpc.control.locomotion_types import LocomotionConfig
 from vrpc.control.planner import ContactForcePlanner, RobotState
 from vrpc.control.rotation import matrix_to_euler_zyx
 from vrpc.control.swing import HeightMap, flat_ground

@@ -35,7 +35,8 @@ import mujoco
 import numpy as np
 
 from vrpc.control.gait import get_gait
-from vrpc.control.locomotion import LocomotionConfig, LocomotionController
+from vrpc.control.locomotion import LocomotionController
+from vrpc.control.locomotion_types import LocomotionConfig
 from vrpc.errors import ControlError
 from vrpc.perceive.elevation import ElevationConfig, ElevationMap
 from vrpc.robot import CameraIntrinsics, Channel, GaitName, Pose2D, SensorFrame, Twist
