@@ -19,7 +19,8 @@ from vrpc.mission.assemble import MissionResult, run_mission
 from vrpc.mission.referee import SimReferee
 from vrpc.mission.runner import RunConfig
 from vrpc.world.geometry import XY
-from vrpc.world.scenario import RobotSpec, Scenario, load_scenario
+from vrpc.world.scenario import RobotSpec, Scenario
+from vrpc.world.scenario_yaml import load_scenario
 
 RobotName = Literal["kinematic", "a1"]
 
