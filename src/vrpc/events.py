@@ -6,7 +6,7 @@ record a run keeps. The kinds (``shared/DESIGN.md``):
 * the executive: ``subtask_done``, ``gate``, ``greedy``, ``search``, ``explore``, ``replan``,
   ``unreachable``, ``stuck``, ``give_up``, ``violation``;
 * the mission loop: ``gait_switch``, ``collision``, ``fall``, ``camera_dropped``,
-  ``detector_fault``;
+  ``detector_fault``, ``sensor_lost`` (a robot's sensor stream stopped: ROS 2);
 * the legged controller: ``command_clamped``, ``qp_failure``, ``stand_up``, ``lie_down``,
   ``righting_needed``, ``righted``.
 """
@@ -23,6 +23,7 @@ EventKind = Literal[
     "subtask_done", "gate", "greedy", "search", "explore", "replan", "unreachable", "stuck",
     "give_up", "violation",
     "gait_switch", "collision", "fall", "camera_dropped", "detector_fault",
+    "sensor_lost",
     "command_clamped", "qp_failure", "stand_up", "lie_down", "righting_needed", "righted",
 ]
 """Every kind of event."""

@@ -73,9 +73,9 @@ def test_climbs_and_descends_the_stairs_profile() -> None:
         while rb.pose.x < 9.0 and rb.time_s < 30.0:
             rb.step(0.1)
             f = rb.sense()
-            xs.append(f.pose.x)
+            xs.append(rb.pose.x)  # the height follows the terrain under the true centre
             heights.append(f.base_height_m - rb.config.standing_height_m)
-            assert heights[-1] == pytest.approx(stairs.height_at(f.pose.x, f.pose.y), abs=1e-12)
+            assert heights[-1] == pytest.approx(stairs.height_at(rb.pose.x, rb.pose.y), abs=1e-12)
         h = np.array(heights)
         assert h.max() == pytest.approx(3 * 0.1)
         assert h[0] == 0.0 and h[-1] == 0.0

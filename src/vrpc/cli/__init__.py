@@ -1,7 +1,7 @@
 """The ``vrpc`` command: parse arguments, call the library, print.
 
 Each command group lives in its own module (``ltl``, ``world``: plan/map/view, ``run``: run/demo,
-``bench``, ``walk``) with a ``register(subparsers)`` function; each handler calls public
+``bench``, ``walk``, ``ros2``) with a ``register(subparsers)`` function; each handler calls public
 functions of the library. A user's mistake (a :class:`~vrpc.errors.VrpcError`) is printed as one
 line, ``vrpc: error: ...``, with exit code 2; it never shows a traceback.
 """
@@ -12,11 +12,11 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from vrpc.cli import bench, ltl, run, walk, world
+from vrpc.cli import bench, ltl, ros2, run, walk, world
 from vrpc.cli.common import Parser
 from vrpc.errors import VrpcError
 
-_GROUPS = (ltl, world, run, bench, walk)
+_GROUPS = (ltl, world, run, bench, walk, ros2)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from vrpc.cli.common import progress_bar
+from vrpc.cli.detector import add_detector_options, detector_choice
 
 
 def _print_run(result: object, out: str) -> None:
@@ -32,6 +33,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from vrpc.world import load_scenario
 
     scn = load_scenario(args.scenario)
+    choice = detector_choice(args)
     if args.video:
         from vrpc.mission.report import require_video
 
@@ -40,7 +42,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     try:
         result = run_scenario(scn, seed=args.seed, robot=args.robot, executive=args.executive,
                               out_dir=args.out, video=args.video, max_time_s=args.max_time,
-                              progress=update)  # type: ignore[arg-type]
+                              progress=update, detector=choice)  # type: ignore[arg-type]
     finally:
         if bar is not None:
             bar.close()  # type: ignore[attr-defined]
@@ -79,6 +81,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     rn.add_argument("--out", default="vrpc-run")
     rn.add_argument("--video", action="store_true")
     rn.add_argument("--max-time", type=float, default=None, help="simulated time limit [s]")
+    add_detector_options(rn)
     rn.set_defaults(func=_cmd_run)
 
     dm = sub.add_parser("demo", help="the bundled hospital with the kinematic robot")

@@ -18,6 +18,10 @@ from vrpc.execute import ExecutiveName
 from vrpc.mission.assemble import MissionResult, run_mission
 from vrpc.mission.referee import SimReferee
 from vrpc.mission.runner import RunConfig
+from vrpc.perceive.choice import DetectorChoice, make_detector
+from vrpc.perceive.detect import Detector
+from vrpc.robot import Channel
+from vrpc.sim.odometry import OdometryConfig
 from vrpc.world.geometry import XY
 from vrpc.world.scenario import RobotSpec, Scenario
 from vrpc.world.scenario_yaml import load_scenario
@@ -50,6 +54,8 @@ def run_scenario(
     depth_noise: float = 0.0,
     progress: Callable[[float, float], None] | None = None,
     config: RunConfig | None = None,
+    detector: str | DetectorChoice | Detector = "sim",
+    odometry: OdometryConfig | None = None,
 ) -> MissionResult:
     """Plan and run one mission in simulation.
 
@@ -70,9 +76,12 @@ def run_scenario(
         progress: Called with ``(t, max_t)`` as the run goes.
         config: Run parameters (executive, navigation, policy); ``executive`` and ``max_time_s``
             above override it.
+        detector: ``sim`` (the simulated detector, reading the segmentation image), ``hog``,
+            ``yolo:MODEL.onnx``, a :class:`~vrpc.perceive.choice.DetectorChoice` (with its class
+            map), or any :class:`~vrpc.perceive.Detector` (then every channel is rendered).
+        odometry: The kinematic base's odometry drift (default: its small default drift, seeded
+            from ``seed``); the A1 estimates its own pose.
     """
-    from vrpc.perceive import SimDetector
-
     scn = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     scn = _with_camera(scn, camera)
     model: RobotName = robot or scn.robot.model
@@ -83,8 +92,16 @@ def run_scenario(
     cfg = dataclasses.replace(cfg, executive=executive,
                               max_time_s=max_time_s if max_time_s is not None
                               else scn.limits.max_time_s)
-    body = _make_robot(scn, seed, model, video, camera_drop, depth_noise)
-    detector = SimDetector(detector_noise, classes=sorted(scn.classes), seed=seed)
+    if isinstance(detector, str):
+        detector = DetectorChoice.parse(detector)
+    if isinstance(detector, DetectorChoice):
+        channels = detector.channels
+        det: Detector = make_detector(detector, scn.classes, seed=seed, noise=detector_noise)
+    else:
+        channels, det = ("rgb", "segmentation"), detector
+    if odometry is None:
+        odometry = dataclasses.replace(OdometryConfig(), seed=seed + 104_729)
+    body = _make_robot(scn, seed, model, video, camera_drop, depth_noise, channels, odometry)
     recorder = None
     if out_dir is not None:
         from vrpc.mission.report import Recorder
@@ -92,7 +109,7 @@ def run_scenario(
         Path(out_dir).mkdir(parents=True, exist_ok=True)
         recorder = Recorder(Path(out_dir), scn, body, video=video)
     try:
-        result = run_mission(scn, body, detector, seed=seed, prior=episode.prior, config=cfg,
+        result = run_mission(scn, body, det, seed=seed, prior=episode.prior, config=cfg,
                              referee=SimReferee(body), truth=episode, out_dir=out_dir,
                              recorder=recorder, progress=progress)
     finally:
@@ -108,22 +125,49 @@ def run_scenario(
     return result
 
 
-def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool,
-                camera_drop: float, depth_noise: float = 0.0) -> Any:
+def sim_channels(detector: tuple[Channel, ...], video: bool) -> tuple[Channel, ...]:
+    """The channels a simulated body renders: depth, the detector's, and RGB for a video."""
+    wanted = {"depth", *detector} | ({"rgb"} if video else set())
+    return tuple(c for c in ("rgb", "depth", "segmentation") if c in wanted)
+
+
+def make_body(scn: Scenario, seed: int, model: RobotName, *, video: bool = False,
+              camera_drop: float = 0.0, depth_noise: float = 0.0,
+              channels: tuple[Channel, ...] = ("segmentation",),
+              odometry: OdometryConfig | None = None) -> Any:
+    """The simulated body of a scenario: the kinematic base or the A1.
+
+    Args:
+        scn: The scenario.
+        seed: Episode seed.
+        model: ``kinematic`` or ``a1``.
+        video: Also render RGB (the video needs it).
+        camera_drop: Probability that a camera frame is dropped.
+        depth_noise: Relative standard deviation of the depth noise.
+        channels: The channels the detector reads (depth is always rendered).
+        odometry: The kinematic base's odometry drift (default: its default, unseeded).
+    """
     if model == "kinematic":
         from vrpc.sim.kinematic import FaultConfig, KinematicBase, KinematicConfig
 
-        channels: tuple[Any, ...] = ("rgb", "depth", "segmentation") if video else (
-            "depth", "segmentation")
-        kcfg = KinematicConfig(channels=channels,
+        kcfg = KinematicConfig(channels=sim_channels(channels, video),
                                faults=FaultConfig(drop_probability=camera_drop,
-                                                  depth_noise_rel=depth_noise, seed=seed + 7919))
+                                                  depth_noise_rel=depth_noise, seed=seed + 7919),
+                               odometry=odometry or OdometryConfig())
         return KinematicBase(scn, seed, config=kcfg)
     try:
         from vrpc.sim.a1 import A1Robot
     except ImportError as exc:  # pragma: no cover - depends on the legged stack
         raise VrpcError("the legged A1 robot is not available in this build") from exc
-    return A1Robot(scn, seed, video=video, camera_drop=camera_drop)
+    return A1Robot(scn, seed, video=video or "rgb" in channels, camera_drop=camera_drop)
+
+
+def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool,
+                camera_drop: float, depth_noise: float = 0.0,
+                channels: tuple[Channel, ...] = ("segmentation",),
+                odometry: OdometryConfig | None = None) -> Any:
+    return make_body(scn, seed, model, video=video, camera_drop=camera_drop,
+                     depth_noise=depth_noise, channels=channels, odometry=odometry)
 
 
 def _omniscient_length(scn: Scenario, seed: int) -> float:

@@ -102,6 +102,8 @@ class OnnxYoloDetector:
         iou_threshold: NMS IoU threshold (per class).
         num_threads: onnxruntime intra-op threads (``0``: its default).
         max_detections: Keep at most this many per image.
+        num_classes: How many classes the model scores (default: one past the largest index
+            in ``class_names``); give it when only some of the model's classes are named.
 
     Raises:
         DependencyNotInstalled: onnxruntime is missing (``pip install 'vrpc[onnx]'``).
@@ -119,17 +121,16 @@ class OnnxYoloDetector:
         iou_threshold: float = 0.45,
         num_threads: int = 1,
         max_detections: int = 300,
+        num_classes: int | None = None,
     ) -> None:
-        try:
-            import onnxruntime as ort
-        except ImportError as exc:  # pragma: no cover - the extra is installed in dev
-            raise DependencyNotInstalled("OnnxYoloDetector (onnxruntime)", "onnx") from exc
+        ort = _onnxruntime()
         self.model_path = os.fspath(model_path)
         if isinstance(class_names, Mapping):
             self.class_names: dict[int, str] = {int(k): str(v) for k, v in class_names.items()}
         else:
             self.class_names = dict(enumerate(class_names))
-        self.num_classes = (max(self.class_names) + 1) if self.class_names else 0
+        named = (max(self.class_names) + 1) if self.class_names else 0
+        self.num_classes = max(named, num_classes or 0)
         self.score_threshold = score_threshold
         self.iou_threshold = iou_threshold
         self.max_detections = max_detections
@@ -281,6 +282,32 @@ class OnnxYoloDetector:
             bx = (float(box[0]), float(box[1]), float(box[2]), float(box[3]))
             out.append(Detection(self.class_names[int(cid)], float(score), bx, None))
         return out
+
+
+def _onnxruntime() -> Any:
+    try:
+        import onnxruntime as ort
+    except ImportError as exc:
+        raise DependencyNotInstalled("the ONNX detector (onnxruntime)", "onnx") from exc
+    return ort
+
+
+def onnx_metadata(model_path: str | os.PathLike[str]) -> dict[str, str]:
+    """The custom metadata (key → text) of an ONNX model file.
+
+    Raises:
+        DependencyNotInstalled: onnxruntime is missing (``pip install 'vrpc[onnx]'``).
+        DetectorError: the file is missing or is not a model.
+    """
+    ort = _onnxruntime()
+    path = os.fspath(model_path)
+    if not os.path.isfile(path):
+        raise DetectorError(f"ONNX model file not found: {path}")
+    try:
+        session = ort.InferenceSession(path, providers=["CPUExecutionProvider"])
+    except Exception as exc:  # onnxruntime raises its own exception types
+        raise DetectorError(f"cannot load ONNX model {path}: {exc}") from exc
+    return dict(session.get_modelmeta().custom_metadata_map)
 
 
 # --------------------------------------------------------------------------------------------- HOG

@@ -8,7 +8,8 @@ Public names:
       :class:`SimWorld` (its data and clock; truth for reports and tests).
     * :class:`Renderer` → :class:`Images` (RGB, depth, segmentation; only the channels asked for).
     * :class:`KinematicBase` (a :class:`~vrpc.robot.Robot`) with :class:`KinematicConfig`,
-      :class:`Accelerations`, :class:`FaultConfig`.
+      :class:`Accelerations`, :class:`FaultConfig`; its drifting pose estimate
+      :class:`Odometry` with :class:`OdometryConfig`.
     * Views: :func:`render_view`, :func:`snapshot`; camera poses: :func:`camera_pose`,
       :func:`top_view`, :func:`third_person_pose`, :func:`look_at`, :func:`project`.
 """
@@ -32,6 +33,7 @@ from vrpc.sim.kinematic import (
     KinematicBase,
     KinematicConfig,
 )
+from vrpc.sim.odometry import Odometry, OdometryConfig
 from vrpc.sim.png import write_png
 from vrpc.sim.render import ALL_CHANNELS, Images, Renderer
 from vrpc.sim.views import render_view, snapshot
@@ -49,6 +51,8 @@ __all__ = [
     "Images",
     "KinematicBase",
     "KinematicConfig",
+    "Odometry",
+    "OdometryConfig",
     "PersonFigure",
     "Renderer",
     "SimWorld",

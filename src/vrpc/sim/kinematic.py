@@ -17,6 +17,10 @@ frame per tick, at the time of the call); between ticks frames carry no images (
 ``rgb``, ``depth``, ``segmentation`` are ``None``, ``dropped=False``). With fault injection a due
 frame is dropped with probability ``drop_probability`` (``dropped=True``, no images), from its own
 seeded stream.
+
+Pose: a frame's ``pose`` (and its ``camera_pose``) is the base's odometry, integrated from its
+motion with a small drift (:mod:`vrpc.sim.odometry`, ``KinematicConfig.odometry``); the true pose
+is :attr:`KinematicBase.pose`, for the referee only.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ from vrpc.errors import ControlError
 from vrpc.robot import CameraIntrinsics, Channel, GaitName, Pose2D, SensorFrame, Twist
 from vrpc.sim.camera import CameraMount, camera_pose
 from vrpc.sim.compile import CompiledWorld, compile_world
+from vrpc.sim.odometry import Odometry, OdometryConfig
 from vrpc.sim.render import ALL_CHANNELS, Renderer
 from vrpc.sim.world import SimWorld
 from vrpc.world.geometry import XY
@@ -94,6 +99,8 @@ class KinematicConfig:
         faults: Fault injection.
         standing_height_m: Height of the trunk's centre above the floor (reported as
             ``base_height_m`` on top of the terrain height) [m].
+        odometry: How the reported pose drifts from the truth
+            (:meth:`OdometryConfig.exact` for none).
     """
 
     accelerations: Mapping[str, Accelerations] = field(
@@ -103,6 +110,7 @@ class KinematicConfig:
     channels: tuple[Channel, ...] = ALL_CHANNELS
     faults: FaultConfig = field(default_factory=FaultConfig)
     standing_height_m: float = 0.30
+    odometry: OdometryConfig = field(default_factory=OdometryConfig)
 
 
 @dataclass(frozen=True)
@@ -127,6 +135,7 @@ class KinematicBase:
     Attributes:
         compiled: The compiled world; ``world``: its state and clock (truth: reports, tests).
         renderer: The camera's renderer, or ``None``.
+        odometry: The base's drifting pose estimate (what its frames report as ``pose``).
         collisions: Contact onsets so far (truth).
         contacts: Each contact onset (truth).
         min_person_distance_m: Smallest centre-to-centre distance to a person at any substep
@@ -174,6 +183,7 @@ class KinematicBase:
         self._obj_xy = np.array([o.start for o in objs], dtype=float).reshape(-1, 2)
         self._obj_person = np.array([isinstance(o.shape, PersonShape) for o in objs], dtype=bool)
         self._obj_heading = np.array([o.heading_at(0.0) for o in objs], dtype=float)
+        self.odometry = Odometry(self.pose, self.config.odometry)
         self._place()
 
     # -- Robot protocol
@@ -224,7 +234,9 @@ class KinematicBase:
             t = t0 + (k + 1) * dt
             self._update_objects(t)
             self._v += np.clip(cmd - self._v, -acc, acc)
+            before = self.pose
             touched = self._move(dt)
+            self.odometry.integrate(before, self.pose)
             self._contact(touched, t)
             if self._obj_person.any():
                 d = self._obj_xy[self._obj_person] - (self._x, self._y)
@@ -238,6 +250,7 @@ class KinematicBase:
         """The frame now; images only at camera ticks (see the module docstring)."""
         t = self._t
         floor = self.scenario.map.height_at(self._x, self._y)
+        est = self.odometry.pose
         rgb = depth = seg = None
         pose_cv = None
         dropped = False
@@ -247,9 +260,10 @@ class KinematicBase:
             if p > 0 and self._fault_rng.random() < p:
                 dropped = True
             elif self.renderer is not None:
-                pose_cv = camera_pose(self._x, self._y, floor, self._yaw, self.config.mount)
+                true_cv = camera_pose(self._x, self._y, floor, self._yaw, self.config.mount)
+                pose_cv = camera_pose(est.x, est.y, floor, est.yaw, self.config.mount)
                 cam = self.scenario.robot.camera
-                im = self.renderer.render(pose_cv, cam.width, cam.height, fovy_deg=cam.fov_deg,
+                im = self.renderer.render(true_cv, cam.width, cam.height, fovy_deg=cam.fov_deg,
                                           channels=self.config.channels, range_m=cam.range_m,
                                           camera="robot")
                 rgb, depth, seg = im.rgb, im.depth, im.segmentation
@@ -258,7 +272,7 @@ class KinematicBase:
                     depth = depth * (1.0 + np.float32(self.config.faults.depth_noise_rel) * noise)
         bumped, self._bumped = self._bumped, False
         faults = self.config.faults
-        pose = self.pose
+        pose = est
         if faults.pose_noise_m > 0 or faults.yaw_noise_rad > 0:
             nx, ny = self._fault_rng.normal(0.0, faults.pose_noise_m, 2)
             nyaw = self._fault_rng.normal(0.0, faults.yaw_noise_rad)
@@ -276,9 +290,13 @@ class KinematicBase:
         return self.world.truth_positions(t)
 
     def set_pose(self, x: float, y: float, yaw: float) -> None:
-        """Teleport the base (tests, scripted starts); the velocity drops to zero."""
+        """Teleport the base (tests, scripted starts); the velocity drops to zero.
+
+        The odometry restarts from the new pose (the body is told where it is).
+        """
         self._x, self._y, self._yaw = float(x), float(y), float(yaw)
         self._v[:] = 0.0
+        self.odometry.reset(self.pose)
         self._place()
 
     def close(self) -> None:
