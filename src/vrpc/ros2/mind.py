@@ -22,15 +22,18 @@ import json
 import os
 from collections.abc import Callable, Mapping
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
+from vrpc.events import Event
 from vrpc.mission.assemble import MissionResult, run_mission
+from vrpc.mission.record import RunRecord
 from vrpc.mission.runner import MissionRunner, RunConfig
 from vrpc.perceive.choice import DetectorChoice, make_detector
 from vrpc.perceive.detect import Detector
 from vrpc.robot import Pose2D, SensorFrame
 from vrpc.ros2.robot import RosRobot, RosRobotConfig
-from vrpc.ros2.topics import latched_qos, require_rclpy
+from vrpc.ros2.topics import latched_qos, require_rclpy, ros_context
 from vrpc.world.knowledge import ObjectBelief
 from vrpc.world.scenario import Scenario
 
@@ -70,19 +73,32 @@ class MissionTopics:
         if self.robot.fault is not None and not runner.executive.finished:
             runner.events.add(frame.t, "sensor_lost", error=self.robot.fault)
             runner.executive.fail(f"sensor lost: {self.robot.fault}")
-        events = runner.events.events
-        for e in events[self._sent:]:
-            self._events.publish(self._string(data=json.dumps(e.to_json())))
-        self._sent = len(events)
-        self.publish_state(frame.t, frame.pose, decision, frame.gait, runner)
+        self._publish_events(runner.events.events)
+        self.publish_state(frame.t, frame.pose, decision, frame.gait, runner.executive)
         if self._ticks % self._every == 0:
             self.publish_objects(runner.knowledge.beliefs())
         self._ticks += 1
 
+    def finish(self, record: RunRecord) -> None:
+        """After the run: the last tick's events, the final state and beliefs."""
+        self._publish_events(record.events.events)
+        if record.samples:
+            last = record.samples[-1]
+            decision = SimpleNamespace(nba_state=last.nba_state, mode=last.mode, goal=last.goal,
+                                       prop=None)
+            self.publish_state(record.sim_time_s, last.pose, decision, last.gait,
+                               record.executive)
+        self.publish_objects(record.knowledge.beliefs())
+
+    def _publish_events(self, events: list[Event]) -> None:
+        for e in events[self._sent:]:
+            self._events.publish(self._string(data=json.dumps(e.to_json())))
+        self._sent = len(events)
+
     def publish_state(self, t: float, pose: Pose2D, decision: Any, gait: str,
-                      runner: MissionRunner) -> None:
+                      executive: Any) -> None:
         """One ``vrpc/state`` message."""
-        ex = runner.executive
+        ex = executive
         state = {"t": round(t, 3), "nba_state": int(decision.nba_state), "mode": decision.mode,
                  "prop": decision.prop,
                  "goal": [round(v, 3) for v in decision.goal] if decision.goal else None,
@@ -168,9 +184,7 @@ def run_mind(
     det = (make_detector(choice, scenario.classes, seed=seed)
            if isinstance(choice, DetectorChoice) else choice)
     cfg = config or RunConfig(max_time_s=scenario.limits.max_time_s)
-    context = rclpy.context.Context()
-    rclpy.init(context=context)
-    try:
+    with ros_context() as context:
         node = rclpy.create_node(node_name, namespace=namespace, context=context,
                                  parameter_overrides=[Parameter("use_sim_time",
                                                                 value=use_sim_time)])
@@ -185,15 +199,13 @@ def run_mind(
                                     "objects": tp.objects})
             result = run_mission(scenario, robot, det, seed=seed, config=cfg, out_dir=out_dir,
                                  progress=progress, on_tick=topics.on_tick)
-            topics.publish_objects(result.record.knowledge.beliefs())
+            topics.finish(result.record)
             result.summary["ros2"] = link_summary(robot)
             if out_dir is not None and "summary" in result.files:
                 result.files["summary"].write_text(json.dumps(result.summary, indent=2) + "\n")
         finally:
             robot.close()
             node.destroy_node()
-    finally:
-        rclpy.try_shutdown(context=context)
     return result
 
 

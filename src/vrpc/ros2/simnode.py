@@ -247,7 +247,7 @@ def run_sim(scenario: Scenario, *, robot: RobotName | None = None, seed: int = 0
     import dataclasses
 
     from vrpc.mission.simulate import make_body
-    from vrpc.ros2.topics import require_rclpy
+    from vrpc.ros2.topics import require_rclpy, ros_context
 
     rclpy = require_rclpy()
     model: RobotName = robot or scenario.robot.model
@@ -256,18 +256,16 @@ def run_sim(scenario: Scenario, *, robot: RobotName | None = None, seed: int = 0
         odometry = dataclasses.replace(OdometryConfig(), seed=seed + 104_729)
     channels: tuple[Channel, ...] = ("rgb", "segmentation") if colour else ("segmentation",)
     body = make_body(scn, seed, model, channels=channels, odometry=odometry)
-    context = rclpy.context.Context()
-    rclpy.init(context=context)
     try:
-        node = rclpy.create_node(node_name, namespace=namespace, context=context)
-        sim = SimNode(node, body, config, on_publish=on_publish)
-        try:
-            sim.run(should_stop)
-        finally:
-            sim.close()
-            node.destroy_node()
+        with ros_context() as context:
+            node = rclpy.create_node(node_name, namespace=namespace, context=context)
+            sim = SimNode(node, body, config, on_publish=on_publish)
+            try:
+                sim.run(should_stop)
+            finally:
+                sim.close()
+                node.destroy_node()
     finally:
-        rclpy.try_shutdown(context=context)
         close = getattr(body, "close", None)
         if close is not None:
             close()

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -119,6 +121,27 @@ def require_rclpy() -> Any:
     return rclpy
 
 
+@contextmanager
+def ros_context() -> Iterator[Any]:
+    """A fresh ``rclpy`` context, initialised without signal handlers, shut down on exit.
+
+    The caller's program keeps its own Ctrl-C handling (a ``KeyboardInterrupt``), and a
+    node can run in any thread.
+
+    Raises:
+        DependencyNotInstalled: the ROS 2 wheels are missing.
+    """
+    rclpy = require_rclpy()
+    from rclpy.signals import SignalHandlerOptions
+
+    context = rclpy.context.Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        yield context
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
 def sensor_qos() -> Any:
     """Best effort, keep the last 5 (``rclpy.qos.qos_profile_sensor_data``)."""
     from rclpy.qos import qos_profile_sensor_data
@@ -173,4 +196,4 @@ def ros_environment() -> dict[str, str]:
 
 
 __all__ = ["CameraExtrinsics", "Topics", "command_qos", "drain", "latched_qos", "require_rclpy",
-           "ros_environment", "sensor_qos"]
+           "ros_context", "ros_environment", "sensor_qos"]
