@@ -102,8 +102,8 @@ class LinkStats:
         frames_received: Depth images received.
         frames_used: Camera frames handed to the mind.
         transport_ms: Per used frame, receive minus source time stamp of its depth [ms].
-        decisions: Per used frame ``(image stamp [s, robot clock], wall time of the command
-            that followed [s, epoch])``.
+        decisions: Per used frame ``(image stamp [s, as in the message], wall time of the
+            command that followed [s, epoch])``.
     """
 
     frames_received: int = 0
@@ -394,8 +394,7 @@ class RosRobot:
             tr = self._transport
             if tr is not None and abs(tr[0] - stamp) < 1e-9:
                 self.stats.transport_ms.append(tr[1])
-            assert self._t0 is not None
-            self._pending_decision = stamp - self._t0
+            self._pending_decision = stamp
             return stamp, arrays
         return None
 

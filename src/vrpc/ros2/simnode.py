@@ -9,7 +9,8 @@ and at the camera's rate the colour and depth images, ``CameraInfo`` and the seg
 Two ways to run:
 
 * real time (``real_time_factor``): the world advances with the wall clock (times the factor),
-  in steps of ``1 / odom_hz``; a command older than ``cmd_timeout_s`` (wall) stops the body;
+  in steps of ``1 / odom_hz`` (longer ones, up to four, to catch up after a slow frame); a
+  command older than ``cmd_timeout_s`` (wall) stops the body;
 * ``lockstep``: the world advances one ``step_s`` per ``cmd_vel`` received, so a mind that
   commands once per tick sees exactly what it would see in process. While it waits, the node
   republishes its state every ``republish_s`` (a late subscriber still gets it).
@@ -205,7 +206,8 @@ class SimNode:
             if self.body.time_s + period <= due + 1e-9:
                 fresh = now - self._cmd_wall <= cfg.cmd_timeout_s
                 self.body.act(self._cmd if fresh else Twist(), self._gait)
-                self.body.step(period)
+                # behind the wall clock (a slow render): catch up in one step, not a burst
+                self.body.step(min(max(period, due - self.body.time_s), 4 * period))
                 self.publish(self.body.sense())
                 drain(self._executor, 0.0)
             else:
