@@ -16,18 +16,16 @@ prefix                     ``!`` ``~`` ``X`` ``F``  (prefix)
                            ``G`` ``[]`` ``<>``
 =========================  ======================  =============
 
-Constants are ``true``, ``false``, ``1``, ``0``. A proposition is an identifier
-``[A-Za-z_][A-Za-z0-9_]*`` that is not an operator (a word made only of ``F``, ``G``, ``X`` such as
-``GF`` is a chain of prefix operators) or any double-quoted text. ``cls@Region`` and
-``cls@(RegionA | RegionB)`` are constrained propositions.
+Constants are ``true``, ``false`` (in any case), ``1``, ``0``. Words are cut as Spot cuts them
+(:mod:`vrpc.ltl.lexer`): ``Fp0`` is ``F p0``, ``GFa`` is ``G F a``, ``F0`` is a proposition, and a
+name such as ``FireExit`` must be quoted (``"FireExit"``). ``cls@Region`` and
+``cls@(RegionA | RegionB)`` are constrained propositions; after ``@`` a word is always a region.
 """
 
 from __future__ import annotations
 
-import re
-from dataclasses import dataclass
-
 from vrpc.errors import SpecError
+from vrpc.ltl.lexer import Token, tokenize
 from vrpc.ltl.syntax import (
     FALSE,
     TRUE,
@@ -49,103 +47,24 @@ from vrpc.ltl.syntax import Finally as _F
 from vrpc.ltl.syntax import Globally as _G
 from vrpc.ltl.syntax import Next as _X
 
-_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-_SYMBOLS: tuple[tuple[str, str], ...] = (
-    ("<-->", "<->"),
-    ("<->", "<->"),
-    ("<=>", "<->"),
-    ("-->", "->"),
-    ("->", "->"),
-    ("=>", "->"),
-    ("&&", "&"),
-    ("/\\", "&"),
-    ("||", "|"),
-    ("\\/", "|"),
-    ("[]", "G"),
-    ("<>", "F"),
-    ("&", "&"),
-    ("|", "|"),
-    ("^", "xor"),
-    ("!", "!"),
-    ("~", "!"),
-    ("(", "("),
-    (")", ")"),
-    ("@", "@"),
-)
-_BINARY_WORDS = {"U": "U", "R": "R", "V": "R", "W": "W", "M": "M", "xor": "xor"}
-
-
-@dataclass(frozen=True)
-class _Tok:
-    kind: str  # "id", "str", "const", "eof" or an operator spelling
-    value: str
-    col: int
-
-
-def _tokenize(text: str) -> list[_Tok]:
-    toks: list[_Tok] = []
-    i, n = 0, len(text)
-    while i < n:
-        c = text[i]
-        if c.isspace():
-            i += 1
-            continue
-        if c == '"':
-            j = i + 1
-            buf: list[str] = []
-            while j < n and text[j] != '"':
-                if text[j] == "\\" and j + 1 < n:
-                    j += 1
-                buf.append(text[j])
-                j += 1
-            if j >= n:
-                raise SpecError("unterminated quoted proposition", text, i)
-            toks.append(_Tok("str", "".join(buf), i))
-            i = j + 1
-            continue
-        m = _WORD.match(text, i)
-        if m:
-            w = m.group(0)
-            if w in ("true", "false"):
-                toks.append(_Tok("const", w, i))
-            elif w in _BINARY_WORDS:
-                toks.append(_Tok(_BINARY_WORDS[w], w, i))
-            elif set(w) <= {"F", "G", "X"}:
-                toks.extend(_Tok(ch, ch, i + k) for k, ch in enumerate(w))
-            else:
-                toks.append(_Tok("id", w, i))
-            i = m.end()
-            continue
-        if c in "01" and not (i + 1 < n and text[i + 1].isalnum()):
-            toks.append(_Tok("const", "true" if c == "1" else "false", i))
-            i += 1
-            continue
-        for sym, kind in _SYMBOLS:
-            if text.startswith(sym, i):
-                toks.append(_Tok(kind, sym, i))
-                i += len(sym)
-                break
-        else:
-            raise SpecError(f"unknown token {c!r}", text, i)
-    toks.append(_Tok("eof", "", n))
-    return toks
+_PREFIX = {"!": Not, "X": _X, "F": _F, "G": _G}
 
 
 class _Parser:
     def __init__(self, text: str) -> None:
         self.text = text
-        self.toks = _tokenize(text)
+        self.toks = tokenize(text)
         self.i = 0
 
-    def peek(self) -> _Tok:
+    def peek(self) -> Token:
         return self.toks[self.i]
 
-    def take(self) -> _Tok:
+    def take(self) -> Token:
         t = self.toks[self.i]
         self.i += 1
         return t
 
-    def fail(self, reason: str, tok: _Tok) -> SpecError:
+    def fail(self, reason: str, tok: Token) -> SpecError:
         return SpecError(reason, self.text, tok.col)
 
     def parse(self) -> Formula:
@@ -200,14 +119,13 @@ class _Parser:
         return left
 
     def unary(self) -> Formula:
-        t = self.peek()
-        if t.kind in ("!", "X", "F", "G"):
-            self.take()
-            arg = self.unary()
-            if t.kind == "!":
-                return Not(arg)
-            return {"X": _X, "F": _F, "G": _G}[t.kind](arg)
-        return self.primary()
+        ops = []
+        while self.peek().kind in _PREFIX:
+            ops.append(_PREFIX[self.take().kind])
+        f = self.primary()
+        for op in reversed(ops):
+            f = op(f)
+        return f
 
     def primary(self) -> Formula:
         t = self.take()
@@ -234,7 +152,7 @@ class _Parser:
             raise self.fail("unbalanced parenthesis: ')' without '('", t)
         raise self.fail(f"expected a formula, found {t.value!r}", t)
 
-    def constraint(self, cls_tok: _Tok) -> Formula:
+    def constraint(self, cls_tok: Token) -> Formula:
         at = self.take()
         t = self.take()
         if t.kind in ("id", "str"):

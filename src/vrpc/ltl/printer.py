@@ -1,4 +1,10 @@
-"""Printers: Spot syntax (``parse(to_spot(f)) == f``), Spin/ltl2ba syntax, LaTeX."""
+"""Printers: Spot syntax (``parse(to_spot(f)) == f``), Spin/ltl2ba syntax, LaTeX.
+
+``to_spot`` writes as Spot's own tools (``ltlfilt``, ``genltl``) do: prefix operators stuck to
+their operand (``G!p0``, ``XFp1``), every binary or n-ary operand of an operator in parentheses
+(``Fp0 -> (!p1 U p0)``), ``1`` and ``0`` for the constants, and every proposition that Spot's lexer
+would split or misread double-quoted (``F"FireExit"``).
+"""
 
 from __future__ import annotations
 
@@ -6,6 +12,7 @@ import re
 from collections.abc import Callable
 
 from vrpc.errors import SpecError
+from vrpc.ltl.lexer import quote_name
 from vrpc.ltl.syntax import (
     And,
     AtProp,
@@ -29,7 +36,6 @@ from vrpc.ltl.syntax import (
 
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _SPIN_IDENT = re.compile(r"[a-z_][a-zA-Z0-9_]*\Z")
-_RESERVED = {"true", "false", "xor", "U", "R", "V", "W", "M"}
 
 # Binding strength (higher binds tighter).
 _IMP, _OR, _XOR, _AND, _TEMP, _UNARY, _ATOM = 1, 2, 3, 4, 5, 6, 7
@@ -49,19 +55,6 @@ def _level(f: Formula) -> int:
     if isinstance(f, Not | Next | Finally | Globally):
         return _UNARY
     return _ATOM
-
-
-def quote_name(name: str) -> str:
-    """A proposition name as Spot's syntax writes it: bare if it is an identifier, else quoted."""
-    if _IDENT.match(name) and name not in _RESERVED and not set(name) <= {"F", "G", "X"}:
-        return name
-    return '"' + name.replace("\\", "\\\\").replace('"', '\\"') + '"'
-
-
-def _at_text(f: AtProp, name: Callable[[str], str]) -> str:
-    if len(f.regions) == 1:
-        return f"{name(f.cls)}@{name(f.regions[0])}"
-    return f"{name(f.cls)}@({'|'.join(name(r) for r in f.regions)})"
 
 
 _SPOT_BIN: dict[type[Binary], str] = {
@@ -115,24 +108,37 @@ def _infix(
     return f"{left} {bin_ops[type(f)]} {right}"
 
 
-def to_spot(f: Formula) -> str:
-    """Print ``f`` in Spot's syntax with the fewest parentheses; ``parse(to_spot(f)) == f``."""
+def _region_name(name: str) -> str:
+    """After ``@`` any identifier is a region name: only other names need quotes."""
+    return name if _IDENT.match(name) else quote_name(name)
+
+
+def _spot(f: Formula, top: bool) -> str:
     if isinstance(f, Const):
-        return "true" if f.value else "false"
+        return "1" if f.value else "0"
     if isinstance(f, Prop):
         return quote_name(f.name)
     if isinstance(f, AtProp):
-        return _at_text(f, quote_name)
+        regs = [_region_name(r) for r in f.regions]
+        where = regs[0] if len(regs) == 1 else f"({' | '.join(regs)})"
+        return f"{quote_name(f.cls)}@{where}"
     if isinstance(f, Not | Next | Finally | Globally):
-        op = _SPOT_UN[type(f)]
-        arg = f.arg
-        s = to_spot(arg)
-        if _level(arg) < _UNARY:
-            return f"{op}({s})"
-        if op == "!" or isinstance(arg, Not | Next | Finally | Globally):
-            return op + s
-        return f"{op} {s}"
-    return _infix(f, to_spot, lambda s: f"({s})", "&", "|", _SPOT_BIN)
+        arg = _spot(f.arg, False)
+        if isinstance(f.arg, Const) and not isinstance(f, Not):
+            arg = f"({arg})"  # X1 or F0 would be a proposition
+        return _SPOT_UN[type(f)] + arg
+    if isinstance(f, And | Or):
+        op = " & " if isinstance(f, And) else " | "
+        text = op.join(_spot(a, False) for a in f.args)
+    else:
+        assert isinstance(f, Binary)
+        text = f"{_spot(f.left, False)} {_SPOT_BIN[type(f)]} {_spot(f.right, False)}"
+    return text if top else f"({text})"
+
+
+def to_spot(f: Formula) -> str:
+    """Print ``f`` as Spot's tools do (``G(p0 -> Fp1)``); ``parse(to_spot(f)) == f``."""
+    return _spot(f, True)
 
 
 def _latex_name(name: str) -> str:

@@ -1,0 +1,480 @@
+"""Negation normal form with rewriting: hash-consed formula nodes and their smart constructors.
+
+The formula is put in NNF over hash-consed nodes whose constructors simplify as they build:
+constant folding, ``F F a = F a``, eventual and universal formulas (``F e = e`` for a pure
+eventuality ``e``, ``G u = u`` for a purely universal ``u``, ``a U e = e``, ``X s = s`` for
+suffix-invariant ``s``), ``F a | F b = F(a | b)``, ``G a & G b = G(a & b)``, and removal of
+conjuncts (disjuncts) that a syntactic implication check shows redundant.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from vrpc.ltl.syntax import (
+    And,
+    AtProp,
+    Const,
+    Equiv,
+    Finally,
+    Formula,
+    Globally,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Prop,
+    Release,
+    StrongRelease,
+    Until,
+    WeakUntil,
+    Xor,
+)
+
+
+class Node:
+    """A hash-consed NNF formula (identity equality; only a :class:`Builder` makes them)."""
+
+    __slots__ = ("ap", "ev", "kids", "op", "uid", "un")
+
+    def __init__(self, op: str, kids: tuple[Node, ...], ap: int, uid: int) -> None:
+        self.op = op  # t f p n X F G U R W M & |
+        self.kids = kids
+        self.ap = ap
+        self.uid = uid
+        self.ev = False  # pure eventuality: self == F self
+        self.un = False  # purely universal: self == G self
+
+    def __repr__(self) -> str:
+        if self.op in "tf":
+            return "true" if self.op == "t" else "false"
+        if self.op == "p":
+            return f"p{self.ap}"
+        if self.op == "n":
+            return f"!p{self.ap}"
+        if self.op in "XFG":
+            return f"{self.op}({self.kids[0]!r})"
+        if self.op in "&|":
+            return "(" + f" {self.op} ".join(repr(k) for k in self.kids) + ")"
+        return f"({self.kids[0]!r} {self.op} {self.kids[1]!r})"
+
+
+class Builder:
+    """Makes simplified NNF nodes (hash-consed: equal formulas are the same node)."""
+
+    def __init__(self) -> None:
+        self._table: dict[tuple[object, ...], Node] = {}
+        self._neg: dict[Node, Node] = {}
+        self._imp: dict[tuple[int, int, bool], bool] = {}
+        self._conj: dict[tuple[frozenset[int], bool], Node] = {}
+        self.states = False
+        """Set while building tableau successors: conjuncts are then dropped only on implications
+        proved at the present position (see :meth:`implies`)."""
+        self._disj: dict[frozenset[int], Node] = {}
+        self.true = self._make("t", ())
+        self.false = self._make("f", ())
+        self.true.ev = self.true.un = True
+        self.false.ev = self.false.un = True
+
+    # ------------------------------------------------------------------ node construction
+    def _make(self, op: str, kids: tuple[Node, ...], ap: int = -1) -> Node:
+        key = (op, ap, *[k.uid for k in kids])
+        got = self._table.get(key)
+        if got is not None:
+            return got
+        n = Node(op, kids, ap, len(self._table))
+        if op == "F":
+            n.ev = True
+            n.un = kids[0].un
+        elif op == "G":
+            n.un = True
+            n.ev = kids[0].ev
+        elif op in "&|":
+            n.ev = all(k.ev for k in kids)
+            n.un = all(k.un for k in kids)
+        elif op == "X":
+            n.ev, n.un = kids[0].ev, kids[0].un
+        elif op in "UM":
+            n.ev = kids[1].ev
+            n.un = kids[0].un and kids[1].un
+        elif op in "RW":
+            n.un = kids[1].un
+        self._table[key] = n
+        return n
+
+    def lit(self, ap: int, positive: bool) -> Node:
+        """The literal ``p_ap`` or ``!p_ap``."""
+        return self._make("p" if positive else "n", (), ap)
+
+    def neg(self, a: Node) -> Node:
+        """The NNF negation of ``a``."""
+        got = self._neg.get(a)
+        if got is not None:
+            return got
+        op, k = a.op, a.kids
+        if op == "t":
+            r = self.false
+        elif op == "f":
+            r = self.true
+        elif op in "pn":
+            r = self.lit(a.ap, op == "n")
+        elif op == "X":
+            r = self.x(self.neg(k[0]))
+        elif op == "F":
+            r = self.g(self.neg(k[0]))
+        elif op == "G":
+            r = self.f(self.neg(k[0]))
+        elif op == "&":
+            r = self.disj([self.neg(c) for c in k])
+        elif op == "|":
+            r = self.conj([self.neg(c) for c in k])
+        else:
+            dual = {"U": self.r, "R": self.u, "W": self.m, "M": self.w}[op]
+            r = dual(self.neg(k[0]), self.neg(k[1]))
+        self._neg[a] = r
+        return r
+
+    def implies(self, a: Node, b: Node, now: bool = False) -> bool:
+        """A sound syntactic check of ``a → b`` (``False`` when unknown).
+
+        With ``now``, the rules that reason through ``X`` (``X f → e`` for an eventuality ``e``,
+        ``u → X g`` for a universal ``u``, ``X f → X g``) are not used. A tableau successor may drop
+        a conjunct only on such a present-time implication: ``F s & G(p & X F s)`` is equivalent to
+        ``G(p & X F s)``, but as a tableau state the latter would postpone ``F s`` forever.
+        """
+        if a is b or b is self.true or a is self.false:
+            return True
+        key = (a.uid, b.uid, now)
+        got = self._imp.get(key)
+        if got is not None:
+            return got
+        self._imp[key] = False  # cut cycles
+        r = self._implies(a, b, now)
+        self._imp[key] = r
+        return r
+
+    def _implies(self, a: Node, b: Node, now: bool) -> bool:
+        """Spot's recursive rules for syntactic implication (``tl.pdf``, appendix "Syntactic
+        Implications", after Somenzi and Bloem), for NNF formulas."""
+
+        def i(x: Node, y: Node) -> bool:
+            return self.implies(x, y, now)
+
+        ao, bo = a.op, b.op
+        if bo == "&":
+            return all(i(a, c) for c in b.kids)
+        if ao == "|":
+            return all(i(c, b) for c in a.kids)
+        if ao == "&" and any(i(c, b) for c in a.kids):
+            return True
+        if bo == "|" and any(i(a, c) for c in b.kids):
+            return True
+        if ao in "pn" and bo in "pn":
+            return False
+        # Any f against the form of g.
+        if bo in "UW" and i(a, b.kids[1]):
+            return True
+        if bo in "RM" and i(a, b.kids[0]) and i(a, b.kids[1]):
+            return True
+        if bo == "F" and i(a, b.kids[0]):
+            return True
+        if b.ev and (ao == "F" or (ao == "X" and not now)) and i(a.kids[0], b):
+            return True
+        if a.un and (bo == "G" or (bo == "X" and not now)) and i(a, b.kids[0]):
+            return True
+        if ao == "X" and bo == "X" and not now and i(a.kids[0], b.kids[0]):
+            return True
+        # The form of f against any g.
+        if ao in "UW" and i(a.kids[0], b) and i(a.kids[1], b):
+            return True
+        if ao in "RM" and i(a.kids[1], b):
+            return True
+        if ao == "G" and i(a.kids[0], b):
+            return True
+        if ao not in "UWRMG" or bo not in "UWRMF":
+            return False
+        # Both binary temporal (or G against a binary, or against F).
+        f1 = a.kids[0]
+        f2 = a.kids[-1]
+        g1 = b.kids[0]
+        g2 = b.kids[-1]
+        if ao == "G":
+            f = f1
+            if bo in "UR":
+                return i(f, g2)
+            if bo == "W":
+                return i(f, g1) or i(f, g2)
+            if bo == "M":
+                return i(f, g1) and i(f, g2)
+            return False
+        if bo == "F":
+            if ao in "UR":
+                return i(f2, g1)
+            if ao == "W":
+                return i(f1, g1) and i(f2, g1)
+            return i(f1, g1) or i(f2, g1)  # M
+        if ao == "U":
+            if bo in "UW":
+                return i(f1, g1) and i(f2, g2)
+            return i(f1, g2) and i(f2, g1) and i(f2, g2)  # R, M
+        if ao == "W":
+            if bo == "U":
+                return i(f1, g2) and i(f2, g2)
+            if bo == "W":
+                return i(f1, g1) and i(f2, g2)
+            if bo == "R":
+                return i(f1, g2) and i(f2, g1) and i(f2, g2)
+            return False
+        if ao == "R":
+            if bo == "W":
+                return i(f1, g2) and i(f2, g1)
+            if bo == "R":
+                return i(f1, g1) and i(f2, g2)
+            if bo == "M":
+                return i(f2, g1) and i(f2, g2)
+            return False
+        # M
+        if bo in "UW":
+            return i(f1, g2) and i(f2, g1)
+        return i(f1, g1) and i(f2, g2)
+
+    def x(self, a: Node) -> Node:
+        """``X a``."""
+        if a.op in "tf" or (a.ev and a.un):
+            return a
+        return self._make("X", (a,))
+
+    def f(self, a: Node) -> Node:
+        """``F a``."""
+        if a.ev:
+            return a
+        if a.op == "U":
+            return self.f(a.kids[1])
+        if a.op == "M":
+            return self.f(self.conj([a.kids[0], a.kids[1]]))
+        if a.op == "G" and a.kids[0].op == "|":  # F G(r | u) = F(G r | u) for universal u
+            uns = [k for k in a.kids[0].kids if k.un]
+            if uns:
+                rest = [k for k in a.kids[0].kids if not k.un]
+                return self.f(self.disj([self.g(self.disj(rest)), *uns]))
+        return self._make("F", (a,))
+
+    def g(self, a: Node) -> Node:
+        """``G a``."""
+        if a.un:
+            return a
+        if a.op == "R":
+            return self.g(a.kids[1])
+        if a.op == "W":
+            return self.g(self.disj([a.kids[0], a.kids[1]]))
+        if a.op == "F" and a.kids[0].op == "&":  # G F(r & e) = G(F r & e) for eventual e
+            evs = [k for k in a.kids[0].kids if k.ev]
+            if evs:
+                rest = [k for k in a.kids[0].kids if not k.ev]
+                return self.g(self.conj([self.f(self.conj(rest)), *evs]))
+        return self._make("G", (a,))
+
+    def u(self, a: Node, b: Node) -> Node:
+        """``a U b``."""
+        if b.op in "tf" or a is self.false or a is b or b.ev or self.implies(a, b):
+            return b
+        if a is self.true:
+            return self.f(b)
+        return self._make("U", (a, b))
+
+    def r(self, a: Node, b: Node) -> Node:
+        """``a R b``."""
+        if b.op in "tf" or a is self.true or a is b or b.un or self.implies(b, a):
+            return b
+        if a is self.false:
+            return self.g(b)
+        return self._make("R", (a, b))
+
+    def w(self, a: Node, b: Node) -> Node:
+        """``a W b``."""
+        if b is self.true or a is self.true:
+            return self.true
+        if b is self.false:
+            return self.g(a)
+        if a is self.false or a is b or self.implies(a, b):
+            return b
+        return self._make("W", (a, b))
+
+    def m(self, a: Node, b: Node) -> Node:
+        """``a M b``."""
+        if b is self.false or a is self.false:
+            return self.false
+        if b is self.true:
+            return self.f(a)
+        if a is self.true or a is b or self.implies(b, a):
+            return b
+        return self._make("M", (a, b))
+
+    def _prune(self, kids: list[Node], conj: bool) -> list[Node]:
+        """Drop the conjuncts implied by (disjuncts implying) another kept operand."""
+        kept = list(kids)
+        i = 0
+        while i < len(kept):
+            c = kept[i]
+            if any(
+                j != i and (self.implies(d, c, self.states) if conj else self.implies(c, d))
+                for j, d in enumerate(kept)
+            ):
+                kept.pop(i)
+            else:
+                i += 1
+        return kept
+
+    def _merge(self, kids: list[Node], conj: bool) -> Node | None:
+        """Merge operands that share a side, or ``None`` when nothing merges.
+
+        ``FG a & FG b = FG(a & b)``; ``(a U b) | (a U c) = a U (b | c)`` (W as U),
+        ``(a R b) | (c R b) = (a | c) R b``, ``GF a | GF b = GF(a | b)``. (The duals for ``&``,
+        such as ``(a U b) & (c U b) = (a & c) U b``, made the Dwyer patterns' automata larger.)
+        """
+        join = self.conj if conj else self.disj
+        groups: dict[tuple[str, int], list[Node]] = {}
+        for k in kids:
+            if k.op in "UWR" and not conj:
+                # Shared side: the right one for U/W under &, R under |; else the left one.
+                right_shared = (k.op in "UW") == conj
+                side = k.kids[1] if right_shared else k.kids[0]
+                groups.setdefault((k.op, side.uid), []).append(k)
+            elif conj and k.op == "F" and k.kids[0].op == "G":
+                groups.setdefault(("FG", 0), []).append(k)
+            elif not conj and k.op == "G" and k.kids[0].op == "F":
+                groups.setdefault(("GF", 0), []).append(k)
+        for (op, _), ks in groups.items():
+            if len(ks) < 2:
+                continue
+            rest = [k for k in kids if k not in ks]
+            if op == "FG":
+                new = self.f(self.g(self.conj([k.kids[0].kids[0] for k in ks])))
+            elif op == "GF":
+                new = self.g(self.f(self.disj([k.kids[0].kids[0] for k in ks])))
+            else:
+                make = {"U": self.u, "W": self.w, "R": self.r}[op]
+                if (op in "UW") == conj:
+                    new = make(join([k.kids[0] for k in ks]), ks[0].kids[1])
+                else:
+                    new = make(ks[0].kids[0], join([k.kids[1] for k in ks]))
+            return join([*rest, new])
+        return None
+
+    def conj(self, items: Iterable[Node]) -> Node:
+        """The conjunction of ``items``."""
+        flat: dict[int, Node] = {}
+        for it in items:
+            if it is self.false:
+                return self.false
+            if it is self.true:
+                continue
+            for k in it.kids if it.op == "&" else (it,):
+                flat[k.uid] = k
+        key = frozenset(flat)
+        got = self._conj.get((key, self.states))
+        if got is None:
+            got = self._conj[(key, self.states)] = self._conj_of(list(flat.values()))
+        return got
+
+    def _conj_of(self, kids: list[Node]) -> Node:
+        lits = {(k.ap, k.op) for k in kids if k.op in "pn"}
+        if any((ap, "n" if op == "p" else "p") in lits for ap, op in lits):
+            return self.false
+        kids = self._prune(kids, conj=True)
+        for i, a in enumerate(kids):
+            if a.op in "pn":
+                continue
+            na = self.neg(a)
+            if any(j != i and self.implies(b, na) for j, b in enumerate(kids)):
+                return self.false
+        gs = [k for k in kids if k.op == "G"]
+        if len(gs) >= 2:
+            rest = [k for k in kids if k.op != "G"]
+            return self.conj([*rest, self.g(self.conj([k.kids[0] for k in gs]))])
+        merged = self._merge(kids, conj=True)
+        if merged is not None:
+            return merged
+        if not kids:
+            return self.true
+        if len(kids) == 1:
+            return kids[0]
+        return self._make("&", tuple(sorted(kids, key=lambda k: k.uid)))
+
+    def disj(self, items: Iterable[Node]) -> Node:
+        """The disjunction of ``items``."""
+        flat: dict[int, Node] = {}
+        for it in items:
+            if it is self.true:
+                return self.true
+            if it is self.false:
+                continue
+            for k in it.kids if it.op == "|" else (it,):
+                flat[k.uid] = k
+        key = frozenset(flat)
+        got = self._disj.get(key)
+        if got is None:
+            got = self._disj[key] = self._disj_of(list(flat.values()))
+        return got
+
+    def _disj_of(self, kids: list[Node]) -> Node:
+        lits = {(k.ap, k.op) for k in kids if k.op in "pn"}
+        if any((ap, "n" if op == "p" else "p") in lits for ap, op in lits):
+            return self.true
+        kids = self._prune(kids, conj=False)
+        for i, a in enumerate(kids):
+            if a.op in "pn":
+                continue
+            na = self.neg(a)
+            if any(j != i and self.implies(na, b) for j, b in enumerate(kids)):
+                return self.true
+        fs = [k for k in kids if k.op == "F" or k.ev]
+        if len(fs) >= 2 and any(k.op == "F" for k in fs):
+            rest = [k for k in kids if not (k.op == "F" or k.ev)]
+            inner = self.disj([k.kids[0] if k.op == "F" else k for k in fs])
+            return self.disj([*rest, self.f(inner)])
+        merged = self._merge(kids, conj=False)
+        if merged is not None:
+            return merged
+        if not kids:
+            return self.false
+        if len(kids) == 1:
+            return kids[0]
+        return self._make("|", tuple(sorted(kids, key=lambda k: k.uid)))
+
+    # ------------------------------------------------------------------ from the syntax tree
+    def nnf(self, f: Formula, aps: dict[str, int], positive: bool = True) -> Node:
+        """The simplified NNF node of ``f`` (negated when ``positive`` is false)."""
+        if isinstance(f, Const):
+            return self.true if f.value == positive else self.false
+        if isinstance(f, Prop | AtProp):
+            return self.lit(aps[f.name], positive)
+        if isinstance(f, Not):
+            return self.nnf(f.arg, aps, not positive)
+        if isinstance(f, Next):
+            return self.x(self.nnf(f.arg, aps, positive))
+        if isinstance(f, Finally | Globally):
+            a = self.nnf(f.arg, aps, positive)
+            return self.f(a) if isinstance(f, Finally) == positive else self.g(a)
+        if isinstance(f, And | Or):
+            args = [self.nnf(a, aps, positive) for a in f.args]
+            return self.conj(args) if isinstance(f, And) == positive else self.disj(args)
+        assert isinstance(f, Xor | Implies | Equiv | Until | Release | WeakUntil | StrongRelease), (
+            type(f)
+        )
+        if isinstance(f, Implies):
+            na = self.nnf(f.left, aps, not positive)
+            b = self.nnf(f.right, aps, positive)
+            return self.disj([na, b]) if positive else self.conj([na, b])
+        if isinstance(f, Equiv | Xor):
+            pa, pb = self.nnf(f.left, aps), self.nnf(f.right, aps)
+            na, nb = self.neg(pa), self.neg(pb)
+            same = self.disj([self.conj([pa, pb]), self.conj([na, nb])])
+            diff = self.disj([self.conj([pa, nb]), self.conj([na, pb])])
+            return same if isinstance(f, Equiv) == positive else diff
+        a, b = self.nnf(f.left, aps, positive), self.nnf(f.right, aps, positive)
+        if positive:
+            op = {Until: self.u, Release: self.r, WeakUntil: self.w, StrongRelease: self.m}
+        else:
+            op = {Until: self.r, Release: self.u, WeakUntil: self.m, StrongRelease: self.w}
+        return op[type(f)](a, b)
