@@ -386,12 +386,73 @@ def _acyclic(graph: dict[int, list[int]]) -> bool:
     return seen == len(graph)
 
 
+def cosimulation(aut: LetterAut) -> list[set[int]]:
+    """Backward (reverse) direct simulation: ``result[p]`` is the set of ``q`` with ``p ≤ q``.
+
+    ``p ≤ q`` when ``q`` is accepting whenever ``p`` is, ``q`` is initial whenever ``p`` is, and
+    every edge ``p' --σ--> p`` is matched by an edge ``q' --σ--> q`` with ``p' ≤ q'`` (Somenzi and
+    Bloem's reverse simulation). Quotienting by it keeps the language.
+    """
+    n = aut.n
+    rev: list[list[tuple[int, int]]] = [[] for _ in range(n)]
+    for v in range(n):
+        for w, bits in aut.trans[v].items():
+            if bits:
+                rev[w].append((v, bits))
+    sim = [
+        {q for q in range(n) if (aut.acc[q] or not aut.acc[p]) and (p != 0 or q == 0)}
+        for p in range(n)
+    ]
+    changed = True
+    while changed:
+        changed = False
+        for p in range(n):
+            for q in list(sim[p]):
+                if q == p:
+                    continue
+                for p2, lp in rev[p]:
+                    ups = sim[p2]
+                    cover = 0
+                    for q2, lq in rev[q]:
+                        if q2 in ups:
+                            cover |= lq
+                    if lp & ~cover:
+                        sim[p].discard(q)
+                        changed = True
+                        break
+    return sim
+
+
+def co_quotient(aut: LetterAut, sim: Sequence[set[int]]) -> LetterAut:
+    """Merge mutually co-simulating states (their edges are united)."""
+    n = aut.n
+    rep = list(range(n))
+    for p in range(n):
+        for q in sim[p]:
+            if q < rep[p] and p in sim[q]:
+                rep[p] = q
+    reps = sorted(set(rep))
+    if len(reps) == n:
+        return aut
+    new = {r: i for i, r in enumerate(reps)}
+    trans: list[dict[int, int]] = [{} for _ in reps]
+    acc = [False] * len(reps)
+    for v in range(n):
+        t = trans[new[rep[v]]]
+        acc[new[rep[v]]] |= aut.acc[v]
+        for w, bits in aut.trans[v].items():
+            k = new[rep[w]]
+            t[k] = t.get(k, 0) | bits
+    return LetterAut(aut.k, acc, trans)
+
+
 def reduce(aut: LetterAut) -> LetterAut:
-    """Prune, simulate and quotient until the size stops shrinking."""
+    """Prune, simulate (forward and backward) and quotient until the size stops shrinking."""
     aut = prune(aut)
     while True:
         before = aut.size()
         sat = saturate(aut)
         aut = prune(quotient(sat, simulation(sat)))
+        aut = prune(co_quotient(aut, cosimulation(aut)))
         if aut.size() >= before:
             return aut

@@ -9,8 +9,9 @@ conjuncts (disjuncts) that a syntactic implication check shows redundant.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 
+from vrpc.ltl.implication import Implication, Node
 from vrpc.ltl.syntax import (
     And,
     AtProp,
@@ -32,34 +33,7 @@ from vrpc.ltl.syntax import (
 )
 
 
-class Node:
-    """A hash-consed NNF formula (identity equality; only a :class:`Builder` makes them)."""
-
-    __slots__ = ("ap", "ev", "kids", "op", "uid", "un")
-
-    def __init__(self, op: str, kids: tuple[Node, ...], ap: int, uid: int) -> None:
-        self.op = op  # t f p n X F G U R W M & |
-        self.kids = kids
-        self.ap = ap
-        self.uid = uid
-        self.ev = False  # pure eventuality: self == F self
-        self.un = False  # purely universal: self == G self
-
-    def __repr__(self) -> str:
-        if self.op in "tf":
-            return "true" if self.op == "t" else "false"
-        if self.op == "p":
-            return f"p{self.ap}"
-        if self.op == "n":
-            return f"!p{self.ap}"
-        if self.op in "XFG":
-            return f"{self.op}({self.kids[0]!r})"
-        if self.op in "&|":
-            return "(" + f" {self.op} ".join(repr(k) for k in self.kids) + ")"
-        return f"({self.kids[0]!r} {self.op} {self.kids[1]!r})"
-
-
-class Builder:
+class Builder(Implication):
     """Makes simplified NNF nodes (hash-consed: equal formulas are the same node)."""
 
     def __init__(self) -> None:
@@ -134,124 +108,45 @@ class Builder:
         self._neg[a] = r
         return r
 
-    def implies(self, a: Node, b: Node, now: bool = False) -> bool:
-        """A sound syntactic check of ``a → b`` (``False`` when unknown).
-
-        With ``now``, the rules that reason through ``X`` (``X f → e`` for an eventuality ``e``,
-        ``u → X g`` for a universal ``u``, ``X f → X g``) are not used. A tableau successor may drop
-        a conjunct only on such a present-time implication: ``F s & G(p & X F s)`` is equivalent to
-        ``G(p & X F s)``, but as a tableau state the latter would postpone ``F s`` forever.
-        """
-        if a is b or b is self.true or a is self.false:
-            return True
-        key = (a.uid, b.uid, now)
-        got = self._imp.get(key)
-        if got is not None:
-            return got
-        self._imp[key] = False  # cut cycles
-        r = self._implies(a, b, now)
-        self._imp[key] = r
-        return r
-
-    def _implies(self, a: Node, b: Node, now: bool) -> bool:
-        """Spot's recursive rules for syntactic implication (``tl.pdf``, appendix "Syntactic
-        Implications", after Somenzi and Bloem), for NNF formulas."""
-
-        def i(x: Node, y: Node) -> bool:
-            return self.implies(x, y, now)
-
-        ao, bo = a.op, b.op
-        if bo == "&":
-            return all(i(a, c) for c in b.kids)
-        if ao == "|":
-            return all(i(c, b) for c in a.kids)
-        if ao == "&" and any(i(c, b) for c in a.kids):
-            return True
-        if bo == "|" and any(i(a, c) for c in b.kids):
-            return True
-        if ao in "pn" and bo in "pn":
-            return False
-        # Any f against the form of g.
-        if bo in "UW" and i(a, b.kids[1]):
-            return True
-        if bo in "RM" and i(a, b.kids[0]) and i(a, b.kids[1]):
-            return True
-        if bo == "F" and i(a, b.kids[0]):
-            return True
-        if b.ev and (ao == "F" or (ao == "X" and not now)) and i(a.kids[0], b):
-            return True
-        if a.un and (bo == "G" or (bo == "X" and not now)) and i(a, b.kids[0]):
-            return True
-        if ao == "X" and bo == "X" and not now and i(a.kids[0], b.kids[0]):
-            return True
-        # The form of f against any g.
-        if ao in "UW" and i(a.kids[0], b) and i(a.kids[1], b):
-            return True
-        if ao in "RM" and i(a.kids[1], b):
-            return True
-        if ao == "G" and i(a.kids[0], b):
-            return True
-        if ao not in "UWRMG" or bo not in "UWRMF":
-            return False
-        # Both binary temporal (or G against a binary, or against F).
-        f1 = a.kids[0]
-        f2 = a.kids[-1]
-        g1 = b.kids[0]
-        g2 = b.kids[-1]
-        if ao == "G":
-            f = f1
-            if bo in "UR":
-                return i(f, g2)
-            if bo == "W":
-                return i(f, g1) or i(f, g2)
-            if bo == "M":
-                return i(f, g1) and i(f, g2)
-            return False
-        if bo == "F":
-            if ao in "UR":
-                return i(f2, g1)
-            if ao == "W":
-                return i(f1, g1) and i(f2, g1)
-            return i(f1, g1) or i(f2, g1)  # M
-        if ao == "U":
-            if bo in "UW":
-                return i(f1, g1) and i(f2, g2)
-            return i(f1, g2) and i(f2, g1) and i(f2, g2)  # R, M
-        if ao == "W":
-            if bo == "U":
-                return i(f1, g2) and i(f2, g2)
-            if bo == "W":
-                return i(f1, g1) and i(f2, g2)
-            if bo == "R":
-                return i(f1, g2) and i(f2, g1) and i(f2, g2)
-            return False
-        if ao == "R":
-            if bo == "W":
-                return i(f1, g2) and i(f2, g1)
-            if bo == "R":
-                return i(f1, g1) and i(f2, g2)
-            if bo == "M":
-                return i(f2, g1) and i(f2, g2)
-            return False
-        # M
-        if bo in "UW":
-            return i(f1, g2) and i(f2, g1)
-        return i(f1, g1) and i(f2, g2)
-
     def x(self, a: Node) -> Node:
         """``X a``."""
         if a.op in "tf" or (a.ev and a.un):
             return a
         return self._make("X", (a,))
 
+    def _strip_x(self, kids: Sequence[Node], keep: str) -> list[Node]:
+        """``kids`` with ``X k`` replaced by ``k`` where ``k`` is eventual (``keep="ev"``) or
+        universal (``"un"``)."""
+        out = []
+        for k in kids:
+            while k.op == "X" and getattr(k.kids[0], keep):
+                k = k.kids[0]
+            out.append(k)
+        return out
+
     def f(self, a: Node) -> Node:
         """``F a``."""
         if a.ev:
             return a
+        if a.op == "X":  # F X a = X F a
+            return self.x(self.f(a.kids[0]))
         if a.op == "U":
             return self.f(a.kids[1])
         if a.op == "M":
             return self.f(self.conj([a.kids[0], a.kids[1]]))
+        if a.op == "|":  # F(f | X u) = F(f | u); F(f | G(g | X u)) = F(f | G g | u)
+            kids = self._strip_x(a.kids, "un")
+            more: list[Node] = []
+            for i, k in enumerate(kids):
+                if k.op == "G" and k.kids[0].op == "|":
+                    inner = list(k.kids[0].kids)
+                    uns = [c.kids[0] for c in inner if c.op == "X" and c.kids[0].un]
+                    if uns:
+                        rest = [c for c in inner if not (c.op == "X" and c.kids[0].un)]
+                        kids[i] = self.g(self.disj(rest))
+                        more.extend(uns)
+            if more or any(x is not y for x, y in zip(kids, a.kids, strict=True)):
+                return self.f(self.disj([*kids, *more]))
         if a.op == "G" and a.kids[0].op == "|":  # F G(r | u) = F(G r | u) for universal u
             uns = [k for k in a.kids[0].kids if k.un]
             if uns:
@@ -263,51 +158,107 @@ class Builder:
         """``G a``."""
         if a.un:
             return a
+        if a.op == "X":  # G X a = X G a
+            return self.x(self.g(a.kids[0]))
         if a.op == "R":
             return self.g(a.kids[1])
         if a.op == "W":
             return self.g(self.disj([a.kids[0], a.kids[1]]))
+        if a.op == "&":  # G(f & X e) = G(f & e); G(f & F(g & X e)) = G(f & F g & e)
+            kids = self._strip_x(a.kids, "ev")
+            more: list[Node] = []
+            for i, k in enumerate(kids):
+                if k.op == "F" and k.kids[0].op == "&":
+                    inner = list(k.kids[0].kids)
+                    evs = [c.kids[0] for c in inner if c.op == "X" and c.kids[0].ev]
+                    if evs:
+                        rest = [c for c in inner if not (c.op == "X" and c.kids[0].ev)]
+                        kids[i] = self.f(self.conj(rest))
+                        more.extend(evs)
+            if more or any(x is not y for x, y in zip(kids, a.kids, strict=True)):
+                return self.g(self.conj([*kids, *more]))
+        if a.op == "|":  # G(f | q) = G f | q for q eventual and universal
+            qs = [k for k in a.kids if k.ev and k.un]
+            if qs:
+                rest = [k for k in a.kids if not (k.ev and k.un)]
+                return self.disj([self.g(self.disj(rest)), *qs])
         if a.op == "F" and a.kids[0].op == "&":  # G F(r & e) = G(F r & e) for eventual e
             evs = [k for k in a.kids[0].kids if k.ev]
             if evs:
                 rest = [k for k in a.kids[0].kids if not k.ev]
                 return self.g(self.conj([self.f(self.conj(rest)), *evs]))
+        if a.op == "F" and a.kids[0].op == "|":  # G F(f | X g) = GF(f | g)
+            kids = [k.kids[0] if k.op == "X" else k for k in a.kids[0].kids]
+            if any(x is not y for x, y in zip(kids, a.kids[0].kids, strict=True)):
+                return self.g(self.f(self.disj(kids)))
         return self._make("G", (a,))
 
     def u(self, a: Node, b: Node) -> Node:
         """``a U b``."""
         if b.op in "tf" or a is self.false or a is b or b.ev or self.implies(a, b):
             return b
-        if a is self.true:
+        if a is self.true or self.implies(self.neg(a), b):
             return self.f(b)
+        if a.op == "X" and b.op == "X":
+            return self.x(self.u(a.kids[0], b.kids[0]))
+        if b.op == "G" and b.kids[0] is a:
+            return b
+        if b.op == "&" and a in b.kids:  # f U (g & f) = g M f
+            return self.m(self.conj([k for k in b.kids if k is not a]), a)
+        if b.op == "|" and self.g(a) in b.kids:  # f U (g | G f) = f W g
+            return self.w(a, self.disj([k for k in b.kids if k is not self.g(a)]))
         return self._make("U", (a, b))
 
     def r(self, a: Node, b: Node) -> Node:
         """``a R b``."""
         if b.op in "tf" or a is self.true or a is b or b.un or self.implies(b, a):
             return b
-        if a is self.false:
+        if a is self.false or self.implies(b, self.neg(a)):
             return self.g(b)
+        if a.op == "X" and b.op == "X":
+            return self.x(self.r(a.kids[0], b.kids[0]))
+        if b.op == "F" and b.kids[0] is a:
+            return b
+        if b.op == "|" and a in b.kids:  # f R (g | f) = g W f
+            return self.w(self.disj([k for k in b.kids if k is not a]), a)
+        if b.op == "&" and self.f(a) in b.kids:  # f R (g & F f) = f M g
+            return self.m(a, self.conj([k for k in b.kids if k is not self.f(a)]))
         return self._make("R", (a, b))
 
     def w(self, a: Node, b: Node) -> Node:
         """``a W b``."""
-        if b is self.true or a is self.true:
+        if b is self.true or a is self.true or self.implies(self.neg(a), b):
             return self.true
         if b is self.false:
             return self.g(a)
         if a is self.false or a is b or self.implies(a, b):
             return b
+        if a.op == "X" and b.op == "X":
+            return self.x(self.w(a.kids[0], b.kids[0]))
+        if b.op == "G" and b.kids[0] is a:
+            return b
+        if b.op == "&" and a in b.kids:  # f W (g & f) = g R f
+            return self.r(self.conj([k for k in b.kids if k is not a]), a)
+        if b.op == "|" and self.g(a) in b.kids:  # f W (g | G f) = f W g
+            return self.w(a, self.disj([k for k in b.kids if k is not self.g(a)]))
         return self._make("W", (a, b))
 
     def m(self, a: Node, b: Node) -> Node:
         """``a M b``."""
-        if b is self.false or a is self.false:
+        if b is self.false or a is self.false or self.implies(b, self.neg(a)):
             return self.false
         if b is self.true:
             return self.f(a)
         if a is self.true or a is b or self.implies(b, a):
             return b
+        if a.op == "X" and b.op == "X":
+            return self.x(self.m(a.kids[0], b.kids[0]))
+        if b.op == "F" and b.kids[0] is a:
+            return b
+        if b.op == "|" and a in b.kids:  # f M (g | f) = g U f
+            return self.u(self.disj([k for k in b.kids if k is not a]), a)
+        if b.op == "&" and self.f(a) in b.kids:  # f M (g & F f) = f M g
+            return self.m(a, self.conj([k for k in b.kids if k is not self.f(a)]))
         return self._make("M", (a, b))
 
     def _prune(self, kids: list[Node], conj: bool) -> list[Node]:
@@ -361,6 +312,46 @@ class Builder:
             return join([*rest, new])
         return None
 
+    def _combine(self, kids: list[Node], conj: bool) -> Node | None:
+        """Spot's pairwise rules for ``&`` (``|``), or ``None`` when none applies.
+
+        ``X f & X g = X(f & g)``; ``G e & q = G(e & q)`` for ``e`` eventual, ``q`` eventual and
+        universal; ``F f & G(g | e) = f M (g | e)`` when ``f → !g``. Duals for ``|``:
+        ``F u | q = F(u | q)``, ``G f | F(g & e) = f W (g & e)`` when ``!f → g``.
+        """
+        join = self.conj if conj else self.disj
+        xs = [k for k in kids if k.op == "X"]
+        if len(xs) >= 2:
+            rest = [k for k in kids if k.op != "X"]
+            return join([*rest, self.x(join([k.kids[0] for k in xs]))])
+        keep, strong = ("ev", "G") if conj else ("un", "F")
+        qs = [k for k in kids if k.ev and k.un and k.op != strong]
+        for k in kids:
+            if qs and k.op == strong and getattr(k.kids[0], keep):
+                rest = [c for c in kids if c is not k and c not in qs]
+                make = self.g if conj else self.f
+                return join([*rest, make(join([k.kids[0], *qs]))])
+        pos, nxt = ("F", "G") if conj else ("G", "F")
+        for a in kids:
+            if a.op != pos:
+                continue
+            for b in kids:
+                if b.op != nxt or b.kids[0].op != ("|" if conj else "&"):
+                    continue
+                h = b.kids[0]
+                side = [c for c in h.kids if not (c.un if conj else c.ev)]
+                if len(side) == len(h.kids) or not side:
+                    continue
+                part = self.disj(side) if conj else self.conj(side)
+                if conj and self.implies(a.kids[0], self.neg(part)):
+                    new = self.m(a.kids[0], h)
+                elif not conj and self.implies(self.neg(a.kids[0]), part):
+                    new = self.w(a.kids[0], h)
+                else:
+                    continue
+                return join([*(c for c in kids if c is not a and c is not b), new])
+        return None
+
     def conj(self, items: Iterable[Node]) -> Node:
         """The conjunction of ``items``."""
         flat: dict[int, Node] = {}
@@ -388,6 +379,9 @@ class Builder:
             na = self.neg(a)
             if any(j != i and self.implies(b, na) for j, b in enumerate(kids)):
                 return self.false
+        combined = self._combine(kids, conj=True)
+        if combined is not None:
+            return combined
         gs = [k for k in kids if k.op == "G"]
         if len(gs) >= 2:
             rest = [k for k in kids if k.op != "G"]
@@ -428,6 +422,9 @@ class Builder:
             na = self.neg(a)
             if any(j != i and self.implies(na, b) for j, b in enumerate(kids)):
                 return self.true
+        combined = self._combine(kids, conj=False)
+        if combined is not None:
+            return combined
         fs = [k for k in kids if k.op == "F" or k.ev]
         if len(fs) >= 2 and any(k.op == "F" for k in fs):
             rest = [k for k in kids if not (k.op == "F" or k.ev)]
