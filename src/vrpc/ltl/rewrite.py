@@ -9,7 +9,7 @@ conjuncts (disjuncts) that a syntactic implication check shows redundant.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 from vrpc.ltl.implication import Implication, Node
 from vrpc.ltl.syntax import (
@@ -33,6 +33,14 @@ from vrpc.ltl.syntax import (
 )
 
 
+_CONTAINMENT_SIZE = 24
+"""Language containment is checked between formulas of at most this many nodes together."""
+
+
+def _size(a: Node) -> int:
+    return 1 + sum(_size(k) for k in a.kids)
+
+
 class Builder(Implication):
     """Makes simplified NNF nodes (hash-consed: equal formulas are the same node)."""
 
@@ -45,6 +53,10 @@ class Builder(Implication):
         """Set while building tableau successors: conjuncts are then dropped only on implications
         proved at the present position (see :meth:`implies`)."""
         self._disj: dict[frozenset[int], Node] = {}
+        self.empty: Callable[[Node], bool | None] | None = None
+        """Language emptiness of a small formula (``None``: unknown), for containment checks;
+        installed by the translator, used on the input formula only."""
+        self._lang: dict[tuple[int, int], bool] = {}
         self.true = self._make("t", ())
         self.false = self._make("f", ())
         self.true.ev = self.true.un = True
@@ -261,6 +273,26 @@ class Builder(Implication):
             return self.m(a, self.conj([k for k in b.kids if k is not self.f(a)]))
         return self._make("M", (a, b))
 
+    def contains(self, a: Node, b: Node) -> bool:
+        """Whether ``a → b``: syntactically, or (input formula only) by language inclusion of
+        small formulas: ``a & !b`` has an empty automaton (Tauriainen's containment check)."""
+        if self.implies(a, b, self.states):
+            return True
+        if self.states or self.empty is None or a.op in "tfpn" and b.op in "tfpn":
+            return False
+        if _size(a) + _size(b) > _CONTAINMENT_SIZE:
+            return False
+        key = (a.uid, b.uid)
+        got = self._lang.get(key)
+        if got is None:
+            check, self.empty = self.empty, None  # plain rewriting inside the check
+            try:
+                got = bool(check(self.conj([a, self.neg(b)])))
+            finally:
+                self.empty = check
+            self._lang[key] = got
+        return got
+
     def _prune(self, kids: list[Node], conj: bool) -> list[Node]:
         """Drop the conjuncts implied by (disjuncts implying) another kept operand."""
         kept = list(kids)
@@ -268,7 +300,7 @@ class Builder(Implication):
         while i < len(kept):
             c = kept[i]
             if any(
-                j != i and (self.implies(d, c, self.states) if conj else self.implies(c, d))
+                j != i and (self.contains(d, c) if conj else self.contains(c, d))
                 for j, d in enumerate(kept)
             ):
                 kept.pop(i)
@@ -331,6 +363,30 @@ class Builder(Implication):
                 rest = [c for c in kids if c is not k and c not in qs]
                 make = self.g if conj else self.f
                 return join([*rest, make(join([k.kids[0], *qs]))])
+        for a in kids:
+            # F g & (f W g) = f U g; F f & (f R g) = f M g; G f | (f U g) = f W g;
+            # G g | (f M g) = f R g.
+            if a.op != ("F" if conj else "G"):
+                continue
+            for b in kids:
+                if conj and b.op == "W" and b.kids[1] is a.kids[0]:
+                    new = self.u(b.kids[0], b.kids[1])
+                elif conj and b.op == "R" and b.kids[0] is a.kids[0]:
+                    new = self.m(b.kids[0], b.kids[1])
+                elif not conj and b.op == "U" and b.kids[0] is a.kids[0]:
+                    new = self.w(b.kids[0], b.kids[1])
+                elif not conj and b.op == "M" and b.kids[1] is a.kids[0]:
+                    new = self.r(b.kids[0], b.kids[1])
+                else:
+                    continue
+                return join([*(c for c in kids if c is not a and c is not b), new])
+        for a in kids:
+            # f & ((X f) W g) = g R f; f & ((X f) U g) = g M f; duals for |.
+            for b in kids:
+                if b.op in ("WU" if conj else "RM") and b.kids[0] is self.x(a):
+                    make = {"W": self.r, "U": self.m, "R": self.w, "M": self.u}[b.op]
+                    new = make(b.kids[1], a)
+                    return join([*(c for c in kids if c is not a and c is not b), new])
         pos, nxt = ("F", "G") if conj else ("G", "F")
         for a in kids:
             if a.op != pos:
@@ -377,7 +433,7 @@ class Builder(Implication):
             if a.op in "pn":
                 continue
             na = self.neg(a)
-            if any(j != i and self.implies(b, na) for j, b in enumerate(kids)):
+            if any(j != i and self.contains(b, na) for j, b in enumerate(kids)):
                 return self.false
         combined = self._combine(kids, conj=True)
         if combined is not None:
@@ -420,7 +476,7 @@ class Builder(Implication):
             if a.op in "pn":
                 continue
             na = self.neg(a)
-            if any(j != i and self.implies(na, b) for j, b in enumerate(kids)):
+            if any(j != i and self.contains(na, b) for j, b in enumerate(kids)):
                 return self.true
         combined = self._combine(kids, conj=False)
         if combined is not None:

@@ -160,22 +160,25 @@ def explore(b: Builder, init: Node, budget: Budget) -> Tableau:
         BudgetExceeded: When the tableau outgrows ``budget``.
     """
     ex = Expander(b, budget)
-    b.states = True
-    states: list[Node] = [init]
-    ids: dict[Node, int] = {init: 0}
-    tedges: list[tuple[tuple[int, int, int, frozenset[Node]], ...]] = []
-    i = 0
-    while i < len(states):
-        out = []
-        for p, n, x, q in ex.expand(states[i]):
-            j = ids.get(x)
-            if j is None:
-                j = ids[x] = len(states)
-                states.append(x)
-                budget.states(len(states))
-            out.append((p, n, j, q))
-        tedges.append(tuple(out))
-        i += 1
+    outer, b.states = b.states, True
+    try:
+        states: list[Node] = [init]
+        ids: dict[Node, int] = {init: 0}
+        tedges: list[tuple[tuple[int, int, int, frozenset[Node]], ...]] = []
+        i = 0
+        while i < len(states):
+            out = []
+            for p, n, x, q in ex.expand(states[i]):
+                j = ids.get(x)
+                if j is None:
+                    j = ids[x] = len(states)
+                    states.append(x)
+                    budget.states(len(states))
+                out.append((p, n, j, q))
+            tedges.append(tuple(out))
+            i += 1
+    finally:
+        b.states = outer
     return finish(tedges)
 
 
@@ -200,7 +203,9 @@ def finish(tedges: Sequence[tuple[tuple[int, int, int, frozenset[Node]], ...]]) 
     )
 
 
-def degeneralize(tab: Tableau, budget: Budget, reverse: bool = False) -> RawBuchi:
+def degeneralize(
+    tab: Tableau, budget: Budget, reverse: bool = False, entry_top: bool = False
+) -> RawBuchi:
     """Degeneralise per component: a state is (tableau state, level).
 
     The level counts the component's promises met, in order, since the last accepting visit; the
@@ -210,6 +215,9 @@ def degeneralize(tab: Tableau, budget: Budget, reverse: bool = False) -> RawBuch
         tab: The tableau.
         budget: The translation budget.
         reverse: Count the promises in the reverse order (the translation tries both).
+        entry_top: Enter a component at its top (accepting) level rather than level 0. Any entry
+            level is correct (a run enters each component once); an edge that enters a state
+            already made at some level reuses it (Spot's level cache).
     """
     comp = tab.comp
     relevant = {c: lst[::-1] if reverse else lst for c, lst in tab.relevant.items()}
@@ -220,8 +228,13 @@ def degeneralize(tab: Tableau, budget: Budget, reverse: bool = False) -> RawBuch
             level += 1
         return level
 
-    bstates: dict[tuple[int, int], int] = {(0, 0): 0}
-    order: list[tuple[int, int]] = [(0, 0)]
+    def entry(t: int) -> int:
+        return len(relevant.get(comp[t], ())) if entry_top else 0
+
+    start = (0, entry(0))
+    bstates: dict[tuple[int, int], int] = {start: 0}
+    order: list[tuple[int, int]] = [start]
+    entered: dict[int, int] = {0: 0}
     bedges: list[tuple[tuple[int, int, int], ...]] = []
     k = 0
     while k < len(order):
@@ -230,13 +243,20 @@ def degeneralize(tab: Tableau, budget: Budget, reverse: bool = False) -> RawBuch
         top = len(relevant.get(c, ()))
         out: list[tuple[int, int, int]] = []
         for p, n, t, q in tab.edges[s]:
-            nl = advance(c, 0 if lvl >= top else lvl, q) if comp[t] == c else 0
-            key = (t, nl)
+            if comp[t] == c:
+                key = (t, advance(c, 0 if lvl >= top else lvl, q))
+            elif t in entered:
+                out.append((p, n, entered[t]))
+                continue
+            else:
+                key = (t, entry(t))
             j = bstates.get(key)
             if j is None:
                 j = bstates[key] = len(order)
                 order.append(key)
                 budget.states(len(order))
+            if comp[t] != c:
+                entered[t] = j
             out.append((p, n, j))
         bedges.append(tuple(out))
         k += 1
@@ -282,3 +302,19 @@ def clean_acceptance(tab: Tableau) -> Tableau:
             out.append((p, n, t, nq))
         tedges.append(tuple(out))
     return finish(tedges) if changed else tab
+
+
+def is_empty(tab: Tableau) -> bool:
+    """Whether the generalised automaton accepts nothing: no reachable cycle fulfils every
+    promise of its component."""
+    for c in tab.cyclic:
+        pending = set(tab.relevant.get(c, ()))
+        for s, es in enumerate(tab.edges):
+            if tab.comp[s] != c:
+                continue
+            for _p, _n, t, q in es:
+                if tab.comp[t] == c:
+                    pending -= {pr for pr in pending if pr not in q}
+        if not pending:
+            return False
+    return True

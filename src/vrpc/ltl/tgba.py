@@ -160,3 +160,76 @@ def reduce_tableau(tab: Tableau, L: Letters) -> Tableau:
                 out.append((cp, cn, num[dst], post))
         tedges.append(tuple(out))
     return finish(tedges)
+
+
+def _edge_masks(tab: Tableau, L: Letters) -> tuple[list[dict[tuple[int, int], int]], list[Node]]:
+    pindex: dict[Node, int] = {}
+    for lst in tab.relevant.values():
+        for pr in lst:
+            pindex.setdefault(pr, len(pindex))
+    trans: list[dict[tuple[int, int], int]] = []
+    for es in tab.edges:
+        t: dict[tuple[int, int], int] = {}
+        for cp, cn, dst, post in es:
+            key = (dst, sum(1 << pindex[pr] for pr in post if pr in pindex))
+            t[key] = t.get(key, 0) | L.cube(cp, cn)
+        trans.append(t)
+    return trans, sorted(pindex, key=pindex.__getitem__)
+
+
+def cosimulate_tableau(tab: Tableau, L: Letters) -> Tableau:
+    """Merge states that co-simulate each other (backward direct simulation with promises).
+
+    ``p ≤ q`` when ``q`` is initial if ``p`` is, and every edge ``p' --σ/P--> p`` is matched by
+    an edge ``q' --σ/Q--> q`` with ``Q ⊆ P`` and ``p' ≤ q'``. Merged states keep all their edges.
+    """
+    n = len(tab.edges)
+    if n <= 1:
+        return tab
+    trans, promises = _edge_masks(tab, L)
+    rev: list[list[tuple[int, int, int]]] = [[] for _ in range(n)]
+    for v in range(n):
+        for (w, pp), bits in trans[v].items():
+            rev[w].append((v, pp, bits))
+    sim = [{q for q in range(n) if p != 0 or q == 0} for p in range(n)]
+    changed = True
+    while changed:
+        changed = False
+        for p in range(n):
+            for q in list(sim[p]):
+                if q == p:
+                    continue
+                for p2, pp, lp in rev[p]:
+                    ups = sim[p2]
+                    cover = 0
+                    for q2, qq, lq in rev[q]:
+                        if (qq & ~pp) == 0 and q2 in ups:
+                            cover |= lq
+                    if lp & ~cover:
+                        sim[p].discard(q)
+                        changed = True
+                        break
+    rep = list(range(n))
+    for p in range(n):
+        for q in sim[p]:
+            if q < rep[p] and p in sim[q]:
+                rep[p] = q
+    reps = sorted(set(rep))
+    if len(reps) == n:
+        return tab
+    num = {r: i for i, r in enumerate(reps)}
+    merged: list[dict[tuple[int, int], int]] = [{} for _ in reps]
+    for v in range(n):
+        m = merged[num[rep[v]]]
+        for (w, pp), bits in trans[v].items():
+            key = (num[rep[w]], pp)
+            m[key] = m.get(key, 0) | bits
+    tedges = []
+    for m in merged:
+        out = []
+        for (dst, pp), bits in m.items():
+            post = frozenset(promises[i] for i in range(len(promises)) if (pp >> i) & 1)
+            for cp, cn in L.cover(bits, 0):
+                out.append((cp, cn, dst, post))
+        tedges.append(tuple(out))
+    return finish(tedges)

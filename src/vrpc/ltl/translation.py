@@ -18,19 +18,26 @@ Every step counts against a :class:`~vrpc.ltl.budget.Budget` (states and time).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from types import MappingProxyType
 
 from vrpc.errors import SpecError
 from vrpc.ltl.automaton import Buchi, empty_buchi, from_letter_aut
-from vrpc.ltl.budget import DEFAULT_MAX_SECONDS, DEFAULT_MAX_STATES, Budget
+from vrpc.ltl.budget import DEFAULT_MAX_SECONDS, DEFAULT_MAX_STATES, Budget, BudgetExceeded
 from vrpc.ltl.guard import Cube, Guard
 from vrpc.ltl.parser import parse
 from vrpc.ltl.reduce import MAX_LETTER_APS, LetterAut, Letters, reduce, sccs
 from vrpc.ltl.rewrite import Builder, Node
 from vrpc.ltl.syntax import Formula, atoms
-from vrpc.ltl.tableau import RawBuchi, clean_acceptance, degeneralize, explore, tableau
-from vrpc.ltl.tgba import reduce_tableau
+from vrpc.ltl.tableau import (
+    RawBuchi,
+    clean_acceptance,
+    degeneralize,
+    explore,
+    is_empty,
+    tableau,
+)
+from vrpc.ltl.tgba import cosimulate_tableau, reduce_tableau
 from vrpc.ltl.wdba import equivalent, minimize_wdba, syntactic_obligation
 
 
@@ -101,16 +108,36 @@ def _raw_to_buchi(raw: RawBuchi, aps: tuple[str, ...]) -> Buchi:
     )
 
 
+_CHECK_STATES = 64
+"""State budget of one containment check (a larger tableau counts as "unknown")."""
+
+
+def _emptiness(b: Builder) -> Callable[[Node], bool | None]:
+    def empty(node: Node) -> bool | None:
+        try:
+            return is_empty(explore(b, node, Budget(_CHECK_STATES)))
+        except BudgetExceeded:
+            return None
+
+    return empty
+
+
 def _nba(b: Builder, node: Node, L: Letters, budget: Budget) -> LetterAut:
     """Tableau, simulation, degeneralisation and reductions: the automaton of ``node``."""
-    tab = reduce_tableau(clean_acceptance(explore(b, node, budget)), L)
-    tab = clean_acceptance(tab)
-    best = reduce(_raw_letter_aut(degeneralize(tab, budget), L))
-    if any(len(lst) > 1 for lst in tab.relevant.values()):
-        # The order in which a component counts its promises changes the size; try the reverse.
-        other = reduce(_raw_letter_aut(degeneralize(tab, budget, reverse=True), L))
-        if other.size() < best.size():
-            best = other
+    tab = clean_acceptance(explore(b, node, budget))
+    for _ in range(4):  # iterated simulations (forward, backward) to a fixpoint
+        size = len(tab.edges), sum(len(es) for es in tab.edges)
+        tab = clean_acceptance(cosimulate_tableau(reduce_tableau(tab, L), L))
+        if (len(tab.edges), sum(len(es) for es in tab.edges)) >= size:
+            break
+    best: LetterAut | None = None
+    orders = (False, True) if any(len(lst) > 1 for lst in tab.relevant.values()) else (False,)
+    for reverse in orders:  # the order in which a component counts its promises matters
+        for entry_top in (False, True):  # and so does the level a component is entered at
+            aut = reduce(_raw_letter_aut(degeneralize(tab, budget, reverse, entry_top), L))
+            if best is None or aut.size() < best.size():
+                best = aut
+    assert best is not None
     return best
 
 
@@ -154,6 +181,7 @@ def translate(
     budget = Budget(max_states, max_seconds)
     aps = formula_aps(formula)
     b = Builder()
+    b.empty = _emptiness(b)
     node = b.nnf(formula, {a: i for i, a in enumerate(aps)})
     if len(aps) > MAX_LETTER_APS:
         return _raw_to_buchi(degeneralize(explore(b, node, budget), budget), aps)
