@@ -25,6 +25,7 @@ from vrpc.errors import SpecError
 from vrpc.ltl.automaton import Buchi, empty_buchi, from_letter_aut
 from vrpc.ltl.budget import DEFAULT_MAX_SECONDS, DEFAULT_MAX_STATES, Budget, BudgetExceeded
 from vrpc.ltl.guard import Cube, Guard
+from vrpc.ltl.merge import merge_states
 from vrpc.ltl.parser import parse
 from vrpc.ltl.reduce import MAX_LETTER_APS, LetterAut, Letters, reduce, sccs
 from vrpc.ltl.rewrite import Builder, Node
@@ -145,12 +146,18 @@ def _smallest(b: Builder, node: Node, L: Letters, budget: Budget) -> LetterAut:
     best = _nba(b, node, L, budget)
     if best.n <= 1:
         return best
+    neg: LetterAut | None = None
+    if best.n > 2:
+        neg = _nba(b, b.neg(node), L, budget)
+        best = merge_states(best, neg, budget)
     obligation = syntactic_obligation(node)
     w = minimize_wdba(best, min(budget.max_states, 8 * best.n + 64))
     if w is None or w.n > best.n or (w.n == best.n and not obligation):
         return best
-    if not obligation and not equivalent(w, best, _nba(b, b.neg(node), L, budget), L.full):
-        return best
+    if not obligation:
+        neg = neg or _nba(b, b.neg(node), L, budget)
+        if not equivalent(w, best, neg, L.full):
+            return best
     return w
 
 

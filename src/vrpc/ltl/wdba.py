@@ -184,7 +184,7 @@ def minimize_wdba(aut: LetterAut, max_states: int) -> LetterAut | None:
     return LetterAut(aut.k, acc, trans)
 
 
-def _intersection_empty(a: LetterAut, b: LetterAut) -> bool:
+def intersection_empty(a: LetterAut, b: LetterAut) -> bool:
     """Whether two state-based Büchi automata (on the same letters) accept no common word."""
     ids = {(0, 0): 0}
     nodes = [(0, 0)]
@@ -250,10 +250,10 @@ def equivalent(w: LetterAut, aut: LetterAut, neg: LetterAut, full: int) -> bool:
         neg: An automaton of the negation of the formula.
         full: The bit set of all letters.
     """
-    if not _intersection_empty(w, neg):
+    if not intersection_empty(w, neg):
         return False
     co = _complement_weak(w, full)
-    return co is not None and _intersection_empty(aut, co)
+    return co is not None and intersection_empty(aut, co)
 
 
 def syntactic_obligation(node: Node) -> bool:
