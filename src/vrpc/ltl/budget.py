@@ -18,7 +18,7 @@ DEFAULT_MAX_STATES = 1000
 DEFAULT_MAX_SECONDS = 10.0
 """Wall-clock budget of one translation by default [s]."""
 
-EDGES_PER_STATE = 64
+EDGES_PER_STATE = 16
 """The edge budget is this many edges per allowed state."""
 
 

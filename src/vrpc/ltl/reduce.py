@@ -20,6 +20,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from vrpc.ltl.simrel import refine
+
 MAX_LETTER_APS = 12
 """Above this many propositions the letter-level reductions are skipped (``2**k`` letters)."""
 
@@ -228,33 +230,16 @@ def letter_classes(aut: LetterAut) -> list[int]:
 def _simulation_pairs(aut: LetterAut) -> list[set[int]]:
     """The same relation as :func:`simulation`, pair by pair (better with many letters)."""
     n = aut.n
-    items = [list(t.items()) for t in aut.trans]
+    moves = [[(w, 0, bits) for w, bits in t.items() if bits] for t in aut.trans]
     enabled = [0] * n
     for v in range(n):
-        for _w, bits in items[v]:
+        for _w, _t, bits in moves[v]:
             enabled[v] |= bits
     sim = [
         {q for q in range(n) if (aut.acc[q] or not aut.acc[p]) and (enabled[p] & ~enabled[q]) == 0}
         for p in range(n)
     ]
-    changed = True
-    while changed:
-        changed = False
-        for p in range(n):
-            for q in list(sim[p]):
-                if q == p:
-                    continue
-                for p2, lp in items[p]:
-                    ups = sim[p2]
-                    cover = 0
-                    for q2, lq in items[q]:
-                        if q2 in ups:
-                            cover |= lq
-                    if lp & ~cover:
-                        sim[p].discard(q)
-                        changed = True
-                        break
-    return sim
+    return refine(moves, sim)
 
 
 def simulation(aut: LetterAut) -> list[set[int]]:
@@ -394,33 +379,16 @@ def cosimulation(aut: LetterAut) -> list[set[int]]:
     Bloem's reverse simulation). Quotienting by it keeps the language.
     """
     n = aut.n
-    rev: list[list[tuple[int, int]]] = [[] for _ in range(n)]
+    rev: list[list[tuple[int, int, int]]] = [[] for _ in range(n)]
     for v in range(n):
         for w, bits in aut.trans[v].items():
             if bits:
-                rev[w].append((v, bits))
+                rev[w].append((v, 0, bits))
     sim = [
         {q for q in range(n) if (aut.acc[q] or not aut.acc[p]) and (p != 0 or q == 0)}
         for p in range(n)
     ]
-    changed = True
-    while changed:
-        changed = False
-        for p in range(n):
-            for q in list(sim[p]):
-                if q == p:
-                    continue
-                for p2, lp in rev[p]:
-                    ups = sim[p2]
-                    cover = 0
-                    for q2, lq in rev[q]:
-                        if q2 in ups:
-                            cover |= lq
-                    if lp & ~cover:
-                        sim[p].discard(q)
-                        changed = True
-                        break
-    return sim
+    return refine(rev, sim)
 
 
 def co_quotient(aut: LetterAut, sim: Sequence[set[int]]) -> LetterAut:

@@ -12,32 +12,15 @@ from collections.abc import Sequence
 
 from vrpc.ltl.reduce import Letters
 from vrpc.ltl.rewrite import Node
+from vrpc.ltl.simrel import refine
 from vrpc.ltl.tableau import Tableau, finish
 
 
 def _tgba_simulation_pairs(trans: Sequence[dict[tuple[int, int], int]]) -> list[set[int]]:
     """The same relation as :func:`_tgba_simulation`, pair by pair (better with many letters)."""
     n = len(trans)
-    items = [list(t.items()) for t in trans]
-    sim = [set(range(n)) for _ in range(n)]
-    changed = True
-    while changed:
-        changed = False
-        for p in range(n):
-            for q in list(sim[p]):
-                if q == p:
-                    continue
-                for (p2, pp), lp in items[p]:
-                    ups = sim[p2]
-                    cover = 0
-                    for (q2, qq), lq in items[q]:
-                        if (qq & ~pp) == 0 and q2 in ups:
-                            cover |= lq
-                    if lp & ~cover:
-                        sim[p].discard(q)
-                        changed = True
-                        break
-    return sim
+    moves = [[(w, pp, bits) for (w, pp), bits in t.items()] for t in trans]
+    return refine(moves, [set(range(n)) for _ in range(n)])
 
 
 def _tgba_simulation(trans: Sequence[dict[tuple[int, int], int]]) -> list[set[int]]:
@@ -191,24 +174,7 @@ def cosimulate_tableau(tab: Tableau, L: Letters) -> Tableau:
     for v in range(n):
         for (w, pp), bits in trans[v].items():
             rev[w].append((v, pp, bits))
-    sim = [{q for q in range(n) if p != 0 or q == 0} for p in range(n)]
-    changed = True
-    while changed:
-        changed = False
-        for p in range(n):
-            for q in list(sim[p]):
-                if q == p:
-                    continue
-                for p2, pp, lp in rev[p]:
-                    ups = sim[p2]
-                    cover = 0
-                    for q2, qq, lq in rev[q]:
-                        if (qq & ~pp) == 0 and q2 in ups:
-                            cover |= lq
-                    if lp & ~cover:
-                        sim[p].discard(q)
-                        changed = True
-                        break
+    sim = refine(rev, [{q for q in range(n) if p != 0 or q == 0} for p in range(n)])
     rep = list(range(n))
     for p in range(n):
         for q in sim[p]:

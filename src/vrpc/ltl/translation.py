@@ -25,7 +25,7 @@ from vrpc.errors import SpecError
 from vrpc.ltl.automaton import Buchi, empty_buchi, from_letter_aut
 from vrpc.ltl.budget import DEFAULT_MAX_SECONDS, DEFAULT_MAX_STATES, Budget, BudgetExceeded
 from vrpc.ltl.guard import Cube, Guard
-from vrpc.ltl.merge import merge_states
+from vrpc.ltl.merge import MAX_MERGE_STATES, merge_states
 from vrpc.ltl.parser import parse
 from vrpc.ltl.reduce import MAX_LETTER_APS, LetterAut, Letters, reduce, sccs
 from vrpc.ltl.rewrite import Builder, Node
@@ -147,7 +147,7 @@ def _smallest(b: Builder, node: Node, L: Letters, budget: Budget) -> LetterAut:
     if best.n <= 1:
         return best
     neg: LetterAut | None = None
-    if best.n > 2:
+    if 2 < best.n <= MAX_MERGE_STATES:
         neg = _nba(b, b.neg(node), L, budget)
         best = merge_states(best, neg, budget)
     obligation = syntactic_obligation(node)
