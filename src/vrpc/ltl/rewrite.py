@@ -159,6 +159,8 @@ class Builder(Implication):
                         more.extend(uns)
             if more or any(x is not y for x, y in zip(kids, a.kids, strict=True)):
                 return self.f(self.disj([*kids, *more]))
+        if a.op == "G" and a.kids[0].op == "U" and a.kids[0].kids[1].un:  # FG(f U u) = F u
+            return self.f(a.kids[0].kids[1])
         if a.op == "G" and a.kids[0].op == "|":  # F G(r | u) = F(G r | u) for universal u
             uns = [k for k in a.kids[0].kids if k.un]
             if uns:
@@ -176,8 +178,17 @@ class Builder(Implication):
             return self.g(a.kids[1])
         if a.op == "W":
             return self.g(self.disj([a.kids[0], a.kids[1]]))
+        if a.op == "M":  # G(f M g) = G(g & F f)
+            return self.g(self.conj([a.kids[1], self.f(a.kids[0])]))
         if a.op == "&":  # G(f & X e) = G(f & e); G(f & F(g & X e)) = G(f & F g & e)
             kids = self._strip_x(a.kids, "ev")
+            for i, k in enumerate(kids):  # G(f & (g R h)) = G(f & h), with W and M likewise
+                if k.op == "R":
+                    kids[i] = k.kids[1]
+                elif k.op == "W":
+                    kids[i] = self.disj(k.kids)
+                elif k.op == "M":
+                    kids[i] = self.conj([k.kids[1], self.f(k.kids[0])])
             more: list[Node] = []
             for i, k in enumerate(kids):
                 if k.op == "F" and k.kids[0].op == "&":
@@ -199,6 +210,8 @@ class Builder(Implication):
             if evs:
                 rest = [k for k in a.kids[0].kids if not k.ev]
                 return self.g(self.conj([self.f(self.conj(rest)), *evs]))
+        if a.op == "F" and a.kids[0].op == "R" and a.kids[0].kids[1].ev:  # GF(f R e) = GF e
+            return self.g(self.f(a.kids[0].kids[1]))
         if a.op == "F" and a.kids[0].op == "|":  # G F(f | X g) = GF(f | g)
             kids = [k.kids[0] if k.op == "X" else k for k in a.kids[0].kids]
             if any(x is not y for x, y in zip(kids, a.kids[0].kids, strict=True)):

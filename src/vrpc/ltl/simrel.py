@@ -42,13 +42,17 @@ def refine(moves: Sequence[Sequence[Move]], sim: list[set[int]]) -> list[set[int
         return True
 
     work = [(p, q) for p in range(n) for q in sim[p] if q != p]
+    pending = set(work)
     while work:
-        p, q = work.pop()
+        pair = work.pop()
+        pending.discard(pair)
+        p, q = pair
         if q not in sim[p] or holds(p, q):
             continue
         sim[p].discard(q)
         for p1 in pred[p]:
             for q1 in pred[q]:
-                if q1 != p1 and q1 in sim[p1]:
+                if q1 != p1 and q1 in sim[p1] and (p1, q1) not in pending:
+                    pending.add((p1, q1))
                     work.append((p1, q1))
     return sim
