@@ -46,8 +46,8 @@ def test_file_gives_concatenated_automata(
         (["a # b"], "unknown token"),
         (["doctor@()"], "empty region list"),
         ([""], "empty formula"),
-        ([], "FORMULA or -F"),
-        (["a", "-F", "x"], "FORMULA or -F"),
+        ([], "FORMULA, -F FILE or --from-hoa"),
+        (["a", "-F", "x"], "FORMULA, -F FILE or --from-hoa"),
         (["-F", "/nonexistent/file.ltl"], "cannot read"),
     ],
 )
@@ -67,3 +67,63 @@ def test_error_in_file_names_the_line(tmp_path: Path, capsys: pytest.CaptureFixt
     assert main(["ltl", "translate", "-F", str(src)]) == 2
     err = capsys.readouterr().err
     assert f"{src}:2:" in err and "column 3" in err
+
+
+def test_formulas_read_as_spot_reads_them(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["ltl", "translate", "Fp0 -> (!p1 U p0)"]) == 0
+    out = capsys.readouterr().out
+    assert 'AP: 2 "p0" "p1"' in out and 'tool: "vrpc" ' in out
+    assert main(["ltl", "translate", '"Fp0"']) == 0
+    assert 'AP: 1 "Fp0"' in capsys.readouterr().out
+
+
+def test_state_budget_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
+    text = " & ".join(f"F p{i}" for i in range(1, 11))
+    assert main(["ltl", "translate", "--max-states", "100", text]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert err[0].startswith("vrpc: error: the automaton of this formula exceeds 100 states")
+    assert err[0].endswith("simplify or raise --max-states")
+    six = " & ".join(f"F p{i}" for i in range(1, 7))
+    assert main(["ltl", "translate", "--max-states", "40", "--format", "stats", six]) == 2
+    capsys.readouterr()
+    assert main(["ltl", "translate", "--max-states", "200", "--format", "stats", six]) == 0
+    assert capsys.readouterr().out.startswith("states=64 ")
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--max-states", "0", "a"],
+        ["--max-states", "-3", "a"],
+        ["--max-states", "many", "a"],
+        ["--max-seconds", "nan", "a"],
+        ["--max-seconds", "0", "a"],
+    ],
+)
+def test_bad_budgets_exit_2(argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["ltl", "translate", *argv])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("vrpc: error: ") and "Traceback" not in err
+
+
+def test_from_hoa_reads_automata_back(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    src = tmp_path / "a.hoa"
+    src.write_text(translate("GF a -> GF b").to_hoa("x") + translate("G(a -> F b)").to_hoa("y"))
+    assert main(["ltl", "translate", "--from-hoa", str(src), "--format", "stats"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == 2 and lines[0].startswith(f"{src}#1\tstates=")
+    assert main(["ltl", "translate", "--from-hoa", str(src)]) == 0
+    autos = read_hoa(capsys.readouterr().out)
+    assert [len(a.states) for a in autos] == [
+        len(translate("GF a -> GF b").states),
+        len(translate("G(a -> F b)").states),
+    ]
+    bad = tmp_path / "bad.hoa"
+    bad.write_text("HOA: v1\nAcceptance: 2 Inf(0)&Inf(1)\n--BODY--\n--END--\n")
+    assert main(["ltl", "translate", "--from-hoa", str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(bad) in err[0] and "not Büchi" in err[0]
+    assert main(["ltl", "translate", "--from-hoa", str(src), "a"]) == 2

@@ -117,7 +117,8 @@ def test_empty_formula() -> None:
 
 def _random_tree(rng: random.Random, depth: int) -> Formula:
     """Random trees with n-ary and/or, nested same-operator children, odd names."""
-    names = ["a", "b", "RoomA", "two words", "F", "x_1"]
+    names = ["a", "b", "RoomA", "two words", "F", "x_1", "FireExit", "Fp0", "F0", "U", "xor", "True",
+             "Hall", "GF"]
     if depth == 0 or rng.random() < 0.2:
         r = rng.random()
         if r < 0.1:
@@ -146,12 +147,17 @@ def test_print_then_parse_is_identity() -> None:
         assert parse(to_spot(f)) == f
 
 
-def test_spot_printer_is_minimal_on_simple_cases() -> None:
-    assert to_spot(parse("(a & b) | c")) == "a & b | c"
-    assert to_spot(parse("G(F(a))")) == "GF a"
+def test_spot_printer_writes_as_spot_does() -> None:
+    assert to_spot(parse("(a & b) | c")) == "(a & b) | c"
+    assert to_spot(parse("G(F(a))")) == "GFa"
     assert to_spot(parse("G(a -> X(!a U b))")) == "G(a -> X(!a U b))"
     assert to_spot(parse("(a -> b) -> c")) == "(a -> b) -> c"
     assert to_spot(parse("a xor (b xor c)")) == "a xor (b xor c)"
+    assert to_spot(parse("F p0 -> (!p1 U p0)")) == "Fp0 -> (!p1 U p0)"
+    assert to_spot(parse("X true & F false")) == "X(1) & F(0)"  # X1 would be a proposition
+    assert to_spot(Finally(Prop("FireExit"))) == 'F"FireExit"'
+    assert to_spot(Globally(Prop("F0"))) == "GF0"
+    assert to_spot(AtProp("nurse", ("FirstAid", "Room B"))) == 'nurse@(FirstAid | "Room B")'
 
 
 def test_spin_and_latex() -> None:
@@ -172,7 +178,7 @@ def test_atoms() -> None:
 
 def test_hospital_task_bindings() -> None:
     t = ConstrainedTask.parse(HOSPITAL)
-    assert to_spot(t.formula) == "GF nurse & GF doctor & GF can"
+    assert to_spot(t.formula) == "GFnurse & GFdoctor & GFcan"
     assert set(t.bindings) == {"nurse", "doctor"}
     d = t.bindings["doctor"]
     assert (d.prop, d.cls, d.regions, d.text) == (

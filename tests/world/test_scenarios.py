@@ -165,3 +165,30 @@ def test_draw_map_png(tmp_path: Path, name: str) -> None:
                        prefix=[(1.0, 1.0), (2.0, 2.0)], suffix=[(2.0, 2.0), (3.0, 2.0), (2.0, 2.0)])
     data = out.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
+
+
+def test_split_word_error_suggests_the_quoted_form() -> None:
+    d = copy.deepcopy(_doc("hospital"))
+    d["map"]["regions"]["FireExit"] = d["map"]["regions"].pop("Storage")
+    scn = scenario_from_dict(d)
+    with pytest.raises(ScenarioError) as e:
+        Labeling(ConstrainedTask.parse("GF can & F FireExit"), scn.map, scn.classes, 1.0)
+    msg = str(e.value)
+    assert "'ireExit' is neither a region" in msg and 'did you mean "FireExit" (quoted)?' in msg
+    lab = Labeling(ConstrainedTask.parse('GF can & F "FireExit"'), scn.map, scn.classes, 1.0)
+    assert "FireExit" in lab.region_props
+
+
+@pytest.mark.parametrize("name", ["F", "U", "GF", "true", "xor"])
+def test_operator_names_are_rejected_for_regions_and_classes(name: str) -> None:
+    d = copy.deepcopy(_doc("hospital"))
+    d["map"]["regions"][name] = d["map"]["regions"].pop("Storage")
+    with pytest.raises(ScenarioError, match="LTL operator or constant") as e:
+        scenario_from_dict(d)
+    assert e.value.path == f"map.regions.{name}"
+    if name[0].islower():
+        d = copy.deepcopy(_doc("hospital"))
+        d["objects"][0]["class"] = name
+        with pytest.raises(ScenarioError, match="LTL operator or constant") as e:
+            scenario_from_dict(d)
+        assert e.value.path == "objects[0].class"

@@ -3,56 +3,121 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 from vrpc.cli.common import Parser
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, not {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, not {value}")
+    return value
+
+
+def _positive_seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, not {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive finite number, not {text}")
+    return value
+
+
+def _read_lines(path: str) -> list[str]:
+    from vrpc.errors import SpecError
+
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return fh.read().splitlines()
+    except OSError as exc:
+        raise SpecError(f"cannot read {path}: {exc.strerror}") from exc
+    except UnicodeDecodeError:
+        raise SpecError(f"{path}: not UTF-8 text") from None
+
+
+def _emit(aut: object, fmt: str, name: str, label: str | None) -> None:
+    from vrpc.ltl import Buchi
+
+    assert isinstance(aut, Buchi)
+    if fmt == "hoa":
+        sys.stdout.write(aut.to_hoa(name or None))
+    elif fmt == "never":
+        sys.stdout.write(aut.to_never(name or None))
+    elif fmt == "dot":
+        sys.stdout.write(aut.to_dot(name or None))
+    else:
+        st = aut.stats()
+        line = (
+            f"states={st['states']} edges={st['edges']} acceptance={st['acceptance']} "
+            f"empty={'yes' if st['empty'] else 'no'}"
+        )
+        print(f"{label}\t{line}" if label is not None else line)
+
+
 def _cmd_ltl_translate(args: argparse.Namespace) -> int:
     from vrpc.errors import SpecError
-    from vrpc.ltl import parse, translate
+    from vrpc.ltl import parse, read_hoa, translate
 
-    if (args.formula is None) == (args.file is None):
-        raise SpecError("give one FORMULA or -F FILE")
+    given = [x is not None for x in (args.formula, args.file, args.from_hoa)]
+    if sum(given) != 1:
+        raise SpecError("give one FORMULA, -F FILE or --from-hoa FILE")
+    if args.from_hoa is not None:
+        text = "\n".join(_read_lines(args.from_hoa)) + "\n"
+        try:
+            autos = read_hoa(text)
+        except SpecError as exc:
+            raise SpecError(f"{args.from_hoa}: {exc.reason}") from exc
+        for i, aut in enumerate(autos):
+            label = f"{args.from_hoa}#{i + 1}" if len(autos) > 1 else None
+            _emit(aut, args.format, "", label)
+        return 0
     items: list[tuple[str, str]] = []  # (where, formula text)
     if args.file is not None:
-        try:
-            with open(args.file, encoding="utf-8") as fh:
-                lines = fh.read().splitlines()
-        except OSError as exc:
-            raise SpecError(f"cannot read {args.file}: {exc.strerror}") from exc
-        for no, line in enumerate(lines, 1):
+        for no, line in enumerate(_read_lines(args.file), 1):
             if line.strip() and not line.lstrip().startswith("#"):
                 items.append((f"{args.file}:{no}: ", line))
     else:
         items.append(("", args.formula))
     for where, text in items:
         try:
-            aut = translate(parse(text))
+            aut = translate(parse(text), max_states=args.max_states, max_seconds=args.max_seconds)
         except SpecError as exc:
             raise SpecError(where + exc.reason, exc.formula, exc.column) from exc
-        if args.format == "hoa":
-            sys.stdout.write(aut.to_hoa(text.strip()))
-        elif args.format == "never":
-            sys.stdout.write(aut.to_never(text.strip()))
-        elif args.format == "dot":
-            sys.stdout.write(aut.to_dot(text.strip()))
-        else:
-            st = aut.stats()
-            line = (
-                f"states={st['states']} edges={st['edges']} acceptance={st['acceptance']} "
-                f"empty={'yes' if st['empty'] else 'no'}"
-            )
-            print(f"{text.strip()}\t{line}" if args.file is not None else line)
+        _emit(aut, args.format, text.strip(), text.strip() if args.file is not None else None)
     return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``vrpc ltl`` and its sub-commands."""
+    from vrpc.ltl.budget import DEFAULT_MAX_SECONDS, DEFAULT_MAX_STATES
+
     ltl = sub.add_parser("ltl", help="LTL tools")
     ltl_sub = ltl.add_subparsers(dest="ltl_command", required=True, parser_class=Parser)
     tr = ltl_sub.add_parser("translate", help="translate LTL to a Büchi automaton")
     tr.add_argument("formula", nargs="?", help="an LTL formula in Spot's syntax")
     tr.add_argument("-F", "--file", help="read one formula per line from FILE")
+    tr.add_argument(
+        "--from-hoa",
+        metavar="FILE",
+        help="read state-based Büchi automata from a HOA file instead of translating",
+    )
     tr.add_argument("--format", choices=["hoa", "never", "dot", "stats"], default="hoa")
+    tr.add_argument(
+        "--max-states",
+        type=_positive_int,
+        default=DEFAULT_MAX_STATES,
+        help=f"state budget of a translation (default {DEFAULT_MAX_STATES})",
+    )
+    tr.add_argument(
+        "--max-seconds",
+        type=_positive_seconds,
+        default=DEFAULT_MAX_SECONDS,
+        help=f"time budget of a translation in seconds (default {DEFAULT_MAX_SECONDS:g})",
+    )
     tr.set_defaults(func=_cmd_ltl_translate)

@@ -2,17 +2,20 @@
 
 The public API::
 
-    parse(text) -> Formula                 # Spot syntax plus class@Region atoms
+    parse(text) -> Formula                 # Spot syntax (Spot's lexer) plus class@Region atoms
     to_spot(f), to_spin(f), to_latex(f)    # printers; parse(to_spot(f)) == f
+    is_bare_name(name), quote_name(name)   # can a name be written unquoted? its written form
     atoms(f) -> frozenset[str]
     ConstrainedTask.parse(text)            # plain formula + bindings prop -> Binding
-    translate(f) -> Buchi                  # state-based Büchi automaton, guards as cubes
+    translate(f, max_states=, max_seconds=) -> Buchi   # state-based Büchi, guards as cubes
     holds(f, prefix, cycle)                # exact LTL semantics on lasso words
 """
 
 from vrpc.ltl.automaton import Buchi
+from vrpc.ltl.budget import BudgetExceeded
 from vrpc.ltl.formats import read_hoa
 from vrpc.ltl.guard import Cube, Guard
+from vrpc.ltl.lexer import is_bare_name, is_reserved_word, quote_name, unsplit
 from vrpc.ltl.parser import parse
 from vrpc.ltl.printer import to_latex, to_spin, to_spot
 from vrpc.ltl.randltl import random_formula, random_lasso
@@ -49,6 +52,7 @@ __all__ = [
     "AtProp",
     "Binding",
     "Buchi",
+    "BudgetExceeded",
     "Const",
     "ConstrainedTask",
     "Cube",
@@ -69,7 +73,10 @@ __all__ = [
     "Xor",
     "atoms",
     "holds",
+    "is_bare_name",
+    "is_reserved_word",
     "parse",
+    "quote_name",
     "random_formula",
     "random_lasso",
     "read_hoa",
@@ -77,4 +84,5 @@ __all__ = [
     "to_spin",
     "to_spot",
     "translate",
+    "unsplit",
 ]

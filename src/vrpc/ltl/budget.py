@@ -15,7 +15,7 @@ from vrpc.errors import SpecError
 DEFAULT_MAX_STATES = 1000
 """States of any intermediate automaton (tableau, degeneralised, determinised) by default."""
 
-DEFAULT_MAX_SECONDS = 10.0
+DEFAULT_MAX_SECONDS = 30.0
 """Wall-clock budget of one translation by default [s]."""
 
 EDGES_PER_STATE = 16

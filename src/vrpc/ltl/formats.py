@@ -39,9 +39,12 @@ def write_hoa(b: Buchi, name: str | None = None) -> str:
     """
     index = {a: i for i, a in enumerate(b.aps)}
     num = {q: i for i, q in enumerate(b.states)}
+    from vrpc import __version__
+
     lines = ["HOA: v1"]
     if name is not None:
         lines.append(f"name: {_hoa_string(name)}")
+    lines.append(f"tool: {_hoa_string('vrpc')} {_hoa_string(__version__)}")
     lines.append(f"States: {len(b.states)}")
     lines.extend(f"Start: {num[q]}" for q in sorted(b.initial, key=num.__getitem__))
     lines.append(" ".join([f"AP: {len(b.aps)}", *(_hoa_string(a) for a in b.aps)]))

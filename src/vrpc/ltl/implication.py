@@ -60,8 +60,10 @@ class Implication:
         return r
 
     def _implies(self, a: Node, b: Node, now: bool) -> bool:
-        """Spot's recursive rules for syntactic implication (``tl.pdf``, appendix "Syntactic
-        Implications", after Somenzi and Bloem), for NNF formulas."""
+        """Spot's recursive rules for syntactic implication, for NNF formulas.
+
+        From Spot's ``tl.pdf``, appendix "Syntactic Implications" (after Somenzi and Bloem).
+        """
 
         def i(x: Node, y: Node) -> bool:
             return self.implies(x, y, now)

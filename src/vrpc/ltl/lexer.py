@@ -214,3 +214,23 @@ def split_hint(name: str) -> str | None:
         k += 1
     rest = name[k:]
     return "".join(f"{op}(" for op in name[:k]) + rest + ")" * k
+
+
+def unsplit(text: str, name: str) -> str | None:
+    """The word of ``text`` that Spot's lexer split into prefix operators and ``name``.
+
+    For ``text = "GF FireExit"`` and ``name = "ireExit"`` it is ``"FireExit"``; ``None`` when no
+    word of ``text`` was split that way. Error messages use it to suggest the quoted form.
+    """
+    for m in _WORD.finditer(text):
+        w = m.group(0)
+        head = w[: len(w) - len(name)]
+        if (
+            len(w) > len(name)
+            and w.endswith(name)
+            and set(head) <= _PREFIX_LETTERS
+            and not is_bare_name(w)
+            and not (name[0].isdigit())
+        ):
+            return w
+    return None

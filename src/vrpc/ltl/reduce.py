@@ -414,9 +414,15 @@ def co_quotient(aut: LetterAut, sim: Sequence[set[int]]) -> LetterAut:
     return LetterAut(aut.k, acc, trans)
 
 
+MAX_SIMULATION_STATES = 400
+"""Larger automata are only pruned: the simulation relations have quadratically many pairs."""
+
+
 def reduce(aut: LetterAut) -> LetterAut:
     """Prune, simulate (forward and backward) and quotient until the size stops shrinking."""
     aut = prune(aut)
+    if aut.n > MAX_SIMULATION_STATES:
+        return aut
     while True:
         before = aut.size()
         sat = saturate(aut)

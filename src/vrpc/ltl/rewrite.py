@@ -32,7 +32,6 @@ from vrpc.ltl.syntax import (
     Xor,
 )
 
-
 _CONTAINMENT_SIZE = 24
 """Language containment is checked between formulas of at most this many nodes together."""
 
@@ -127,8 +126,10 @@ class Builder(Implication):
         return self._make("X", (a,))
 
     def _strip_x(self, kids: Sequence[Node], keep: str) -> list[Node]:
-        """``kids`` with ``X k`` replaced by ``k`` where ``k`` is eventual (``keep="ev"``) or
-        universal (``"un"``)."""
+        """``kids`` with ``X k`` replaced by ``k`` where ``k`` is eventual or universal.
+
+        ``keep`` is ``"ev"`` or ``"un"``.
+        """
         out = []
         for k in kids:
             while k.op == "X" and getattr(k.kids[0], keep):
@@ -287,11 +288,14 @@ class Builder(Implication):
         return self._make("M", (a, b))
 
     def contains(self, a: Node, b: Node) -> bool:
-        """Whether ``a → b``: syntactically, or (input formula only) by language inclusion of
-        small formulas: ``a & !b`` has an empty automaton (Tauriainen's containment check)."""
+        """Whether ``a → b``, syntactically or by language inclusion.
+
+        Language inclusion (Tauriainen's containment check: ``a & !b`` has an empty automaton)
+        is tried on small formulas of the input formula only.
+        """
         if self.implies(a, b, self.states):
             return True
-        if self.states or self.empty is None or a.op in "tfpn" and b.op in "tfpn":
+        if self.states or self.empty is None or (a.op in "tfpn" and b.op in "tfpn"):
             return False
         if _size(a) + _size(b) > _CONTAINMENT_SIZE:
             return False
@@ -397,8 +401,8 @@ class Builder(Implication):
             # f & ((X f) W g) = g R f; f & ((X f) U g) = g M f; duals for |.
             for b in kids:
                 if b.op in ("WU" if conj else "RM") and b.kids[0] is self.x(a):
-                    make = {"W": self.r, "U": self.m, "R": self.w, "M": self.u}[b.op]
-                    new = make(b.kids[1], a)
+                    binary = {"W": self.r, "U": self.m, "R": self.w, "M": self.u}[b.op]
+                    new = binary(b.kids[1], a)
                     return join([*(c for c in kids if c is not a and c is not b), new])
         pos, nxt = ("F", "G") if conj else ("G", "F")
         for a in kids:

@@ -16,8 +16,9 @@ Move = tuple[int, int, int]
 
 
 def refine(moves: Sequence[Sequence[Move]], sim: list[set[int]]) -> list[set[int]]:
-    """Shrink ``sim`` (``sim[p]``: the candidates ``q`` that simulate ``p``) to the greatest
-    simulation it contains.
+    """Shrink ``sim`` to the greatest simulation it contains.
+
+    ``sim[p]`` holds the candidates ``q`` that may simulate ``p``.
 
     Args:
         moves: The moves of each state (reversed edges for a backward simulation).

@@ -305,8 +305,10 @@ def clean_acceptance(tab: Tableau) -> Tableau:
 
 
 def is_empty(tab: Tableau) -> bool:
-    """Whether the generalised automaton accepts nothing: no reachable cycle fulfils every
-    promise of its component."""
+    """Whether the generalised automaton accepts nothing.
+
+    It does when no reachable cycle fulfils every promise of its component.
+    """
     for c in tab.cyclic:
         pending = set(tab.relevant.get(c, ()))
         for s, es in enumerate(tab.edges):

@@ -27,7 +27,7 @@ from vrpc.ltl.budget import DEFAULT_MAX_SECONDS, DEFAULT_MAX_STATES, Budget, Bud
 from vrpc.ltl.guard import Cube, Guard
 from vrpc.ltl.merge import MAX_MERGE_STATES, merge_states
 from vrpc.ltl.parser import parse
-from vrpc.ltl.reduce import MAX_LETTER_APS, LetterAut, Letters, reduce, sccs
+from vrpc.ltl.reduce import MAX_LETTER_APS, MAX_SIMULATION_STATES, LetterAut, Letters, reduce, sccs
 from vrpc.ltl.rewrite import Builder, Node
 from vrpc.ltl.syntax import Formula, atoms
 from vrpc.ltl.tableau import (
@@ -126,7 +126,8 @@ def _emptiness(b: Builder) -> Callable[[Node], bool | None]:
 def _nba(b: Builder, node: Node, L: Letters, budget: Budget) -> LetterAut:
     """Tableau, simulation, degeneralisation and reductions: the automaton of ``node``."""
     tab = clean_acceptance(explore(b, node, budget))
-    for _ in range(4):  # iterated simulations (forward, backward) to a fixpoint
+    rounds = 4 if len(tab.edges) <= MAX_SIMULATION_STATES else 0
+    for _ in range(rounds):  # iterated simulations (forward, backward) to a fixpoint
         size = len(tab.edges), sum(len(es) for es in tab.edges)
         tab = clean_acceptance(cosimulate_tableau(reduce_tableau(tab, L), L))
         if (len(tab.edges), sum(len(es) for es in tab.edges)) >= size:

@@ -17,7 +17,7 @@ from collections.abc import Collection, Iterable, Mapping
 from dataclasses import dataclass
 
 from vrpc.errors import ScenarioError
-from vrpc.ltl import ConstrainedTask, atoms
+from vrpc.ltl import ConstrainedTask, atoms, unsplit
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import ObjectBelief
 from vrpc.world.worldmap import WorldMap
@@ -84,11 +84,13 @@ class Labeling:
             elif prop in classes:
                 targets[prop] = Target(prop, prop, (), prop)
             else:
+                word = unsplit(task.text, prop)
+                hint = f'; did you mean "{word}" (quoted)?' if word else ""
                 raise ScenarioError(
                     "task.formula",
                     f"proposition {prop!r} is neither a region of the map "
                     f"({', '.join(sorted(world_map.regions)) or 'none'}) nor an object class "
-                    f"({', '.join(sorted(classes)) or 'none'})",
+                    f"({', '.join(sorted(classes)) or 'none'}){hint}",
                 )
         self.region_props = tuple(regions)
         self.targets: Mapping[str, Target] = targets

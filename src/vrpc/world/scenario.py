@@ -20,6 +20,7 @@ import yaml
 from shapely.geometry import Point, Polygon
 
 from vrpc.errors import ScenarioError, SpecError
+from vrpc.ltl.lexer import is_reserved_word
 from vrpc.world.geometry import XY, Furniture, Wall
 from vrpc.world.objects import (
     BoxShape,
@@ -373,6 +374,8 @@ class _Loader:
             rp = f"{path}.regions.{rn}"
             if not isinstance(rn, str) or not _is_identifier(rn):
                 raise self.fail(rp, "region names must be identifiers ([A-Za-z_][A-Za-z0-9_]*)")
+            if is_reserved_word(rn):
+                raise self.fail(rp, f"{rn!r} is an LTL operator or constant; rename the region")
             regions[rn] = self.polygon(rv, rp)
         terrain = tuple(self.stairs(t, f"{path}.terrain[{i}]")
                         for i, t in enumerate(d.get("terrain", []) or []))
@@ -491,6 +494,9 @@ class _Loader:
         cls = self.string(d["class"], f"{path}.class")
         if not _is_identifier(cls) or (not cls[0].islower() and cls[0] != "_"):
             raise self.fail(f"{path}.class", "class names must match [a-z_][a-zA-Z0-9_]*")
+        if is_reserved_word(cls):
+            raise self.fail(f"{path}.class", f"{cls!r} is an LTL operator or constant; rename "
+                                             "the class")
         if cls in world.regions:
             raise self.fail(f"{path}.class", f"class {cls!r} has the name of a region")
         shape = self.shape(d.get("shape", "person"), f"{path}.shape")
