@@ -1,19 +1,22 @@
-"""Benchmark of vrpc.ltl.translate: time and automaton size.
+"""Benchmark of vrpc.ltl.translate: automaton size against Spot's, correctness, time.
 
-Three formula sets:
+Families (``vrpc.ltl.patterns`` holds the first three as Spot's ``genltl`` prints them):
 
-* the size table of issue #2, with the states of ltl2ba 1.3 and Spot 2.9 ``ltl2tgba -B`` as
-  references;
-* the specification patterns of Dwyer, Avrunin and Corbett (FMSP'98 / ICSE'99), 55 formulas,
-  written out here from the pattern catalogue (scopes: global, before r, after q, between q and r,
-  after q until r);
-* 200 seeded random formulas over 4 propositions.
+* ``DAC``: Dwyer et al.'s 55 specification patterns (``genltl --dac-patterns``);
+* ``SB``: Somenzi and Bloem's 27 formulas (``--sb-patterns``);
+* ``EH``: Etessami and Holzmann's 12 formulas (``--eh-patterns``);
+* ``random``: 200 seeded random formulas over 4 to 6 propositions, as vrpc's printer writes them;
+* ``robotics``: the tasks of the bundled scenarios and the size table of issue #2.
 
-For every formula: states and edges of the result, states of the unreduced automaton (tableau and
-degeneralisation, before the simulation reductions) as an internal reference, and the time of
-``translate`` (median, min, max over ``--repeats`` runs). Totals per set against the references.
+The reference is Spot 2.9.4's ``ltl2tgba -B`` (state-based Büchi, default ``--high``): the
+per-formula sizes of the patterns are in ``vrpc.ltl.patterns``; for the random set, its total on
+exactly these 200 formulas; for the robotics tasks, per formula. All were measured with Spot 2.9.4
+built from its source release. Every automaton is also checked against the LTL semantics
+(``holds``) on random lasso words. The times are the CPU seconds of ``translate`` on the whole
+family (``time.process_time``, one thread, so a busy shared machine does not inflate them), median,
+min and max over ``--repeats`` runs; the target is the whole set in at most 3 s on one core.
 
-Usage: ``python benchmarks/ltl_translate.py [--repeats 5] [--json OUT] [--quiet]``
+Usage: ``python benchmarks/ltl_translate.py [--repeats 3] [--json OUT] [--quiet]``
 """
 
 from __future__ import annotations
@@ -30,209 +33,168 @@ import statistics
 import time
 from typing import Any
 
-from vrpc.ltl import parse, random_formula, to_spot, translate
-from vrpc.ltl.translation import build_raw, formula_aps
+from vrpc.errors import SpecError
+from vrpc.ltl import holds, parse, random_formula, random_lasso, to_spot, translate
+from vrpc.ltl.patterns import DAC, EH, SB
+from vrpc.ltl.translation import formula_aps
 
-SIZE_TABLE = [
-    ("GF a & GF b", 3, 3),
-    ("GF a & GF b & GF c & GF d", 5, 5),
-    ("F(a & X F(b & X F c))", 4, 4),
-    ("F(a & F(b & F c)) | F(b & F(a & F c))", 5, 5),
-    ("G(a -> F b)", 2, 2),
-    ("a U (b U c)", 3, 3),
-    ("G !c & F a & F b", 4, 4),
-    ("GF a -> GF b", 5, 4),
-    ("FG a", 2, 2),
-    ("G(a -> X(!a U b))", 3, 3),
-    ("F e1 & GF(e2 & F e3) & (!e3 U e4) & G !e5", 11, 6),
-]
+RANDOM_SPOT_TOTAL = 847
+"""Spot 2.9.4 ``ltl2tgba -B``: total states on :func:`random_set` (seed 2026)."""
 
-_BOUNDED = "(!p & !r) U (r | ((p & !r) U (r | ((!p & !r) U (r | ((p & !r) U (r | (!p U r))))))))"
-DWYER = [
-    # Absence: p is false.
-    "G !p",
-    "F r -> (!p U r)",
-    "G(q -> G !p)",
-    "G((q & !r & F r) -> (!p U r))",
-    "G((q & !r) -> (!p W r))",
-    # Existence: p becomes true.
-    "F p",
-    "!r W (p & !r)",
-    "G !q | F(q & F p)",
-    "G((q & !r) -> (!r W (p & !r)))",
-    "G((q & !r) -> (!r U (p & !r)))",
-    # Bounded existence: p becomes true at most twice.
-    "!p W (p W (!p W (p W G !p)))",
-    f"F r -> ({_BOUNDED})",
-    "F q -> (!q U (q & (!p W (p W (!p W (p W G !p))))))",
-    f"G((q & F r) -> ({_BOUNDED}))",
-    "G(q -> ((!p & !r) U (r | ((p & !r) U (r | ((!p & !r) U (r | ((p & !r) U "
-    "(r | (!p W r) | G p)))))))))",
-    # Universality: p is true.
-    "G p",
-    "F r -> (p U r)",
-    "G(q -> G p)",
-    "G((q & !r & F r) -> (p U r))",
-    "G((q & !r) -> (p W r))",
-    # Precedence: s precedes p.
-    "!p W s",
-    "F r -> (!p U (s | r))",
-    "G !q | F(q & (!p W s))",
-    "G((q & !r & F r) -> (!p U (s | r)))",
-    "G((q & !r) -> (!p W (s | r)))",
-    # Response: s responds to p.
-    "G(p -> F s)",
-    "F r -> ((p -> (!r U (s & !r))) U r)",
-    "G(q -> G(p -> F s))",
-    "G((q & !r & F r) -> ((p -> (!r U (s & !r))) U r))",
-    "G((q & !r) -> ((p -> (!r U (s & !r))) W r))",
-    # Precedence chain: s, t precede p.
-    "F p -> (!p U (s & !p & X(!p U t)))",
-    "F r -> (!p U (r | (s & !p & X(!p U t))))",
-    "G !q | (!q U (q & (F p -> (!p U (s & !p & X(!p U t))))))",
-    "G((q & F r) -> (!p U (r | (s & !p & X(!p U t)))))",
-    "G(q -> (F p -> (!p U (r | (s & !p & X(!p U t))))))",
-    # Precedence chain: p precedes s, t.
-    "F(s & X F t) -> (!s U p)",
-    "F r -> (!(s & !r & X(!r U (t & !r))) U (r | p))",
-    "G !q | (!q U (q & (F(s & X F t) -> (!s U p))))",
-    "G((q & F r) -> (!(s & !r & X(!r U (t & !r))) U (r | p)))",
-    "G(q -> (!(s & !r & X(!r U (t & !r))) U (r | p) | G !(s & X F t)))",
-    # Response chain: s, t respond to p.
-    "G(p -> F(s & X F t))",
-    "F r -> ((p -> (!r U (s & !r & X(!r U t)))) U r)",
-    "G(q -> G(p -> (s & X F t)))",
-    "G((q & F r) -> ((p -> (!r U (s & !r & X(!r U t)))) U r))",
-    "G(q -> ((p -> (!r U (s & !r & X(!r U t)))) U (r | G(p -> (s & X F t)))))",
-    # Response chain: p responds to s, t.
-    "G(s & X F t -> X F(t & F p))",
-    "F r -> ((s & X(!r U t) -> X(!r U (t & F p))) U r)",
-    "G(q -> G(s & X F t -> X(!t U (t & F p))))",
-    "G((q & F r) -> ((s & X(!r U t) -> X(!r U (t & F p))) U r))",
-    "G(q -> ((s & X(!r U t) -> X(!r U (t & F p))) U (r | G(s & X F t -> X(!t U (t & F p))))))",
-    # Constrained response chain: s, t respond to p, with z absent in between.
-    "G(p -> F(s & !z & X(!z U t)))",
-    "F r -> ((p -> (!r U (s & !r & !z & X((!r & !z) U t)))) U r)",
-    "G(q -> G(p -> (s & !z & X(!z U t))))",
-    "G((q & F r) -> ((p -> (!r U (s & !r & !z & X((!r & !z) U t)))) U r))",
-    "G(q -> ((p -> (!r U (s & !r & !z & X((!r & !z) U t)))) U (r | G(p -> (s & !z & X(!z U t))))))",
-]
+ROBOTICS: tuple[tuple[str, int], ...] = (
+    # The bundled scenarios' tasks (plain propositions), Spot 2.9.4 ltl2tgba -B.
+    ("GFnurse & GFdoctor & GFcan", 4),  # hospital, hospital_large
+    ("F(water & XF(bag & XFhuman)) | F(bag & XF(water & XFhuman))", 5),  # office
+    ("Fl1 & GF(l2 & Fl3) & (!l3 U l4) & G!l5", 6),  # tlrrt_case1
+    # The size table of issue #2 (Spot 2.9 -B column).
+    ("GFa & GFb", 3),
+    ("GFa & GFb & GFc & GFd", 5),
+    ("F(a & XF(b & XFc))", 4),
+    ("F(a & F(b & Fc)) | F(b & F(a & Fc))", 5),
+    ("G(a -> Fb)", 2),
+    ("a U (b U c)", 3),
+    ("G!c & Fa & Fb", 4),
+    ("GFa -> GFb", 4),
+    ("FGa", 2),
+    ("G(a -> X(!a U b))", 3),
+    ("Fe1 & GF(e2 & Fe3) & (!e3 U e4) & G!e5", 6),
+)
+
+TAUTOLOGY = "(Xp0 U Xp1) | !X(p0 U p1)"
+"""The tautology of issue #14 (Spot and ltl2ba give one state)."""
+
+BUDGET_CASES = (
+    ("GF p1 & ... & GF p17", " & ".join(f"GF p{i}" for i in range(1, 18))),
+    ("F p1 & ... & F p10", " & ".join(f"F p{i}" for i in range(1, 11))),
+    ("X^700 a", "X" * 700 + " a"),
+)
 
 
-def random_set(seed: int = 2, count: int = 200) -> list[str]:
+def random_set(seed: int = 2026, count: int = 200) -> list[str]:
+    """Seeded random formulas over 4 to 6 propositions ``p0 ...``, as vrpc prints them."""
     rng = random.Random(seed)
-    return [
-        to_spot(random_formula(rng, ["a", "b", "c", "d"], rng.randint(5, 15))) for _ in range(count)
-    ]
+    out = []
+    for _ in range(count):
+        aps = [f"p{j}" for j in range(rng.randint(4, 6))]
+        out.append(to_spot(random_formula(rng, aps, rng.randint(5, 15))))
+    return out
 
 
-def measure(text: str, repeats: int) -> dict[str, Any]:
+def _correct(text: str, states: int, seed: int, lassos: int) -> bool:
     f = parse(text)
+    aut = translate(f)
+    assert len(aut.states) == states
+    aps = list(formula_aps(f))
+    rng = random.Random(seed)
+    for _ in range(lassos):
+        prefix, cycle = random_lasso(rng, aps, 4, 4)
+        if aut.accepts(prefix, cycle) != holds(f, prefix, cycle):
+            return False
+    return True
+
+
+def measure(name: str, items: list[tuple[str, int | None]], spot_total: int, repeats: int,
+            lassos: int) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """One family: sizes, Spot's, correctness, time over ``repeats``."""
+    formulas = [parse(t) for t, _ in items]
     times = []
-    aut = None
+    sizes: list[int] = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        aut = translate(f)
-        times.append((time.perf_counter() - t0) * 1e3)
-    assert aut is not None
-    raw = build_raw(f, formula_aps(f))
-    st = aut.stats()
-    return {
-        "formula": text,
-        "states": st["states"],
-        "edges": st["edges"],
-        "empty": st["empty"],
-        "unreduced_states": raw.n,
-        "median_ms": statistics.median(times),
-        "min_ms": min(times),
-        "max_ms": max(times),
+        t0 = time.process_time()
+        sizes = [len(translate(f).states) for f in formulas]
+        times.append(time.process_time() - t0)
+    rows = []
+    wrong = 0
+    for i, ((text, spot), n) in enumerate(zip(items, sizes, strict=True)):
+        ok = _correct(text, n, i, lassos)
+        wrong += not ok
+        rows.append({"family": name, "formula": text, "states": n, "spot_states": spot,
+                     "correct": ok})
+    excess = [n - s for (_t, s), n in zip(items, sizes, strict=True) if s is not None]
+    total = {
+        "family": name,
+        "formulas": len(items),
+        "states": sum(sizes),
+        "spot_states": spot_total,
+        "max_over_spot": max(excess) if excess else None,
+        "above_spot": sum(e > 0 for e in excess) if excess else None,
+        "below_spot": sum(e < 0 for e in excess) if excess else None,
+        "wrong": wrong,
+        "median_cpu_s": statistics.median(times),
+        "min_cpu_s": min(times),
+        "max_cpu_s": max(times),
     }
+    return total, rows
 
 
-def _print_rows(title: str, rows: list[dict[str, Any]], refs: bool) -> None:
-    print(f"\n## {title}\n")
-    head = "| formula | states | edges | unreduced |"
-    head += " ltl2ba 1.3 | Spot -B |" if refs else ""
-    head += " median ms | min ms | max ms |"
-    print(head)
-    print("|" + "---|" * (head.count("|") - 1))
-    for r in rows:
-        formula = str(r["formula"]).replace("|", "\\|")
-        line = f"| `{formula}` | {r['states']} | {r['edges']} | {r['unreduced_states']} |"
-        if refs:
-            line += f" {r['ltl2ba_states']} | {r['spot_states']} |"
-        line += f" {r['median_ms']:.2f} | {r['min_ms']:.2f} | {r['max_ms']:.2f} |"
-        print(line)
+def _budget_rows() -> list[dict[str, Any]]:
+    out = []
+    for label, text in BUDGET_CASES:
+        t0 = time.perf_counter()
+        try:
+            outcome = f"{len(translate(text).states)} states"
+        except SpecError as exc:
+            outcome = f"error: {exc}"
+        out.append({"case": label, "outcome": outcome, "seconds": time.perf_counter() - t0})
+    return out
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--lassos", type=int, default=30, help="random lassos per automaton")
     ap.add_argument("--json", dest="json_out")
     ap.add_argument("--quiet", action="store_true", help="print only the totals")
     args = ap.parse_args()
 
-    all_rows: list[dict[str, Any]] = []
-    table_rows = []
-    for text, ltl2ba, spot in SIZE_TABLE:
-        r = measure(text, args.repeats)
-        r.update(set="size_table", ltl2ba_states=ltl2ba, spot_states=spot)
-        table_rows.append(r)
-    dwyer_rows = []
-    for text in DWYER:
-        r = measure(text, args.repeats)
-        r["set"] = "dwyer"
-        dwyer_rows.append(r)
-    rand_rows = []
-    for text in random_set():
-        r = measure(text, max(1, args.repeats // 2))
-        r["set"] = "random"
-        rand_rows.append(r)
-    all_rows = table_rows + dwyer_rows + rand_rows
+    families: list[tuple[str, list[tuple[str, int | None]], int]] = [
+        ("DAC", list(DAC), sum(s for _, s in DAC)),
+        ("SB", list(SB), sum(s for _, s in SB)),
+        ("EH", list(EH), sum(s for _, s in EH)),
+        ("random", [(t, None) for t in random_set()], RANDOM_SPOT_TOTAL),
+        ("robotics", list(ROBOTICS), sum(s for _, s in ROBOTICS)),
+    ]
+    totals = []
+    rows: list[dict[str, Any]] = []
+    for name, items, spot_total in families:
+        total, frows = measure(name, items, spot_total, max(1, args.repeats), args.lassos)
+        totals.append(total)
+        rows.extend(frows)
 
     if not args.quiet:
-        _print_rows("Size table (issue #2)", table_rows, refs=True)
-        _print_rows("Dwyer et al. specification patterns", dwyer_rows, refs=False)
-
-    def total(rows: list[dict[str, Any]], key: str) -> float:
-        return sum(float(r[key]) for r in rows)
-
-    print("\n## Totals\n")
-    print(
-        "| set | formulas | states | unreduced | ltl2ba 1.3 | Spot -B | sum of median ms | "
-        "max median ms |"
-    )
-    print("|---|---|---|---|---|---|---|---|")
-    summary: list[dict[str, Any]] = []
-    for name, rows in (("size table", table_rows), ("Dwyer", dwyer_rows), ("random", rand_rows)):
-        refs = name == "size table"
-        row = {
-            "set": name,
-            "formulas": len(rows),
-            "states": int(total(rows, "states")),
-            "unreduced_states": int(total(rows, "unreduced_states")),
-            "ltl2ba_states": int(total(rows, "ltl2ba_states")) if refs else None,
-            "spot_states": int(total(rows, "spot_states")) if refs else None,
-            "total_median_ms": total(rows, "median_ms"),
-            "max_median_ms": max(float(r["median_ms"]) for r in rows),
-        }
-        summary.append(row)
-        print(
-            f"| {name} | {row['formulas']} | {row['states']} | {row['unreduced_states']} | "
-            f"{row['ltl2ba_states'] if refs else '-'} | {row['spot_states'] if refs else '-'} | "
-            f"{row['total_median_ms']:.1f} | {row['max_median_ms']:.2f} |"
-        )
-    worse = [r["formula"] for r in table_rows if int(r["states"]) > int(r["ltl2ba_states"])]
-    above_spot = [r["formula"] for r in table_rows if int(r["states"]) > int(r["spot_states"])]
-    slow = [r["formula"] for r in table_rows if float(r["median_ms"]) >= 50.0]
-    print(
-        f"\nsize table: larger than ltl2ba on {len(worse)}, "
-        f"larger than Spot -B on {len(above_spot)}, >= 50 ms on {len(slow)}; "
-        f"random set: {summary[2]['total_median_ms'] / 1e3:.2f} s (target < 5 s)"
-    )
+        print("\n## Formulas above or below Spot 2.9.4\n")
+        print("| family | formula | vrpc | Spot -B |")
+        print("|---|---|---|---|")
+        for r in rows:
+            if r["spot_states"] is not None and r["states"] != r["spot_states"]:
+                formula = str(r["formula"]).replace("|", "\\|")
+                print(f"| {r['family']} | `{formula}` | {r['states']} | {r['spot_states']} |")
+    print("\n## Totals (states of state-based Büchi automata)\n")
+    print("| family | formulas | vrpc | Spot 2.9.4 -B | max over Spot | above / below | wrong "
+          "| median CPU s | min | max |")
+    print("|---|---|---|---|---|---|---|---|---|---|")  # times: CPU seconds
+    for t in totals:
+        ab = "-" if t["above_spot"] is None else f"{t['above_spot']} / {t['below_spot']}"
+        mo = "-" if t["max_over_spot"] is None else f"{t['max_over_spot']:+d}"
+        print(f"| {t['family']} | {t['formulas']} | {t['states']} | {t['spot_states']} | {mo} "
+              f"| {ab} | {t['wrong']} | {t['median_cpu_s']:.2f} | {t['min_cpu_s']:.2f} | "
+              f"{t['max_cpu_s']:.2f} |")
+    whole = sum(t["median_cpu_s"] for t in totals)
+    n_all = sum(t["formulas"] for t in totals)
+    taut = len(translate(TAUTOLOGY).states)
+    print(f"\nwhole set: {n_all} formulas in {whole:.2f} CPU s (target <= 3 s on one core); "
+          f"wrong automata: {sum(t['wrong'] for t in totals)}; "
+          f"tautology `{TAUTOLOGY}`: {taut} state(s)")
+    budget = _budget_rows()
+    print("\n## Translation budget (defaults)\n")
+    print("| formula | outcome | s |")
+    print("|---|---|---|")
+    for b in budget:
+        print(f"| {b['case']} | {b['outcome']} | {b['seconds']:.2f} |")
     if args.json_out:
         with open(args.json_out, "w", encoding="utf-8") as fh:
-            json.dump({"rows": all_rows, "totals": summary}, fh, indent=1)
+            json.dump({"rows": rows, "totals": totals, "budget": budget,
+                       "tautology_states": taut}, fh, indent=1)
 
 
 if __name__ == "__main__":

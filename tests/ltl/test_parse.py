@@ -117,8 +117,8 @@ def test_empty_formula() -> None:
 
 def _random_tree(rng: random.Random, depth: int) -> Formula:
     """Random trees with n-ary and/or, nested same-operator children, odd names."""
-    names = ["a", "b", "RoomA", "two words", "F", "x_1", "FireExit", "Fp0", "F0", "U", "xor", "True",
-             "Hall", "GF"]
+    names = ["a", "b", "RoomA", "two words", "F", "x_1", "FireExit", "Fp0", "F0", "U", "xor"]
+    names += ["True", "Hall", "GF"]
     if depth == 0 or rng.random() < 0.2:
         r = rng.random()
         if r < 0.1:

@@ -227,6 +227,10 @@ def letter_classes(aut: LetterAut) -> list[int]:
     return [(c & -c).bit_length() - 1 for c in classes]
 
 
+_MAX_BITSET_CLASSES = 256
+"""With more letter classes the relation is refined pair by pair instead of on bit sets."""
+
+
 def _simulation_pairs(aut: LetterAut) -> list[set[int]]:
     """The same relation as :func:`simulation`, pair by pair (better with many letters)."""
     n = aut.n
@@ -251,8 +255,7 @@ def simulation(aut: LetterAut) -> list[set[int]]:
     """
     n = aut.n
     reps = letter_classes(aut)
-    n_edges = sum(len(t) for t in aut.trans)
-    if n_edges * len(reps) > n_edges * n_edges // max(n, 1):
+    if len(reps) > _MAX_BITSET_CLASSES:
         return _simulation_pairs(aut)
     succ: list[list[int]] = []  # per class: successor mask of each state
     pred: list[list[int]] = []  # per class: mask of the predecessors of each state

@@ -15,6 +15,9 @@ from vrpc.ltl.rewrite import Node
 from vrpc.ltl.simrel import refine
 from vrpc.ltl.tableau import Tableau, finish
 
+_MAX_BITSET_CLASSES = 256
+"""With more letter classes the relation is refined pair by pair instead of on bit sets."""
+
 
 def _tgba_simulation_pairs(trans: Sequence[dict[tuple[int, int], int]]) -> list[set[int]]:
     """The same relation as :func:`_tgba_simulation`, pair by pair (better with many letters)."""
@@ -34,8 +37,7 @@ def _tgba_simulation(trans: Sequence[dict[tuple[int, int], int]]) -> list[set[in
     for d in distinct:
         classes = [x for c in classes for x in (c & d, c & ~d) if x]
     reps = [(c & -c).bit_length() - 1 for c in classes]
-    n_edges = sum(len(t) for t in trans)
-    if n_edges * len(reps) > n_edges * n_edges // max(n, 1):
+    if len(reps) > _MAX_BITSET_CLASSES:
         return _tgba_simulation_pairs(trans)
     # pred[ci][q2] maps a postponed mask Q to the states with a σ-edge (q2, Q).
     pred: list[list[dict[int, int]]] = [[{} for _ in range(n)] for _ in reps]
