@@ -9,7 +9,8 @@ On that form the reductions are exact and simple:
   ``p --σ--> p'`` is matched by some ``q --σ--> q'`` with ``p' ≤ q'``;
 * **quotient** by mutual simulation (merging equivalent states) and **little-brother pruning**: a
   letter is dropped from an edge to ``p'`` when the same source reads it into a ``q'`` that strictly
-  simulates ``p'``.
+  simulates ``p'``;
+* **reverse (backward) simulation** and its quotient (Somenzi and Bloem).
 
 Guards are turned back into cubes by a greedy prime-implicant cover; letters excluded by the
 mutual-exclusion groups are don't-cares there.

@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Sequence
 
 from vrpc.ltl.implication import Implication, Node
+from vrpc.ltl.nary import combine, merge
 from vrpc.ltl.syntax import (
     And,
     AtProp,
@@ -325,106 +326,6 @@ class Builder(Implication):
                 i += 1
         return kept
 
-    def _merge(self, kids: list[Node], conj: bool) -> Node | None:
-        """Merge operands that share a side, or ``None`` when nothing merges.
-
-        ``FG a & FG b = FG(a & b)``; ``(a U b) | (a U c) = a U (b | c)`` (W as U),
-        ``(a R b) | (c R b) = (a | c) R b``, ``GF a | GF b = GF(a | b)``. (The duals for ``&``,
-        such as ``(a U b) & (c U b) = (a & c) U b``, made the Dwyer patterns' automata larger.)
-        """
-        join = self.conj if conj else self.disj
-        groups: dict[tuple[str, int], list[Node]] = {}
-        for k in kids:
-            if k.op in "UWR" and not conj:
-                # Shared side: the right one for U/W under &, R under |; else the left one.
-                right_shared = (k.op in "UW") == conj
-                side = k.kids[1] if right_shared else k.kids[0]
-                groups.setdefault((k.op, side.uid), []).append(k)
-            elif conj and k.op == "F" and k.kids[0].op == "G":
-                groups.setdefault(("FG", 0), []).append(k)
-            elif not conj and k.op == "G" and k.kids[0].op == "F":
-                groups.setdefault(("GF", 0), []).append(k)
-        for (op, _), ks in groups.items():
-            if len(ks) < 2:
-                continue
-            rest = [k for k in kids if k not in ks]
-            if op == "FG":
-                new = self.f(self.g(self.conj([k.kids[0].kids[0] for k in ks])))
-            elif op == "GF":
-                new = self.g(self.f(self.disj([k.kids[0].kids[0] for k in ks])))
-            else:
-                make = {"U": self.u, "W": self.w, "R": self.r}[op]
-                if (op in "UW") == conj:
-                    new = make(join([k.kids[0] for k in ks]), ks[0].kids[1])
-                else:
-                    new = make(ks[0].kids[0], join([k.kids[1] for k in ks]))
-            return join([*rest, new])
-        return None
-
-    def _combine(self, kids: list[Node], conj: bool) -> Node | None:
-        """Spot's pairwise rules for ``&`` (``|``), or ``None`` when none applies.
-
-        ``X f & X g = X(f & g)``; ``G e & q = G(e & q)`` for ``e`` eventual, ``q`` eventual and
-        universal; ``F f & G(g | e) = f M (g | e)`` when ``f → !g``. Duals for ``|``:
-        ``F u | q = F(u | q)``, ``G f | F(g & e) = f W (g & e)`` when ``!f → g``.
-        """
-        join = self.conj if conj else self.disj
-        xs = [k for k in kids if k.op == "X"]
-        if len(xs) >= 2:
-            rest = [k for k in kids if k.op != "X"]
-            return join([*rest, self.x(join([k.kids[0] for k in xs]))])
-        keep, strong = ("ev", "G") if conj else ("un", "F")
-        qs = [k for k in kids if k.ev and k.un and k.op != strong]
-        for k in kids:
-            if qs and k.op == strong and getattr(k.kids[0], keep):
-                rest = [c for c in kids if c is not k and c not in qs]
-                make = self.g if conj else self.f
-                return join([*rest, make(join([k.kids[0], *qs]))])
-        for a in kids:
-            # F g & (f W g) = f U g; F f & (f R g) = f M g; G f | (f U g) = f W g;
-            # G g | (f M g) = f R g.
-            if a.op != ("F" if conj else "G"):
-                continue
-            for b in kids:
-                if conj and b.op == "W" and b.kids[1] is a.kids[0]:
-                    new = self.u(b.kids[0], b.kids[1])
-                elif conj and b.op == "R" and b.kids[0] is a.kids[0]:
-                    new = self.m(b.kids[0], b.kids[1])
-                elif not conj and b.op == "U" and b.kids[0] is a.kids[0]:
-                    new = self.w(b.kids[0], b.kids[1])
-                elif not conj and b.op == "M" and b.kids[1] is a.kids[0]:
-                    new = self.r(b.kids[0], b.kids[1])
-                else:
-                    continue
-                return join([*(c for c in kids if c is not a and c is not b), new])
-        for a in kids:
-            # f & ((X f) W g) = g R f; f & ((X f) U g) = g M f; duals for |.
-            for b in kids:
-                if b.op in ("WU" if conj else "RM") and b.kids[0] is self.x(a):
-                    binary = {"W": self.r, "U": self.m, "R": self.w, "M": self.u}[b.op]
-                    new = binary(b.kids[1], a)
-                    return join([*(c for c in kids if c is not a and c is not b), new])
-        pos, nxt = ("F", "G") if conj else ("G", "F")
-        for a in kids:
-            if a.op != pos:
-                continue
-            for b in kids:
-                if b.op != nxt or b.kids[0].op != ("|" if conj else "&"):
-                    continue
-                h = b.kids[0]
-                side = [c for c in h.kids if not (c.un if conj else c.ev)]
-                if len(side) == len(h.kids) or not side:
-                    continue
-                part = self.disj(side) if conj else self.conj(side)
-                if conj and self.implies(a.kids[0], self.neg(part)):
-                    new = self.m(a.kids[0], h)
-                elif not conj and self.implies(self.neg(a.kids[0]), part):
-                    new = self.w(a.kids[0], h)
-                else:
-                    continue
-                return join([*(c for c in kids if c is not a and c is not b), new])
-        return None
-
     def conj(self, items: Iterable[Node]) -> Node:
         """The conjunction of ``items``."""
         flat: dict[int, Node] = {}
@@ -452,14 +353,14 @@ class Builder(Implication):
             na = self.neg(a)
             if any(j != i and self.contains(b, na) for j, b in enumerate(kids)):
                 return self.false
-        combined = self._combine(kids, conj=True)
+        combined = combine(self, kids, conj=True)
         if combined is not None:
             return combined
         gs = [k for k in kids if k.op == "G"]
         if len(gs) >= 2:
             rest = [k for k in kids if k.op != "G"]
             return self.conj([*rest, self.g(self.conj([k.kids[0] for k in gs]))])
-        merged = self._merge(kids, conj=True)
+        merged = merge(self, kids, conj=True)
         if merged is not None:
             return merged
         if not kids:
@@ -495,7 +396,7 @@ class Builder(Implication):
             na = self.neg(a)
             if any(j != i and self.contains(na, b) for j, b in enumerate(kids)):
                 return self.true
-        combined = self._combine(kids, conj=False)
+        combined = combine(self, kids, conj=False)
         if combined is not None:
             return combined
         fs = [k for k in kids if k.op == "F" or k.ev]
@@ -503,7 +404,7 @@ class Builder(Implication):
             rest = [k for k in kids if not (k.op == "F" or k.ev)]
             inner = self.disj([k.kids[0] if k.op == "F" else k for k in fs])
             return self.disj([*rest, self.f(inner)])
-        merged = self._merge(kids, conj=False)
+        merged = merge(self, kids, conj=False)
         if merged is not None:
             return merged
         if not kids:

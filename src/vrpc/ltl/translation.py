@@ -2,14 +2,19 @@
 
 The pipeline:
 
-1. **Negation normal form and rewriting** (:mod:`vrpc.ltl.rewrite`).
+1. **Negation normal form and rewriting** (:mod:`vrpc.ltl.rewrite`, :mod:`vrpc.ltl.nary`):
+   Spot's basic, eventual/universal and implication-based rules, with language-containment checks
+   on small sub-formulas of the input (tautologies become ``true``).
 2. **Tableau by symbolic expansion**, a transition-based generalised Büchi automaton
-   (:mod:`vrpc.ltl.tableau`), reduced by direct simulation (:mod:`vrpc.ltl.tgba`).
-3. **Degeneralisation per strongly connected component** (both promise orders are tried).
+   (:mod:`vrpc.ltl.tableau`); its acceptance is cleaned per component and it is reduced by
+   forward and backward simulations (:mod:`vrpc.ltl.tgba`), iterated.
+3. **Degeneralisation per strongly connected component** with a level cache (both promise orders
+   and both entry levels are tried, the smallest result kept).
 4. **Reductions on the state-based automaton** (:mod:`vrpc.ltl.reduce`): removal of states that
-   reach no accepting cycle, acceptance saturation, quotient by direct simulation and pruning of
-   edges to simulated "little brothers", repeated to a fixpoint.
-5. **Weak deterministic minimisation** (:mod:`vrpc.ltl.wdba`) for obligation properties: the
+   reach no accepting cycle, acceptance saturation, quotients by direct simulation (with pruning of
+   edges to "little brothers") and by reverse simulation, repeated to a fixpoint.
+5. **State merges checked against the negation** (:mod:`vrpc.ltl.merge`) on small automata.
+6. **Weak deterministic minimisation** (:mod:`vrpc.ltl.wdba`) for obligation properties: the
    minimal weak deterministic automaton replaces the result when it is no larger (checked against
    the automaton of the negation when the formula is not a syntactic obligation).
 
