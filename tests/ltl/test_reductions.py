@@ -107,3 +107,12 @@ def test_bad_budgets_are_errors() -> None:
         translate("a", max_states=0)
     with pytest.raises(SpecError, match="positive"):
         translate("a", max_seconds=0.0)
+
+
+def test_too_deep_formulas_are_spec_errors() -> None:
+    with pytest.raises(SpecError, match="nested too deeply"):
+        translate("X" * 3000 + " a")
+    from vrpc.ltl import ConstrainedTask
+
+    with pytest.raises(SpecError, match="nested too deeply"):
+        ConstrainedTask.parse("G" * 3000 + " can@RoomA")

@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
+from vrpc.errors import SpecError
 from vrpc.ltl.parser import parse
 from vrpc.ltl.printer import mangle
 from vrpc.ltl.syntax import (
@@ -127,4 +128,8 @@ class ConstrainedTask:
         bindings: dict[str, Binding] = {}
         for a in ats:  # the first spelling of each constraint set is its display form
             bindings.setdefault(table[a], Binding(table[a], a.cls, a.regions, a.name))
-        return ConstrainedTask(text, _substitute(f, table), MappingProxyType(bindings))
+        try:
+            plain_formula = _substitute(f, table)
+        except RecursionError:
+            raise SpecError("formula nested too deeply", text[:60]) from None
+        return ConstrainedTask(text, plain_formula, MappingProxyType(bindings))

@@ -188,10 +188,18 @@ def translate(
     Raises:
         SpecError: If ``f`` is text that does not parse.
         BudgetExceeded: If the automaton outgrows the budget (a :class:`SpecError` whose message is
-            ``the automaton of this formula exceeds N states (after T s); ...``).
+            ``the automaton of this formula exceeds N states (after T s); ...``), or if the
+            formula is nested too deeply to translate.
     """
     formula = as_formula(f)
     budget = Budget(max_states, max_seconds)
+    try:
+        return _translate(formula, budget)
+    except RecursionError:
+        raise SpecError("formula nested too deeply to translate") from None
+
+
+def _translate(formula: Formula, budget: Budget) -> Buchi:
     aps = formula_aps(formula)
     b = Builder()
     b.empty = _emptiness(b)
