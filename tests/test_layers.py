@@ -15,8 +15,9 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "vrpc"
 
 # what each top-level part of vrpc may import (besides itself)
-BASE = {"errors", "events"}
+BASE = {"errors", "events", "_version"}
 ALLOWED: dict[str, set[str]] = {
+    "_version": set(),
     "errors": set(),
     "events": set(),
     "ltl": BASE,
