@@ -8,7 +8,6 @@ import time
 import pytest
 
 from vrpc.ltl import (
-    Buchi,
     Guard,
     holds,
     parse,
@@ -18,6 +17,7 @@ from vrpc.ltl import (
     to_spot,
     translate,
 )
+from vrpc.ltl.formats import write_dot, write_hoa, write_never
 from vrpc.ltl.syntax import And, Binary, Not, Or, children
 
 APS = ["a", "b", "c", "d"]
@@ -100,11 +100,11 @@ def test_hoa_round_trip_keeps_the_language() -> None:
     rng = random.Random(99)
     for f in _formulas(12, 120):
         aut = translate(f)
-        text = aut.to_hoa(to_spot(f))
-        back = Buchi.from_hoa(text)
+        text = write_hoa(aut, to_spot(f))
+        back = read_hoa(text)[0]
         assert back.aps == aut.aps and back.initial == aut.initial
         assert back.accepting == aut.accepting and len(back.states) == len(aut.states)
-        assert back.to_hoa(to_spot(f)) == text
+        assert write_hoa(back, to_spot(f)) == text
         for _ in range(20):
             prefix, cycle = random_lasso(rng, APS)
             assert back.accepts(prefix, cycle) == aut.accepts(prefix, cycle)
@@ -147,11 +147,11 @@ State: 0
     from vrpc.errors import SpecError
 
     with pytest.raises(SpecError):
-        Buchi.from_hoa(
+        read_hoa(
             "HOA: v1\nStates: 1\nStart: 0\nAP: 0\nAcceptance: 2 Inf(0)&Inf(1)\n--BODY--\n--END--\n"
         )
     with pytest.raises(SpecError):
-        Buchi.from_hoa(
+        read_hoa(
             "HOA: v1\nStates: 1\nStart: 0\nAP: 0\nAcceptance: 1 Inf(0)\n"
             "--BODY--\nState: 0\n[t] 0 {0}\n--END--\n"
         )
@@ -248,15 +248,15 @@ def test_with_exclusions() -> None:
 
 def test_never_claim_and_dot() -> None:
     aut = translate("G(a -> X(!a U b))")
-    never = aut.to_never("G(a -> X(!a U b))")
+    never = write_never(aut, "G(a -> X(!a U b))")
     lines = never.splitlines()
     assert lines[0].startswith("never {") and lines[-1] == "}"
     assert lines[1] in ("accept_init:", "T0_init:")
     assert never.count("accept_") >= len(aut.accepting)
     assert "&&" in never and "goto" in never
-    empty = translate("a & !a").to_never()
+    empty = write_never(translate("a & !a"))
     assert "false;" in empty
-    dot = aut.to_dot("x")
+    dot = write_dot(aut, "x")
     assert dot.count("doublecircle") == len(aut.accepting)
     assert dot.startswith('digraph "x"')
 
