@@ -8,6 +8,8 @@ simulated seconds three ways:
 * ``ros2``: ``vrpc ros2 sim`` in real time in a child process (this script with ``--role sim``)
   and the mind node here; latency = wall time from the simulator publishing a camera frame to
   the mind's command after that frame (same machine, same clock);
+* ``ros2_reliable``: the same with reliable sensor QoS on both sides (no frame lost in
+  transport; a late fragment is sent again);
 * ``ros2_lockstep``: the same in lockstep (the simulator waits for each command).
 
 Dropped frames: frames the simulator sent while the mind ran that never reached it (lost), and
@@ -64,13 +66,15 @@ def role_sim(args: argparse.Namespace) -> None:
     signal.signal(signal.SIGTERM, lambda *_: stop.__setitem__(0, True))
     scn = _with_camera(load_scenario(args.scenario), _camera(args.camera))
     sent: list[tuple[float, float]] = []
-    cfg = SimNodeConfig(lockstep=args.lockstep, max_time_s=args.duration + 30.0)
+    cfg = SimNodeConfig(lockstep=args.lockstep, max_time_s=args.duration + 30.0,
+                        reliable=args.lockstep or args.reliable)
     node = run_sim(scn, config=cfg, colour=False, should_stop=lambda: stop[0],
                    on_publish=lambda f, wall: sent.append((round(f.t, 6), wall)))
     Path(args.trace).write_text(json.dumps({"sent": sent, "commands": node.commands}))
 
 
-def ros2_row(scenario: str, camera: str, duration: float, lockstep: bool) -> dict:
+def ros2_row(scenario: str, camera: str, duration: float, lockstep: bool,
+             reliable: bool = False) -> dict:
     from vrpc.ros2 import RosRobotConfig, run_mind
 
     w, h, hz = _camera(camera)
@@ -79,11 +83,12 @@ def ros2_row(scenario: str, camera: str, duration: float, lockstep: bool) -> dic
         trace = Path(tmp) / "sent.json"
         cmd = [sys.executable, str(HERE), "--role", "sim", "--scenario", scenario, "--camera",
                camera, "--duration", str(duration), "--trace", str(trace)]
-        sim = subprocess.Popen(cmd + (["--lockstep"] if lockstep else []))
+        sim = subprocess.Popen(cmd + (["--lockstep"] if lockstep else [])
+                               + (["--reliable"] if reliable else []))
         robots: list = []
         try:
             res = run_mind(scn, robot_config=RosRobotConfig(
-                lockstep=lockstep, reliable_sensors=lockstep, camera_hz=hz, range_m=8.0,
+                lockstep=lockstep, reliable_sensors=lockstep or reliable, camera_hz=hz, range_m=8.0,
                 startup_timeout_s=60.0), config=RunConfig(max_time_s=duration),
                 use_sim_time=True, on_ready=robots.append)
         finally:
@@ -102,7 +107,8 @@ def ros2_row(scenario: str, camera: str, duration: float, lockstep: bool) -> dic
         window = []
     received = st["frames_received"]
     lost = max(0, len(window) - min(received, len(window)))
-    return {"mode": "ros2_lockstep" if lockstep else "ros2", "camera": camera,
+    mode = "ros2_lockstep" if lockstep else "ros2_reliable" if reliable else "ros2"
+    return {"mode": mode, "camera": camera,
             "sim_s": res.summary["sim_time_s"], "wall_s": res.summary["wall_time_s"],
             "frames_sent": len(sent), "frames_received": received, "frames_used": st[
                 "frames_used"], "lost": lost, "unused": received - st["frames_used"],
@@ -135,7 +141,9 @@ def main() -> None:
     p.add_argument("--duration", type=float, default=30.0, help="simulated seconds per run")
     p.add_argument("--lockstep", action="store_true", help=argparse.SUPPRESS)
     p.add_argument("--trace", default=None, help=argparse.SUPPRESS)
-    p.add_argument("--no-lockstep-rows", action="store_true")
+    modes = ["in_process", "ros2", "ros2_reliable", "ros2_lockstep"]
+    p.add_argument("--modes", nargs="+", default=modes, choices=modes)
+    p.add_argument("--reliable", action="store_true", help=argparse.SUPPRESS)
     p.add_argument("--json", dest="json_out")
     args = p.parse_args()
     if args.role == "sim":
@@ -145,9 +153,14 @@ def main() -> None:
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     rows = []
     for cam in args.cameras:
-        rows.append(in_process_row(args.scenario, cam, args.duration))
-        rows.append(ros2_row(args.scenario, cam, args.duration, lockstep=False))
-        if not args.no_lockstep_rows:
+        if "in_process" in args.modes:
+            rows.append(in_process_row(args.scenario, cam, args.duration))
+        if "ros2" in args.modes:
+            rows.append(ros2_row(args.scenario, cam, args.duration, lockstep=False))
+        if "ros2_reliable" in args.modes:
+            rows.append(ros2_row(args.scenario, cam, args.duration, lockstep=False,
+                                 reliable=True))
+        if "ros2_lockstep" in args.modes:
             rows.append(ros2_row(args.scenario, cam, args.duration, lockstep=True))
     cols = ["mode", "camera", "sim_s", "wall_s", "frames_sent", "frames_received",
             "frames_used", "lost", "unused", "used_hz", "median_ms", "p99_ms", "max_ms",

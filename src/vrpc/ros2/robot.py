@@ -197,7 +197,8 @@ class RosRobot:
             if st < self._odom[-1].stamp - 1.0:  # the clock jumped back: a restarted source
                 self._odom.clear()
             else:
-                return  # a repeat (a waiting simulator republishes its state)
+                self._odom_wall = time.monotonic()  # a repeat: the link is alive
+                return
         if self._t0 is None:
             self._t0 = st
             if self.config.align_start:
@@ -320,9 +321,10 @@ class RosRobot:
             return
         cfg = self.config
         target = self._last_t + duration_s - 1e-6
+        began = time.monotonic()  # a slow tick of the mind is not the robot's fault
         while self.time_s < target:
             self._spin(0.02)
-            if time.monotonic() - self._odom_wall > cfg.stale_after_s:
+            if time.monotonic() - max(self._odom_wall, began) > cfg.stale_after_s:
                 self._stop(f"no odometry on {self._resolved(cfg.topics.odom)} for "
                            f"{cfg.stale_after_s:g} s")
                 return
