@@ -92,7 +92,8 @@ def _cmd_mind(args: argparse.Namespace) -> int:
     sim = choice.kind == "sim"
     rcfg = RosRobotConfig(topics=_topics(args.topic), camera=_extrinsics(args.camera_extrinsics),
                           colour=not sim, segmentation=sim, range_m=cam.range_m,
-                          lockstep=args.lockstep, reliable_sensors=args.lockstep,
+                          lockstep=args.lockstep,
+                          reliable_sensors=args.lockstep or args.reliable,
                           camera_hz=cam.hz,
                           align_start=not args.odom_is_map,
                           startup_timeout_s=args.startup_timeout)
@@ -168,6 +169,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     mind.add_argument("--odom-is-map", action="store_true",
                       help="odometry is already in the map frame (else its first pose is the "
                            "scenario's start)")
+    mind.add_argument("--reliable", action="store_true",
+                      help="subscribe the sensors reliably (the publisher must be reliable, as "
+                           "'vrpc ros2 sim' is); default: best effort, which matches any")
     mind.add_argument("--startup-timeout", type=float, default=30.0,
                       help="wall time to wait for the sensors [s]")
     common(mind)

@@ -46,8 +46,9 @@ class SimNodeConfig:
         cmd_timeout_s: Real time: a command older than this (wall) stops the body [s].
         republish_s: Lockstep: how often the state is sent again while waiting [s].
         max_time_s: Stop at this simulated time [s] (``None``: run until stopped).
-        reliable: Publish the sensors reliably (``None``: in lockstep), so that no step's
-            frame is lost; a reliable publisher also serves best-effort subscribers.
+        reliable: Publish the sensors reliably (``None``: as ``True``); a reliable publisher
+            also serves best-effort subscribers, and a reliable subscriber loses no frame in
+            transport (over loopback, best effort loses large images: ``benchmarks/ros2.py``).
     """
 
     topics: Topics = field(default_factory=Topics)
@@ -91,7 +92,7 @@ class SimNode:
         self.commands = 0
         self._bool, self._clock_msg = Bool, Clock
         tp = cfg.topics
-        reliable = cfg.lockstep if cfg.reliable is None else cfg.reliable
+        reliable = True if cfg.reliable is None else cfg.reliable
         qos = command_qos() if reliable else sensor_qos()
         pub = node.create_publisher
         self._pubs = {
