@@ -44,6 +44,7 @@ from vrpc.control.swing import (
     raibert_foothold,
     safe_foothold,
 )
+from vrpc.control.wbc import WbcReference, WholeBodyController
 
 FArray = NDArray[np.float64]
 Mode = Literal["passive", "stand_up", "locomotion", "lie_down", "lying", "fallen"]
@@ -118,12 +119,16 @@ class ControlOutput:
         mode: The controller's mode.
         planned_contact: Scheduled contact of each leg (4,) (all true outside locomotion).
         foot_targets: Swing targets (or current positions of stance feet), world (4, 3) [m].
+        reference: What a whole-body controller tracks (locomotion mode only), else ``None``.
+        wbc_ms: Time of the whole-body QP this tick [ms], or ``None`` without one.
     """
 
     tau: FArray
     mode: Mode
     planned_contact: NDArray[np.bool_]
     foot_targets: FArray
+    reference: WbcReference | None = None
+    wbc_ms: float | None = None
 
 
 def _cross(a: FArray, b: FArray) -> FArray:
@@ -148,6 +153,8 @@ class LocomotionController:
         terrain: Ground height map used for footholds and the trunk height; default flat.
         gait: Starting gait name.
         mode: Starting mode (``"locomotion"`` for a robot spawned standing).
+        wbc: A whole-body controller that turns the plan into torques in locomotion mode, instead
+            of ``τ = −Jᵀ Rᵀ f`` on stance legs and the Cartesian PD on swing legs.
     """
 
     def __init__(
@@ -158,8 +165,11 @@ class LocomotionController:
         terrain: HeightMap | None = None,
         gait: str = "trot",
         mode: Mode = "locomotion",
+        wbc: WholeBodyController | None = None,
     ) -> None:
         self.params = params
+        self.wbc = wbc
+        self._pitch_ref = 0.0
         self.config = config or LocomotionConfig()
         self.planner: ContactForcePlanner = planner or ConvexMpc(params, self.config.mpc)
         self.terrain: HeightMap = terrain or flat_ground
@@ -495,6 +505,7 @@ class LocomotionController:
             z_ref, pitch_ref = self._height_ref(st, since)
             height = z_ref - self.terrain(float(st.base_pos[0]), float(st.base_pos[1]))
             self._footholds_now, _ = self._footholds(st, pos, gait, height)
+            self._pitch_ref = pitch_ref
             self._replan(st, gait, pos, self._footholds_now, z_ref, pitch_ref)
             self._last_plan_t = st.t
             self._next_plan_t = st.t + cfg.mpc_period_s
@@ -503,10 +514,14 @@ class LocomotionController:
         targets = pos.copy()
         r = st.base_rot
         progress = self.scheduler.progress()
+        forces = np.zeros((4, 3))
+        foot_vel = np.zeros((4, 3))
+        foot_acc = np.zeros((4, 3))
         for i in range(4):
             sl = slice(3 * i, 3 * i + 3)
             if contact[i]:
                 f = force_at(self._plan, st.t, i) if self._plan is not None else np.zeros(3)
+                forces[i] = f
                 tau[sl] = -jac[i].T @ (r.T @ f)
             else:
                 end = footholds[i].copy()
@@ -521,7 +536,11 @@ class LocomotionController:
                 traj = SwingTrajectory(
                     self._swing_start[i], end, apex, gait.swing_s, sw.lift_fraction
                 )
-                p_des, v_des = traj.at(progress[i] * gait.swing_s)
+                t_sw = progress[i] * gait.swing_s
+                p_des, v_des = traj.at(t_sw)
+                foot_vel[i] = v_des
+                eps = 1e-3
+                foot_acc[i] = (traj.at(t_sw + eps)[1] - traj.at(t_sw - eps)[1]) / (2.0 * eps)
                 force = sw.kp * (p_des - pos[i]) + sw.kd * (v_des - vel[i])
                 # joint damping about the joint velocity that moves the foot along the path
                 rel = p_des - st.base_pos
@@ -530,8 +549,24 @@ class LocomotionController:
                 qd_des = np.linalg.solve(jj.T @ jj + 1e-4 * np.eye(3), jj.T @ v_rel)
                 tau[sl] = jj.T @ (r.T @ force) + cfg.swing_joint_kd * (qd_des - st.qd[sl])
                 targets[i] = p_des
+        z_ref = self._z_ref if self._z_ref is not None else float(st.base_pos[2])
+        ref = WbcReference(
+            contact=contact.copy(),
+            forces=forces,
+            foot_pos=targets.copy(),
+            foot_vel=foot_vel,
+            foot_acc=foot_acc,
+            height_m=z_ref - float(self._com[2]),
+            roll=0.0,
+            pitch=self._pitch_ref,
+            omega=np.array([0.0, 0.0, float(self._cmd[2])]),
+        )
+        wbc_ms = None
+        if self.wbc is not None:
+            sol = self.wbc.solve(st, ref)
+            tau, wbc_ms = sol.tau, sol.solve_ms
         tau = np.clip(tau, -self._tau_max, self._tau_max)
-        return ControlOutput(tau, "locomotion", contact, targets)
+        return ControlOutput(tau, "locomotion", contact, targets, ref, wbc_ms)
 
     def _replan(
         self,

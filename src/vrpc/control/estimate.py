@@ -1,0 +1,367 @@
+"""The legged body's state estimator: an attitude filter and a linear Kalman filter on leg odometry.
+
+The controller never reads simulator truth: it sees the IMU (gyro, accelerometer, and an
+orientation reading used once to initialise), the joint encoders and the foot contact flags, and
+this module turns them into a :class:`~vrpc.control.planner.RobotState`. The design follows
+Bledt et al., "MIT Cheetah 3: Design and Control of a Robust, Dynamic Quadruped Robot" (IROS 2018)
+and the linear filter of legged_control (Liao et al.), in two stages:
+
+1. **Attitude** (a complementary / Mahony filter). The rotation ``R`` (world ← body) is
+   integrated from the bias-corrected gyro, ``Ṙ = R [ω_b − b + k e]×``, where
+   ``e = â × (Rᵀ e_z)`` is the tilt error seen by the accelerometer (``â`` its normalised
+   reading), trusted only while ``|a|`` is close to ``g``. Roll and pitch are thus observable;
+   yaw is not and drifts with the residual z-gyro bias. The gyro bias ``b`` is learnt while the
+   body stands still on four feet (zero-velocity update: the gyro then reads only its bias).
+2. **Position and velocity** (a linear Kalman filter, the Cheetah 3 one). State
+   ``x = (p, v, p_f1 … p_f4) ∈ R¹⁸`` (trunk origin, its world velocity, the four feet) with
+
+       p ← p + v Δt + ½ a Δt²,   v ← v + a Δt,   p_fi ← p_fi,   a = R a_imu + g,
+
+   and per leg the measurements (all linear in ``x``)
+
+       p_fi − p = R fk_i(q_i)                        (leg kinematics),
+       v = −ω × (R fk_i(q_i)) − R J_i(q_i) q̇_i        (a stance foot does not move),
+       p_fi,z = h(p_fi,x, p_fi,y) + r_foot            (a stance foot is on the ground).
+
+   A foot in swing gets a large process noise (its state is released) and large measurement
+   noises for the last two rows, so that only stance feet anchor the trunk: they are the "fixed
+   points" of the odometry. ``h`` is the terrain the controller believes in (flat by default).
+   Horizontal position and yaw are not observable: they drift; height, velocity, roll and
+   pitch converge from any start.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vrpc.control.legs import RobotParams
+from vrpc.control.planner import RobotState
+from vrpc.control.rotation import skew
+from vrpc.control.swing import HeightMap, flat_ground
+
+FArray = NDArray[np.float64]
+GRAVITY = 9.81
+NS = 18
+"""Kalman state size: trunk position, trunk velocity, four feet."""
+
+
+@dataclass(frozen=True, eq=False)
+class ImuSample:
+    """One IMU reading in the IMU (= trunk) frame.
+
+    Attributes:
+        gyro: Angular velocity [rad/s] (with the sensor's noise and bias).
+        accel: Specific force ``a − g`` [m/s²] (reads ``+9.81`` up when at rest).
+        quat: Orientation reading ``(w, x, y, z)`` (world ← body), used to initialise.
+    """
+
+    gyro: FArray
+    accel: FArray
+    quat: FArray
+
+
+@dataclass(frozen=True, eq=False)
+class LegSample:
+    """Joint encoders and foot contact switches.
+
+    Attributes:
+        q: Joint angles (12,) [rad], order ``LF, LH, RH, RF`` × (hip, thigh, calf).
+        qd: Joint velocities (12,) [rad/s].
+        contact: Whether each foot touches the ground (4,).
+    """
+
+    q: FArray
+    qd: FArray
+    contact: NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class EstimatorConfig:
+    """Noise levels and gains of the estimator.
+
+    Attributes:
+        accel_noise: Process noise of the velocity from accelerometer noise [m/s²/√Hz].
+        position_noise: Process noise of the trunk position [m/√s].
+        foot_noise_stance: Process noise of a stance foot (slip) [m/√s].
+        foot_noise_swing: Process noise of a swinging foot (released) [m/√s].
+        kinematics_noise: Noise of the leg-kinematics foot position [m].
+        velocity_noise: Noise of the stance-leg velocity measurement [m/s].
+        height_noise: Noise of a stance foot's height on the believed terrain [m].
+        swing_noise: Measurement noise used for the rows of a swinging foot.
+        tilt_gain: Accelerometer tilt correction gain ``k`` [rad/s per unit error].
+        tilt_band: Relative deviation of ``|a|`` from ``g`` beyond which the tilt is not corrected.
+        bias_gain: Rate at which the gyro bias follows the gyro while standing still [1/s].
+        still_gyro_radps: Largest gyro magnitude at which the body may be standing still [rad/s].
+        still_joint_radps: Largest joint speed at which the body may be standing still [rad/s].
+        accel_filter_s: Time constant of the trunk acceleration taken out of the accelerometer's
+            reading before it corrects the tilt [s].
+    """
+
+    accel_noise: float = 0.3
+    position_noise: float = 0.002
+    foot_noise_stance: float = 0.002
+    foot_noise_swing: float = 10.0
+    kinematics_noise: float = 0.005
+    velocity_noise: float = 0.05
+    height_noise: float = 0.01
+    swing_noise: float = 100.0
+    tilt_gain: float = 0.5
+    tilt_band: float = 0.1
+    bias_gain: float = 2.0
+    still_gyro_radps: float = 0.05
+    still_joint_radps: float = 0.05
+    accel_filter_s: float = 0.02
+
+
+def quat_to_matrix(q: FArray) -> FArray:
+    """Rotation matrix of a unit quaternion ``(w, x, y, z)``."""
+    w, x, y, z = (float(v) for v in q / np.linalg.norm(q))
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def exp_so3(w: FArray) -> FArray:
+    """Rotation ``exp([w]×)`` of a rotation vector ``w`` [rad] (Rodrigues)."""
+    th = math.sqrt(float(w @ w))
+    k = skew(w)
+    if th < 1e-9:
+        return np.eye(3) + k
+    return np.eye(3) + (math.sin(th) / th) * k + ((1.0 - math.cos(th)) / (th * th)) * (k @ k)
+
+
+def _orthonormal(r: FArray) -> FArray:
+    u, _, vt = np.linalg.svd(r)
+    return np.asarray(u @ vt)
+
+
+def _measurement_matrix() -> FArray:
+    """``H`` (28 × 18): four foot-relative positions, four trunk velocities, four foot heights."""
+    h = np.zeros((28, NS))
+    for i in range(4):
+        h[3 * i : 3 * i + 3, 0:3] = -np.eye(3)
+        h[3 * i : 3 * i + 3, 6 + 3 * i : 9 + 3 * i] = np.eye(3)
+        h[12 + 3 * i : 15 + 3 * i, 3:6] = np.eye(3)
+        h[24 + i, 6 + 3 * i + 2] = 1.0
+    return h
+
+
+class StateEstimator:
+    """IMU + leg-odometry estimator of the trunk state (see the module docstring).
+
+    Args:
+        params: The robot's legs and geometry.
+        config: Noise levels and gains.
+        terrain: Ground height the robot believes in, for the stance feet's heights.
+    """
+
+    def __init__(
+        self,
+        params: RobotParams,
+        config: EstimatorConfig | None = None,
+        terrain: HeightMap | None = None,
+    ) -> None:
+        self.params = params
+        self.config = config or EstimatorConfig()
+        self.terrain: HeightMap = terrain or flat_ground
+        self._h = _measurement_matrix()
+        self.x = np.zeros(NS)
+        self.p = np.eye(NS)
+        self.rot = np.eye(3)
+        self.gyro_bias = np.zeros(3)
+        self.t: float | None = None
+        self._omega = np.zeros(3)
+        self._q = np.zeros(12)
+        self._qd = np.zeros(12)
+        self._contact = np.ones(4, dtype=bool)
+        self._steps = 0
+        self._acc_lin = np.zeros(3)
+        self._v_prev = np.zeros(3)
+
+    # ------------------------------------------------------------------ set-up
+    def reset(
+        self,
+        t: float,
+        base_pos: FArray,
+        imu: ImuSample,
+        legs: LegSample,
+        base_rot: FArray | None = None,
+        base_vel: FArray | None = None,
+    ) -> None:
+        """Start from a believed pose.
+
+        Args:
+            t: Time [s].
+            base_pos: Believed trunk position [m].
+            imu: An IMU reading; its orientation is used unless ``base_rot`` is given.
+            legs: Encoder and contact reading (places the feet).
+            base_rot: Believed rotation world ← body (default: the IMU's orientation).
+            base_vel: Believed trunk velocity [m/s] (default zero).
+        """
+        self.t = t
+        self.rot = _orthonormal(quat_to_matrix(imu.quat) if base_rot is None else base_rot)
+        self.x[:] = 0.0
+        self.x[0:3] = base_pos
+        if base_vel is not None:
+            self.x[3:6] = base_vel
+        for i in range(4):
+            fk = self.params.legs.foot_in_body(legs.q[3 * i : 3 * i + 3], i)
+            self.x[6 + 3 * i : 9 + 3 * i] = self.x[0:3] + self.rot @ fk
+        self.p = np.diag([1e-2] * 3 + [1e-1] * 3 + [1e-2] * 12)
+        self._q, self._qd, self._contact = legs.q.copy(), legs.qd.copy(), legs.contact.copy()
+        self._omega = self.rot @ (imu.gyro - self.gyro_bias)
+        self._acc_lin = np.zeros(3)
+        self._v_prev = self.x[3:6].copy()
+
+    # ------------------------------------------------------------------ stages
+    def _attitude(self, imu: ImuSample, legs: LegSample, dt: float) -> None:
+        cfg = self.config
+        w = imu.gyro - self.gyro_bias
+        still = (
+            bool(np.all(legs.contact))
+            and float(np.linalg.norm(imu.gyro - self.gyro_bias)) < cfg.still_gyro_radps
+            and float(np.max(np.abs(legs.qd))) < cfg.still_joint_radps
+        )
+        if still:  # zero-velocity update: the gyro reads its bias
+            a = min(1.0, cfg.bias_gain * dt)
+            self.gyro_bias += a * (imu.gyro - self.gyro_bias)
+            w = imu.gyro - self.gyro_bias
+        # gravity seen by the accelerometer: its reading less the trunk's own acceleration
+        grav = imu.accel - self.rot.T @ self._acc_lin
+        na = float(np.linalg.norm(grav))
+        corr = np.zeros(3)
+        if na > 1e-6 and abs(na - GRAVITY) < cfg.tilt_band * GRAVITY:
+            up_body = self.rot.T[:, 2]
+            corr = cfg.tilt_gain * np.cross(grav / na, up_body)
+        self.rot = self.rot @ exp_so3((w + corr) * dt)
+        self._steps += 1
+        if self._steps % 200 == 0:
+            self.rot = _orthonormal(self.rot)
+        self._omega = self.rot @ w
+
+    def _predict(self, imu: ImuSample, legs: LegSample, dt: float) -> None:
+        cfg = self.config
+        acc = self.rot @ imu.accel - np.array([0.0, 0.0, GRAVITY])
+        x = self.x
+        x[0:3] += x[3:6] * dt + 0.5 * acc * dt * dt
+        x[3:6] += acc * dt
+        # P ← F P Fᵀ + Q with F = I + [0 I dt; 0 0] on the trunk block
+        p = self.p
+        p[0:3, :] += dt * p[3:6, :]
+        p[:, 0:3] += dt * p[:, 3:6]
+        q = np.empty(NS)
+        q[0:3] = cfg.position_noise**2 * dt
+        q[3:6] = cfg.accel_noise**2 * dt
+        for i in range(4):
+            stance = bool(legs.contact[i])
+            s = cfg.foot_noise_stance if stance else cfg.foot_noise_swing
+            q[6 + 3 * i : 9 + 3 * i] = s**2 * dt
+            if stance:  # a stance foot's centre rolls with the calf
+                sl = slice(3 * i, 3 * i + 3)
+                x[6 + 3 * i : 9 + 3 * i] += self._rolling(self.rot, legs.q[sl], legs.qd[sl]) * dt
+        p[np.diag_indices(NS)] += q
+
+    def _rolling(self, r: FArray, qi: FArray, qdi: FArray) -> FArray:
+        """Velocity of a stance foot's centre as the sphere rolls, ``ω_foot × (r_foot e_z)`` [m/s].
+
+        The foot is a sphere on the calf: its centre moves while the calf turns, though the
+        point in contact stays put. ``ω_foot`` is the trunk's rate plus the leg's own,
+        ``e_x q̇₁ + Rx(q₁) e_y (q̇₂ + q̇₃)`` in the body frame.
+        """
+        c, s = math.cos(float(qi[0])), math.sin(float(qi[0]))
+        w_rel = np.array([qdi[0], c * (qdi[1] + qdi[2]), s * (qdi[1] + qdi[2])])
+        w = self._omega + r @ w_rel
+        rad = self.params.legs.foot_radius_m
+        return np.array([w[1] * rad, -w[0] * rad, 0.0])
+
+    def _correct(self, legs: LegSample) -> None:
+        cfg = self.config
+        lg = self.params.legs
+        r = self.rot
+        z = np.empty(28)
+        noise = np.empty(28)
+        for i in range(4):
+            qi, qdi = legs.q[3 * i : 3 * i + 3], legs.qd[3 * i : 3 * i + 3]
+            rel = r @ lg.foot_in_body(qi, i)
+            z[3 * i : 3 * i + 3] = rel
+            z[12 + 3 * i : 15 + 3 * i] = (
+                -np.cross(self._omega, rel)
+                - r @ (lg.jacobian(qi, i) @ qdi)
+                + self._rolling(r, qi, qdi)
+            )
+            foot = self.x[6 + 3 * i : 9 + 3 * i]
+            z[24 + i] = self.terrain(float(foot[0]), float(foot[1])) + lg.foot_radius_m
+            stance = bool(legs.contact[i])
+            noise[3 * i : 3 * i + 3] = cfg.kinematics_noise
+            noise[12 + 3 * i : 15 + 3 * i] = cfg.velocity_noise if stance else cfg.swing_noise
+            noise[24 + i] = cfg.height_noise if stance else cfg.swing_noise
+        h = self._h
+        y = z - h @ self.x
+        ph = self.p @ h.T
+        s = h @ ph
+        s[np.diag_indices(28)] += noise**2
+        k = np.linalg.solve(s, ph.T).T
+        self.x += k @ y
+        ikh = np.eye(NS) - k @ h
+        self.p = ikh @ self.p
+        self.p = 0.5 * (self.p + self.p.T)
+
+    # ------------------------------------------------------------------ public
+    def update(self, t: float, imu: ImuSample, legs: LegSample) -> RobotState:
+        """Fold in one reading taken at time ``t`` [s] and return the estimate.
+
+        An estimator that was never :meth:`reset` starts at the origin with the IMU's orientation.
+        """
+        if self.t is None:
+            self.reset(t, np.zeros(3), imu, legs)
+        dt = max(0.0, t - (self.t if self.t is not None else t))
+        self.t = t
+        if dt > 0.0:
+            self._attitude(imu, legs, dt)
+            self._predict(imu, legs, dt)
+        else:
+            self._omega = self.rot @ (imu.gyro - self.gyro_bias)
+        self._correct(legs)
+        if dt > 0.0:  # the trunk's acceleration, from the corrected velocity (low-passed)
+            a = min(1.0, dt / self.config.accel_filter_s)
+            acc = (self.x[3:6] - self._v_prev) / dt
+            self._acc_lin += a * (acc - self._acc_lin)
+        self._v_prev = self.x[3:6].copy()
+        self._q, self._qd, self._contact = legs.q, legs.qd, legs.contact
+        return self.state()
+
+    def state(self) -> RobotState:
+        """The current estimate as a :class:`RobotState`."""
+        return RobotState(
+            t=float(self.t if self.t is not None else 0.0),
+            base_pos=self.x[0:3].copy(),
+            base_rot=self.rot.copy(),
+            base_vel=self.x[3:6].copy(),
+            base_omega=self._omega.copy(),
+            q=np.array(self._q, dtype=float),
+            qd=np.array(self._qd, dtype=float),
+            contact=np.array(self._contact, dtype=bool),
+        )
+
+    @property
+    def feet(self) -> FArray:
+        """Estimated foot positions (4, 3) [m]."""
+        return self.x[6:].reshape(4, 3).copy()
+
+
+__all__ = [
+    "EstimatorConfig",
+    "ImuSample",
+    "LegSample",
+    "StateEstimator",
+    "exp_so3",
+    "quat_to_matrix",
+]
