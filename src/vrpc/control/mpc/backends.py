@@ -1,8 +1,8 @@
 """QP solvers behind one interface: proxsuite (dense, default) and OSQP.
 
-A backend takes a :class:`~vrpc.control.mpc.qp.QP` and an optional primal warm start and returns a
-:class:`QpResult`. :func:`make_backend` builds one by name; :func:`available_backends` lists those
-whose package imports.
+A backend takes a :class:`DenseQp` (such as :class:`~vrpc.control.mpc.qp.QP`) and an optional
+primal warm start and returns a :class:`QpResult`. :func:`make_backend` builds one by name;
+:func:`available_backends` lists those whose package imports.
 """
 
 from __future__ import annotations
@@ -14,7 +14,6 @@ from typing import Any, Literal, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
-from vrpc.control.mpc.qp import QP
 from vrpc.errors import ControlError, DependencyNotInstalled
 
 BackendName = Literal["proxsuite", "osqp"]
@@ -40,13 +39,52 @@ class QpResult:
     solve_ms: float
 
 
+class DenseQp(Protocol):
+    """A dense QP ``min ½xᵀHx + gᵀx  s.t.  l ≤ Cx ≤ u`` (the convex MPC's :class:`QP` is one)."""
+
+    @property
+    def H(self) -> FArray:
+        """Hessian (n, n)."""
+        ...
+
+    @property
+    def g(self) -> FArray:
+        """Linear term (n,)."""
+        ...
+
+    @property
+    def C(self) -> FArray:
+        """Constraint matrix (m, n)."""
+        ...
+
+    @property
+    def l(self) -> FArray:  # noqa: E743 - the bounds' usual name
+        """Lower bounds (m,)."""
+        ...
+
+    @property
+    def u(self) -> FArray:
+        """Upper bounds (m,)."""
+        ...
+
+    @property
+    def n(self) -> int:
+        """Number of variables."""
+        ...
+
+    @property
+    def m(self) -> int:
+        """Number of constraint rows."""
+        ...
+
+
 @runtime_checkable
 class QpBackend(Protocol):
     """A QP solver for ``min ½xᵀHx + gᵀx  s.t.  l ≤ Cx ≤ u``."""
 
     name: str
 
-    def solve(self, qp: QP, warm_start: FArray | None = None) -> QpResult:
+    def solve(self, qp: DenseQp, warm_start: FArray | None = None) -> QpResult:
         """Solve ``qp``, starting from ``warm_start`` when given."""
         ...
 
@@ -88,7 +126,7 @@ class ProxsuiteBackend:
             self._cache[(n, m)] = qp
         return qp
 
-    def solve(self, qp: QP, warm_start: FArray | None = None) -> QpResult:
+    def solve(self, qp: DenseQp, warm_start: FArray | None = None) -> QpResult:
         """Solve with proxsuite dense (see :class:`QpBackend`)."""
         if qp.n == 0:
             return QpResult(np.zeros(0), True, "empty", 0, 0.0)
@@ -133,7 +171,7 @@ class OsqpBackend:
         self.eps = eps
         self.max_iter = max_iter
 
-    def solve(self, qp: QP, warm_start: FArray | None = None) -> QpResult:
+    def solve(self, qp: DenseQp, warm_start: FArray | None = None) -> QpResult:
         """Solve with OSQP (see :class:`QpBackend`)."""
         if qp.n == 0:
             return QpResult(np.zeros(0), True, "empty", 0, 0.0)
@@ -191,6 +229,7 @@ def make_backend(name: str) -> QpBackend:
 
 __all__ = [
     "BackendName",
+    "DenseQp",
     "OsqpBackend",
     "ProxsuiteBackend",
     "QpBackend",

@@ -24,7 +24,7 @@ from vrpc.control.planner import ContactForcePlanner, RobotState
 from vrpc.control.rotation import matrix_to_euler_zyx
 from vrpc.control.wbc import WbcConfig, WholeBodyController
 from vrpc.errors import ControlError
-from vrpc.sim.a1.model import JOINT_NAMES, UNITREE_LEGS, a1_spec
+from vrpc.sim.a1.model import JOINT_NAMES, TRUNK, UNITREE_LEGS, a1_spec
 from vrpc.sim.a1.robot import A1Sim
 from vrpc.sim.a1.sensors import A1Sensors, SensorNoise
 
@@ -71,9 +71,13 @@ def make_planner(name: PlannerName, params: RobotParams, backend: str = "proxsui
 
     if name == "convex":
         return ConvexMpc(params, backend=backend)
+    from vrpc.control.mpc.centroidal import tree_from_mujoco
     from vrpc.control.mpc.nmpc import CentroidalNmpc
 
-    return CentroidalNmpc(params, backend=backend)
+    model = a1_spec().compile()
+    feet = [f"{leg}_foot" for leg in UNITREE_LEGS]
+    tree = tree_from_mujoco(model, TRUNK, JOINT_NAMES, feet)
+    return CentroidalNmpc(params, tree, backend=backend)
 
 
 def make_wbc(params: RobotParams, config: WbcConfig | None = None, mjcf: Any = None) -> Any:

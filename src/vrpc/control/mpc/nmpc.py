@@ -1,0 +1,520 @@
+"""The paper's nonlinear MPC (eq. 1) on the centroidal model, by SQP with real-time iteration.
+
+Problem (V-RPC eq. 1a–1e) over ``N`` steps of ``Δt`` with the model of
+:mod:`vrpc.control.mpc.centroidal` (``x ∈ R²⁴``, ``u = (f_c, v_j) ∈ R²⁴``):
+
+    min  Σ_k ‖x_{k+1} − x_ref,k+1‖²_Q + ‖u_k − u_ref,k‖²_R         (1a, the last state × w_N)
+    s.t. x_0 = x̂ (the estimator's state)                               (1b)
+         x_{k+1} = F(x_k, u_k)  (symplectic Euler of the dynamics)     (1c)
+         v_foot,i(x_k, u_k) = 0 for a stance foot,
+         v_foot,i,z(x_k, u_k) = v_z,ref for a swing foot, f_i = 0      (1d)
+         f_i in the friction pyramid, f_min ≤ f_z ≤ f_max (stance)     (1e)
+
+**Real-time iteration** (Diehl et al., 2005): each call linearises once around the previous
+solution shifted to the present (``(x̄, ū)``, the warm start), with the exact Jacobians CasADi
+computes, and solves one QP in the deltas through a :class:`~vrpc.control.mpc.backends.QpBackend`;
+the first call iterates a few times. The QP is made small before it is posed: at each node the
+equalities (1d) are solved for the joint velocities, ``δv = −G_v⁺ (G_x δx + r) + Z w``
+(``Z`` a basis of ``G_v``'s null space), swing forces are fixed at zero, so the free variables are
+the stance forces and ``w`` (``n_stance + 8`` per node); the dynamics are then condensed,
+``δx_k = Γ_k W + c_k``, leaving a dense QP in ``W`` with the friction rows only.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vrpc.control.gait import Gait
+from vrpc.control.legs import RobotParams
+from vrpc.control.mpc.backends import QpBackend, make_backend
+from vrpc.control.mpc.centroidal import (
+    NU,
+    NX,
+    CentroidalModel,
+    CompileMode,
+    ModelKind,
+    RigidBodyTree,
+)
+from vrpc.control.planner import PlannerRequest
+from vrpc.errors import ControlError
+
+FArray = NDArray[np.float64]
+GRAVITY = 9.81
+
+
+@dataclass(frozen=True)
+class NmpcConfig:
+    """NMPC settings.
+
+    Attributes:
+        horizon: Number of steps N.
+        dt_s: Step Δt [s].
+        model: ``"centroidal"`` (full centroidal dynamics) or ``"srbd"``.
+        mu: Friction coefficient.
+        fz_min_n: Smallest normal force of a stance foot [N].
+        fz_max_n: Largest normal force of a stance foot [N].
+        w_com_vel: Weights of the CoM velocity error (x, y, z) [1/(m/s)²].
+        w_ang_mom: Weights of the angular momentum per mass error [1/(m²/s)²].
+        w_pos: Weights of the trunk position error [1/m²].
+        w_rpy: Weights of the roll, pitch, yaw error [1/rad²].
+        w_joint: Weight of the joint angles' distance from the standing pose [1/rad²].
+        w_force: Weight of the forces' distance from an even share of the weight [1/N²].
+        w_joint_vel: Weight of the joint velocities [1/(rad/s)²].
+        w_terminal: Multiplier of the state weights at the last node.
+        first_iterations: SQP iterations of the first solve (later ones do one).
+        compile: How the derivative code runs (see :class:`CentroidalModel`).
+    """
+
+    horizon: int = 10
+    dt_s: float = 0.03
+    model: ModelKind = "centroidal"
+    mu: float = 0.6
+    fz_min_n: float = 2.0
+    fz_max_n: float = 160.0
+    w_com_vel: tuple[float, float, float] = (6.0, 6.0, 4.0)
+    w_ang_mom: tuple[float, float, float] = (2000.0, 2000.0, 400.0)
+    w_pos: tuple[float, float, float] = (2.0, 2.0, 80.0)
+    w_rpy: tuple[float, float, float] = (60.0, 60.0, 10.0)
+    w_joint: float = 0.05
+    w_force: float = 1e-5
+    w_joint_vel: float = 1e-3
+    w_terminal: float = 3.0
+    first_iterations: int = 3
+    compile: CompileMode = "auto"
+
+    def __post_init__(self) -> None:
+        if self.horizon < 1 or self.dt_s <= 0.0:
+            raise ControlError("NMPC horizon and step must be positive")
+
+
+@dataclass(frozen=True, eq=False)
+class NmpcSolution:
+    """One NMPC plan.
+
+    Attributes:
+        forces: Forces on the robot per step and leg, world frame, (N, 4, 3) [N].
+        t0: Time of the first step [s].
+        dt_s: Step length [s].
+        states: Planned states x_0…x_N, (N + 1, 24).
+        inputs: Planned inputs u_0…u_{N−1}, (N, 24).
+        found: Every QP of this call was solved.
+        fallback: The previous plan, reused because the solve failed.
+        status: The last QP's status.
+        iterations: SQP iterations of this call.
+        build_ms: Linearisation, projection and condensing time [ms].
+        solve_ms: QP solver time [ms].
+        qp_size: Variables and constraint rows of the last QP.
+    """
+
+    forces: FArray
+    t0: float
+    dt_s: float
+    states: FArray
+    inputs: FArray
+    found: bool
+    fallback: bool
+    status: str
+    iterations: int
+    build_ms: float
+    solve_ms: float
+    qp_size: tuple[int, int] = (0, 0)
+
+    @property
+    def total_ms(self) -> float:
+        """Build plus solve time [ms]."""
+        return self.build_ms + self.solve_ms
+
+    @property
+    def joint_velocities(self) -> FArray:
+        """The first step's joint velocities (12,) [rad/s]."""
+        return np.asarray(self.inputs[0, 12:24], dtype=float)
+
+
+@dataclass(frozen=True, eq=False)
+class CondensedQp:
+    """The RTI's dense QP in the free variables (a :class:`~vrpc.control.mpc.backends.DenseQp`).
+
+    Attributes:
+        H: Hessian. g: Linear term. C: Friction rows. l: Lower bounds. u: Upper bounds.
+        gamma: ``∂δx_{1…N}/∂W`` (24N, n). c: ``δx_{1…N}`` at ``W = 0`` (24N,).
+        psi: ``∂δu_{0…N−1}/∂W`` (24N, n). psi0: ``δu`` at ``W = 0`` (24N,).
+    """
+
+    H: FArray
+    g: FArray
+    C: FArray
+    l: FArray
+    u: FArray
+    gamma: FArray
+    c: FArray
+    psi: FArray
+    psi0: FArray
+
+    @property
+    def n(self) -> int:
+        """Number of variables."""
+        return int(self.H.shape[0])
+
+    @property
+    def m(self) -> int:
+        """Number of constraint rows."""
+        return int(self.C.shape[0])
+
+
+@dataclass
+class _Trajectory:
+    t0: float
+    x: FArray  # (N + 1, 24)
+    u: FArray  # (N, 24)
+    contacts: NDArray[np.bool_] = field(default_factory=lambda: np.zeros((0, 4), dtype=bool))
+
+
+def _cone(mu: float) -> FArray:
+    return np.array(
+        [[1.0, 0.0, -mu], [-1.0, 0.0, -mu], [0.0, 1.0, -mu], [0.0, -1.0, -mu], [0.0, 0.0, 1.0]]
+    )
+
+
+class CentroidalNmpc:
+    """The centroidal NMPC as a :class:`~vrpc.control.planner.ContactForcePlanner`.
+
+    Args:
+        params: Robot numbers (mass, CoM offset, standing pose).
+        tree: The body's rigid-body tree (:func:`~vrpc.control.mpc.centroidal.tree_from_mujoco`).
+        config: Horizon, model, weights.
+        backend: A QP backend name or object.
+    """
+
+    def __init__(
+        self,
+        params: RobotParams,
+        tree: RigidBodyTree,
+        config: NmpcConfig | None = None,
+        backend: str | QpBackend = "proxsuite",
+    ) -> None:
+        self.params = params
+        self.config = cfg = config or NmpcConfig()
+        self.backend: QpBackend = make_backend(backend) if isinstance(backend, str) else backend
+        self.q_nominal = np.tile(np.asarray(params.q_stand, dtype=float), 4)
+        self.model = CentroidalModel(
+            tree, cfg.dt_s, cfg.horizon, cfg.model, self.q_nominal, compile=cfg.compile
+        )
+        self.mass = tree.mass
+        q = np.concatenate([cfg.w_com_vel, cfg.w_ang_mom, cfg.w_pos, cfg.w_rpy, [cfg.w_joint] * 12])
+        self._q = np.tile(q, cfg.horizon)
+        self._q[-NX:] *= cfg.w_terminal
+        r = np.concatenate([[cfg.w_force] * 12, [cfg.w_joint_vel] * 12])
+        self._r = np.tile(r, cfg.horizon)
+        self._cone = _cone(cfg.mu)
+        self._traj: _Trajectory | None = None
+        self._last: NmpcSolution | None = None
+        self.failures = 0
+        self.solves = 0
+        x_nom = np.zeros(NX)
+        x_nom[12:] = self.q_nominal
+        _, ic = self.model.com_fn(x_nom)
+        self._izz = float(np.asarray(ic)[2, 2])
+
+    @property
+    def horizon(self) -> int:
+        """Number of steps N."""
+        return self.config.horizon
+
+    @property
+    def step_s(self) -> float:
+        """Step Δt [s]."""
+        return self.config.dt_s
+
+    @property
+    def last(self) -> NmpcSolution | None:
+        """The latest plan."""
+        return self._last
+
+    # ------------------------------------------------------------------ problem data
+    def initial_state(self, req: PlannerRequest, yaw_near: float | None = None) -> FArray:
+        """The model state of the request's measured state (1b); yaw unwrapped near ``yaw_near``."""
+        st = req.state
+        x = np.zeros(NX)
+        rpy = st.rpy()
+        if yaw_near is not None:
+            rpy[2] = yaw_near + math.remainder(float(rpy[2]) - yaw_near, 2.0 * math.pi)
+        x[6:9] = st.base_pos
+        x[9:12] = rpy
+        x[12:24] = st.q
+        x[0:6] = self.model.momentum(x, st.qd, st.base_vel, st.base_omega)
+        return x
+
+    def _schedule(self, req: PlannerRequest) -> NDArray[np.bool_]:
+        n, dt = self.config.horizon, self.config.dt_s
+        out = np.zeros((n, 4), dtype=bool)
+        for k in range(n):
+            j = min(int((k + 0.5) * dt / req.dt_s), req.contacts.shape[0] - 1)
+            out[k] = req.contacts[j]
+        return out
+
+    def references(
+        self, req: PlannerRequest, x0: FArray, contacts: NDArray[np.bool_]
+    ) -> tuple[FArray, FArray, FArray]:
+        """``(x_ref (N, 24) for x_1…x_N, u_ref (N, 24), v_z,ref of swing feet (N, 4))``."""
+        cfg = self.config
+        n, dt = cfg.horizon, cfg.dt_s
+        vx, vy, wz = req.command
+        x_ref = np.zeros((n, NX))
+        yaw = float(x0[11])
+        pos = x0[6:9].copy()
+        z_trunk = req.com_height_m - float(self.params.com_offset_m[2])
+        for k in range(n):
+            c, s = math.cos(yaw), math.sin(yaw)
+            v_w = np.array([c * vx - s * vy, s * vx + c * vy, 0.0])
+            pos = pos + v_w * dt
+            yaw += wz * dt
+            x_ref[k, 0:3] = v_w
+            x_ref[k, 5] = self._izz * wz / self.mass
+            x_ref[k, 6:9] = (pos[0], pos[1], z_trunk)
+            x_ref[k, 9:12] = (0.0, req.pitch_ref, yaw)
+            x_ref[k, 12:24] = self.q_nominal
+        u_ref = np.zeros((n, NU))
+        for k in range(n):
+            ns = int(contacts[k].sum())
+            for i in range(4):
+                if contacts[k, i] and ns:
+                    u_ref[k, 3 * i + 2] = self.mass * GRAVITY / ns
+        vz = self._swing_vz(req, contacts)
+        return x_ref, u_ref, vz
+
+    def _swing_vz(self, req: PlannerRequest, contacts: NDArray[np.bool_]) -> FArray:
+        """Vertical foot speed of swinging feet: a parabola of the gait's apex, plus the step."""
+        n, dt = contacts.shape[0], self.config.dt_s
+        gait: Gait = req.gait
+        t_sw = gait.swing_s
+        h = gait.swing_height_m
+        out = np.zeros((n, 4))
+        for i in range(4):
+            col = contacts[:, i]
+            for k in range(n):
+                if col[k]:
+                    continue
+                t = (k + 0.5) * dt
+                lo = k
+                while lo >= 0 and not col[lo]:
+                    lo -= 1
+                td = k
+                while td < n and not col[td]:
+                    td += 1
+                if lo >= 0:
+                    s = (t - (lo + 1) * dt) / t_sw
+                elif td < n:
+                    s = 1.0 - (td * dt - t) / t_sw
+                else:
+                    s = 0.5
+                s = min(max(s, 0.0), 1.0)
+                dz = float(req.feet[-1, i, 2] - req.feet[0, i, 2]) if lo >= 0 else 0.0
+                out[k, i] = (dz + 4.0 * h * (1.0 - 2.0 * s)) / t_sw
+        return out
+
+    # ------------------------------------------------------------------ warm start
+    def _initial_guess(self, x0: FArray, u_ref: FArray, contacts: NDArray[np.bool_]) -> _Trajectory:
+        n = self.config.horizon
+        x = np.tile(x0, (n + 1, 1))
+        return _Trajectory(0.0, x, u_ref.copy(), contacts.copy())
+
+    def _shifted(self, t: float, x0: FArray, u_ref: FArray, contacts: NDArray[np.bool_]) -> _Trajectory:
+        prev = self._traj
+        n, dt = self.config.horizon, self.config.dt_s
+        if prev is None:
+            return self._initial_guess(x0, u_ref, contacts)
+        s = (t - prev.t0) / dt
+        idx = np.clip(np.arange(n + 1) + s, 0.0, n)
+        lo = np.floor(idx).astype(int)
+        hi = np.minimum(lo + 1, n)
+        a = (idx - lo)[:, None]
+        x = (1.0 - a) * prev.x[lo] + a * prev.x[hi]
+        iu = np.clip(np.arange(n) + s, 0.0, n - 1)
+        ul = np.floor(iu).astype(int)
+        uh = np.minimum(ul + 1, n - 1)
+        b = (iu - ul)[:, None]
+        u = (1.0 - b) * prev.u[ul] + b * prev.u[uh]
+        # forces follow the new schedule: none in swing, a share of the weight at a new touchdown
+        for k in range(n):
+            for i in range(4):
+                f = slice(3 * i, 3 * i + 3)
+                if not contacts[k, i]:
+                    u[k, f] = 0.0
+                elif u[k, 3 * i + 2] < self.config.fz_min_n:
+                    u[k, f] = u_ref[k, f]
+        # keep the yaw continuous with the measured one
+        x[:, 11] += x0[11] - x[0, 11]
+        return _Trajectory(t, x, u, contacts.copy())
+
+    # ------------------------------------------------------------------ one SQP iteration
+    def condense(
+        self,
+        traj: _Trajectory,
+        x_ref: FArray,
+        u_ref: FArray,
+        vz_ref: FArray,
+    ) -> CondensedQp:
+        """Linearise at ``traj`` and build the projected, condensed QP (module docstring)."""
+        cfg = self.config
+        n = cfg.horizon
+        xn, a_mat, b_mat, vf, gx, gu = self.model.linearise(traj.x[:n], traj.u)
+        defects = xn - traj.x[1:]
+        contacts = traj.contacts
+        # per node: δu = K δx + T w + t
+        ks, ts, t0s, nws, fslots = [], [], [], [], []
+        for k in range(n):
+            rows, target = [], []
+            for i in range(4):
+                if contacts[k, i]:
+                    rows += [3 * i, 3 * i + 1, 3 * i + 2]
+                    target += [0.0, 0.0, 0.0]
+                else:
+                    rows.append(3 * i + 2)
+                    target.append(vz_ref[k, i])
+            g_x = gx[k][rows]
+            g_v = gu[k][rows, 12:24]
+            res = vf[k][rows] - np.asarray(target)
+            q_mat, r_mat = np.linalg.qr(g_v.T, mode="complete")
+            ne = len(rows)
+            # G_v⁺ = Q₁ R⁻ᵀ ; null space Z = Q₂
+            pinv = q_mat[:, :ne] @ np.linalg.inv(r_mat[:ne, :ne]).T
+            z_mat = q_mat[:, ne:]
+            stance = [i for i in range(4) if contacts[k, i]]
+            nf = 3 * len(stance)
+            nw = nf + z_mat.shape[1]
+            kk = np.zeros((NU, NX))
+            tt = np.zeros((NU, nw))
+            t0 = np.zeros(NU)
+            kk[12:24] = -pinv @ g_x
+            t0[12:24] = -pinv @ res
+            for j, i in enumerate(stance):
+                tt[3 * i : 3 * i + 3, 3 * j : 3 * j + 3] = np.eye(3)
+            for i in range(4):
+                if not contacts[k, i]:
+                    t0[3 * i : 3 * i + 3] = -traj.u[k, 3 * i : 3 * i + 3]
+            tt[12:24, nf:] = z_mat
+            ks.append(kk)
+            ts.append(tt)
+            t0s.append(t0)
+            nws.append(nw)
+            fslots.append(stance)
+        offs = np.concatenate([[0], np.cumsum(nws)]).astype(int)
+        nvar = int(offs[-1])
+        gamma = np.zeros((NX * n, nvar))
+        cvec = np.zeros(NX * n)
+        psi = np.zeros((NU * n, nvar))
+        psi0 = np.zeros(NU * n)
+        g_prev = np.zeros((NX, nvar))
+        c_prev = np.zeros(NX)  # δx_0 = 0: node 0 is linearised at the measured state
+        for k in range(n):
+            cols = slice(int(offs[k]), int(offs[k + 1]))
+            bk = b_mat[k]
+            su = slice(NU * k, NU * (k + 1))
+            psi[su] = ks[k] @ g_prev
+            psi[su, cols] += ts[k]
+            psi0[su] = ks[k] @ c_prev + t0s[k]
+            a_t = a_mat[k] + bk @ ks[k]
+            g_new = a_t @ g_prev
+            g_new[:, cols] += bk @ ts[k]
+            c_new = a_t @ c_prev + bk @ t0s[k] + defects[k]
+            sx = slice(NX * k, NX * (k + 1))
+            gamma[sx] = g_new
+            cvec[sx] = c_new
+            g_prev, c_prev = g_new, c_new
+        ex = traj.x[1:].reshape(-1) + cvec - x_ref.reshape(-1)
+        eu = traj.u.reshape(-1) + psi0 - u_ref.reshape(-1)
+        gq = gamma.T * self._q[None, :]
+        pr = psi.T * self._r[None, :]
+        hess = gq @ gamma + pr @ psi
+        hess[np.diag_indices(nvar)] += 1e-8
+        grad = gq @ ex + pr @ eu
+        # friction pyramid on f̄ + δf of each stance slot
+        nrow = 5 * sum(len(s) for s in fslots)
+        c_in = np.zeros((nrow, nvar))
+        lo = np.zeros(nrow)
+        hi = np.zeros(nrow)
+        r0 = 0
+        base_lo = np.array([-2.0 * cfg.mu * cfg.fz_max_n - 1.0] * 4 + [cfg.fz_min_n])
+        base_hi = np.array([0.0] * 4 + [cfg.fz_max_n])
+        for k in range(n):
+            for j, i in enumerate(fslots[k]):
+                col = int(offs[k]) + 3 * j
+                c_in[r0 : r0 + 5, col : col + 3] = self._cone
+                cf = self._cone @ traj.u[k, 3 * i : 3 * i + 3]
+                lo[r0 : r0 + 5] = base_lo - cf
+                hi[r0 : r0 + 5] = base_hi - cf
+                r0 += 5
+        return CondensedQp(hess, grad, c_in, lo, hi, gamma, cvec, psi, psi0)
+
+    # ------------------------------------------------------------------ planner interface
+    def plan(self, request: PlannerRequest) -> NmpcSolution:
+        """One real-time iteration (several on the first call); falls back on a failed QP."""
+        cfg = self.config
+        n = cfg.horizon
+        t_start = time.perf_counter()
+        t = request.state.t
+        contacts = self._schedule(request)
+        prev_yaw = float(self._traj.x[0, 11]) if self._traj is not None else None
+        x0 = self.initial_state(request, prev_yaw)
+        x_ref, u_ref, vz = self.references(request, x0, contacts)
+        first = self._traj is None
+        traj = self._shifted(t, x0, u_ref, contacts)
+        traj.x[0] = x0
+        iters = cfg.first_iterations if first else 1
+        build_ms = solve_ms = 0.0
+        found, status, size = True, "", (0, 0)
+        for _ in range(iters):
+            t1 = time.perf_counter()
+            qp = self.condense(traj, x_ref, u_ref, vz)
+            t2 = time.perf_counter()
+            res = self.backend.solve(qp, np.zeros(qp.n))
+            build_ms += 1e3 * (t2 - t1)
+            solve_ms += res.solve_ms
+            status, size = res.status, (qp.n, qp.m)
+            if not res.found or not np.all(np.isfinite(res.x)):
+                found = False
+                break
+            traj.x[1:] += (qp.gamma @ res.x + qp.c).reshape(n, NX)
+            traj.u += (qp.psi @ res.x + qp.psi0).reshape(n, NU)
+        self.solves += 1
+        build_ms = 1e3 * (time.perf_counter() - t_start) - solve_ms
+        if not found:
+            self.failures += 1
+            sol = self._fallback(t, contacts, status, build_ms, solve_ms, iters)
+        else:
+            self._traj = traj
+            forces = traj.u[:, :12].reshape(n, 4, 3).copy()
+            sol = NmpcSolution(
+                forces, t, cfg.dt_s, traj.x.copy(), traj.u.copy(), True, False, status, iters,
+                build_ms, solve_ms, size,
+            )
+        self._last = sol
+        return sol
+
+    def _fallback(
+        self, t: float, contacts: NDArray[np.bool_], status: str, build_ms: float,
+        solve_ms: float, iters: int,
+    ) -> NmpcSolution:
+        n = self.config.horizon
+        forces = np.zeros((n, 4, 3))
+        weight = self.mass * GRAVITY
+        for k in range(n):
+            ns = int(contacts[k].sum())
+            for i in range(4):
+                if contacts[k, i] and ns:
+                    forces[k, i, 2] = weight / ns
+        self._traj = None  # start afresh next time
+        u = np.zeros((n, NU))
+        u[:, :12] = forces.reshape(n, 12)
+        x = np.zeros((n + 1, NX))
+        return NmpcSolution(
+            forces, t, self.config.dt_s, x, u, False, True, status, iters, build_ms, solve_ms
+        )
+
+
+__all__ = ["CentroidalNmpc", "CondensedQp", "NmpcConfig", "NmpcSolution"]
