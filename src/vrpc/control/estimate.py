@@ -93,10 +93,15 @@ class EstimatorConfig:
         height_noise: Noise of a stance foot's height on the believed terrain [m].
         swing_noise: Measurement noise used for the rows of a swinging foot.
         tilt_gain: Accelerometer tilt correction gain ``k`` [rad/s per unit error].
+        tilt_gain_initial: The gain right after :meth:`StateEstimator.reset` (fast alignment),
+            decaying linearly to ``tilt_gain`` over ``tilt_settle_s``.
+        tilt_settle_s: Duration of the fast alignment [s].
         tilt_band: Relative deviation of ``|a|`` from ``g`` beyond which the tilt is not corrected.
         bias_gain: Rate at which the gyro bias follows the gyro while standing still [1/s].
         still_gyro_radps: Largest gyro magnitude at which the body may be standing still [rad/s].
-        still_joint_radps: Largest joint speed at which the body may be standing still [rad/s].
+        still_joint_radps: Largest RMS joint speed at which the body may be standing still [rad/s].
+        contact_settle_s: A foot counts as a fixed point only this long after touching down
+            (its landing impact and the contact's give) [s].
         accel_filter_s: Time constant of the trunk acceleration taken out of the accelerometer's
             reading before it corrects the tilt [s].
     """
@@ -110,11 +115,14 @@ class EstimatorConfig:
     height_noise: float = 0.01
     swing_noise: float = 100.0
     tilt_gain: float = 0.5
+    tilt_gain_initial: float = 5.0
+    tilt_settle_s: float = 1.0
     tilt_band: float = 0.1
     bias_gain: float = 2.0
     still_gyro_radps: float = 0.05
     still_joint_radps: float = 0.05
     accel_filter_s: float = 0.02
+    contact_settle_s: float = 0.015
 
 
 def quat_to_matrix(q: FArray) -> FArray:
@@ -185,6 +193,8 @@ class StateEstimator:
         self._steps = 0
         self._acc_lin = np.zeros(3)
         self._v_prev = np.zeros(3)
+        self._t_reset = 0.0
+        self._touchdown = np.full(4, -np.inf)
 
     # ------------------------------------------------------------------ set-up
     def reset(
@@ -207,6 +217,7 @@ class StateEstimator:
             base_vel: Believed trunk velocity [m/s] (default zero).
         """
         self.t = t
+        self._t_reset = t
         self.rot = _orthonormal(quat_to_matrix(imu.quat) if base_rot is None else base_rot)
         self.x[:] = 0.0
         self.x[0:3] = base_pos
@@ -217,6 +228,7 @@ class StateEstimator:
             self.x[6 + 3 * i : 9 + 3 * i] = self.x[0:3] + self.rot @ fk
         self.p = np.diag([1e-2] * 3 + [1e-1] * 3 + [1e-2] * 12)
         self._q, self._qd, self._contact = legs.q.copy(), legs.qd.copy(), legs.contact.copy()
+        self._touchdown = np.where(legs.contact, -np.inf, np.inf)
         self._omega = self.rot @ (imu.gyro - self.gyro_bias)
         self._acc_lin = np.zeros(3)
         self._v_prev = self.x[3:6].copy()
@@ -228,7 +240,7 @@ class StateEstimator:
         still = (
             bool(np.all(legs.contact))
             and float(np.linalg.norm(imu.gyro - self.gyro_bias)) < cfg.still_gyro_radps
-            and float(np.max(np.abs(legs.qd))) < cfg.still_joint_radps
+            and float(np.sqrt(np.mean(legs.qd**2))) < cfg.still_joint_radps
         )
         if still:  # zero-velocity update: the gyro reads its bias
             a = min(1.0, cfg.bias_gain * dt)
@@ -240,14 +252,17 @@ class StateEstimator:
         corr = np.zeros(3)
         if na > 1e-6 and abs(na - GRAVITY) < cfg.tilt_band * GRAVITY:
             up_body = self.rot.T[:, 2]
-            corr = cfg.tilt_gain * np.cross(grav / na, up_body)
+            since = (self.t or 0.0) - self._t_reset
+            blend = min(1.0, max(0.0, since / max(cfg.tilt_settle_s, 1e-9)))
+            gain = cfg.tilt_gain_initial + blend * (cfg.tilt_gain - cfg.tilt_gain_initial)
+            corr = gain * np.cross(grav / na, up_body)
         self.rot = self.rot @ exp_so3((w + corr) * dt)
         self._steps += 1
         if self._steps % 200 == 0:
             self.rot = _orthonormal(self.rot)
         self._omega = self.rot @ w
 
-    def _predict(self, imu: ImuSample, legs: LegSample, dt: float) -> None:
+    def _predict(self, imu: ImuSample, legs: LegSample, fixed: NDArray[np.bool_], dt: float) -> None:
         cfg = self.config
         acc = self.rot @ imu.accel - np.array([0.0, 0.0, GRAVITY])
         x = self.x
@@ -261,7 +276,7 @@ class StateEstimator:
         q[0:3] = cfg.position_noise**2 * dt
         q[3:6] = cfg.accel_noise**2 * dt
         for i in range(4):
-            stance = bool(legs.contact[i])
+            stance = bool(fixed[i])
             s = cfg.foot_noise_stance if stance else cfg.foot_noise_swing
             q[6 + 3 * i : 9 + 3 * i] = s**2 * dt
             if stance:  # a stance foot's centre rolls with the calf
@@ -282,7 +297,7 @@ class StateEstimator:
         rad = self.params.legs.foot_radius_m
         return np.array([w[1] * rad, -w[0] * rad, 0.0])
 
-    def _correct(self, legs: LegSample) -> None:
+    def _correct(self, legs: LegSample, fixed: NDArray[np.bool_]) -> None:
         cfg = self.config
         lg = self.params.legs
         r = self.rot
@@ -299,7 +314,7 @@ class StateEstimator:
             )
             foot = self.x[6 + 3 * i : 9 + 3 * i]
             z[24 + i] = self.terrain(float(foot[0]), float(foot[1])) + lg.foot_radius_m
-            stance = bool(legs.contact[i])
+            stance = bool(fixed[i])
             noise[3 * i : 3 * i + 3] = cfg.kinematics_noise
             noise[12 + 3 * i : 15 + 3 * i] = cfg.velocity_noise if stance else cfg.swing_noise
             noise[24 + i] = cfg.height_noise if stance else cfg.swing_noise
@@ -315,6 +330,16 @@ class StateEstimator:
         self.p = 0.5 * (self.p + self.p.T)
 
     # ------------------------------------------------------------------ public
+    def _fixed(self, legs: LegSample) -> NDArray[np.bool_]:
+        """Feet that are fixed points now: in contact for at least ``contact_settle_s``."""
+        t = self.t if self.t is not None else 0.0
+        for i in range(4):
+            if not legs.contact[i]:
+                self._touchdown[i] = np.inf
+            elif self._touchdown[i] == np.inf:
+                self._touchdown[i] = t
+        return np.asarray(t - self._touchdown >= self.config.contact_settle_s - 1e-12)
+
     def update(self, t: float, imu: ImuSample, legs: LegSample) -> RobotState:
         """Fold in one reading taken at time ``t`` [s] and return the estimate.
 
@@ -324,12 +349,13 @@ class StateEstimator:
             self.reset(t, np.zeros(3), imu, legs)
         dt = max(0.0, t - (self.t if self.t is not None else t))
         self.t = t
+        fixed = self._fixed(legs)
         if dt > 0.0:
             self._attitude(imu, legs, dt)
-            self._predict(imu, legs, dt)
+            self._predict(imu, legs, fixed, dt)
         else:
             self._omega = self.rot @ (imu.gyro - self.gyro_bias)
-        self._correct(legs)
+        self._correct(legs, fixed)
         if dt > 0.0:  # the trunk's acceleration, from the corrected velocity (low-passed)
             a = min(1.0, dt / self.config.accel_filter_s)
             acc = (self.x[3:6] - self._v_prev) / dt
