@@ -95,8 +95,8 @@ class WbcConfig:
     fz_max_n: float = 160.0
     kp_stance: float = 0.0
     kd_stance: float = 1.0
-    kp_swing_joint: float = 10.0
-    kd_swing_joint: float = 0.5
+    kp_swing_joint: float = 30.0
+    kd_swing_joint: float = 1.0
 
 
 @dataclass(frozen=True, eq=False)

@@ -389,13 +389,14 @@ class CentroidalModel:
             pf.append(p + rel)
         vfeet = ca.vertcat(*vf)
         outs = [xn, ca.jacobian(xn, x), ca.jacobian(xn, u)]
-        outs += [vfeet, ca.jacobian(vfeet, x), ca.jacobian(vfeet, u)]
+        outs += [vfeet, ca.jacobian(vfeet, x), ca.jacobian(vfeet, u), ca.vertcat(*pf)]
         flat = ca.vertcat(*[ca.vec(ca.densify(o)) for o in outs])
         lin = ca.Function("vrpc_centroidal_" + kind, [x, u], [flat], {"cse": True})
         self.lin_fn = lin
         self._compile: CompileMode = compile
         self._lin = _compiled(ca, lin.map(horizon), compile)
         self._sizes = [(int(o.shape[0]), int(o.shape[1])) for o in outs]
+        self.last_feet = np.zeros((horizon, 12))
         # the momentum of a measured state, and the feet's positions
         vb = ca.SX.sym("vb", 3)
         wb = ca.SX.sym("w", 3)
@@ -462,7 +463,8 @@ class CentroidalModel:
 
         Returns:
             ``(x_next (N, 24), A (N, 24, 24), B (N, 24, 24), v_feet (N, 12), Gx (N, 12, 24),
-            Gu (N, 12, 24))``.
+            Gu (N, 12, 24))``; the foot-centre positions at the nodes (N, 12) [m] are left in
+            :attr:`last_feet`.
         """
         n = xs.shape[0]
         if n != self._lin.cols:
@@ -474,6 +476,7 @@ class CentroidalModel:
             blk = flat[row : row + r * c].T.reshape(n, c, r).transpose(0, 2, 1)
             parts.append(blk[:, :, 0] if c == 1 else blk)
             row += r * c
+        self.last_feet = parts[6]
         return parts[0], parts[1], parts[2], parts[3], parts[4], parts[5]
 
     def momentum(self, x: FArray, vj: FArray, v_base: FArray, omega: FArray) -> FArray:

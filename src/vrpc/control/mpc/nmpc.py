@@ -41,6 +41,7 @@ from vrpc.control.mpc.centroidal import (
     RigidBodyTree,
 )
 from vrpc.control.planner import PlannerRequest
+from vrpc.control.rotation import euler_zyx_to_matrix
 from vrpc.errors import ControlError
 
 FArray = NDArray[np.float64]
@@ -65,6 +66,8 @@ class NmpcConfig:
         w_joint: Weight of the joint angles' distance from the standing pose [1/rad²].
         w_force: Weight of the forces' distance from an even share of the weight [1/N²].
         w_joint_vel: Weight of the joint velocities [1/(rad/s)²].
+        w_swing_joint_vel: Weight of a swing leg's joint velocities about those that carry its
+            foot to the foothold the request plans, by touchdown [1/(rad/s)²].
         w_terminal: Multiplier of the state weights at the last node.
         first_iterations: SQP iterations of the first solve (later ones do one).
         compile: How the derivative code runs (see :class:`CentroidalModel`).
@@ -83,6 +86,7 @@ class NmpcConfig:
     w_joint: float = 0.05
     w_force: float = 1e-5
     w_joint_vel: float = 1e-3
+    w_swing_joint_vel: float = 0.02
     w_terminal: float = 3.0
     first_iterations: int = 3
     compile: CompileMode = "auto"
@@ -213,8 +217,11 @@ class CentroidalNmpc:
         self._cone = _cone(cfg.mu)
         self._traj: _Trajectory | None = None
         self._last: NmpcSolution | None = None
+        self._t_touchdown = np.zeros((cfg.horizon, 4))
+        self._footholds = np.zeros((cfg.horizon, 4, 3))
         self.failures = 0
         self.solves = 0
+        self._dbg: list[tuple[float, float, int, int]] = []
         x_nom = np.zeros(NX)
         x_nom[12:] = self.q_nominal
         _, ic = self.model.com_fn(x_nom)
@@ -287,6 +294,25 @@ class CentroidalNmpc:
         vz = self._swing_vz(req, contacts)
         return x_ref, u_ref, vz
 
+    def _swing_velocity(
+        self, feet: FArray, vz_ref: FArray, contacts: NDArray[np.bool_]
+    ) -> FArray:
+        """Velocity targets (N, 4, 3) of swinging feet: toward the foothold, the apex profile in z.
+
+        A swinging foot at node ``k`` heads for its foothold at the speed that reaches it at
+        touchdown, ``(p_td − p_k) / (t_td − t_k)``, from where the linearisation point has it.
+        """
+        n, dt = contacts.shape[0], self.config.dt_s
+        out = np.zeros((n, 4, 3))
+        for i in range(4):
+            for k in range(n):
+                if contacts[k, i]:
+                    continue
+                left = max(float(self._t_touchdown[k, i]), dt)
+                out[k, i, 0:2] = (self._footholds[k, i, 0:2] - feet[k, i, 0:2]) / left
+                out[k, i, 2] = vz_ref[k, i]
+        return out
+
     def _swing_vz(self, req: PlannerRequest, contacts: NDArray[np.bool_]) -> FArray:
         """Vertical foot speed of swinging feet: a parabola of the gait's apex, plus the step."""
         n, dt = contacts.shape[0], self.config.dt_s
@@ -294,6 +320,8 @@ class CentroidalNmpc:
         t_sw = gait.swing_s
         h = gait.swing_height_m
         out = np.zeros((n, 4))
+        self._t_touchdown = np.zeros((n, 4))
+        self._footholds = np.zeros((n, 4, 3))
         for i in range(4):
             col = contacts[:, i]
             for k in range(n):
@@ -315,6 +343,9 @@ class CentroidalNmpc:
                 s = min(max(s, 0.0), 1.0)
                 dz = float(req.feet[-1, i, 2] - req.feet[0, i, 2]) if lo >= 0 else 0.0
                 out[k, i] = (dz + 4.0 * h * (1.0 - 2.0 * s)) / t_sw
+                self._t_touchdown[k, i] = (td * dt - t) if td < n else (1.0 - s) * t_sw
+                j = min(int((k + 0.5) * dt / req.dt_s), req.feet.shape[0] - 1)
+                self._footholds[k, i] = req.feet[-1 if td >= n else j, i]
         return out
 
     # ------------------------------------------------------------------ warm start
@@ -363,6 +394,7 @@ class CentroidalNmpc:
         cfg = self.config
         n = cfg.horizon
         xn, a_mat, b_mat, vf, gx, gu = self.model.linearise(traj.x[:n], traj.u)
+        swing_v = self._swing_velocity(self.model.last_feet.reshape(n, 4, 3), vz_ref, traj.contacts)
         defects = xn - traj.x[1:]
         contacts = traj.contacts
         # per node: δu = K δx + T w + t
@@ -412,27 +444,46 @@ class CentroidalNmpc:
         g_prev = np.zeros((NX, nvar))
         c_prev = np.zeros(NX)  # δx_0 = 0: node 0 is linearised at the measured state
         for k in range(n):
-            cols = slice(int(offs[k]), int(offs[k + 1]))
+            o0, o1 = int(offs[k]), int(offs[k + 1])
             bk = b_mat[k]
             su = slice(NU * k, NU * (k + 1))
-            psi[su] = ks[k] @ g_prev
-            psi[su, cols] += ts[k]
+            psi[su, :o0] = ks[k] @ g_prev[:, :o0]
+            psi[su, o0:o1] = ts[k]
             psi0[su] = ks[k] @ c_prev + t0s[k]
             a_t = a_mat[k] + bk @ ks[k]
-            g_new = a_t @ g_prev
-            g_new[:, cols] += bk @ ts[k]
-            c_new = a_t @ c_prev + bk @ t0s[k] + defects[k]
             sx = slice(NX * k, NX * (k + 1))
-            gamma[sx] = g_new
+            gamma[sx, :o0] = a_t @ g_prev[:, :o0]
+            gamma[sx, o0:o1] = bk @ ts[k]
+            c_new = a_t @ c_prev + bk @ t0s[k] + defects[k]
             cvec[sx] = c_new
-            g_prev, c_prev = g_new, c_new
+            g_prev, c_prev = gamma[sx], c_new
+        # swing legs: joint velocities that carry the foot toward its foothold (the reference);
+        # the foot's velocity is affine in the leg's joint velocities, v = v̄ + G (v_j − v̄_j)
+        u_ref = u_ref.copy()
+        r_w = self._r.copy()
+        sk, si = np.nonzero(~contacts)
+        if len(sk):
+            cols = 12 + 3 * si[:, None] + np.arange(3)[None, :]
+            rows = 3 * si[:, None] + np.arange(3)[None, :]
+            g_blk = gu[sk[:, None, None], rows[:, :, None], cols[:, None, :]]
+            dv = swing_v[sk, si] - vf[sk[:, None], rows]
+            vj = traj.u[sk[:, None], cols] + np.linalg.solve(g_blk, dv[:, :, None])[:, :, 0]
+            u_ref[sk[:, None], cols] = vj
+            r_w[(NU * sk[:, None] + cols).ravel()] = cfg.w_swing_joint_vel
         ex = traj.x[1:].reshape(-1) + cvec - x_ref.reshape(-1)
         eu = traj.u.reshape(-1) + psi0 - u_ref.reshape(-1)
         gq = gamma.T * self._q[None, :]
-        pr = psi.T * self._r[None, :]
-        hess = gq @ gamma + pr @ psi
+        # inputs: forces enter Ψ through a selection (T), so only the joint-velocity rows need
+        # the product; the stance-force rows add w_force on their own variables
+        jrows = (NU * np.arange(n)[:, None] + 12 + np.arange(12)[None, :]).ravel()
+        psi_j = psi[jrows]
+        pr = psi_j.T * r_w[jrows][None, :]
+        hess = gq @ gamma + pr @ psi_j
+        grad = gq @ ex + pr @ eu[jrows]
+        fcols, frows = self._force_slots(fslots, offs)
+        hess[fcols, fcols] += r_w[frows]
+        grad[fcols] += r_w[frows] * eu[frows]
         hess[np.diag_indices(nvar)] += 1e-8
-        grad = gq @ ex + pr @ eu
         # friction pyramid on f̄ + δf of each stance slot
         nrow = 5 * sum(len(s) for s in fslots)
         c_in = np.zeros((nrow, nvar))
@@ -450,6 +501,18 @@ class CentroidalNmpc:
                 hi[r0 : r0 + 5] = base_hi - cf
                 r0 += 5
         return CondensedQp(hess, grad, c_in, lo, hi, gamma, cvec, psi, psi0)
+
+    @staticmethod
+    def _force_slots(
+        fslots: list[list[int]], offs: NDArray[np.int64]
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """QP columns of the stance forces and their rows in the stacked input vector."""
+        cols, rows = [], []
+        for k, stance in enumerate(fslots):
+            for j, i in enumerate(stance):
+                cols += [int(offs[k]) + 3 * j + a for a in range(3)]
+                rows += [NU * k + 3 * i + a for a in range(3)]
+        return np.asarray(cols, dtype=np.int64), np.asarray(rows, dtype=np.int64)
 
     # ------------------------------------------------------------------ planner interface
     def plan(self, request: PlannerRequest) -> NmpcSolution:
@@ -494,6 +557,7 @@ class CentroidalNmpc:
                 build_ms, solve_ms, size,
             )
         self._last = sol
+        self._dbg.append((sol.build_ms, sol.solve_ms, sol.iterations, sol.qp_size[0]))
         return sol
 
     def _fallback(
