@@ -564,7 +564,9 @@ class LocomotionController:
         wbc_ms = None
         if self.wbc is not None:
             sol = self.wbc.solve(st, ref)
-            tau, wbc_ms = sol.tau, sol.solve_ms
+            wbc_ms = sol.solve_ms
+            if sol.found:  # else keep the direct mapping for this tick
+                tau = sol.tau
         tau = np.clip(tau, -self._tau_max, self._tau_max)
         return ControlOutput(tau, "locomotion", contact, targets, ref, wbc_ms)
 

@@ -68,6 +68,8 @@ class WbcConfig:
         kp_swing: Swing-foot position feedback [1/s²].
         kd_swing: Swing-foot velocity feedback [1/s].
         k_contact: Damping of a stance foot's residual velocity [1/s].
+        w_contact_soft: Weight of the stance feet's acceleration when the problem with them as
+            equalities is infeasible (then solved again with them as a task) [1/(m/s²)²].
         mu: Friction coefficient of the pyramid.
         fz_min_n: Smallest normal force of a stance foot [N].
         fz_max_n: Largest normal force of a stance foot [N].
@@ -90,6 +92,7 @@ class WbcConfig:
     kp_swing: float = 500.0
     kd_swing: float = 30.0
     k_contact: float = 10.0
+    w_contact_soft: float = 1e3
     mu: float = 0.6
     fz_min_n: float = 2.0
     fz_max_n: float = 160.0
@@ -205,6 +208,7 @@ class WholeBodyController:
         self._warm: FArray | None = None
         self.solve_times_ms: list[float] = []
         self.failures = 0
+        self.softened = 0
         mu = self.config.mu
         self._cone = np.array(
             [[1.0, 0.0, -mu], [-1.0, 0.0, -mu], [0.0, 1.0, -mu], [0.0, -1.0, -mu], [0.0, 0.0, 1.0]]
@@ -261,11 +265,13 @@ class WholeBodyController:
 
     # ------------------------------------------------------------------ QP
     def build(
-        self, st: RobotState, ref: WbcReference
+        self, st: RobotState, ref: WbcReference, soft_contacts: bool = False
     ) -> tuple[FArray, FArray, FArray, FArray, FArray, FArray, FArray]:
         """The QP ``(H, g, A, b, C, l, u)`` for state ``st`` and reference ``ref``.
 
         Each task ``‖A_t z − b_t‖²`` adds ``2 w A_tᵀ A_t`` to ``H`` and ``−2 w A_tᵀ b_t`` to ``g``.
+        With ``soft_contacts`` the stance feet's acceleration rows become a task of weight
+        ``w_contact_soft`` instead of equalities (used when the hard problem is infeasible).
         """
         cfg = self.config
         self.load_state(st)
@@ -292,8 +298,13 @@ class WholeBodyController:
             if ref.contact[i]:
                 jc, jcd = self.foot_jacobians(i, contact_point=True)
                 a_eq[:NV, fcols] = -jc.T
-                a_eq[rows, :NV] = jc
-                b_eq[rows] = -jcd @ qv - cfg.k_contact * (jc @ qv)
+                acc_c = -jcd @ qv - cfg.k_contact * (jc @ qv)
+                if soft_contacts:
+                    hess[:NV, :NV] += 2.0 * cfg.w_contact_soft * (jc.T @ jc)
+                    grad[:NV] -= 2.0 * cfg.w_contact_soft * (jc.T @ acc_c)
+                else:
+                    a_eq[rows, :NV] = jc
+                    b_eq[rows] = acc_c
                 lo[cone] = self._lo_stance
                 hi[cone] = self._hi_stance
                 hess[fcols, fcols] += 2.0 * cfg.w_force * np.eye(3)
@@ -359,6 +370,13 @@ class WholeBodyController:
             qp.update(hess, grad, a_eq, b_eq, c_in, lo, hi)
         qp.solve()
         found = qp.results.info.status == px.QPSolverOutput.PROXQP_SOLVED
+        if not found:  # infeasible with the stance feet held exactly: hold them as a task
+            hess, grad, a_eq, b_eq, c_in, lo, hi = self.build(st, ref, soft_contacts=True)
+            qp.settings.initial_guess = px.InitialGuess.NO_INITIAL_GUESS
+            qp.init(hess, grad, a_eq, b_eq, c_in, lo, hi)
+            qp.solve()
+            found = qp.results.info.status == px.QPSolverOutput.PROXQP_SOLVED
+            self.softened += 1
         z = np.array(qp.results.x, dtype=float)
         if not found or not np.all(np.isfinite(z)):
             self.failures += 1

@@ -84,7 +84,7 @@ class NmpcConfig:
     w_pos: tuple[float, float, float] = (2.0, 2.0, 80.0)
     w_rpy: tuple[float, float, float] = (60.0, 60.0, 10.0)
     w_joint: float = 0.05
-    w_force: float = 1e-5
+    w_force: float = 1e-4
     w_joint_vel: float = 1e-3
     w_swing_joint_vel: float = 0.02
     w_terminal: float = 3.0
@@ -529,17 +529,21 @@ class CentroidalNmpc:
         traj = self._shifted(t, x0, u_ref, contacts)
         traj.x[0] = x0
         iters = cfg.first_iterations if first else 1
-        build_ms = solve_ms = 0.0
+        solve_ms = 0.0
         found, status, size = True, "", (0, 0)
-        for _ in range(iters):
-            t1 = time.perf_counter()
+        done = 0
+        while done < iters:
             qp = self.condense(traj, x_ref, u_ref, vz)
-            t2 = time.perf_counter()
             res = self.backend.solve(qp, np.zeros(qp.n))
-            build_ms += 1e3 * (t2 - t1)
             solve_ms += res.solve_ms
             status, size = res.status, (qp.n, qp.m)
+            done += 1
             if not res.found or not np.all(np.isfinite(res.x)):
+                if not first:  # a stale linearisation point: start again from the measured state
+                    first = True
+                    traj = self._initial_guess(x0, u_ref, contacts)
+                    iters = done + cfg.first_iterations
+                    continue
                 found = False
                 break
             traj.x[1:] += (qp.gamma @ res.x + qp.c).reshape(n, NX)
@@ -548,12 +552,12 @@ class CentroidalNmpc:
         build_ms = 1e3 * (time.perf_counter() - t_start) - solve_ms
         if not found:
             self.failures += 1
-            sol = self._fallback(t, contacts, status, build_ms, solve_ms, iters)
+            sol = self._fallback(t, contacts, status, build_ms, solve_ms, done)
         else:
             self._traj = traj
             forces = traj.u[:, :12].reshape(n, 4, 3).copy()
             sol = NmpcSolution(
-                forces, t, cfg.dt_s, traj.x.copy(), traj.u.copy(), True, False, status, iters,
+                forces, t, cfg.dt_s, traj.x.copy(), traj.u.copy(), True, False, status, done,
                 build_ms, solve_ms, size,
             )
         self._last = sol
