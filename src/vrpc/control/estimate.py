@@ -97,7 +97,8 @@ class EstimatorConfig:
             decaying linearly to ``tilt_gain`` over ``tilt_settle_s``.
         tilt_settle_s: Duration of the fast alignment [s].
         tilt_band: Relative deviation of ``|a|`` from ``g`` beyond which the tilt is not corrected.
-        bias_gain: Rate at which the gyro bias follows the gyro while standing still [1/s].
+        bias_window_s: The gyro bias is the running mean of the gyro over the still samples,
+            at most this long a window [s].
         still_gyro_radps: Largest gyro magnitude at which the body may be standing still [rad/s].
         still_joint_radps: Largest RMS joint speed at which the body may be standing still [rad/s].
         contact_settle_s: A foot counts as a fixed point only this long after touching down
@@ -118,7 +119,7 @@ class EstimatorConfig:
     tilt_gain_initial: float = 5.0
     tilt_settle_s: float = 1.0
     tilt_band: float = 0.1
-    bias_gain: float = 2.0
+    bias_window_s: float = 1.0
     still_gyro_radps: float = 0.05
     still_joint_radps: float = 0.05
     accel_filter_s: float = 0.02
@@ -181,6 +182,9 @@ class StateEstimator:
         self.config = config or EstimatorConfig()
         self.terrain: HeightMap = terrain or flat_ground
         self._h = _measurement_matrix()
+        self._ht = np.ascontiguousarray(self._h.T)
+        self._diag = np.diag_indices(NS)
+        self._diag28 = np.diag_indices(28)
         self.x = np.zeros(NS)
         self.p = np.eye(NS)
         self.rot = np.eye(3)
@@ -195,6 +199,7 @@ class StateEstimator:
         self._v_prev = np.zeros(3)
         self._t_reset = 0.0
         self._touchdown = np.full(4, -np.inf)
+        self._still_n = 0
 
     # ------------------------------------------------------------------ set-up
     def reset(
@@ -242,9 +247,9 @@ class StateEstimator:
             and float(np.linalg.norm(imu.gyro - self.gyro_bias)) < cfg.still_gyro_radps
             and float(np.sqrt(np.mean(legs.qd**2))) < cfg.still_joint_radps
         )
-        if still:  # zero-velocity update: the gyro reads its bias
-            a = min(1.0, cfg.bias_gain * dt)
-            self.gyro_bias += a * (imu.gyro - self.gyro_bias)
+        if still:  # zero-velocity update: the gyro reads its bias (a running mean)
+            self._still_n = min(self._still_n + 1, max(1, round(cfg.bias_window_s / dt)))
+            self.gyro_bias += (imu.gyro - self.gyro_bias) / self._still_n
             w = imu.gyro - self.gyro_bias
         # gravity seen by the accelerometer: its reading less the trunk's own acceleration
         grav = imu.accel - self.rot.T @ self._acc_lin
@@ -262,12 +267,14 @@ class StateEstimator:
             self.rot = _orthonormal(self.rot)
         self._omega = self.rot @ w
 
-    def _predict(self, imu: ImuSample, legs: LegSample, fixed: NDArray[np.bool_], dt: float) -> None:
+    def _predict(self, fixed: NDArray[np.bool_], rolling: FArray, imu: ImuSample, dt: float) -> None:
         cfg = self.config
         acc = self.rot @ imu.accel - np.array([0.0, 0.0, GRAVITY])
         x = self.x
         x[0:3] += x[3:6] * dt + 0.5 * acc * dt * dt
         x[3:6] += acc * dt
+        # a stance foot's centre rolls with the calf; a swinging foot is released
+        x[6:] += (rolling * fixed[:, None]).reshape(12) * dt
         # P ← F P Fᵀ + Q with F = I + [0 I dt; 0 0] on the trunk block
         p = self.p
         p[0:3, :] += dt * p[3:6, :]
@@ -275,58 +282,59 @@ class StateEstimator:
         q = np.empty(NS)
         q[0:3] = cfg.position_noise**2 * dt
         q[3:6] = cfg.accel_noise**2 * dt
-        for i in range(4):
-            stance = bool(fixed[i])
-            s = cfg.foot_noise_stance if stance else cfg.foot_noise_swing
-            q[6 + 3 * i : 9 + 3 * i] = s**2 * dt
-            if stance:  # a stance foot's centre rolls with the calf
-                sl = slice(3 * i, 3 * i + 3)
-                x[6 + 3 * i : 9 + 3 * i] += self._rolling(self.rot, legs.q[sl], legs.qd[sl]) * dt
-        p[np.diag_indices(NS)] += q
+        foot = np.where(fixed, cfg.foot_noise_stance, cfg.foot_noise_swing) ** 2 * dt
+        q[6:] = np.repeat(foot, 3)
+        p[self._diag] += q
 
-    def _rolling(self, r: FArray, qi: FArray, qdi: FArray) -> FArray:
-        """Velocity of a stance foot's centre as the sphere rolls, ``ω_foot × (r_foot e_z)`` [m/s].
-
-        The foot is a sphere on the calf: its centre moves while the calf turns, though the
-        point in contact stays put. ``ω_foot`` is the trunk's rate plus the leg's own,
-        ``e_x q̇₁ + Rx(q₁) e_y (q̇₂ + q̇₃)`` in the body frame.
-        """
-        c, s = math.cos(float(qi[0])), math.sin(float(qi[0]))
-        w_rel = np.array([qdi[0], c * (qdi[1] + qdi[2]), s * (qdi[1] + qdi[2])])
-        w = self._omega + r @ w_rel
-        rad = self.params.legs.foot_radius_m
-        return np.array([w[1] * rad, -w[0] * rad, 0.0])
-
-    def _correct(self, legs: LegSample, fixed: NDArray[np.bool_]) -> None:
-        cfg = self.config
+    def _legs(self, legs: LegSample) -> tuple[FArray, FArray, FArray]:
+        """Feet relative to the trunk (world axes), their velocity, and the rolling velocity."""
         lg = self.params.legs
         r = self.rot
+        pos, jac = lg.all_feet(legs.q)
+        rel = pos @ r.T
+        qd = legs.qd.reshape(4, 3)
+        v_leg = np.einsum("lij,lj->li", jac, qd) @ r.T
+        # rolling: ω_foot × (r_foot e_z), ω_foot = ω + R (e_x q̇₁ + Rx(q₁) e_y (q̇₂ + q̇₃))
+        c, s = np.cos(legs.q[0::3]), np.sin(legs.q[0::3])
+        pitch = qd[:, 1] + qd[:, 2]
+        w_rel = np.stack([qd[:, 0], c * pitch, s * pitch], axis=1) @ r.T
+        w = self._omega[None, :] + w_rel
+        rad = lg.foot_radius_m
+        roll = np.stack([w[:, 1] * rad, -w[:, 0] * rad, np.zeros(4)], axis=1)
+        return rel, v_leg, roll
+
+    def _correct(
+        self, legs: LegSample, fixed: NDArray[np.bool_], rel: FArray, v_leg: FArray, roll: FArray
+    ) -> None:
+        cfg = self.config
+        lg = self.params.legs
         z = np.empty(28)
-        noise = np.empty(28)
+        om = self._omega
+        cross = np.stack(
+            [
+                om[1] * rel[:, 2] - om[2] * rel[:, 1],
+                om[2] * rel[:, 0] - om[0] * rel[:, 2],
+                om[0] * rel[:, 1] - om[1] * rel[:, 0],
+            ],
+            axis=1,
+        )
+        z[0:12] = rel.reshape(12)
+        z[12:24] = (-cross - v_leg + roll).reshape(12)
+        feet = self.x[6:].reshape(4, 3)
         for i in range(4):
-            qi, qdi = legs.q[3 * i : 3 * i + 3], legs.qd[3 * i : 3 * i + 3]
-            rel = r @ lg.foot_in_body(qi, i)
-            z[3 * i : 3 * i + 3] = rel
-            z[12 + 3 * i : 15 + 3 * i] = (
-                -np.cross(self._omega, rel)
-                - r @ (lg.jacobian(qi, i) @ qdi)
-                + self._rolling(r, qi, qdi)
-            )
-            foot = self.x[6 + 3 * i : 9 + 3 * i]
-            z[24 + i] = self.terrain(float(foot[0]), float(foot[1])) + lg.foot_radius_m
-            stance = bool(fixed[i])
-            noise[3 * i : 3 * i + 3] = cfg.kinematics_noise
-            noise[12 + 3 * i : 15 + 3 * i] = cfg.velocity_noise if stance else cfg.swing_noise
-            noise[24 + i] = cfg.height_noise if stance else cfg.swing_noise
+            z[24 + i] = self.terrain(float(feet[i, 0]), float(feet[i, 1])) + lg.foot_radius_m
+        noise = np.empty(28)
+        noise[0:12] = cfg.kinematics_noise
+        noise[12:24] = np.repeat(np.where(fixed, cfg.velocity_noise, cfg.swing_noise), 3)
+        noise[24:28] = np.where(fixed, cfg.height_noise, cfg.swing_noise)
         h = self._h
         y = z - h @ self.x
-        ph = self.p @ h.T
+        ph = self.p @ self._ht
         s = h @ ph
-        s[np.diag_indices(28)] += noise**2
+        s[self._diag28] += noise**2
         k = np.linalg.solve(s, ph.T).T
         self.x += k @ y
-        ikh = np.eye(NS) - k @ h
-        self.p = ikh @ self.p
+        self.p = self.p - k @ (h @ self.p)
         self.p = 0.5 * (self.p + self.p.T)
 
     # ------------------------------------------------------------------ public
@@ -352,10 +360,12 @@ class StateEstimator:
         fixed = self._fixed(legs)
         if dt > 0.0:
             self._attitude(imu, legs, dt)
-            self._predict(imu, legs, fixed, dt)
         else:
             self._omega = self.rot @ (imu.gyro - self.gyro_bias)
-        self._correct(legs, fixed)
+        rel, v_leg, roll = self._legs(legs)
+        if dt > 0.0:
+            self._predict(fixed, roll, imu, dt)
+        self._correct(legs, fixed, rel, v_leg, roll)
         if dt > 0.0:  # the trunk's acceleration, from the corrected velocity (low-passed)
             a = min(1.0, dt / self.config.accel_filter_s)
             acc = (self.x[3:6] - self._v_prev) / dt

@@ -98,6 +98,30 @@ class LegGeometry:
             ]
         )
 
+    def all_feet(self, q: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """All four feet at once: body-frame positions (4, 3) [m] and Jacobians (4, 3, 3).
+
+        The same formulas as :meth:`foot_in_body` and :meth:`jacobian`, vectorised over legs.
+        """
+        qq = np.asarray(q, dtype=float).reshape(4, 3)
+        q1, q2, q3 = qq[:, 0], qq[:, 1], qq[:, 2]
+        l1, l2 = self.thigh_m, self.calf_m
+        lo = np.array([self.side(i) for i in range(4)]) * self.abad_offset_m
+        s2, c2 = np.sin(q2), np.cos(q2)
+        s23, c23 = np.sin(q2 + q3), np.cos(q2 + q3)
+        x = -l1 * s2 - l2 * s23
+        z = -l1 * c2 - l2 * c23
+        c, s = np.cos(q1), np.sin(q1)
+        pos = np.stack([x, lo * c - z * s, lo * s + z * c], axis=1)
+        pos += np.asarray(self.hip_offsets, dtype=float)
+        dx2, dz2 = -l1 * c2 - l2 * c23, l1 * s2 + l2 * s23
+        dx3, dz3 = -l2 * c23, l2 * s23
+        jac = np.zeros((4, 3, 3))
+        jac[:, 0, 1], jac[:, 0, 2] = dx2, dx3
+        jac[:, 1, 0], jac[:, 1, 1], jac[:, 1, 2] = -lo * s - z * c, -dz2 * s, -dz3 * s
+        jac[:, 2, 0], jac[:, 2, 1], jac[:, 2, 2] = lo * c - z * s, dz2 * c, dz3 * c
+        return pos, jac
+
     def inverse_kinematics(self, p_body: NDArray[np.float64], leg: int) -> NDArray[np.float64]:
         """Joint angles (knee bent backwards, ``q3 < 0``) that put the foot at ``p_body`` [rad].
 

@@ -539,8 +539,9 @@ class LocomotionController:
                 t_sw = progress[i] * gait.swing_s
                 p_des, v_des = traj.at(t_sw)
                 foot_vel[i] = v_des
-                eps = 1e-3
-                foot_acc[i] = (traj.at(t_sw + eps)[1] - traj.at(t_sw - eps)[1]) / (2.0 * eps)
+                if self.wbc is not None:  # the swing path's acceleration, for the WBC's task
+                    eps = 1e-3
+                    foot_acc[i] = (traj.at(t_sw + eps)[1] - traj.at(t_sw - eps)[1]) / (2.0 * eps)
                 force = sw.kp * (p_des - pos[i]) + sw.kd * (v_des - vel[i])
                 # joint damping about the joint velocity that moves the foot along the path
                 rel = p_des - st.base_pos

@@ -131,7 +131,8 @@ class A1StackSim(A1Sim):
         if self.time_s < self._still_until:  # calibrating: stand (joint PD on the stance pose)
             cfg = self.controller.config
             q_des = np.tile(np.asarray(self.params.q_stand), 4)
-            tau = cfg.joint_kp * (q_des - true_st.q) - cfg.joint_kd * true_st.qd
+            tau = cfg.joint_kp * (q_des - st.q) - cfg.joint_kd * st.qd
+            tau = tau + self.controller._stand_feedforward(st)
         else:
             tau = self.controller.compute(st).tau
         d = self.data
