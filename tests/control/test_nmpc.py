@@ -132,6 +132,7 @@ def test_linearisation_matches_finite_differences(tree, kind):
     for k in range(n):
         x, u = xs[k], us[k]
         assert np.allclose(f(x, u)[:NX], xn[k], atol=1e-12)
+        assert np.allclose(f(x, u)[NX:], v[k], atol=1e-12)
         jx = np.stack([(f(x + eps * e, u) - f(x - eps * e, u)) / (2 * eps) for e in np.eye(NX)], 1)
         ju = np.stack([(f(x, u + eps * e) - f(x, u - eps * e)) / (2 * eps) for e in np.eye(NU)], 1)
         for exact, fd in ((a[k], jx[:NX]), (b[k], ju[:NX]), (gx[k], jx[NX:]), (gu[k], ju[NX:])):

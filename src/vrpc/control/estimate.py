@@ -267,7 +267,9 @@ class StateEstimator:
             self.rot = _orthonormal(self.rot)
         self._omega = self.rot @ w
 
-    def _predict(self, fixed: NDArray[np.bool_], rolling: FArray, imu: ImuSample, dt: float) -> None:
+    def _predict(
+        self, fixed: NDArray[np.bool_], rolling: FArray, imu: ImuSample, dt: float
+    ) -> None:
         cfg = self.config
         acc = self.rot @ imu.accel - np.array([0.0, 0.0, GRAVITY])
         x = self.x

@@ -186,7 +186,8 @@ def tree_from_mujoco(
 
 def _rot_axis(ca: Any, axis: tuple[float, float, float], a: Any) -> Any:
     """CasADi rotation about a unit ``axis`` by angle ``a`` (Rodrigues)."""
-    k = ca.SX(np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]]))
+    ax, ay, az = axis
+    k = ca.SX(np.array([[0.0, -az, ay], [az, 0.0, -ax], [-ay, ax, 0.0]]))
     return ca.SX.eye(3) + ca.sin(a) * k + (1.0 - ca.cos(a)) * (k @ k)
 
 
@@ -406,7 +407,9 @@ class CentroidalModel:
         self.feet_pos_fn = ca.Function("feet_pos", [x], [ca.vertcat(*pf)])
         self.com_fn = ca.Function("com", [x], [pg, ic])
 
-    def _kinematics(self, ca: Any, qj: Any, vj: Any) -> tuple[Any, Any, Any, Any, list[Any], list[Any]]:
+    def _kinematics(
+        self, ca: Any, qj: Any, vj: Any
+    ) -> tuple[Any, Any, Any, Any, list[Any], list[Any]]:
         """CoM ``c``, locked inertia ``I_c``, ``ċ`` from the joints, ``h_j``; feet and their speeds.
 
         Everything in the trunk frame, as functions of the joint angles (and velocities).

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,8 +40,8 @@ from vrpc.control.mpc.centroidal import (
     ModelKind,
     RigidBodyTree,
 )
+from vrpc.control.mpc.rti import CondensedQp, FrictionBounds, RtiWeights, Trajectory, condense
 from vrpc.control.planner import PlannerRequest
-from vrpc.control.rotation import euler_zyx_to_matrix
 from vrpc.errors import ControlError
 
 FArray = NDArray[np.float64]
@@ -139,51 +139,6 @@ class NmpcSolution:
         return np.asarray(self.inputs[0, 12:24], dtype=float)
 
 
-@dataclass(frozen=True, eq=False)
-class CondensedQp:
-    """The RTI's dense QP in the free variables (a :class:`~vrpc.control.mpc.backends.DenseQp`).
-
-    Attributes:
-        H: Hessian. g: Linear term. C: Friction rows. l: Lower bounds. u: Upper bounds.
-        gamma: ``∂δx_{1…N}/∂W`` (24N, n). c: ``δx_{1…N}`` at ``W = 0`` (24N,).
-        psi: ``∂δu_{0…N−1}/∂W`` (24N, n). psi0: ``δu`` at ``W = 0`` (24N,).
-    """
-
-    H: FArray
-    g: FArray
-    C: FArray
-    l: FArray
-    u: FArray
-    gamma: FArray
-    c: FArray
-    psi: FArray
-    psi0: FArray
-
-    @property
-    def n(self) -> int:
-        """Number of variables."""
-        return int(self.H.shape[0])
-
-    @property
-    def m(self) -> int:
-        """Number of constraint rows."""
-        return int(self.C.shape[0])
-
-
-@dataclass
-class _Trajectory:
-    t0: float
-    x: FArray  # (N + 1, 24)
-    u: FArray  # (N, 24)
-    contacts: NDArray[np.bool_] = field(default_factory=lambda: np.zeros((0, 4), dtype=bool))
-
-
-def _cone(mu: float) -> FArray:
-    return np.array(
-        [[1.0, 0.0, -mu], [-1.0, 0.0, -mu], [0.0, 1.0, -mu], [0.0, -1.0, -mu], [0.0, 0.0, 1.0]]
-    )
-
-
 class CentroidalNmpc:
     """The centroidal NMPC as a :class:`~vrpc.control.planner.ContactForcePlanner`.
 
@@ -214,8 +169,7 @@ class CentroidalNmpc:
         self._q[-NX:] *= cfg.w_terminal
         r = np.concatenate([[cfg.w_force] * 12, [cfg.w_joint_vel] * 12])
         self._r = np.tile(r, cfg.horizon)
-        self._cone = _cone(cfg.mu)
-        self._traj: _Trajectory | None = None
+        self._traj: Trajectory | None = None
         self._last: NmpcSolution | None = None
         self._t_touchdown = np.zeros((cfg.horizon, 4))
         self._footholds = np.zeros((cfg.horizon, 4, 3))
@@ -349,12 +303,16 @@ class CentroidalNmpc:
         return out
 
     # ------------------------------------------------------------------ warm start
-    def _initial_guess(self, x0: FArray, u_ref: FArray, contacts: NDArray[np.bool_]) -> _Trajectory:
+    def _initial_guess(
+        self, x0: FArray, u_ref: FArray, contacts: NDArray[np.bool_]
+    ) -> Trajectory:
         n = self.config.horizon
         x = np.tile(x0, (n + 1, 1))
-        return _Trajectory(0.0, x, u_ref.copy(), contacts.copy())
+        return Trajectory(0.0, x, u_ref.copy(), contacts.copy())
 
-    def _shifted(self, t: float, x0: FArray, u_ref: FArray, contacts: NDArray[np.bool_]) -> _Trajectory:
+    def _shifted(
+        self, t: float, x0: FArray, u_ref: FArray, contacts: NDArray[np.bool_]
+    ) -> Trajectory:
         prev = self._traj
         n, dt = self.config.horizon, self.config.dt_s
         if prev is None:
@@ -380,139 +338,21 @@ class CentroidalNmpc:
                     u[k, f] = u_ref[k, f]
         # keep the yaw continuous with the measured one
         x[:, 11] += x0[11] - x[0, 11]
-        return _Trajectory(t, x, u, contacts.copy())
+        return Trajectory(t, x, u, contacts.copy())
 
     # ------------------------------------------------------------------ one SQP iteration
     def condense(
-        self,
-        traj: _Trajectory,
-        x_ref: FArray,
-        u_ref: FArray,
-        vz_ref: FArray,
+        self, traj: Trajectory, x_ref: FArray, u_ref: FArray, vz_ref: FArray
     ) -> CondensedQp:
-        """Linearise at ``traj`` and build the projected, condensed QP (module docstring)."""
+        """Linearise at ``traj`` and build the projected, condensed QP (:mod:`.rti`)."""
         cfg = self.config
         n = cfg.horizon
-        xn, a_mat, b_mat, vf, gx, gu = self.model.linearise(traj.x[:n], traj.u)
-        swing_v = self._swing_velocity(self.model.last_feet.reshape(n, 4, 3), vz_ref, traj.contacts)
-        defects = xn - traj.x[1:]
-        contacts = traj.contacts
-        # per node: δu = K δx + T w + t
-        ks, ts, t0s, nws, fslots = [], [], [], [], []
-        for k in range(n):
-            rows, target = [], []
-            for i in range(4):
-                if contacts[k, i]:
-                    rows += [3 * i, 3 * i + 1, 3 * i + 2]
-                    target += [0.0, 0.0, 0.0]
-                else:
-                    rows.append(3 * i + 2)
-                    target.append(vz_ref[k, i])
-            g_x = gx[k][rows]
-            g_v = gu[k][rows, 12:24]
-            res = vf[k][rows] - np.asarray(target)
-            q_mat, r_mat = np.linalg.qr(g_v.T, mode="complete")
-            ne = len(rows)
-            # G_v⁺ = Q₁ R⁻ᵀ ; null space Z = Q₂
-            pinv = q_mat[:, :ne] @ np.linalg.inv(r_mat[:ne, :ne]).T
-            z_mat = q_mat[:, ne:]
-            stance = [i for i in range(4) if contacts[k, i]]
-            nf = 3 * len(stance)
-            nw = nf + z_mat.shape[1]
-            kk = np.zeros((NU, NX))
-            tt = np.zeros((NU, nw))
-            t0 = np.zeros(NU)
-            kk[12:24] = -pinv @ g_x
-            t0[12:24] = -pinv @ res
-            for j, i in enumerate(stance):
-                tt[3 * i : 3 * i + 3, 3 * j : 3 * j + 3] = np.eye(3)
-            for i in range(4):
-                if not contacts[k, i]:
-                    t0[3 * i : 3 * i + 3] = -traj.u[k, 3 * i : 3 * i + 3]
-            tt[12:24, nf:] = z_mat
-            ks.append(kk)
-            ts.append(tt)
-            t0s.append(t0)
-            nws.append(nw)
-            fslots.append(stance)
-        offs = np.concatenate([[0], np.cumsum(nws)]).astype(int)
-        nvar = int(offs[-1])
-        gamma = np.zeros((NX * n, nvar))
-        cvec = np.zeros(NX * n)
-        psi = np.zeros((NU * n, nvar))
-        psi0 = np.zeros(NU * n)
-        g_prev = np.zeros((NX, nvar))
-        c_prev = np.zeros(NX)  # δx_0 = 0: node 0 is linearised at the measured state
-        for k in range(n):
-            o0, o1 = int(offs[k]), int(offs[k + 1])
-            bk = b_mat[k]
-            su = slice(NU * k, NU * (k + 1))
-            psi[su, :o0] = ks[k] @ g_prev[:, :o0]
-            psi[su, o0:o1] = ts[k]
-            psi0[su] = ks[k] @ c_prev + t0s[k]
-            a_t = a_mat[k] + bk @ ks[k]
-            sx = slice(NX * k, NX * (k + 1))
-            gamma[sx, :o0] = a_t @ g_prev[:, :o0]
-            gamma[sx, o0:o1] = bk @ ts[k]
-            c_new = a_t @ c_prev + bk @ t0s[k] + defects[k]
-            cvec[sx] = c_new
-            g_prev, c_prev = gamma[sx], c_new
-        # swing legs: joint velocities that carry the foot toward its foothold (the reference);
-        # the foot's velocity is affine in the leg's joint velocities, v = v̄ + G (v_j − v̄_j)
-        u_ref = u_ref.copy()
-        r_w = self._r.copy()
-        sk, si = np.nonzero(~contacts)
-        if len(sk):
-            cols = 12 + 3 * si[:, None] + np.arange(3)[None, :]
-            rows = 3 * si[:, None] + np.arange(3)[None, :]
-            g_blk = gu[sk[:, None, None], rows[:, :, None], cols[:, None, :]]
-            dv = swing_v[sk, si] - vf[sk[:, None], rows]
-            vj = traj.u[sk[:, None], cols] + np.linalg.solve(g_blk, dv[:, :, None])[:, :, 0]
-            u_ref[sk[:, None], cols] = vj
-            r_w[(NU * sk[:, None] + cols).ravel()] = cfg.w_swing_joint_vel
-        ex = traj.x[1:].reshape(-1) + cvec - x_ref.reshape(-1)
-        eu = traj.u.reshape(-1) + psi0 - u_ref.reshape(-1)
-        gq = gamma.T * self._q[None, :]
-        # inputs: forces enter Ψ through a selection (T), so only the joint-velocity rows need
-        # the product; the stance-force rows add w_force on their own variables
-        jrows = (NU * np.arange(n)[:, None] + 12 + np.arange(12)[None, :]).ravel()
-        psi_j = psi[jrows]
-        pr = psi_j.T * r_w[jrows][None, :]
-        hess = gq @ gamma + pr @ psi_j
-        grad = gq @ ex + pr @ eu[jrows]
-        fcols, frows = self._force_slots(fslots, offs)
-        hess[fcols, fcols] += r_w[frows]
-        grad[fcols] += r_w[frows] * eu[frows]
-        hess[np.diag_indices(nvar)] += 1e-8
-        # friction pyramid on f̄ + δf of each stance slot
-        nrow = 5 * sum(len(s) for s in fslots)
-        c_in = np.zeros((nrow, nvar))
-        lo = np.zeros(nrow)
-        hi = np.zeros(nrow)
-        r0 = 0
-        base_lo = np.array([-2.0 * cfg.mu * cfg.fz_max_n - 1.0] * 4 + [cfg.fz_min_n])
-        base_hi = np.array([0.0] * 4 + [cfg.fz_max_n])
-        for k in range(n):
-            for j, i in enumerate(fslots[k]):
-                col = int(offs[k]) + 3 * j
-                c_in[r0 : r0 + 5, col : col + 3] = self._cone
-                cf = self._cone @ traj.u[k, 3 * i : 3 * i + 3]
-                lo[r0 : r0 + 5] = base_lo - cf
-                hi[r0 : r0 + 5] = base_hi - cf
-                r0 += 5
-        return CondensedQp(hess, grad, c_in, lo, hi, gamma, cvec, psi, psi0)
-
-    @staticmethod
-    def _force_slots(
-        fslots: list[list[int]], offs: NDArray[np.int64]
-    ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-        """QP columns of the stance forces and their rows in the stacked input vector."""
-        cols, rows = [], []
-        for k, stance in enumerate(fslots):
-            for j, i in enumerate(stance):
-                cols += [int(offs[k]) + 3 * j + a for a in range(3)]
-                rows += [NU * k + 3 * i + a for a in range(3)]
-        return np.asarray(cols, dtype=np.int64), np.asarray(rows, dtype=np.int64)
+        lin = self.model.linearise(traj.x[:n], traj.u)
+        feet = self.model.last_feet.reshape(n, 4, 3)
+        swing_v = self._swing_velocity(feet, vz_ref, traj.contacts)
+        weights = RtiWeights(self._q, self._r, cfg.w_swing_joint_vel)
+        bounds = FrictionBounds(cfg.mu, cfg.fz_min_n, cfg.fz_max_n)
+        return condense(traj, lin, x_ref, u_ref, vz_ref, swing_v, weights, bounds)
 
     # ------------------------------------------------------------------ planner interface
     def plan(self, request: PlannerRequest) -> NmpcSolution:
@@ -585,4 +425,4 @@ class CentroidalNmpc:
         )
 
 
-__all__ = ["CentroidalNmpc", "CondensedQp", "NmpcConfig", "NmpcSolution"]
+__all__ = ["CentroidalNmpc", "NmpcConfig", "NmpcSolution"]
