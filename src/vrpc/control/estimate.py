@@ -101,6 +101,9 @@ class EstimatorConfig:
             at most this long a window [s].
         still_gyro_radps: Largest gyro magnitude at which the body may be standing still [rad/s].
         still_joint_radps: Largest RMS joint speed at which the body may be standing still [rad/s].
+        edge_margin_m: A stance foot's height is measured only where the believed terrain is
+            level this far around it (near a step's edge a small error in x, y would put it on
+            the wrong tread) [m].
         contact_settle_s: A foot counts as a fixed point only this long after touching down
             (its landing impact and the contact's give) [s].
         accel_filter_s: Time constant of the trunk acceleration taken out of the accelerometer's
@@ -124,6 +127,7 @@ class EstimatorConfig:
     still_joint_radps: float = 0.05
     accel_filter_s: float = 0.02
     contact_settle_s: float = 0.015
+    edge_margin_m: float = 0.04
 
 
 def quat_to_matrix(q: FArray) -> FArray:
@@ -182,9 +186,7 @@ class StateEstimator:
         self.config = config or EstimatorConfig()
         self.terrain: HeightMap = terrain or flat_ground
         self._h = _measurement_matrix()
-        self._ht = np.ascontiguousarray(self._h.T)
         self._diag = np.diag_indices(NS)
-        self._diag28 = np.diag_indices(28)
         self.x = np.zeros(NS)
         self.p = np.eye(NS)
         self.rot = np.eye(3)
@@ -260,7 +262,14 @@ class StateEstimator:
             since = (self.t or 0.0) - self._t_reset
             blend = min(1.0, max(0.0, since / max(cfg.tilt_settle_s, 1e-9)))
             gain = cfg.tilt_gain_initial + blend * (cfg.tilt_gain - cfg.tilt_gain_initial)
-            corr = gain * np.cross(grav / na, up_body)
+            a = grav / na
+            corr = gain * np.array(
+                [
+                    a[1] * up_body[2] - a[2] * up_body[1],
+                    a[2] * up_body[0] - a[0] * up_body[2],
+                    a[0] * up_body[1] - a[1] * up_body[0],
+                ]
+            )
         self.rot = self.rot @ exp_so3((w + corr) * dt)
         self._steps += 1
         if self._steps % 200 == 0:
@@ -323,20 +332,30 @@ class StateEstimator:
         z[0:12] = rel.reshape(12)
         z[12:24] = (-cross - v_leg + roll).reshape(12)
         feet = self.x[6:].reshape(4, 3)
+        level = np.ones(4, dtype=bool)  # the ground is level around the foot (not at an edge)
+        m = cfg.edge_margin_m
         for i in range(4):
-            z[24 + i] = self.terrain(float(feet[i, 0]), float(feet[i, 1])) + lg.foot_radius_m
+            fx, fy = float(feet[i, 0]), float(feet[i, 1])
+            h0 = self.terrain(fx, fy)
+            z[24 + i] = h0 + lg.foot_radius_m
+            if m > 0.0:
+                around = (self.terrain(fx + m, fy), self.terrain(fx - m, fy),
+                          self.terrain(fx, fy + m), self.terrain(fx, fy - m))
+                level[i] = max(abs(h - h0) for h in around) < 0.01
         noise = np.empty(28)
         noise[0:12] = cfg.kinematics_noise
         noise[12:24] = np.repeat(np.where(fixed, cfg.velocity_noise, cfg.swing_noise), 3)
-        noise[24:28] = np.where(fixed, cfg.height_noise, cfg.swing_noise)
-        h = self._h
-        y = z - h @ self.x
-        ph = self.p @ self._ht
-        s = h @ ph
-        s[self._diag28] += noise**2
-        k = np.linalg.solve(s, ph.T).T
+        noise[24:28] = np.where(fixed & level, cfg.height_noise, cfg.swing_noise)
+        # rows with the "swing" noise carry no information: leave them out
+        use = noise < cfg.swing_noise
+        h = self._h[use]
+        y = z[use] - h @ self.x
+        hp = h @ self.p
+        s = hp @ h.T
+        s[np.diag_indices(len(y))] += noise[use] ** 2
+        k = np.linalg.solve(s, hp).T
         self.x += k @ y
-        self.p = self.p - k @ (h @ self.p)
+        self.p = self.p - k @ hp
         self.p = 0.5 * (self.p + self.p.T)
 
     # ------------------------------------------------------------------ public

@@ -56,7 +56,7 @@ class StackConfig:
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
     wbc_config: WbcConfig = field(default_factory=WbcConfig)
     seed: int = 0
-    calibrate_s: float = 0.0
+    calibrate_s: float = 1.5
 
     def __post_init__(self) -> None:
         if self.planner not in ("convex", "nmpc"):
