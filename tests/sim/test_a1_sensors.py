@@ -1,0 +1,64 @@
+"""The A1's proprioceptive sensors and the stack that reads only them."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from vrpc.control.estimate import quat_to_matrix
+from vrpc.errors import ControlError
+from vrpc.robot import Twist
+from vrpc.sim.a1 import A1Sim
+from vrpc.sim.a1.sensors import NO_NOISE, A1Sensors, SensorNoise
+from vrpc.sim.a1.stack import A1StackSim, StackConfig
+
+
+def test_perfect_sensors_read_the_simulator_state():
+    sim = A1Sim()
+    sim.act(Twist(0.3, 0.0, 0.0), "trot")
+    sim.step(0.3)
+    mujoco.mj_forward(sim.model, sim.data)
+    imu, legs = A1Sensors(sim.model, noise=NO_NOISE).read(sim.data)
+    st = sim.state()
+    assert np.allclose(legs.q, st.q, atol=1e-12)
+    assert np.allclose(legs.qd, st.qd, atol=1e-12)
+    assert np.allclose(quat_to_matrix(imu.quat), st.base_rot, atol=1e-9)
+    assert np.allclose(st.base_rot @ imu.gyro, st.base_omega, atol=1e-9)
+    assert np.array_equal(legs.contact, st.contact)
+
+
+def test_noise_is_seeded_and_biased():
+    sim = A1Sim()
+    a = A1Sensors(sim.model, noise=SensorNoise(), seed=4)
+    b = A1Sensors(sim.model, noise=SensorNoise(), seed=4)
+    c = A1Sensors(sim.model, noise=SensorNoise(), seed=5)
+    assert np.array_equal(a.gyro_bias, b.gyro_bias)
+    assert not np.array_equal(a.gyro_bias, c.gyro_bias)
+    ia, _ = a.read(sim.data)
+    ib, _ = b.read(sim.data)
+    assert np.array_equal(ia.gyro, ib.gyro)
+    # at rest the mean gyro reading is its bias
+    reads = np.array([a.read(sim.data)[0].gyro for _ in range(2000)])
+    assert np.allclose(reads.mean(axis=0), a.gyro_bias, atol=3e-4)
+
+
+def test_a1_trots_on_its_own_estimate_with_little_drift():
+    sim = A1StackSim(StackConfig(state="estimated", seed=1, calibrate_s=1.0))
+    sim.step(1.0)
+    for _ in range(80):
+        sim.act(Twist(0.5, 0.0, 0.0), "trot")
+        sim.step(0.05)
+    assert not any(e.kind == "fall" for e in sim.events)
+    dist, per10, yaw_per_min = sim.drift()
+    assert dist > 1.5
+    assert per10 < 0.3  # under 3 % of the distance
+    assert yaw_per_min < 6.0
+    # the controller acted on the estimate, not the truth
+    est, true = sim.controller_state(), sim.state()
+    assert not np.array_equal(est.base_pos, true.base_pos)
+
+
+def test_stack_names_are_checked():
+    with pytest.raises(ControlError, match="planner"):
+        StackConfig(planner="acados")  # type: ignore[arg-type]
+    with pytest.raises(ControlError, match="state"):
+        StackConfig(state="oracle")  # type: ignore[arg-type]
