@@ -8,9 +8,9 @@ import pytest
 from vrpc.control.estimate import StateEstimator, exp_so3, quat_to_matrix
 from vrpc.control.rotation import euler_zyx_to_matrix
 from vrpc.robot import Twist
-from vrpc.sim.a1 import A1Sim
+from vrpc.sim.a1 import A1Body
 from vrpc.sim.a1.sensors import NO_NOISE, A1Sensors, SensorNoise
-from vrpc.sim.a1.stack import A1StackSim, StackConfig
+from vrpc.sim.a1.stack import StackConfig
 
 
 def _run(sim, est, sens, seconds, cmd, gait="trot"):
@@ -54,7 +54,7 @@ def test_quaternion_and_exponential_agree_with_euler_rotations():
 
 
 def test_stepping_in_place_with_perfect_sensors_is_estimated_closely():
-    sim = A1Sim()
+    sim = A1Body()
     sens = A1Sensors(sim.model, noise=NO_NOISE)
     est = StateEstimator(sim.params)
     imu, legs = sens.read(sim.data)
@@ -69,15 +69,15 @@ def test_stepping_in_place_with_perfect_sensors_is_estimated_closely():
 
 def test_gyro_bias_is_learnt_while_standing_still():
     noise = SensorNoise(gyro_bias=math.radians(0.5))
-    sim = A1StackSim(StackConfig(state="true", noise=noise, seed=3, calibrate_s=2.0))
-    bias = sim.sensors.gyro_bias
+    sim = A1Body(stack=StackConfig(state="estimated", noise=noise, seed=3, calibrate_s=2.0))
+    bias = sim.proprio.sensors.gyro_bias
     assert np.linalg.norm(bias) > 0.005
     sim.step(2.0)
-    assert np.linalg.norm(sim.estimator.gyro_bias - bias) < 0.1 * np.linalg.norm(bias)
+    assert np.linalg.norm(sim.proprio.estimator.gyro_bias - bias) < 0.1 * np.linalg.norm(bias)
 
 
 def test_estimator_converges_from_a_wrong_initial_state():
-    sim = A1Sim()
+    sim = A1Body()
     sens = A1Sensors(sim.model, noise=SensorNoise(), seed=1)
     est = StateEstimator(sim.params)
     imu, legs = sens.read(sim.data)
@@ -103,7 +103,7 @@ def test_estimator_converges_from_a_wrong_initial_state():
 
 @pytest.mark.parametrize(("gait", "cmd"), [("trot", (0.5, 0.0, 0.0)), ("walk", (0.2, 0.0, 0.0))])
 def test_leg_odometry_drifts_little_on_flat_ground(gait, cmd):
-    sim = A1Sim(gait=gait)
+    sim = A1Body(gait=gait)
     sens = A1Sensors(sim.model, noise=SensorNoise(), seed=2)
     est = StateEstimator(sim.params)
     imu, legs = sens.read(sim.data)

@@ -11,9 +11,9 @@ from vrpc.control.mpc.nmpc import CentroidalNmpc, NmpcConfig
 from vrpc.control.planner import PlannerRequest
 from vrpc.control.rotation import euler_zyx_to_matrix
 from vrpc.robot import Twist
-from vrpc.sim.a1 import A1Sim
+from vrpc.sim.a1 import A1Body
 from vrpc.sim.a1.model import JOINT_NAMES, TRUNK, UNITREE_LEGS, a1_spec
-from vrpc.sim.a1.stack import A1StackSim, StackConfig
+from vrpc.sim.a1.stack import StackConfig
 
 FEET = [f"{leg}_foot" for leg in UNITREE_LEGS]
 Q_STAND = np.tile([0.0, 0.8, -1.6], 4)
@@ -156,7 +156,7 @@ def _standing_request(sim, contacts):
 
 
 def test_standing_plan_carries_the_weight_within_the_friction_cone(tree):
-    sim = A1Sim()
+    sim = A1Body()
     nmpc = CentroidalNmpc(sim.params, tree, NmpcConfig(horizon=6))
     sol = nmpc.plan(_standing_request(sim, np.ones((6, 4), dtype=bool)))
     assert sol.found and not sol.fallback
@@ -175,7 +175,7 @@ def test_standing_plan_carries_the_weight_within_the_friction_cone(tree):
 
 
 def test_a1_trots_with_the_nmpc():
-    sim = A1StackSim(StackConfig(planner="nmpc"))
+    sim = A1Body(stack=StackConfig(planner="nmpc"))
     for _ in range(50):
         sim.act(Twist(0.4, 0.0, 0.0), "trot")
         sim.step(0.05)

@@ -6,13 +6,13 @@ import pytest
 
 from vrpc.control.planner import RobotState
 from vrpc.control.wbc import NV, WbcReference
-from vrpc.sim.a1 import A1Sim
-from vrpc.sim.a1.stack import A1StackSim, StackConfig, make_wbc
+from vrpc.sim.a1 import A1Body
+from vrpc.sim.a1.stack import StackConfig, make_wbc
 
 
 @pytest.fixture(scope="module")
 def wbc():
-    return make_wbc(A1Sim().params)
+    return make_wbc(A1Body().params)
 
 
 def _state(rng, base_z=0.28):
@@ -110,7 +110,7 @@ def test_torque_limits_bind_when_the_plan_asks_too_much(wbc):
 
 
 def test_a1_trots_with_the_whole_body_controller():
-    sim = A1StackSim(StackConfig(wbc=True))
+    sim = A1Body(stack=StackConfig(wbc=True))
     from vrpc.robot import Twist
 
     for _ in range(60):

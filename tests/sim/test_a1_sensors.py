@@ -7,13 +7,13 @@ import pytest
 from vrpc.control.estimate import quat_to_matrix
 from vrpc.errors import ControlError
 from vrpc.robot import Twist
-from vrpc.sim.a1 import A1Sim
+from vrpc.sim.a1 import A1Body
 from vrpc.sim.a1.sensors import NO_NOISE, A1Sensors, SensorNoise
-from vrpc.sim.a1.stack import A1StackSim, StackConfig
+from vrpc.sim.a1.stack import StackConfig
 
 
 def test_perfect_sensors_read_the_simulator_state():
-    sim = A1Sim()
+    sim = A1Body()
     sim.act(Twist(0.3, 0.0, 0.0), "trot")
     sim.step(0.3)
     mujoco.mj_forward(sim.model, sim.data)
@@ -27,7 +27,7 @@ def test_perfect_sensors_read_the_simulator_state():
 
 
 def test_noise_is_seeded_and_biased():
-    sim = A1Sim()
+    sim = A1Body()
     a = A1Sensors(sim.model, noise=SensorNoise(), seed=4)
     b = A1Sensors(sim.model, noise=SensorNoise(), seed=4)
     c = A1Sensors(sim.model, noise=SensorNoise(), seed=5)
@@ -42,7 +42,7 @@ def test_noise_is_seeded_and_biased():
 
 
 def test_a1_trots_on_its_own_estimate_with_little_drift():
-    sim = A1StackSim(StackConfig(state="estimated", seed=1, calibrate_s=1.0))
+    sim = A1Body(stack=StackConfig(state="estimated", seed=1, calibrate_s=1.0))
     sim.step(1.0)
     for _ in range(80):
         sim.act(Twist(0.5, 0.0, 0.0), "trot")

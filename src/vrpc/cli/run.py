@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from vrpc.cli.common import progress_bar
+from vrpc.cli.walk import add_stack_arguments, stack_from_args
 
 
 def _print_run(result: object, out: str) -> None:
@@ -28,7 +29,7 @@ def _print_run(result: object, out: str) -> None:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from vrpc.mission.api import run_scenario
+    from vrpc.mission import run_scenario
     from vrpc.world import load_scenario
 
     scn = load_scenario(args.scenario)
@@ -40,7 +41,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     try:
         result = run_scenario(scn, seed=args.seed, robot=args.robot, executive=args.executive,
                               out_dir=args.out, video=args.video, max_time_s=args.max_time,
-                              progress=update)  # type: ignore[arg-type]
+                              progress=update, stack=stack_from_args(args))  # type: ignore[arg-type]
     finally:
         if bar is not None:
             bar.close()  # type: ignore[attr-defined]
@@ -49,7 +50,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    from vrpc.mission.api import run_scenario
+    from vrpc.mission import run_scenario
 
     print("vrpc demo: the paper's hospital (simulation 1) with the kinematic robot; the prior map "
           "puts the doctor in room B, but the doctor is in room C, and an unknown trash can "
@@ -79,6 +80,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     rn.add_argument("--out", default="vrpc-run")
     rn.add_argument("--video", action="store_true")
     rn.add_argument("--max-time", type=float, default=None, help="simulated time limit [s]")
+    add_stack_arguments(rn)
     rn.set_defaults(func=_cmd_run)
 
     dm = sub.add_parser("demo", help="the bundled hospital with the kinematic robot")

@@ -150,7 +150,7 @@ class LegGeometry:
 
 def _default_inertia() -> Mat3:
     # Composite inertia about the whole robot's CoM of vrpc's A1 MJCF in its standing pose
-    # (computed with MuJoCo from the URDF link inertias; see vrpc.sim.a1.robot_params).
+    # (computed with MuJoCo from the URDF link inertias; see vrpc.sim.a1.model.robot_params).
     return ((0.153, 0.0, -0.011), (0.0, 0.389, 0.0), (-0.011, 0.0, 0.409))
 
 
@@ -181,7 +181,19 @@ class RobotParams:
         return np.asarray(self.inertia, dtype=float)
 
 
+def stand_feedforward(
+    params: RobotParams, q: NDArray[np.float64], base_rot: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Each leg's share of the weight as joint torques, ``τ = −Jᵀ Rᵀ (0, 0, m g / 4)`` [N·m]."""
+    tau = np.zeros(12)
+    f = np.array([0.0, 0.0, params.mass_kg * 9.81 / 4.0])
+    for i in range(4):
+        j = params.legs.jacobian(q[3 * i : 3 * i + 3], i)
+        tau[3 * i : 3 * i + 3] = -j.T @ (base_rot.T @ f)
+    return tau
+
+
 A1_PARAMS = RobotParams()
 """Unitree A1 numbers (see the module docstring for the source)."""
 
-__all__ = ["A1_PARAMS", "LegGeometry", "RobotParams"]
+__all__ = ["A1_PARAMS", "LegGeometry", "RobotParams", "stand_feedforward"]

@@ -18,16 +18,19 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
-from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from vrpc.control.gait import Gait, get_gait
-from vrpc.control.legs import RobotParams
+from vrpc.control.legs import RobotParams, stand_feedforward
+from vrpc.control.locomotion_types import (
+    CommandClampedWarning,
+    ControlOutput,
+    LocomotionConfig,
+    Mode,
+)
 from vrpc.control.mpc.convex import ConvexMpc
-from vrpc.control.mpc.qp import MpcConfig
 from vrpc.control.planner import (
     ContactForcePlanner,
     ForcePlan,
@@ -35,107 +38,19 @@ from vrpc.control.planner import (
     RobotState,
     force_at,
 )
+from vrpc.control.rotation import cross
 from vrpc.control.scheduler import GaitScheduler
 from vrpc.control.swing import (
     HeightMap,
-    SwingConfig,
-    SwingTrajectory,
     flat_ground,
     raibert_foothold,
     safe_foothold,
+    swing_path,
 )
 from vrpc.control.wbc import WbcReference, WholeBodyController
+from vrpc.events import Event
 
 FArray = NDArray[np.float64]
-Mode = Literal["passive", "stand_up", "locomotion", "lie_down", "lying", "fallen"]
-
-
-class CommandClampedWarning(UserWarning):
-    """A velocity command beyond the gait's limits was clamped."""
-
-
-@dataclass(frozen=True)
-class ControlEvent:
-    """Something the controller reports.
-
-    Attributes:
-        t: Time [s].
-        kind: ``"fall"``, ``"gait_switch"``, ``"command_clamped"``, ``"qp_failure"``,
-            ``"stand_up"``, ``"lie_down"``, ``"righting_needed"``.
-        detail: Kind-specific values.
-    """
-
-    t: float
-    kind: str
-    detail: dict[str, Any] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class LocomotionConfig:
-    """Controller settings.
-
-    Attributes:
-        mpc: Convex-MPC settings (used when no planner is passed in).
-        swing: Swing-leg settings.
-        mpc_period_s: Replanning period [s].
-        accel_limit: Largest change rate of the commanded planar speed [m/s²].
-        yaw_accel_limit: Largest change rate of the commanded yaw rate [rad/s²].
-        joint_kp: Joint stiffness for standing up, lying down and holding [N·m/rad].
-        joint_kd: Joint damping for those modes [N·m·s/rad].
-        swing_joint_kd: Joint damping of swing legs about the joint velocity that moves the foot
-            along its path [N·m·s/rad].
-        stand_up_s: Duration of standing up [s].
-        lie_down_s: Duration of lying down [s].
-        fall_height_m: Trunk height above the ground under which the robot has fallen [m].
-        fall_tilt_rad: Roll or pitch beyond which the robot has fallen [rad].
-        fallen_wait_s: Time spent limp after a fall before lying down [s].
-        recover: Stand up again after a fall.
-        height_filter_s: Time constant of the trunk-height reference on uneven ground [s].
-    """
-
-    mpc: MpcConfig = field(default_factory=MpcConfig)
-    swing: SwingConfig = field(default_factory=SwingConfig)
-    mpc_period_s: float = 0.02
-    accel_limit: float = 1.0
-    yaw_accel_limit: float = 2.0
-    joint_kp: float = 60.0
-    joint_kd: float = 2.0
-    swing_joint_kd: float = 0.8
-    stand_up_s: float = 1.2
-    lie_down_s: float = 1.0
-    fall_height_m: float = 0.18
-    fall_tilt_rad: float = 0.5
-    fallen_wait_s: float = 0.5
-    recover: bool = True
-    height_filter_s: float = 0.15
-
-
-@dataclass(frozen=True, eq=False)
-class ControlOutput:
-    """One control tick's result.
-
-    Attributes:
-        tau: Joint torques (12,) [N·m], order ``LF, LH, RH, RF`` × (hip, thigh, calf).
-        mode: The controller's mode.
-        planned_contact: Scheduled contact of each leg (4,) (all true outside locomotion).
-        foot_targets: Swing targets (or current positions of stance feet), world (4, 3) [m].
-        reference: What a whole-body controller tracks (locomotion mode only), else ``None``.
-        wbc_ms: Time of the whole-body QP this tick [ms], or ``None`` without one.
-    """
-
-    tau: FArray
-    mode: Mode
-    planned_contact: NDArray[np.bool_]
-    foot_targets: FArray
-    reference: WbcReference | None = None
-    wbc_ms: float | None = None
-
-
-def _cross(a: FArray, b: FArray) -> FArray:
-    """``a × b`` for 3-vectors (faster than ``np.cross`` for single vectors)."""
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
 
 
 def _min_jerk(s: float) -> float:
@@ -174,7 +89,7 @@ class LocomotionController:
         self.planner: ContactForcePlanner = planner or ConvexMpc(params, self.config.mpc)
         self.terrain: HeightMap = terrain or flat_ground
         self.scheduler = GaitScheduler(get_gait(gait))
-        self.events: list[ControlEvent] = []
+        self.events: list[Event] = []
         self.mpc_times_ms: list[float] = []
         self.needs_righting = False
         self._recovering = False
@@ -251,7 +166,7 @@ class LocomotionController:
                 )
                 t = self._last_t or 0.0
                 self.events.append(
-                    ControlEvent(t, "command_clamped", {"asked": [vx, vy, wz], "used": list(c)})
+                    Event(t, "command_clamped", {"asked": [vx, vy, wz], "used": list(c)})
                 )
             self._last_clamp = (vx, vy, wz)
         else:
@@ -289,7 +204,7 @@ class LocomotionController:
             j = legs.jacobian(qi, i)
             pw = r @ pb
             pos[i] = st.base_pos + pw
-            vel[i] = st.base_vel + _cross(st.base_omega, pw) + r @ (j @ qdi)
+            vel[i] = st.base_vel + cross(st.base_omega, pw) + r @ (j @ qdi)
             jac.append(j)
         return pos, vel, jac
 
@@ -351,7 +266,7 @@ class LocomotionController:
         if self._mode == "locomotion" and self._fallen(st):
             rpy = st.rpy()
             self.events.append(
-                ControlEvent(
+                Event(
                     st.t,
                     "fall",
                     {
@@ -384,14 +299,14 @@ class LocomotionController:
             q_des = self._q_from + s * (goal - self._q_from)
             tau = self._joint_pd(st, q_des)
             if mode == "stand_up" and t_in < dur:
-                tau = tau + self._stand_feedforward(st)
+                tau = tau + stand_feedforward(self.params, st.q, st.base_rot)
             if t_in >= dur + 0.2:
                 if mode == "stand_up":
-                    self.events.append(ControlEvent(st.t, "stand_up", {}))
+                    self.events.append(Event(st.t, "stand_up", {}))
                     self._recovering = False
                     self._enter("locomotion")
                 else:
-                    self.events.append(ControlEvent(st.t, "lie_down", {}))
+                    self.events.append(Event(st.t, "lie_down", {}))
                     self._enter("lying")
         else:  # lying
             tau = self._joint_pd(st, np.tile(np.asarray(self.params.q_lie), 4))
@@ -401,20 +316,10 @@ class LocomotionController:
                     self._enter("stand_up")
                 elif not self.needs_righting:
                     self.needs_righting = True
-                    self.events.append(ControlEvent(st.t, "righting_needed", {}))
+                    self.events.append(Event(st.t, "righting_needed", {}))
         tau = np.clip(tau, -self._tau_max, self._tau_max)
         pos, _, _ = self._feet(st)
         return ControlOutput(tau, self._mode, all_down, pos)
-
-    def _stand_feedforward(self, st: RobotState) -> FArray:
-        """Gravity share of each leg while standing up: ``τ = −Jᵀ Rᵀ (0, 0, m g / 4)``."""
-        tau = np.zeros(12)
-        f = np.array([0.0, 0.0, self.params.mass_kg * 9.81 / 4.0])
-        for i in range(4):
-            qi = st.q[3 * i : 3 * i + 3]
-            j = self.params.legs.jacobian(qi, i)
-            tau[3 * i : 3 * i + 3] = -j.T @ (st.base_rot.T @ f)
-        return tau
 
     def _reset_locomotion(self, st: RobotState) -> None:
         pos, _, _ = self._feet(st)
@@ -484,7 +389,7 @@ class LocomotionController:
         if switch is not None:
             self._next_plan_t = -math.inf  # replan at once with the new contact plan
             self.events.append(
-                ControlEvent(
+                Event(
                     st.t,
                     "gait_switch",
                     {"from": switch.old, "to": switch.new, "mismatch": round(switch.mismatch, 3)},
@@ -524,44 +429,26 @@ class LocomotionController:
                 forces[i] = f
                 tau[sl] = -jac[i].T @ (r.T @ f)
             else:
-                end = footholds[i].copy()
-                end[2] -= sw.touchdown_depth_m
-                apex = gait.swing_height_m  # per gait, plus a margin over a step edge
-                if abs(float(end[2] - self._swing_start[i][2])) > 0.01:
-                    apex += sw.step_clearance_m
-                # keep the apex inside the leg's workspace: at least min_hip_drop_m below the hip
                 hip_z = float((st.base_pos + r @ self.params.legs.hip(i))[2])
-                top = max(float(end[2]), float(self._swing_start[i][2]))
-                apex = min(apex, max(hip_z - sw.min_hip_drop_m - top, sw.min_apex_m))
-                traj = SwingTrajectory(
-                    self._swing_start[i], end, apex, gait.swing_s, sw.lift_fraction
-                )
+                traj = swing_path(self._swing_start[i], footholds[i], gait.swing_height_m,
+                                  gait.swing_s, hip_z, sw)
                 t_sw = progress[i] * gait.swing_s
                 p_des, v_des = traj.at(t_sw)
                 foot_vel[i] = v_des
                 if self.wbc is not None:  # the swing path's acceleration, for the WBC's task
-                    eps = 1e-3
-                    foot_acc[i] = (traj.at(t_sw + eps)[1] - traj.at(t_sw - eps)[1]) / (2.0 * eps)
+                    foot_acc[i] = traj.accel(t_sw)
                 force = sw.kp * (p_des - pos[i]) + sw.kd * (v_des - vel[i])
                 # joint damping about the joint velocity that moves the foot along the path
                 rel = p_des - st.base_pos
-                v_rel = r.T @ (v_des - st.base_vel - _cross(st.base_omega, rel))
+                v_rel = r.T @ (v_des - st.base_vel - cross(st.base_omega, rel))
                 jj = jac[i]
                 qd_des = np.linalg.solve(jj.T @ jj + 1e-4 * np.eye(3), jj.T @ v_rel)
                 tau[sl] = jj.T @ (r.T @ force) + cfg.swing_joint_kd * (qd_des - st.qd[sl])
                 targets[i] = p_des
         z_ref = self._z_ref if self._z_ref is not None else float(st.base_pos[2])
-        ref = WbcReference(
-            contact=contact.copy(),
-            forces=forces,
-            foot_pos=targets.copy(),
-            foot_vel=foot_vel,
-            foot_acc=foot_acc,
-            height_m=z_ref - float(self._com[2]),
-            roll=0.0,
-            pitch=self._pitch_ref,
-            omega=np.array([0.0, 0.0, float(self._cmd[2])]),
-        )
+        wz = float(self._cmd[2])
+        ref = WbcReference(contact.copy(), forces, targets.copy(), foot_vel, foot_acc,
+                           z_ref - float(self._com[2]), 0.0, self._pitch_ref, np.array([0, 0, wz]))
         wbc_ms = None
         if self.wbc is not None:
             sol = self.wbc.solve(st, ref)
@@ -604,17 +491,10 @@ class LocomotionController:
         plan = self.planner.plan(req)
         if self.planner.failures > before:
             self.events.append(
-                ControlEvent(st.t, "qp_failure", {"failures": self.planner.failures})
+                Event(st.t, "qp_failure", {"failures": self.planner.failures})
             )
         self.mpc_times_ms.append(float(plan.total_ms))
         self._plan = plan
 
 
-__all__ = [
-    "CommandClampedWarning",
-    "ControlEvent",
-    "ControlOutput",
-    "LocomotionConfig",
-    "LocomotionController",
-    "Mode",
-]
+__all__ = ["LocomotionController"]

@@ -1,11 +1,12 @@
-"""The A1 with the paper's control stack: state estimator → MPC (convex or NMPC) → WBC → joints.
+"""The A1's control stack: which planner, whole-body control or not, estimated or true state.
 
-:class:`StackConfig` names the three choices (``planner``, ``wbc``, ``state``);
-:class:`A1StackSim` is an :class:`~vrpc.sim.a1.robot.A1Sim` whose controller reads the
-estimator's state (IMU, encoders, contact pads, with noise: :mod:`vrpc.sim.a1.sensors`) instead
-of MuJoCo's, and whose torques come from the whole-body QP when it is on. The true state stays
-with the referee: :meth:`A1StackSim.state` is still the truth (logs, referee), and
-:meth:`A1StackSim.drift` compares the estimate with it.
+:class:`StackConfig` names the three choices of issue 16 (``planner``: the convex MPC or the
+paper's centroidal NMPC; ``wbc``: the whole-body QP or ``τ = −Jᵀ Rᵀ f``; ``state``: the
+estimator's or MuJoCo's); :func:`make_planner` and :func:`make_wbc` build the parts from the
+robot's own MJCF (compiled alone, without the world); :class:`Proprioception` is what the body
+senses of itself (IMU, encoders and contact pads with noise, :mod:`vrpc.sim.a1.sensors`) folded
+into the :class:`~vrpc.control.estimate.StateEstimator`, and the estimate's drift against the
+truth, which only the referee reads.
 """
 
 from __future__ import annotations
@@ -13,19 +14,20 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from pathlib import Path
+from typing import Literal
 
 import mujoco
 import numpy as np
 
 from vrpc.control.estimate import EstimatorConfig, StateEstimator
 from vrpc.control.legs import RobotParams
+from vrpc.control.mpc.qp import MpcConfig
 from vrpc.control.planner import ContactForcePlanner, RobotState
-from vrpc.control.rotation import matrix_to_euler_zyx
+from vrpc.control.swing import HeightMap
 from vrpc.control.wbc import WbcConfig, WholeBodyController
 from vrpc.errors import ControlError
 from vrpc.sim.a1.model import JOINT_NAMES, TRUNK, UNITREE_LEGS, a1_spec
-from vrpc.sim.a1.robot import A1Sim
 from vrpc.sim.a1.sensors import A1Sensors, SensorNoise
 
 PlannerName = Literal["convex", "nmpc"]
@@ -45,8 +47,8 @@ class StackConfig:
         estimator: Estimator settings.
         wbc_config: Whole-body QP settings.
         seed: Seed of the sensor noise.
-        calibrate_s: Time the robot stands still at the start so that the estimator learns its
-            gyro bias [s] (a real robot does this at boot).
+        calibrate_s: Time the robot stands still at the start, on the estimated state, so that
+            the estimator learns its gyro bias [s] (a real robot does this at boot).
     """
 
     planner: PlannerName = "convex"
@@ -58,6 +60,11 @@ class StackConfig:
     seed: int = 0
     calibrate_s: float = 1.5
 
+    @property
+    def calibration_s(self) -> float:
+        """The standing calibration at the start [s]: ``calibrate_s`` on the estimate, else 0."""
+        return self.calibrate_s if self.state == "estimated" else 0.0
+
     def __post_init__(self) -> None:
         if self.planner not in ("convex", "nmpc"):
             raise ControlError(f"unknown planner {self.planner!r}; known: convex, nmpc")
@@ -65,22 +72,34 @@ class StackConfig:
             raise ControlError(f"unknown state source {self.state!r}; known: estimated, true")
 
 
-def make_planner(name: PlannerName, params: RobotParams, backend: str = "proxsuite") -> Any:
-    """The contact-force planner called ``name`` for a robot with ``params``."""
+def make_planner(
+    name: PlannerName,
+    params: RobotParams,
+    backend: str = "proxsuite",
+    mpc: MpcConfig | None = None,
+    mjcf: str | Path | None = None,
+) -> ContactForcePlanner:
+    """The contact-force planner called ``name`` for the robot of ``params`` (and ``mjcf``).
+
+    Raises:
+        DependencyNotInstalled: ``"nmpc"`` without CasADi (the ``nmpc`` extra).
+    """
     from vrpc.control.mpc.convex import ConvexMpc
 
     if name == "convex":
-        return ConvexMpc(params, backend=backend)
+        return ConvexMpc(params, mpc, backend=backend)
     from vrpc.control.mpc.centroidal import tree_from_mujoco
     from vrpc.control.mpc.nmpc import CentroidalNmpc
 
-    model = a1_spec().compile()
+    model = a1_spec(mjcf).compile()
     feet = [f"{leg}_foot" for leg in UNITREE_LEGS]
     tree = tree_from_mujoco(model, TRUNK, JOINT_NAMES, feet)
     return CentroidalNmpc(params, tree, backend=backend)
 
 
-def make_wbc(params: RobotParams, config: WbcConfig | None = None, mjcf: Any = None) -> Any:
+def make_wbc(
+    params: RobotParams, config: WbcConfig | None = None, mjcf: str | Path | None = None
+) -> WholeBodyController:
     """A whole-body controller on the robot's own MJCF (compiled alone, without the world)."""
     model = a1_spec(mjcf).compile()
     return WholeBodyController(
@@ -88,109 +107,70 @@ def make_wbc(params: RobotParams, config: WbcConfig | None = None, mjcf: Any = N
     )
 
 
-class A1StackSim(A1Sim):
-    """An :class:`A1Sim` with the stack of :class:`StackConfig` (see the module docstring).
+class Proprioception:
+    """The body's own sensing: noisy sensors read into the state estimator, and its drift.
 
     Args:
-        stack: The controller parts.
-        **kwargs: As for :class:`A1Sim` (``terrain``, ``gait``, ``start`` ...). A ``planner``
-            given here overrides ``stack.planner``.
+        model: The world holding the A1.
+        prefix: The A1's name prefix.
+        params: The controller's robot numbers.
+        stack: Sensor noise, estimator settings and seed.
+        terrain: The ground the robot believes in.
     """
 
-    def __init__(self, stack: StackConfig | None = None, **kwargs: Any) -> None:
-        self.stack = stack or StackConfig()
-        planner: ContactForcePlanner | None = kwargs.pop("planner", None)
-        super().__init__(**kwargs)
-        self._equip(planner, kwargs.get("backend", "proxsuite"))
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        prefix: str,
+        params: RobotParams,
+        stack: StackConfig,
+        terrain: HeightMap,
+    ) -> None:
+        self.sensors = A1Sensors(model, prefix, stack.noise, seed=stack.seed)
+        self.estimator = StateEstimator(params, stack.estimator, terrain=terrain)
+        self.estimate: RobotState | None = None
+        self.log: list[tuple[float, float, float, float, float, float]] = []
+        self.wall_s = 0.0
 
-    def _equip(self, planner: ContactForcePlanner | None, backend: str) -> None:
-        cfg = self.stack
-        ctrl = self.controller
-        if planner is not None:
-            ctrl.planner = planner
-        elif cfg.planner != "convex":
-            ctrl.planner = make_planner(cfg.planner, self.params, backend)
-        ctrl.wbc = make_wbc(self.params, cfg.wbc_config) if cfg.wbc else None
-        self.sensors = A1Sensors(self.model, self.prefix, cfg.noise, seed=cfg.seed)
-        self.estimator = StateEstimator(self.params, cfg.estimator, terrain=ctrl.terrain)
-        mujoco.mj_forward(self.model, self.data)
-        imu, legs = self.sensors.read(self.data)
-        st = super().state()
-        self.estimator.reset(self.time_s, st.base_pos, imu, legs)
-        self._estimate: RobotState = self.estimator.state()
-        self.estimate_log: list[tuple[float, float, float, float, float, float, float]] = []
-        self._still_until = self.time_s + cfg.calibrate_s
+    def reset(self, data: mujoco.MjData, t: float, start: RobotState) -> None:
+        """Start the estimate at the known start position, the IMU's orientation."""
+        imu, legs = self.sensors.read(data)
+        self.estimator.reset(t, start.base_pos, imu, legs)
+        self.estimate = self.estimator.state()
+        self.log.clear()
 
-    def controller_state(self) -> RobotState:
-        """The state the controller acts on: the estimate, or the truth with ``state="true"``."""
-        return self._estimate if self.stack.state == "estimated" else super().state()
-
-    def _tick(self) -> None:
-        true_st = super().state()
-        st = self.controller_state()
-        if self.time_s < self._still_until:  # calibrating: stand (joint PD on the stance pose)
-            cfg = self.controller.config
-            q_des = np.tile(np.asarray(self.params.q_stand), 4)
-            tau = cfg.joint_kp * (q_des - st.q) - cfg.joint_kd * st.qd
-            tau = tau + self.controller._stand_feedforward(st)
-        else:
-            tau = self.controller.compute(st).tau
-        d = self.data
-        for i in range(12):
-            a = self._act[i]
-            if a >= 0:
-                d.ctrl[a] = tau[i]
-            else:
-                d.qfrc_applied[self._jv[i]] = tau[i]
-        self._sync_events()
-        if self.controller.needs_righting:
-            self._right(true_st)
-        if self.recording:
-            self._record(true_st)
+    def update(self, data: mujoco.MjData, t: float) -> RobotState:
+        """Read the sensors at time ``t`` [s] and fold them into the estimate."""
         t0 = time.perf_counter()
-        mujoco.mj_step(self.model, d)
-        self.physics_s += time.perf_counter() - t0
-        self.steps_taken += 1
-        imu, legs = self.sensors.read(d)
-        self._estimate = self.estimator.update(self.time_s, imu, legs)
-        est = self._estimate
-        tr = super().state()
-        self.estimate_log.append(
-            (
-                self.time_s,
-                float(est.base_pos[0] - tr.base_pos[0]),
-                float(est.base_pos[1] - tr.base_pos[1]),
-                float(est.base_pos[2] - tr.base_pos[2]),
-                _yaw(est.base_rot) - _yaw(tr.base_rot),
-                float(tr.base_pos[0]),
-                float(tr.base_pos[1]),
-            )
+        imu, legs = self.sensors.read(data)
+        self.estimate = self.estimator.update(t, imu, legs)
+        self.wall_s += time.perf_counter() - t0
+        return self.estimate
+
+    def record(self, truth: RobotState) -> None:
+        """Note the estimate's error against the truth (the referee's measure of drift)."""
+        est = self.estimate
+        if est is None:
+            return
+        e = est.base_pos - truth.base_pos
+        dyaw = _yaw(est.base_rot) - _yaw(truth.base_rot)
+        self.log.append(
+            (truth.t, float(e[0]), float(e[1]), dyaw, float(truth.base_pos[0]),
+             float(truth.base_pos[1]))
         )
 
-    def _record(self, st: RobotState) -> None:
-        lg = self.log
-        lg.t.append(st.t)
-        lg.contact.append(st.contact)
-        lg.planned.append(self.controller.scheduler.contacts())
-        vb = st.base_rot.T @ st.base_vel
-        lg.velocity.append(np.array([vb[0], vb[1], st.base_omega[2]]))
-        lg.command.append(self.controller.command)
-        lg.position.append(st.base_pos)
-        lg.rpy.append(matrix_to_euler_zyx(st.base_rot))
-        lg.gait.append(self.controller.gait.name)
-
-    def drift(self) -> tuple[float, float, float]:
+    def drift(self, since_s: float = -math.inf) -> tuple[float, float, float]:
         """``(distance walked [m], horizontal drift per 10 m [m], yaw drift [deg/min])``.
 
-        Drift is the estimate's final horizontal / yaw error against the truth; the distance is
-        the true horizontal path length over the log.
+        Drift is the change of the estimate's horizontal and yaw error against the truth over
+        the records from ``since_s`` on; the distance is the true horizontal path length.
         """
-        if len(self.estimate_log) < 2:
+        e = np.asarray([r for r in self.log if r[0] >= since_s])
+        if len(e) < 2:
             return 0.0, math.nan, math.nan
-        e = np.asarray(self.estimate_log)
-        dist = float(np.sum(np.hypot(np.diff(e[:, 5]), np.diff(e[:, 6]))))
+        dist = float(np.sum(np.hypot(np.diff(e[:, 4]), np.diff(e[:, 5]))))
         horiz = float(math.hypot(e[-1, 1] - e[0, 1], e[-1, 2] - e[0, 2]))
-        dyaw = math.atan2(math.sin(e[-1, 4] - e[0, 4]), math.cos(e[-1, 4] - e[0, 4]))
+        dyaw = math.remainder(float(e[-1, 3] - e[0, 3]), 2.0 * math.pi)
         minutes = max((e[-1, 0] - e[0, 0]) / 60.0, 1e-9)
         per10 = 10.0 * horiz / dist if dist > 1e-6 else math.nan
         return dist, per10, math.degrees(abs(dyaw)) / minutes
@@ -200,4 +180,11 @@ def _yaw(r: np.ndarray) -> float:
     return math.atan2(float(r[1, 0]), float(r[0, 0]))
 
 
-__all__ = ["A1StackSim", "PlannerName", "StackConfig", "StateSource", "make_planner", "make_wbc"]
+__all__ = [
+    "PlannerName",
+    "Proprioception",
+    "StackConfig",
+    "StateSource",
+    "make_planner",
+    "make_wbc",
+]

@@ -1,6 +1,6 @@
 """Walk the A1 on its own and measure it: what ``vrpc walk`` and the locomotion benchmark run.
 
-:func:`run_walk` drives an :class:`~vrpc.sim.a1.robot.A1Sim` with a constant command (optionally
+:func:`run_walk` drives an :class:`~vrpc.sim.a1.body.A1Body` with a constant command (optionally
 switching gait every few seconds, or holding a straight line on the stairs) and returns a
 :class:`WalkResult` whose :meth:`~WalkResult.summary` is the ``summary.json`` of
 ``shared/DESIGN.md`` ("Walk"). :func:`follow_path` is a small pure-pursuit follower used to check
@@ -14,18 +14,18 @@ import time
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from vrpc.control.gait import get_gait
-from vrpc.control.locomotion import LocomotionConfig
+from vrpc.control.locomotion_types import LocomotionConfig
 from vrpc.control.scheduler import GaitMeasurement, measure_gait
 from vrpc.errors import ControlError
 from vrpc.robot import GaitName, Twist
-from vrpc.sim.a1.robot import A1Sim, TerrainName, WalkLog
+from vrpc.sim.a1.body import A1Body, TerrainName, WalkLog
+from vrpc.sim.a1.stack import StackConfig
 
 FArray = NDArray[np.float64]
 
@@ -45,6 +45,9 @@ class WalkConfig:
         backend: QP backend of the MPC.
         timestep_s: Physics step [s].
         locomotion: Controller settings (default :class:`LocomotionConfig`).
+        stack: Planner, whole-body control and state source; on the estimate the robot first
+            stands still for the estimator's calibration, which the walk's time excludes.
+        start: Start ``(x, y, yaw)`` [m, m, rad].
     """
 
     gait: GaitName = "trot"
@@ -57,6 +60,8 @@ class WalkConfig:
     backend: str = "proxsuite"
     timestep_s: float = 0.002
     locomotion: LocomotionConfig | None = None
+    stack: StackConfig = field(default_factory=StackConfig)
+    start: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         get_gait(self.gait)
@@ -78,13 +83,15 @@ class WalkResult:
         log: Per-physics-step records.
         wall_s: Wall time spent stepping [s].
         warnings: Warning messages raised during the walk (command clamping).
+        t_walk_s: Simulation time at which the walk began (after the calibration) [s].
     """
 
     config: WalkConfig
-    sim: A1Sim
+    sim: A1Body
     log: WalkLog
     wall_s: float
     warnings: list[str] = field(default_factory=list)
+    t_walk_s: float = 0.0
 
     def arrays(self) -> dict[str, Any]:
         """The log as numpy arrays."""
@@ -118,7 +125,7 @@ class WalkResult:
         w = max(1, round(get_gait(self.config.gait).period_s / dt))
         kern = np.ones(w) / w
         vs = np.stack([np.convolve(v[:, i], kern, mode="same") for i in range(3)], axis=1)
-        keep = (t >= self.config.settle_s) & (t <= t[-1] - w * dt / 2)
+        keep = (t >= t[0] + self.config.settle_s) & (t <= t[-1] - w * dt / 2)
         if not keep.any():
             keep = np.ones_like(t, dtype=bool)
         e = vs[keep] - c[keep]
@@ -128,7 +135,7 @@ class WalkResult:
         """Duty factors and phases over the longest settled stretch in the starting gait."""
         a = self.arrays()
         t, c, g = a["t"], a["contact"], a["gait"]
-        ok = (g == self.config.gait) & (t >= self.config.settle_s)
+        ok = (g == self.config.gait) & (t >= (t[0] if len(t) else 0.0) + self.config.settle_s)
         best, cur, best_rng, start = 0, 0, (0, 0), 0
         for i, o in enumerate(ok):
             if o:
@@ -153,12 +160,31 @@ class WalkResult:
             return math.nan, math.nan
         return float(np.median(ms)), float(np.percentile(ms, 99))
 
+    def wbc_ms(self) -> tuple[float, float] | None:
+        """Median and 99th percentile of the whole-body QP time [ms], ``None`` without one."""
+        ms = np.asarray(self.sim.wbc_times_ms)
+        if not self.config.stack.wbc or not len(ms):
+            return None
+        return float(np.median(ms)), float(np.percentile(ms, 99))
+
+    def drift(self) -> tuple[float, float, float]:
+        """The estimator against the truth over the walk.
+
+        Returns:
+            ``(distance [m], drift [m per 10 m], yaw drift [deg/min])``, see
+            :meth:`~vrpc.sim.a1.stack.Proprioception.drift`.
+        """
+        return self.sim.proprio.drift(since_s=self.t_walk_s)
+
     def summary(self) -> dict[str, Any]:
         """The ``summary.json`` of ``vrpc walk`` (shared/DESIGN.md, "Walk")."""
         err, _ = self.velocity_error()
         duty, phase = self.gait_measurement().as_dicts()
         med, p99 = self.mpc_ms()
         cmd = self.config.command
+        stack = self.config.stack
+        wbc = self.wbc_ms()
+        _, drift, _ = self.drift()
         return {
             "gait": self.config.gait,
             "command": [float(cmd[0]), float(cmd[1]), float(cmd[2])],
@@ -169,6 +195,12 @@ class WalkResult:
             "phase_offsets": phase,
             "mpc_solve_ms": {"median": round(med, 3), "p99": round(p99, 3)},
             "real_time_factor": round(self.config.duration_s / max(self.wall_s, 1e-9), 3),
+            "planner": stack.planner,
+            "wbc": "on" if stack.wbc else "off",
+            "state": stack.state,
+            "wbc_solve_ms": None if wbc is None else {"median": round(wbc[0], 3),
+                                                      "p99": round(wbc[1], 3)},
+            "drift_m_per_10m": None if not math.isfinite(drift) else round(drift, 4),
         }
 
     def details(self) -> dict[str, Any]:
@@ -182,6 +214,7 @@ class WalkResult:
             "qp_failures": self.sim.controller.qp_failures,
             "mpc_solves": len(self.sim.controller.mpc_times_ms),
             "mean_yaw_rate_error_radps": round(werr, 4),
+            "yaw_drift_deg_per_min": _finite(self.drift()[2]),
             "start": [round(float(v), 4) for v in pos[0]] if len(pos) else None,
             "end": [round(float(v), 4) for v in pos[-1]] if len(pos) else None,
             "min_height_m": round(float(pos[:, 2].min()), 4) if len(pos) else None,
@@ -196,7 +229,7 @@ class WalkResult:
         }
 
 
-def _line_hold(sim: A1Sim, base: tuple[float, float, float]) -> Twist:
+def _line_hold(sim: A1Body, base: tuple[float, float, float]) -> Twist:
     fr = sim.sense()
     vx, vy, wz = base
     yaw_err = -math.atan2(math.sin(fr.pose.yaw), math.cos(fr.pose.yaw))
@@ -209,13 +242,18 @@ def run_walk(config: WalkConfig, control_period_s: float = 0.05) -> WalkResult:
     The command is re-sent every ``control_period_s`` (as a navigator would); gait switches
     alternate between trot and walk every ``config.switch_every_s``.
     """
-    sim = A1Sim(
+    sim = A1Body(
         terrain=config.terrain,
         gait=config.gait,
+        start=config.start,
         backend=config.backend,
         timestep_s=config.timestep_s,
         config=config.locomotion,
+        stack=config.stack,
     )
+    if config.stack.calibration_s > 0.0:
+        sim.step(config.stack.calibration_s)
+    t_walk = sim.time_s
     sim.recording = True
     hold = config.hold_line if config.hold_line is not None else config.terrain == "stairs"
     gait: GaitName = config.gait
@@ -240,11 +278,15 @@ def run_walk(config: WalkConfig, control_period_s: float = 0.05) -> WalkResult:
     for msg in caught:
         if msg not in seen:
             seen.append(msg)
-    return WalkResult(config, sim, sim.log, wall, seen)
+    return WalkResult(config, sim, sim.log, wall, seen, t_walk)
+
+
+def _finite(v: float) -> float | None:
+    return round(v, 4) if math.isfinite(v) else None
 
 
 def follow_path(
-    sim: A1Sim,
+    sim: A1Body,
     path: Sequence[tuple[float, float]],
     speed_mps: float,
     gait: GaitName = "trot",
@@ -297,23 +339,4 @@ def follow_path(
     return worst, sim.time_s - t0
 
 
-def write_walk_outputs(result: WalkResult, out_dir: str | Path) -> list[Path]:
-    """Write ``summary.json``, ``details.json`` and the plots into ``out_dir``.
-
-    Returns:
-        The paths written.
-    """
-    import json
-
-    from vrpc.sim.a1.plots import plot_walk
-
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    p1 = out / "summary.json"
-    p1.write_text(json.dumps(result.summary(), indent=2) + "\n")
-    p2 = out / "details.json"
-    p2.write_text(json.dumps(result.details(), indent=2, default=str) + "\n")
-    return [p1, p2, *plot_walk(result, out)]
-
-
-__all__ = ["WalkConfig", "WalkResult", "follow_path", "run_walk", "write_walk_outputs"]
+__all__ = ["WalkConfig", "WalkResult", "follow_path", "run_walk"]

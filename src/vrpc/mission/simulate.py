@@ -9,62 +9,23 @@ loop, and writes the outputs (``summary.json``, ``trajectory.png``, ``nba_timeli
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from vrpc.errors import VrpcError
-from vrpc.mission.runner import (
-    MissionRunner,
-    RunConfig,
-    RunRecord,
-    make_executive,
-    prior_knowledge,
-    summary_dict,
-)
-from vrpc.plan.reactive import ExecutiveName
+from vrpc.execute import ExecutiveName
+from vrpc.mission.assemble import MissionResult, run_mission
+from vrpc.mission.referee import SimReferee
+from vrpc.mission.runner import RunConfig
 from vrpc.world.geometry import XY
-from vrpc.world.knowledge import Knowledge
-from vrpc.world.scenario import RobotSpec, Scenario, load_scenario
+from vrpc.world.scenario import RobotSpec, Scenario
+from vrpc.world.scenario_yaml import load_scenario
+
+if TYPE_CHECKING:
+    from vrpc.sim.a1.stack import StackConfig
 
 RobotName = Literal["kinematic", "a1"]
-
-
-@dataclass(frozen=True)
-class MissionResult:
-    """What :func:`run_scenario` returns.
-
-    Attributes:
-        summary: The ``summary.json`` object.
-        record: The full record of the run.
-        files: Output name → path (empty when no ``out_dir``).
-    """
-
-    summary: dict[str, Any]
-    record: RunRecord
-    files: dict[str, Path]
-
-
-class _SimReferee:
-    """Truth from the simulator, for measurement only."""
-
-    def __init__(self, robot: Any) -> None:
-        self.robot = robot
-        self.people = [i for i, o in enumerate(robot.compiled.objects)
-                       if type(o.shape).__name__ == "PersonShape"]
-
-    def true_pose(self) -> Any:
-        return self.robot.pose
-
-    def person_distance(self) -> float:
-        if not self.people:
-            return math.inf
-        truth = self.robot.truth_positions()
-        objs = self.robot.compiled.objects
-        x, y = self.robot.pose.xy
-        return min(math.dist((x, y), truth[objs[i].id]) for i in self.people)
 
 
 def _with_camera(scn: Scenario, camera: tuple[int, int, float] | None) -> Scenario:
@@ -92,6 +53,7 @@ def run_scenario(
     depth_noise: float = 0.0,
     progress: Callable[[float, float], None] | None = None,
     config: RunConfig | None = None,
+    stack: StackConfig | None = None,
 ) -> MissionResult:
     """Plan and run one mission in simulation.
 
@@ -112,9 +74,11 @@ def run_scenario(
         progress: Called with ``(t, max_t)`` as the run goes.
         config: Run parameters (executive, navigation, policy); ``executive`` and ``max_time_s``
             above override it.
+        stack: The A1's controller parts (planner, whole-body control, state source); default
+            :class:`~vrpc.sim.a1.stack.StackConfig`'s. The summary then names them and gives the
+            estimator's drift (``drift_m_per_10m``, the referee's measure).
     """
-    from vrpc.perceive import Perception, PerceptionConfig, SimDetector
-    from vrpc.plan import plan_scenario
+    from vrpc.perceive import SimDetector
 
     scn = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     scn = _with_camera(scn, camera)
@@ -126,94 +90,44 @@ def run_scenario(
     cfg = dataclasses.replace(cfg, executive=executive,
                               max_time_s=max_time_s if max_time_s is not None
                               else scn.limits.max_time_s)
-    planned = plan_scenario(scn, seed=seed)
-    knowledge = prior_knowledge(scn.map, [(p.id, p.cls, p.position) for p in episode.prior])
-    body = _make_robot(scn, seed, model, video, camera_drop, depth_noise)
-    classes = sorted(scn.classes)
-    perception = Perception(SimDetector(detector_noise, classes=classes, seed=seed),
-                            classes=classes, config=PerceptionConfig(
-                                coverage_target_m=smallest_target(scn, planned.labeling)))
-
-    def replan(state: int, here: XY, view: Knowledge) -> Any:
-        from vrpc.errors import PlanningError
-        from vrpc.plan import plan_from
-
-        try:
-            res = plan_from(planned.labeling, planned.buchi, here, view.beliefs(),
-                            start_states=[state], radius_m=scn.robot.radius_m,
-                            w_prefix=scn.task.w_prefix, w_suffix=scn.task.w_suffix, seed=seed)
-        except PlanningError:
-            return None
-        return res.subtasks
-
-    def factory(nav: Any) -> Any:
-        return make_executive(executive, planned.buchi, planned.labeling, nav, planned.subtasks,
-                              scn.task.cycles, cfg.exec_config,
-                              prefix=planned.plan.prefix_points, suffix=planned.plan.suffix_points,
-                              replan=replan)
-
-    files: dict[str, Path] = {}
-    out = Path(out_dir) if out_dir is not None else None
+    body = _make_robot(scn, seed, model, video, camera_drop, depth_noise, stack)
+    detector = SimDetector(detector_noise, classes=sorted(scn.classes), seed=seed)
     recorder = None
-    if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
+    if out_dir is not None:
         from vrpc.mission.report import Recorder
 
-        recorder = Recorder(out, scn, body, video=video)
-    runner = MissionRunner(body, scn.map, scn.robot.radius_m, knowledge, perception, factory,
-                           cfg, referee=_SimReferee(body),
-                           on_tick=recorder.on_tick if recorder else None, progress=progress)
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        recorder = Recorder(Path(out_dir), scn, body, video=video)
     try:
-        record = runner.run()
+        result = run_mission(scn, body, detector, seed=seed, prior=episode.prior, config=cfg,
+                             referee=SimReferee(body), truth=episode, out_dir=out_dir,
+                             recorder=recorder, progress=progress)
     finally:
-        if recorder is not None:
-            recorder.close()
         close = getattr(body, "close", None)
         if close is not None:
             close()
-    summary = summary_dict(record, scn.name, seed, model, executive)
-    summary["planned_cost"] = round(planned.plan.cost, 3)
+    extra: dict[str, Any] = {}
     if omniscient:
-        summary["omniscient_path_m"] = _omniscient_length(scn, seed)
-    if out is not None:
-        from vrpc.mission.report import write_reports
+        extra["omniscient_path_m"] = _omniscient_length(scn, seed)
+    legged = getattr(body, "sim", None)
+    if model == "a1" and legged is not None:  # the A1's stack, and the referee's drift
+        st = legged.stack
+        _, per10, yaw = legged.drift(since_s=body.t0_s)
+        extra.update(planner=st.planner, wbc="on" if st.wbc else "off", state=st.state,
+                     drift_m_per_10m=round(per10, 4) if per10 == per10 else None,
+                     yaw_drift_deg_per_min=round(yaw, 3) if yaw == yaw else None)
+    if extra:
+        result.summary.update(extra)
+        if out_dir is not None and "summary" in result.files:
+            import json
 
-        files = write_reports(out, scn, episode, planned, record, summary)
-        if recorder is not None:
-            files.update(recorder.files)
-    return MissionResult(summary, record, files)
-
-
-def smallest_target(scn: Scenario, labeling: Any) -> tuple[float, float] | None:
-    """``(width, height)`` [m] of the smallest object of the task's target classes.
-
-    The sizes are the classes' (what a detector trained on them knows), taken from the
-    scenario's object entries; a search counts a floor cell as seen only as far as an object of
-    this size would be detected there.
-    """
-    from vrpc.world.objects import BoxShape, CylinderShape, PersonShape
-
-    classes = {t.cls for t in labeling.targets.values()}
-    best: tuple[float, float] | None = None
-    for spec in scn.objects:
-        if spec.cls not in classes:
-            continue
-        shape = spec.shape
-        if isinstance(shape, PersonShape):
-            wh = (2.0 * shape.radius, shape.height)
-        elif isinstance(shape, CylinderShape):
-            wh = (2.0 * shape.radius, shape.height)
-        elif isinstance(shape, BoxShape):
-            wh = (min(shape.size[0], shape.size[1]), shape.size[2])
-        else:
-            continue
-        if best is None or wh[0] * wh[1] < best[0] * best[1]:
-            best = wh
-    return best
+            result.files["summary"].write_text(json.dumps(result.summary, indent=2) + "\n")
+    return result
 
 
 def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool,
-                camera_drop: float, depth_noise: float = 0.0) -> Any:
+                camera_drop: float, depth_noise: float = 0.0,
+                stack: StackConfig | None = None) -> Any:
     if model == "kinematic":
         from vrpc.sim.kinematic import FaultConfig, KinematicBase, KinematicConfig
 
@@ -227,7 +141,10 @@ def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool,
         from vrpc.sim.a1 import A1Robot
     except ImportError as exc:  # pragma: no cover - depends on the legged stack
         raise VrpcError("the legged A1 robot is not available in this build") from exc
-    return A1Robot(scn, seed, video=video, camera_drop=camera_drop)
+    from vrpc.sim.a1 import A1RobotConfig
+
+    cfg = A1RobotConfig(stack=stack) if stack is not None else A1RobotConfig()
+    return A1Robot(scn, seed, video=video, camera_drop=camera_drop, config=cfg)
 
 
 def _omniscient_length(scn: Scenario, seed: int) -> float:
