@@ -1,16 +1,19 @@
 """Legged closed loop: real-time factor of the whole mission loop with the A1, and its stages.
 
     python benchmarks/legged_loop.py [--repeats 3] [--sim-s 30] [--missions] [--only A,B]
-                                     [--no-timing] [--json OUT]
+                                     [--no-timing] [--planner P] [--wbc W] [--state S]
+                                     [--json OUT]
 
 Table 1 (timing): the mission loop (sense → perception → executive → navigation → gait policy →
 act → step) on ``hospital`` with the legged A1 and a 320×240 camera at 10 Hz, for ``--sim-s``
 simulated seconds, repeated; the real-time factor (simulated / wall time of the loop) and each
 stage's share of the wall time per simulated second: rendering (depth + segmentation of the head
 camera), the depth elevation grid of the footholds, perception, planning (executive, navigator,
-gait policy), MPC (convex MPC build + solve), the rest of the controller (scheduler, swing legs,
-leg Jacobians), physics (``mj_step``), other (people, contacts, the loop itself). Median, min,
-max over repeats. BLAS is pinned to one thread; the loop runs on one core.
+gait policy), MPC (the planner's build + solve), WBC (the whole-body QP), estimate (sensors and
+state estimator), the rest of the controller (scheduler, swing legs, leg Jacobians), physics
+(``mj_step``), other (people, contacts, the loop itself). Median, min, max over repeats. BLAS is
+pinned to one thread; the loop runs on one core. ``--planner``, ``--wbc``, ``--state`` choose the
+A1's control stack (default: :class:`~vrpc.sim.a1.stack.StackConfig`'s).
 
 Table 2 (``--missions``): the issue's acceptance runs, one each: ``hospital`` and
 ``hospital_large`` with the A1, and a person stepping into the robot's path in a corridor. These
@@ -36,7 +39,12 @@ from typing import Any
 import vrpc.mission.simulate as api
 from vrpc.world import Scenario, load_scenario, scenario_from_dict
 
-STAGES = ("render", "elevation", "perception", "planning", "mpc", "control", "physics", "other")
+STAGES = ("render", "elevation", "perception", "planning", "mpc", "wbc", "estimate", "control",
+          "physics", "other")
+
+
+STACK: Any = None
+"""The A1's controller parts for every run (``--planner``, ``--wbc``, ``--state``)."""
 
 
 def _run_capturing(scn: Scenario | str, **kw: Any) -> tuple[api.MissionResult, Any]:
@@ -51,7 +59,7 @@ def _run_capturing(scn: Scenario | str, **kw: Any) -> tuple[api.MissionResult, A
 
     api._make_robot = make
     try:
-        res = api.run_scenario(scn, robot="a1", **kw)
+        res = api.run_scenario(scn, robot="a1", stack=STACK, **kw)
     finally:
         api._make_robot = orig
     return res, made[0]
@@ -71,6 +79,8 @@ def timing_once(sim_s: float) -> dict[str, float]:
         "perception": sm["perceive"],
         "planning": sm["decide"] + sm["navigate"],
         "mpc": ts["mpc"],
+        "wbc": ts["wbc"],
+        "estimate": ts["estimate"],
         "control": ts["control"],
         "physics": ts["physics"],
     }
@@ -211,15 +221,24 @@ def main() -> None:
     ap.add_argument("--out", default=None, help="folder for the missions' outputs")
     ap.add_argument("--video", action="store_true", help="write the missions' videos")
     ap.add_argument("--json", default=None)
+    ap.add_argument("--planner", choices=["convex", "nmpc"], default=None)
+    ap.add_argument("--wbc", choices=["on", "off"], default=None)
+    ap.add_argument("--state", choices=["estimated", "true"], default=None)
     args = ap.parse_args()
+    global STACK
+    from vrpc.cli.walk import stack_from_args
+
+    STACK = stack_from_args(args)
     names = tuple(n.strip() for n in args.only.split(",") if n.strip())
     unknown = [n for n in names if n not in MISSIONS]
     if unknown:
         ap.error(f"unknown mission(s) {', '.join(unknown)}; known: {', '.join(MISSIONS)}")
     rows = [] if args.no_timing else timing_rows(args.repeats, args.sim_s)
     if rows:
-        _print(rows, f"Legged loop on hospital, A1, 320x240 depth+segmentation at 10 Hz, "
-                     f"{args.sim_s:g} s simulated x {args.repeats} (median, min, max)")
+        _print(rows, f"Legged loop on hospital, A1 ({STACK.planner}, wbc "
+                     f"{'on' if STACK.wbc else 'off'}, {STACK.state} state), 320x240 "
+                     f"depth+segmentation at 10 Hz, {args.sim_s:g} s simulated x {args.repeats} "
+                     "(median, min, max)")
     out: dict[str, Any] = {"rows": rows}
     if args.missions:
         mrows = mission_rows(args.out, args.video, names)

@@ -38,6 +38,13 @@ StateSource = Literal["true", "estimated"]
 class StackConfig:
     """Which controller parts the A1 runs.
 
+    The defaults are the best combination measured (``benchmarks/locomotion.py``, issue 16):
+    the controller reads only the estimate; the convex MPC with the direct torque mapping
+    tracks as well as NMPC + WBC on flat ground, recovers the same pushes, walks the bundled
+    stairs and hospital_large's narrower ones without falling (NMPC + WBC on the estimate fell
+    on the latter's descent) and is the only one that keeps the legged loop near real time on
+    this project's shared two cores.
+
     Attributes:
         planner: ``"convex"`` (single-rigid-body convex MPC) or ``"nmpc"`` (the paper's centroidal
             nonlinear MPC).
@@ -53,7 +60,7 @@ class StackConfig:
 
     planner: PlannerName = "convex"
     wbc: bool = False
-    state: StateSource = "true"
+    state: StateSource = "estimated"
     noise: SensorNoise = field(default_factory=SensorNoise)
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
     wbc_config: WbcConfig = field(default_factory=WbcConfig)
