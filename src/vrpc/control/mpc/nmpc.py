@@ -175,7 +175,6 @@ class CentroidalNmpc:
         self._footholds = np.zeros((cfg.horizon, 4, 3))
         self.failures = 0
         self.solves = 0
-        self._dbg: list[tuple[float, float, int, int]] = []
         x_nom = np.zeros(NX)
         x_nom[12:] = self.q_nominal
         _, ic = self.model.com_fn(x_nom)
@@ -401,7 +400,6 @@ class CentroidalNmpc:
                 build_ms, solve_ms, size,
             )
         self._last = sol
-        self._dbg.append((sol.build_ms, sol.solve_ms, sol.iterations, sol.qp_size[0]))
         return sol
 
     def _fallback(
