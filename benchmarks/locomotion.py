@@ -276,6 +276,7 @@ def stairs_rows(trials: int, others: int) -> list[dict[str, object]]:
 def push_recovered(stack: StackConfig, force_n: float) -> bool:
     """Whether a trot at 0.5 m/s survives a lateral push of ``force_n`` for 0.1 s."""
     sim = A1Body(stack=stack)
+    sim.begin_calibration(stack.calibration_s)
     sim.step(stack.calibration_s)
 
     def go(seconds: float) -> None:

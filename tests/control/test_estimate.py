@@ -69,9 +69,10 @@ def test_stepping_in_place_with_perfect_sensors_is_estimated_closely():
 
 def test_gyro_bias_is_learnt_while_standing_still():
     noise = SensorNoise(gyro_bias=math.radians(0.5))
-    sim = A1Body(stack=StackConfig(state="estimated", noise=noise, seed=3, calibrate_s=2.0))
+    sim = A1Body(stack=StackConfig(state="estimated", noise=noise, seed=3))
     bias = sim.proprio.sensors.gyro_bias
     assert np.linalg.norm(bias) > 0.005
+    sim.begin_calibration(2.0)
     sim.step(2.0)
     assert np.linalg.norm(sim.proprio.estimator.gyro_bias - bias) < 0.1 * np.linalg.norm(bias)
 

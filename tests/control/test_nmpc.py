@@ -175,7 +175,7 @@ def test_standing_plan_carries_the_weight_within_the_friction_cone(tree):
 
 
 def test_a1_trots_with_the_nmpc():
-    sim = A1Body(stack=StackConfig(planner="nmpc"))
+    sim = A1Body(stack=StackConfig(planner="nmpc", state="true"))
     for _ in range(50):
         sim.act(Twist(0.4, 0.0, 0.0), "trot")
         sim.step(0.05)

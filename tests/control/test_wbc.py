@@ -110,7 +110,7 @@ def test_torque_limits_bind_when_the_plan_asks_too_much(wbc):
 
 
 def test_a1_trots_with_the_whole_body_controller():
-    sim = A1Body(stack=StackConfig(wbc=True))
+    sim = A1Body(stack=StackConfig(wbc=True, state="true"))
     from vrpc.robot import Twist
 
     for _ in range(60):

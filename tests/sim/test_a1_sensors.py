@@ -42,7 +42,8 @@ def test_noise_is_seeded_and_biased():
 
 
 def test_a1_trots_on_its_own_estimate_with_little_drift():
-    sim = A1Body(stack=StackConfig(state="estimated", seed=1, calibrate_s=1.0))
+    sim = A1Body(stack=StackConfig(state="estimated", seed=1))
+    sim.begin_calibration(1.0)
     sim.step(1.0)
     for _ in range(80):
         sim.act(Twist(0.5, 0.0, 0.0), "trot")

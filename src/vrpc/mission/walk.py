@@ -252,6 +252,7 @@ def run_walk(config: WalkConfig, control_period_s: float = 0.05) -> WalkResult:
         stack=config.stack,
     )
     if config.stack.calibration_s > 0.0:
+        sim.begin_calibration(config.stack.calibration_s)
         sim.step(config.stack.calibration_s)
     t_walk = sim.time_s
     sim.recording = True

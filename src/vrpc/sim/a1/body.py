@@ -224,6 +224,8 @@ class A1Body:
         )
         self.proprio = Proprioception(model, prefix, self.params, self.stack, height)
         self._calibrate_until = -math.inf
+        self._hold_q = np.tile(np.asarray(self.params.q_stand, dtype=float), 4)
+        self._hold_standing = True
         self.intrinsics = intrinsics or CameraIntrinsics.from_fov(320, 240, 70.0)
         self.recording = False
         self.log = WalkLog()
@@ -359,11 +361,21 @@ class A1Body:
         """The estimator's drift against the truth (see :meth:`Proprioception.drift`)."""
         return self.proprio.drift(since_s)
 
+    def begin_calibration(self, duration_s: float) -> None:
+        """Hold the present pose for the next ``duration_s`` of stepping [s], commands ignored.
+
+        The estimator learns its gyro bias while the body stands still (a real robot does this
+        at boot); the walk and the mission call it with ``stack.calibration_s``.
+        """
+        st = self.controller_state()
+        self._hold_q = st.q.copy()
+        self._hold_standing = self.controller.mode == "locomotion"
+        self._calibrate_until = self.time_s + duration_s
+
     def _start_estimate(self) -> None:
-        """Start the estimate at the placed pose; on the estimate, stand still to calibrate."""
+        """Start the estimate at the placed pose (the robot knows where it starts)."""
         mujoco.mj_forward(self.model, self.data)
         self.proprio.reset(self.data, self.time_s, self.state())
-        self._calibrate_until = self.time_s + self.stack.calibration_s
 
     # ------------------------------------------------------------------ body
     def state(self) -> RobotState:
@@ -415,11 +427,11 @@ class A1Body:
         est = self.proprio.estimate
         st = est if self.stack.state == "estimated" and est is not None else true_st
         planned = np.ones(4, dtype=bool)
-        if self.time_s < self._calibrate_until:  # stand still: the estimator learns its biases
+        if self.time_s < self._calibrate_until:  # hold still: the estimator learns its biases
             cfg = self.controller.config
-            q_des = np.tile(np.asarray(self.params.q_stand), 4)
-            tau = cfg.joint_kp * (q_des - st.q) - cfg.joint_kd * st.qd
-            tau = tau + stand_feedforward(self.params, st.q, st.base_rot)
+            tau = cfg.joint_kp * (self._hold_q - st.q) - cfg.joint_kd * st.qd
+            if self._hold_standing:
+                tau = tau + stand_feedforward(self.params, st.q, st.base_rot)
         else:
             out = self.controller.compute(st)
             tau, planned = out.tau, out.planned_contact
@@ -471,7 +483,6 @@ class A1Body:
         self.controller.righted()
         self._sync_events()
         self._start_estimate()  # a rescued robot is told where it was put
-        self._calibrate_until = -math.inf
 
 
 __all__ = ["A1Body", "TerrainName", "WalkLog"]

@@ -170,6 +170,7 @@ class A1Robot:
         # the body's clock (and the people's scripts) start after the settling
         self._time0 = float(data.time)
         settle = cfg.settle_s + cfg.stack.calibration_s
+        self.sim.begin_calibration(cfg.stack.calibration_s)
         if settle > 0:
             self._time0 += round(settle / model.opt.timestep) * float(model.opt.timestep)
             self._advance(self._time0 - float(data.time))

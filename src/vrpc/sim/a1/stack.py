@@ -54,8 +54,9 @@ class StackConfig:
         estimator: Estimator settings.
         wbc_config: Whole-body QP settings.
         seed: Seed of the sensor noise.
-        calibrate_s: Time the robot stands still at the start, on the estimated state, so that
-            the estimator learns its gyro bias [s] (a real robot does this at boot).
+        calibrate_s: Time the robot stands still before a walk or a mission, on the estimated
+            state, so that the estimator learns its gyro bias [s] (a real robot does this at
+            boot; :meth:`~vrpc.sim.a1.body.A1Body.begin_calibration`).
     """
 
     planner: PlannerName = "convex"
