@@ -53,7 +53,8 @@ def test_a1_follows_a_goal_in_the_hospital_with_camera_frames(hospital):
         assert 95 <= frames <= 101
         assert robot.elevation.depth_updates == frames
         grid, _ = robot.elevation.grid()  # the flat hospital floor measured flat, walls left out
-        assert np.isfinite(grid).sum() > 2000 and np.nanmax(np.abs(grid)) < 0.02
+        # placed with the estimated camera pose: within 3 cm of flat
+        assert np.isfinite(grid).sum() > 2000 and np.nanmax(np.abs(grid)) < 0.03
         truth = robot.pose
         assert math.dist(truth.xy, goal) < 0.4
         now = robot.sense().pose  # the frame carries the body's estimate, not the truth

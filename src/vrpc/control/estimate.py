@@ -101,6 +101,8 @@ class EstimatorConfig:
             at most this long a window [s].
         still_gyro_radps: Largest gyro magnitude at which the body may be standing still [rad/s].
         still_joint_radps: Largest RMS joint speed at which the body may be standing still [rad/s].
+        slip_gate_mps: A stance foot whose odometry velocity differs from the predicted trunk
+            velocity by more than this is taken to slip and ignored for that step [m/s].
         edge_margin_m: A stance foot's height is measured only where the believed terrain is
             level this far around it (near a step's edge a small error in x, y would put it on
             the wrong tread) [m].
@@ -128,6 +130,7 @@ class EstimatorConfig:
     accel_filter_s: float = 0.02
     contact_settle_s: float = 0.015
     edge_margin_m: float = 0.04
+    slip_gate_mps: float = 0.25
 
 
 def quat_to_matrix(q: FArray) -> FArray:
@@ -342,6 +345,10 @@ class StateEstimator:
                 around = (self.terrain(fx + m, fy), self.terrain(fx - m, fy),
                           self.terrain(fx, fy + m), self.terrain(fx, fy - m))
                 level[i] = max(abs(h - h0) for h in around) < 0.01
+        # a stance foot whose velocity disagrees with the prediction by more than the gate is
+        # slipping (a shove, a slide): not a fixed point this step
+        v_err = np.linalg.norm(z[12:24].reshape(4, 3) - self.x[3:6][None, :], axis=1)
+        fixed = fixed & (v_err < cfg.slip_gate_mps)
         noise = np.empty(28)
         noise[0:12] = cfg.kinematics_noise
         noise[12:24] = np.repeat(np.where(fixed, cfg.velocity_noise, cfg.swing_noise), 3)

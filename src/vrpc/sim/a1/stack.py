@@ -39,11 +39,11 @@ class StackConfig:
     """Which controller parts the A1 runs.
 
     The defaults are the best combination measured (``benchmarks/locomotion.py``, issue 16):
-    the controller reads only the estimate; the convex MPC with the direct torque mapping
-    tracks as well as NMPC + WBC on flat ground, recovers the same pushes, walks the bundled
-    stairs and hospital_large's narrower ones without falling (NMPC + WBC on the estimate fell
-    on the latter's descent) and is the only one that keeps the legged loop near real time on
-    this project's shared two cores.
+    the controller reads only the estimate; the convex MPC with the whole-body QP walked the
+    bundled stairs and hospital_large's narrower ones and recovered the hospital's 90 N shove
+    on the estimate, where the convex MPC with the direct mapping fell to the shove and
+    NMPC + WBC fell on the narrow stairs' descent; it tracks a walk best and keeps the legged
+    loop faster than NMPC + WBC.
 
     Attributes:
         planner: ``"convex"`` (single-rigid-body convex MPC) or ``"nmpc"`` (the paper's centroidal
@@ -60,7 +60,7 @@ class StackConfig:
     """
 
     planner: PlannerName = "convex"
-    wbc: bool = False
+    wbc: bool = True
     state: StateSource = "estimated"
     noise: SensorNoise = field(default_factory=SensorNoise)
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
