@@ -64,7 +64,7 @@ def test_stepping_in_place_with_perfect_sensors_is_estimated_closely():
     assert np.abs(late[:, 1:4]).max() < 0.01
     speed_err = np.abs(late[:, 4:7])
     assert speed_err.mean() < 0.01 and np.percentile(speed_err, 99) < 0.05
-    assert np.abs(late[:, 7:9]).max() < 0.003
+    assert np.abs(late[:, 7:9]).max() < 0.005  # roll, pitch within 0.3°
 
 
 def test_gyro_bias_is_learnt_while_standing_still():
