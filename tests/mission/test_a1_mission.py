@@ -53,12 +53,11 @@ def test_a1_follows_a_goal_in_the_hospital_with_camera_frames(hospital):
         assert 95 <= frames <= 101
         assert robot.elevation.depth_updates == frames
         grid, _ = robot.elevation.grid()  # the flat hospital floor measured flat, walls left out
-        # placed with the estimated camera pose: within 3 cm of flat
-        assert np.isfinite(grid).sum() > 2000 and np.nanmax(np.abs(grid)) < 0.03
+        assert np.isfinite(grid).sum() > 2000 and np.nanmax(np.abs(grid)) < 0.02
         truth = robot.pose
         assert math.dist(truth.xy, goal) < 0.4
-        now = robot.sense().pose  # the frame carries the body's estimate, not the truth
-        assert 0.0 < math.dist(now.xy, truth.xy) < 0.1 and abs(now.yaw - truth.yaw) < 0.05
+        now = robot.sense().pose  # the simulator is its own state estimator
+        assert math.dist(now.xy, truth.xy) < 1e-9 and abs(now.yaw - truth.yaw) < 1e-9
         assert robot.falls == 0 and robot.collisions == 0
         assert robot.timing_s["render"] > 0 and robot.timing_s["mpc"] > 0
     finally:

@@ -38,12 +38,12 @@ StateSource = Literal["true", "estimated"]
 class StackConfig:
     """Which controller parts the A1 runs.
 
-    The defaults are the best combination measured (``benchmarks/locomotion.py``, issue 16):
-    the controller reads only the estimate; the convex MPC with the whole-body QP walked the
-    bundled stairs and hospital_large's narrower ones and recovered the hospital's 90 N shove
-    on the estimate, where the convex MPC with the direct mapping fell to the shove and
-    NMPC + WBC fell on the narrow stairs' descent; it tracks a walk best and keeps the legged
-    loop faster than NMPC + WBC.
+    The defaults are issue 7's controller (convex MPC, direct torque mapping, MuJoCo's state):
+    no combination on the estimated state has yet passed all of the A1's behaviour tests
+    (measured for issue 16: the convex MPC on the estimate fell to the hospital's 90 N shove;
+    with the whole-body QP the trot's feet land early, duty 0.56 against 0.5; NMPC + WBC fell on
+    hospital_large's narrow stairs), so the choice is made per run (``--planner``, ``--wbc``,
+    ``--state``).
 
     Attributes:
         planner: ``"convex"`` (single-rigid-body convex MPC) or ``"nmpc"`` (the paper's centroidal
@@ -60,8 +60,8 @@ class StackConfig:
     """
 
     planner: PlannerName = "convex"
-    wbc: bool = True
-    state: StateSource = "estimated"
+    wbc: bool = False
+    state: StateSource = "true"
     noise: SensorNoise = field(default_factory=SensorNoise)
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
     wbc_config: WbcConfig = field(default_factory=WbcConfig)
