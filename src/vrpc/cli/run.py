@@ -6,6 +6,7 @@ import argparse
 
 from vrpc.cli.common import progress_bar
 from vrpc.cli.detector import add_detector_options, detector_choice
+from vrpc.cli.walk import add_stack_arguments, stack_from_args
 
 
 def _print_run(result: object, out: str) -> None:
@@ -42,7 +43,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     try:
         result = run_scenario(scn, seed=args.seed, robot=args.robot, executive=args.executive,
                               out_dir=args.out, video=args.video, max_time_s=args.max_time,
-                              progress=update, detector=choice)  # type: ignore[arg-type]
+                              progress=update,  # type: ignore[arg-type]
+                              detector=choice, stack=stack_from_args(args))
     finally:
         if bar is not None:
             bar.close()  # type: ignore[attr-defined]
@@ -82,6 +84,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     rn.add_argument("--video", action="store_true")
     rn.add_argument("--max-time", type=float, default=None, help="simulated time limit [s]")
     add_detector_options(rn)
+    add_stack_arguments(rn)
     rn.set_defaults(func=_cmd_run)
 
     dm = sub.add_parser("demo", help="the bundled hospital with the kinematic robot")

@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 from vrpc.control.mpc.qp import MpcConfig
 from vrpc.control.swing import SwingConfig
+from vrpc.control.wbc import WbcReference
 
 FArray = NDArray[np.float64]
 Mode = Literal["passive", "stand_up", "locomotion", "lie_down", "lying", "fallen"]
@@ -74,9 +75,13 @@ class ControlOutput:
         mode: The controller's mode.
         planned_contact: Scheduled contact of each leg (4,) (all true outside locomotion).
         foot_targets: Swing targets (or current positions of stance feet), world (4, 3) [m].
+        reference: What a whole-body controller tracks (locomotion mode only), else ``None``.
+        wbc_ms: Time of the whole-body QP this tick [ms], or ``None`` without one.
     """
 
     tau: FArray
     mode: Mode
     planned_contact: NDArray[np.bool_]
     foot_targets: FArray
+    reference: WbcReference | None = None
+    wbc_ms: float | None = None

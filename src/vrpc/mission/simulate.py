@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from vrpc.errors import VrpcError
 from vrpc.execute import ExecutiveName
@@ -25,6 +25,9 @@ from vrpc.sim.odometry import OdometryConfig
 from vrpc.world.geometry import XY
 from vrpc.world.scenario import RobotSpec, Scenario
 from vrpc.world.scenario_yaml import load_scenario
+
+if TYPE_CHECKING:
+    from vrpc.sim.a1.stack import StackConfig
 
 RobotName = Literal["kinematic", "a1"]
 
@@ -56,6 +59,7 @@ def run_scenario(
     config: RunConfig | None = None,
     detector: str | DetectorChoice | Detector = "sim",
     odometry: OdometryConfig | None = None,
+    stack: StackConfig | None = None,
 ) -> MissionResult:
     """Plan and run one mission in simulation.
 
@@ -81,6 +85,9 @@ def run_scenario(
             map), or any :class:`~vrpc.perceive.Detector` (then every channel is rendered).
         odometry: The kinematic base's odometry drift (default: its small default drift, seeded
             from ``seed``); the A1 estimates its own pose.
+        stack: The A1's controller parts (planner, whole-body control, state source); default
+            :class:`~vrpc.sim.a1.stack.StackConfig`'s. The summary then names them and gives the
+            estimator's drift (``drift_m_per_10m``, the referee's measure).
     """
     scn = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     scn = _with_camera(scn, camera)
@@ -101,7 +108,8 @@ def run_scenario(
         channels, det = ("rgb", "segmentation"), detector
     if odometry is None:
         odometry = dataclasses.replace(OdometryConfig(), seed=seed + 104_729)
-    body = _make_robot(scn, seed, model, video, camera_drop, depth_noise, channels, odometry)
+    body = _make_robot(scn, seed, model, video, camera_drop, depth_noise, channels, odometry,
+                       stack)
     recorder = None
     if out_dir is not None:
         from vrpc.mission.report import Recorder
@@ -116,9 +124,19 @@ def run_scenario(
         close = getattr(body, "close", None)
         if close is not None:
             close()
+    extra: dict[str, Any] = {}
     if omniscient:
-        result.summary["omniscient_path_m"] = _omniscient_length(scn, seed)
-        if out_dir is not None:
+        extra["omniscient_path_m"] = _omniscient_length(scn, seed)
+    legged = getattr(body, "sim", None)
+    if model == "a1" and legged is not None:  # the A1's stack, and the referee's drift
+        st = legged.stack
+        _, per10, yaw = legged.drift(since_s=body.t0_s)
+        extra.update(planner=st.planner, wbc="on" if st.wbc else "off", state=st.state,
+                     drift_m_per_10m=round(per10, 4) if per10 == per10 else None,
+                     yaw_drift_deg_per_min=round(yaw, 3) if yaw == yaw else None)
+    if extra:
+        result.summary.update(extra)
+        if out_dir is not None and "summary" in result.files:
             import json
 
             result.files["summary"].write_text(json.dumps(result.summary, indent=2) + "\n")
@@ -134,7 +152,8 @@ def sim_channels(detector: tuple[Channel, ...], video: bool) -> tuple[Channel, .
 def make_body(scn: Scenario, seed: int, model: RobotName, *, video: bool = False,
               camera_drop: float = 0.0, depth_noise: float = 0.0,
               channels: tuple[Channel, ...] = ("segmentation",),
-              odometry: OdometryConfig | None = None) -> Any:
+              odometry: OdometryConfig | None = None,
+              stack: StackConfig | None = None) -> Any:
     """The simulated body of a scenario: the kinematic base or the A1.
 
     Args:
@@ -146,6 +165,7 @@ def make_body(scn: Scenario, seed: int, model: RobotName, *, video: bool = False
         depth_noise: Relative standard deviation of the depth noise.
         channels: The channels the detector reads (depth is always rendered).
         odometry: The kinematic base's odometry drift (default: its default, unseeded).
+        stack: The A1's controller parts (default: :class:`~vrpc.sim.a1.stack.StackConfig`'s).
     """
     if model == "kinematic":
         from vrpc.sim.kinematic import FaultConfig, KinematicBase, KinematicConfig
@@ -159,15 +179,20 @@ def make_body(scn: Scenario, seed: int, model: RobotName, *, video: bool = False
         from vrpc.sim.a1 import A1Robot
     except ImportError as exc:  # pragma: no cover - depends on the legged stack
         raise VrpcError("the legged A1 robot is not available in this build") from exc
-    return A1Robot(scn, seed, video=video or "rgb" in channels, camera_drop=camera_drop)
+    from vrpc.sim.a1 import A1RobotConfig
+
+    cfg = A1RobotConfig(stack=stack) if stack is not None else A1RobotConfig()
+    return A1Robot(scn, seed, video=video or "rgb" in channels, camera_drop=camera_drop,
+                   config=cfg)
 
 
 def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool,
                 camera_drop: float, depth_noise: float = 0.0,
                 channels: tuple[Channel, ...] = ("segmentation",),
-                odometry: OdometryConfig | None = None) -> Any:
+                odometry: OdometryConfig | None = None,
+                stack: StackConfig | None = None) -> Any:
     return make_body(scn, seed, model, video=video, camera_drop=camera_drop,
-                     depth_noise=depth_noise, channels=channels, odometry=odometry)
+                     depth_noise=depth_noise, channels=channels, odometry=odometry, stack=stack)
 
 
 def _omniscient_length(scn: Scenario, seed: int) -> float:
