@@ -1,8 +1,8 @@
 """The ``vrpc`` command: parse arguments, call the library, print.
 
 Each command group lives in its own module (``ltl``, ``world``: plan/map/view, ``run``: run/demo,
-``bench``, ``walk``) with a ``register(subparsers)`` function; each handler calls public
-functions of the library. A user's mistake (a :class:`~vrpc.errors.VrpcError`) is printed as one
+``bench``, ``walk``, ``info``: scenarios/layout) with a ``register(subparsers)`` function; each
+handler calls public functions of the library. A user's mistake (a :class:`~vrpc.errors.VrpcError`) is printed as one
 line, ``vrpc: error: ...``, with exit code 2; it never shows a traceback.
 """
 
@@ -12,16 +12,25 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from vrpc.cli import bench, ltl, run, walk, world
-from vrpc.cli.common import Parser
+from vrpc.cli import bench, info, ltl, run, walk, world
+from vrpc.cli.common import Parser, examples
 from vrpc.errors import VrpcError
 
-_GROUPS = (ltl, world, run, bench, walk)
+_GROUPS = (ltl, world, run, bench, walk, info)
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``vrpc`` command."""
-    p = Parser(prog="vrpc", description="Vision-based reactive planning and control.")
+    from vrpc import __version__
+
+    p = Parser(prog="vrpc",
+               description="Vision-based reactive planning and control of quadruped robots "
+                           "from LTL tasks. Give a command; vrpc COMMAND --help explains it.",
+               epilog=examples("vrpc demo", "vrpc scenarios", "vrpc plan hospital",
+                               "vrpc run office --executive paper",
+                               "vrpc ltl translate 'GF a & GF b'"))
+    p.add_argument("--version", action="version", version=f"vrpc {__version__}",
+                   help="print the version and exit")
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
     for group in _GROUPS:
         group.register(sub)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from vrpc.cli.common import examples
 from vrpc.errors import VrpcError
 
 
@@ -37,16 +38,25 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``vrpc bench``."""
-    bn = sub.add_parser("bench", help="Monte-Carlo episodes over seeds")
-    bn.add_argument("scenario")
-    bn.add_argument("--episodes", type=int, default=10)
+    bn = sub.add_parser(
+        "bench", help="Monte-Carlo episodes over seeds",
+        description="Run episodes of a scenario over seeds 0..N-1 with one or more executives "
+                    "and print success rate, path ratio (to the plan on the true positions) and "
+                    "decision times.",
+        epilog=examples("vrpc bench hospital --episodes 20",
+                        "vrpc bench office --episodes 50 --executive vrpc --executive paper "
+                        "--workers 2 --json office.json"))
+    bn.add_argument("scenario", help="scenario YAML file, or the name of a bundled scenario")
+    bn.add_argument("--episodes", type=int, default=10, help="episodes (seeds) per executive")
     bn.add_argument(
         "--executive",
         action="append",
         choices=["vrpc", "paper", "static", "replan"],
-        help="repeatable; default: vrpc",
+        help="an executive to run; repeat for several (default: vrpc)",
     )
-    bn.add_argument("--workers", type=int, default=1)
-    bn.add_argument("--ray", dest="ray_address", default=None)
-    bn.add_argument("--json", dest="json_out")
+    bn.add_argument("--workers", type=int, default=1, help="local worker processes")
+    bn.add_argument("--ray", dest="ray_address", default=None, metavar="ADDRESS",
+                    help="run the episodes on the Ray cluster at ADDRESS (needs vrpc[ray])")
+    bn.add_argument("--json", dest="json_out", metavar="FILE",
+                    help='write {"rows": [...]} with one row per executive')
     bn.set_defaults(func=_cmd_bench)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from vrpc.cli.common import Parser
+from vrpc.cli.common import Parser, examples
 
 
 def _cmd_ltl_translate(args: argparse.Namespace) -> int:
@@ -20,7 +20,10 @@ def _cmd_ltl_translate(args: argparse.Namespace) -> int:
             with open(args.file, encoding="utf-8") as fh:
                 lines = fh.read().splitlines()
         except OSError as exc:
-            raise SpecError(f"cannot read {args.file}: {exc.strerror}") from exc
+            raise SpecError(f"{args.file}: cannot read: {exc.strerror}") from exc
+        except UnicodeDecodeError as exc:
+            raise SpecError(f"{args.file}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x} "
+                            f"at offset {exc.start})") from None
         for no, line in enumerate(lines, 1):
             if line.strip() and not line.lstrip().startswith("#"):
                 items.append((f"{args.file}:{no}: ", line))
@@ -49,10 +52,22 @@ def _cmd_ltl_translate(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``vrpc ltl`` and its sub-commands."""
-    ltl = sub.add_parser("ltl", help="LTL tools")
+    ltl = sub.add_parser("ltl", help="LTL tools (translate a formula to a Büchi automaton)",
+                         description="LTL tools.",
+                         epilog=examples("vrpc ltl translate 'GF a & GF b'"))
     ltl_sub = ltl.add_subparsers(dest="ltl_command", required=True, parser_class=Parser)
-    tr = ltl_sub.add_parser("translate", help="translate LTL to a Büchi automaton")
+    tr = ltl_sub.add_parser(
+        "translate", help="translate LTL to a state-based Büchi automaton",
+        description="Translate an LTL formula (Spot's syntax, with class@Region propositions) to "
+                    "a state-based Büchi automaton and print it.",
+        epilog=examples(
+            "vrpc ltl translate 'GF nurse@RoomA & GF doctor@(RoomB | RoomC) & GF can'",
+            "vrpc ltl translate --format stats 'F(a & X F b)'",
+            "vrpc ltl translate --format dot 'a U b' | dot -Tpng > aut.png",
+            "vrpc ltl translate -F formulas.ltl --format stats   # one formula per line"))
     tr.add_argument("formula", nargs="?", help="an LTL formula in Spot's syntax")
-    tr.add_argument("-F", "--file", help="read one formula per line from FILE")
-    tr.add_argument("--format", choices=["hoa", "never", "dot", "stats"], default="hoa")
+    tr.add_argument("-F", "--file", metavar="FILE",
+                    help="read one formula per line from FILE (UTF-8; # starts a comment line)")
+    tr.add_argument("--format", choices=["hoa", "never", "dot", "stats"], default="hoa",
+                    help="hoa: HOA v1; never: Spin never claim; dot: Graphviz; stats: sizes")
     tr.set_defaults(func=_cmd_ltl_translate)

@@ -5,10 +5,18 @@ from __future__ import annotations
 import argparse
 import sys
 
+from vrpc.cli.common import bounded_float, examples, positive_float
+
+MIN_DURATION_S = 2.0
+"""Shortest walk [s]: the measurements skip 1.5 s of settling and need a gait period after."""
+
 
 def _cmd_walk(args: argparse.Namespace) -> int:
+    from vrpc.mission.outputs import WALK_OUTPUTS, prepare_output_dir
     from vrpc.mission.walk import WalkConfig, run_walk
     from vrpc.mission.walk_report import write_walk_outputs
+
+    prepare_output_dir(args.out, overwrite=args.overwrite, ours=WALK_OUTPUTS)
 
     cfg = WalkConfig(
         gait=args.gait,
@@ -35,13 +43,32 @@ def _cmd_walk(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``vrpc walk``."""
-    wk = sub.add_parser("walk", help="walk the legged A1 on its own")
-    wk.add_argument("--gait", choices=["trot", "walk"], default="trot")
-    wk.add_argument("--vx", type=float, default=0.0, help="[m/s]")
-    wk.add_argument("--vy", type=float, default=0.0, help="[m/s]")
-    wk.add_argument("--wz", type=float, default=0.0, help="[rad/s]")
-    wk.add_argument("--duration", type=float, default=10.0, help="[s]")
-    wk.add_argument("--terrain", choices=["flat", "stairs"], default="flat")
-    wk.add_argument("--switch-every", type=float, default=None, help="[s]")
-    wk.add_argument("--out", default="vrpc-walk")
+    wk = sub.add_parser(
+        "walk", help="walk the legged A1 on its own (velocity tracking, gait metrics)",
+        description="Walk the simulated Unitree A1 under convex MPC with a constant velocity "
+                    "command and measure tracking, duty factors and the MPC's solve times; "
+                    "writes summary.json, details.json, velocity.png and contacts.png.",
+        epilog=examples("vrpc walk --vx 0.5 --duration 20",
+                        "vrpc walk --gait walk --vx 0.2 --terrain stairs",
+                        "vrpc walk --vx 0.4 --switch-every 5 --out walk-switch --overwrite"))
+    wk.add_argument("--gait", choices=["trot", "walk"], default="trot",
+                    help="the gait (walk: one foot at a time, for stairs)")
+    wk.add_argument("--vx", type=bounded_float(-2.0, 2.0), default=0.0, metavar="MPS",
+                    help="forward speed command [m/s], in (-2, 2]")
+    wk.add_argument("--vy", type=bounded_float(-2.0, 2.0), default=0.0, metavar="MPS",
+                    help="leftward speed command [m/s], in (-2, 2]")
+    wk.add_argument("--wz", type=bounded_float(-4.0, 4.0), default=0.0, metavar="RADPS",
+                    help="yaw rate command [rad/s], in (-4, 4]")
+    wk.add_argument("--duration", type=bounded_float(MIN_DURATION_S, 3600.0, closed=True),
+                    default=10.0, metavar="S",
+                    help=f"simulated time [s], from {MIN_DURATION_S:g} (the settling time and "
+                         "a gait period) to 3600")
+    wk.add_argument("--terrain", choices=["flat", "stairs"], default="flat",
+                    help="flat floor, or a flight of stairs ahead")
+    wk.add_argument("--switch-every", type=positive_float, default=None, metavar="S",
+                    help="alternate trot and walk every S seconds (default: never)")
+    wk.add_argument("--out", default="vrpc-walk", metavar="DIR",
+                    help="folder for summary.json, details.json and the plots")
+    wk.add_argument("--overwrite", action="store_true",
+                    help="replace the outputs of an earlier walk in --out (refused without it)")
     wk.set_defaults(func=_cmd_walk)

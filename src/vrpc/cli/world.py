@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from vrpc.cli.common import bounded_float, examples, nonnegative_float, png_file, seed
+from vrpc.cli.info import bundled_epilog
 from vrpc.errors import VrpcError
 
 
@@ -76,25 +78,51 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``vrpc plan``, ``vrpc map`` and ``vrpc view``."""
-    pl = sub.add_parser("plan", help="plan offline with TL-RRT*")
-    pl.add_argument("scenario", help="scenario YAML, or the name of a bundled scenario")
-    pl.add_argument("--seed", type=int, default=0)
-    pl.add_argument("--budget-s", type=float, default=None, help="anytime mode: refine for S s")
-    pl.add_argument("--exact", action="store_true", help="also compute the exact roadmap optimum")
-    pl.add_argument("--json", dest="json_out", help="write the plan as JSON")
-    pl.add_argument("--png", dest="png_out", help="draw the map with the plan")
+    scn_help = "scenario YAML file, or the name of a bundled scenario (vrpc scenarios)"
+    pl = sub.add_parser(
+        "plan", help="plan offline with TL-RRT* on the prior map",
+        description="Translate the scenario's task to a Büchi automaton, plan a lasso path on the "
+                    "prior map with TL-RRT* and print its subtasks, cost and planning time.",
+        epilog=examples("vrpc plan hospital", "vrpc plan office --exact --png office-plan.png",
+                        "vrpc plan hospital --budget-s 2 --json plan.json")
+        + "\n\n" + bundled_epilog())
+    pl.add_argument("scenario", help=scn_help)
+    pl.add_argument("--seed", type=seed, default=0, help="seed of the planner's samples")
+    pl.add_argument("--budget-s", type=bounded_float(0.0, 3600.0), default=None, metavar="S",
+                    help="anytime mode: refine for S seconds of wall time, at most 3600 "
+                         "(default: stop at the first solution)")
+    pl.add_argument("--exact", action="store_true",
+                    help="also compute the exact optimum on the product roadmap")
+    pl.add_argument("--json", dest="json_out", metavar="FILE", help="write the plan as JSON")
+    pl.add_argument("--png", dest="png_out", type=png_file, metavar="FILE.png",
+                    help="draw the map with the plan")
     pl.set_defaults(func=_cmd_plan)
 
-    mp = sub.add_parser("map", help="draw a scenario's map")
-    mp.add_argument("scenario")
-    mp.add_argument("--seed", type=int, default=0)
-    mp.add_argument("--png", dest="png_out", required=True)
+    mp = sub.add_parser(
+        "map", help="draw a scenario's map",
+        description="Draw walls, regions, stairs, furniture and objects (truth: filled; the "
+                    "prior map's belief: hollow) of one episode.",
+        epilog=examples("vrpc map hospital --png hospital.png",
+                        "vrpc map office --seed 1 --png office-1.png"))
+    mp.add_argument("scenario", help=scn_help)
+    mp.add_argument("--seed", type=seed, default=0, help="episode seed (object placements)")
+    mp.add_argument("--png", dest="png_out", type=png_file, required=True, metavar="FILE.png",
+                    help="the picture to write")
     mp.set_defaults(func=_cmd_map)
 
-    vw = sub.add_parser("view", help="render a view of a scenario")
-    vw.add_argument("scenario")
-    vw.add_argument("--camera", choices=["robot", "top", "third"], default="robot")
-    vw.add_argument("--t", type=float, default=0.0, help="time [s]")
-    vw.add_argument("--seed", type=int, default=0)
-    vw.add_argument("--png", dest="png_out", required=True)
+    vw = sub.add_parser(
+        "view", help="render a view of a scenario",
+        description="Render the robot's camera, a top view or a chase view of one episode at "
+                    "time T (people where their motion puts them then).",
+        epilog=examples("vrpc view hospital --png cam.png",
+                        "vrpc view hospital_large --camera top --t 30 --png top.png"))
+    vw.add_argument("scenario", help=scn_help)
+    vw.add_argument("--camera", choices=["robot", "top", "third"], default="robot",
+                    help="robot: the scenario's camera at the start pose; top: the whole map "
+                         "from above; third: a chase view behind the robot")
+    vw.add_argument("--t", type=nonnegative_float, default=0.0, metavar="S",
+                    help="simulation time of the view [s]")
+    vw.add_argument("--seed", type=seed, default=0, help="episode seed (object placements)")
+    vw.add_argument("--png", dest="png_out", type=png_file, required=True, metavar="FILE.png",
+                    help="the picture to write")
     vw.set_defaults(func=_cmd_view)

@@ -155,13 +155,15 @@ def run_mission(
         referee: Truth that measures the run (simulation), or ``None``.
         truth: The episode the referee's world is in, for drawing truth in the pictures.
         out_dir: Where to write the outputs; ``None`` writes nothing.
-        recorder: A :class:`~vrpc.mission.report.Recorder` to log ticks with (default: one
+        recorder: A :class:`~vrpc.mission.recorder.Recorder` to log ticks with (default: one
             in ``out_dir`` writing ``log.mcap``).
         progress: Called with ``(t, max_t)`` as the run goes.
         on_tick: Also called after every tick with ``(runner, frame, decision, perception)``.
 
     Raises:
         PlanningError: no pre-plan exists on the prior map.
+        KeyboardInterrupt: the run was stopped by a signal; with ``out_dir``, a partial
+            ``summary.json`` (``"interrupted": true``) and the log are written first.
     """
     scn = scenario
     cfg = config or RunConfig(max_time_s=scn.limits.max_time_s)
@@ -200,10 +202,14 @@ def run_mission(
 
     out = Path(out_dir) if out_dir is not None else None
     if recorder is None and out is not None:
-        from vrpc.mission.report import Recorder
+        from vrpc.mission.recorder import Recorder
 
         out.mkdir(parents=True, exist_ok=True)
-        recorder = Recorder(out, scn, robot)
+        recorder = Recorder(out, scn, robot, metadata={"seed": seed,
+                                                       "executive": cfg.executive})
+    on_plan = getattr(recorder, "on_plan", None)
+    if on_plan is not None:
+        on_plan(planned.plan.prefix_points, planned.plan.suffix_points, planned.plan.cost)
 
     def tick(runner: MissionRunner, frame: SensorFrame, decision: Any, result: Any) -> None:
         if recorder is not None:
@@ -217,6 +223,17 @@ def run_mission(
                            progress=progress)
     try:
         record = runner.run()
+    except KeyboardInterrupt as exc:  # SIGINT, or SIGTERM turned into one by the CLI
+        why = str(getattr(exc, "signal_name", "SIGINT"))
+        if recorder is not None and hasattr(recorder, "interrupted"):
+            recorder.interrupted(robot.time_s, why)
+        if out is not None:
+            from vrpc.mission.report import write_interrupted
+
+            write_interrupted(out, runner, {"scenario": scn.name, "seed": int(seed),
+                                            "robot": scn.robot.model,
+                                            "executive": cfg.executive}, why)
+        raise
     finally:
         if recorder is not None:
             recorder.close()

@@ -1,10 +1,8 @@
-"""Outputs of a run: summary, events, trajectory and timeline pictures, the MCAP log, video.
+"""Outputs of a run written when it is over: summary, events, trajectory and timeline pictures.
 
-The files are ``summary.json``, ``events.jsonl``, ``trajectory.png``, ``nba_timeline.png``,
-``log.mcap`` and, on request, ``video.mp4``.
-
-:class:`Recorder` writes the streaming outputs (MCAP log, video) tick by tick; :func:`write_reports`
-writes the rest when the run is over. Pictures use matplotlib's Agg backend (no screen needed).
+The files are ``summary.json``, ``events.jsonl``, ``trajectory.png`` and ``nba_timeline.png``;
+the streaming outputs (``log.mcap``, ``video.mp4``) are :mod:`vrpc.mission.recorder`'s. Pictures
+use matplotlib's Agg backend (no screen needed).
 """
 
 from __future__ import annotations
@@ -16,10 +14,7 @@ from typing import Any
 import numpy as np
 
 from vrpc.errors import DependencyNotInstalled
-from vrpc.mission.mcaplog import McapLog
 from vrpc.mission.record import RunRecord
-from vrpc.mission.runner import MissionRunner
-from vrpc.robot import SensorFrame
 from vrpc.world.scenario import Episode, Scenario
 
 GAIT_COLOURS = {"trot": "#1f77b4", "walk": "#ff7f0e"}
@@ -28,72 +23,6 @@ EVENT_MARKERS = {"gate": ("X", "#d62728"), "greedy": ("*", "#2ca02c"),
                  "search": ("d", "#8c564b"), "replan": ("P", "#e377c2"),
                  "gait_switch": ("^", "#7f7f7f"), "collision": ("x", "#000000"),
                  "unreachable": ("s", "#bcbd22")}
-
-
-class Recorder:
-    """Streams the MCAP log (and the video frames) while the mission runs.
-
-    Args:
-        out: Output folder.
-        scenario: The scenario (for the video's top view).
-        robot: The simulated body (for the video's views), or ``None``.
-        video: Also record ``video.mp4`` (needs ``vrpc[video]``).
-    """
-
-    def __init__(self, out: Path, scenario: Scenario, robot: Any, video: bool = False) -> None:
-        self.out = out
-        self.files: dict[str, Path] = {"log": out / "log.mcap"}
-        self.log = McapLog(self.files["log"])
-        self._n_events = 0
-        self.video = None
-        if video:
-            from vrpc.mission.video import VideoWriter
-
-            self.files["video"] = out / "video.mp4"
-            self.video = VideoWriter(self.files["video"], scenario, robot)
-
-    def on_tick(self, runner: MissionRunner, frame: SensorFrame, decision: Any,
-                perception: Any) -> None:
-        """Log one tick."""
-        t = frame.t
-        self.log.write("/robot/pose", t, {"x": frame.pose.x, "y": frame.pose.y,
-                                          "yaw": frame.pose.yaw, "gait": frame.gait})
-        goal = list(decision.goal) if decision.goal else None
-        self.log.write("/mission/state", t, {"nba_state": decision.nba_state,
-                                             "mode": decision.mode, "prop": decision.prop,
-                                             "goal": goal})
-        if perception is not None:
-            dets = [{"cls": d.cls, "score": float(d.score),
-                     "box": [float(v) for v in d.box_xyxy]} for d in perception.detections]
-            self.log.write("/perception/detections", t, {"detections": dets})
-            tracks = [_track_json(tr) for tr in perception.tracks]
-            self.log.write("/perception/tracks", t, {"tracks": tracks})
-        events = runner.events.events
-        for e in events[self._n_events:]:
-            self.log.write("/mission/events", e.t,
-                           {"kind": e.kind, "detail": e.to_json()["detail"]})
-        self._n_events = len(events)
-        if self.video is not None and frame.rgb is not None:
-            self.video.add(frame, decision, perception)
-
-    def close(self) -> None:
-        """Finish the log and the video."""
-        self.log.close()
-        if self.video is not None:
-            self.video.close()
-
-
-def _track_json(tr: Any) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for name in ("id", "cls", "position", "velocity", "moving", "confirmed", "hits"):
-        if hasattr(tr, name):
-            v = getattr(tr, name)
-            if isinstance(v, tuple | list | np.ndarray):
-                v = [float(x) for x in v]
-            elif isinstance(v, np.generic):
-                v = v.item()
-            out[name] = v
-    return out
 
 
 def write_reports(out: Path, scenario: Scenario, episode: Episode, planned: Any,
@@ -106,6 +35,35 @@ def write_reports(out: Path, scenario: Scenario, episode: Episode, planned: Any,
     draw_trajectory(files["trajectory"], scenario, episode, planned, record, summary)
     draw_timeline(files["nba_timeline"], record, summary)
     return files
+
+
+def write_interrupted(out: Path, runner: Any, header: dict[str, Any], why: str) -> Path:
+    """Write the partial ``summary.json`` (and ``events.jsonl``) of a run stopped by a signal.
+
+    The summary has ``"interrupted": true``, ``"signal"``, the time reached, the subtasks done
+    and every event so far; ``success`` is false.
+
+    Args:
+        out: The output folder.
+        runner: The :class:`~vrpc.mission.MissionRunner` that was running.
+        header: ``scenario``, ``seed``, ``robot`` and ``executive`` of the run.
+        why: The signal's name (``SIGINT``, ``SIGTERM``).
+    """
+    ex = runner.executive
+    t = float(runner.robot.time_s)
+    summary = {**header, "interrupted": True, "signal": why, "success": False,
+               "reason": f"interrupted by {why} at {t:.1f} s", "sim_time_s": round(t, 2),
+               "subtasks": [{"prop": r.prop, "object_id": r.object_id,
+                             "done_at_s": round(r.done_at_s, 2),
+                             "position": [round(r.position[0], 2), round(r.position[1], 2)]}
+                            for r in ex.records],
+               "nba_trace": [{"t": round(tt, 2), "state": str(q)} for tt, q in ex.nba_trace],
+               "events": [e.to_json() for e in runner.events.events
+                          if e.kind != "camera_dropped"]}
+    path = out / "summary.json"
+    path.write_text(json.dumps(summary, indent=2) + "\n")
+    runner.events.write_jsonl(out / "events.jsonl")
+    return path
 
 
 def draw_trajectory(path: Path, scenario: Scenario, episode: Episode, planned: Any,

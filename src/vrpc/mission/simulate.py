@@ -16,6 +16,7 @@ from typing import Any, Literal
 from vrpc.errors import VrpcError
 from vrpc.execute import ExecutiveName
 from vrpc.mission.assemble import MissionResult, run_mission
+from vrpc.mission.recorder import LogConfig
 from vrpc.mission.referee import SimReferee
 from vrpc.mission.runner import RunConfig
 from vrpc.world.geometry import XY
@@ -50,6 +51,7 @@ def run_scenario(
     depth_noise: float = 0.0,
     progress: Callable[[float, float], None] | None = None,
     config: RunConfig | None = None,
+    log_config: LogConfig | None = None,
 ) -> MissionResult:
     """Plan and run one mission in simulation.
 
@@ -70,6 +72,7 @@ def run_scenario(
         progress: Called with ``(t, max_t)`` as the run goes.
         config: Run parameters (executive, navigation, policy); ``executive`` and ``max_time_s``
             above override it.
+        log_config: What the Foxglove log records (picture rate, a live view).
     """
     from vrpc.perceive import SimDetector
 
@@ -86,19 +89,26 @@ def run_scenario(
     body = _make_robot(scn, seed, model, video, camera_drop, depth_noise)
     detector = SimDetector(detector_noise, classes=sorted(scn.classes), seed=seed)
     recorder = None
-    if out_dir is not None:
-        from vrpc.mission.report import Recorder
+    if out_dir is not None or (log_config is not None and log_config.live_port is not None):
+        from vrpc.mission.recorder import Recorder
 
-        Path(out_dir).mkdir(parents=True, exist_ok=True)
-        recorder = Recorder(Path(out_dir), scn, body, video=video)
+        if out_dir is not None:
+            Path(out_dir).mkdir(parents=True, exist_ok=True)
+        try:
+            recorder = Recorder(Path(out_dir) if out_dir is not None else None, scn, body,
+                                video=video, config=log_config,
+                                metadata={"seed": seed, "executive": executive})
+        except BaseException:
+            _close(body)
+            raise
     try:
         result = run_mission(scn, body, detector, seed=seed, prior=episode.prior, config=cfg,
                              referee=SimReferee(body), truth=episode, out_dir=out_dir,
                              recorder=recorder, progress=progress)
     finally:
-        close = getattr(body, "close", None)
-        if close is not None:
-            close()
+        if recorder is not None:
+            recorder.close()
+        _close(body)
     if omniscient:
         result.summary["omniscient_path_m"] = _omniscient_length(scn, seed)
         if out_dir is not None:
@@ -106,6 +116,12 @@ def run_scenario(
 
             result.files["summary"].write_text(json.dumps(result.summary, indent=2) + "\n")
     return result
+
+
+def _close(body: Any) -> None:
+    close = getattr(body, "close", None)
+    if close is not None:
+        close()
 
 
 def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool,

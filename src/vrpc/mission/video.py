@@ -1,6 +1,9 @@
 """The run's video (``--video``): camera with detections, third-person view, top map.
 
-Each frame also shows the time, gait, NBA state and what the robot is doing.
+Each frame also shows the time, gait, NBA state and what the robot is doing. The top map is drawn
+with matplotlib (the map of ``trajectory.png``) and shows the robot to scale (its footprint
+radius and heading), the trail walked so far, the pre-plan, the navigator's current path and
+its goal.
 
 Needs the ``video`` extra (imageio with its bundled ffmpeg). Frames are composed with matplotlib's
 Agg canvas, one persistent figure whose images are updated in place.
@@ -8,13 +11,16 @@ Agg canvas, one persistent figure whose images are updated in place.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from vrpc.errors import DependencyNotInstalled
-from vrpc.robot import SensorFrame
+from vrpc.robot import Pose2D, SensorFrame
+from vrpc.world.geometry import XY
 from vrpc.world.scenario import Scenario
 
 
@@ -51,25 +57,38 @@ class VideoWriter:
         self._boxes: list[Any] = []
         self.title = self.fig.suptitle("", fontsize=11, family="monospace")
         self.frames = 0
+        self._top = _TopMap(self.axes[2], scenario)
 
-    def _views(self, frame: SensorFrame) -> tuple[np.ndarray, np.ndarray]:
+    def set_plan(self, prefix: Sequence[XY], suffix: Sequence[XY]) -> None:
+        """Draw the offline pre-plan on the top map."""
+        self._top.set_plan(prefix, suffix)
+
+    def _third(self, frame: SensorFrame) -> np.ndarray:
         from vrpc.sim.views import render_view
 
         r = getattr(self.robot, "renderer", None)
         if r is None:
-            blank = np.zeros((240, 320, 3), dtype=np.uint8)
-            return blank, blank
+            return np.zeros((240, 320, 3), dtype=np.uint8)
         pose = getattr(self.robot, "pose", frame.pose)
         third = render_view(r, "third", pose, height_px=r.max_height).rgb
-        top = render_view(r, "top", pose, height_px=r.max_height).rgb
-        assert third is not None and top is not None
-        return third, top
+        assert third is not None
+        return third
 
-    def add(self, frame: SensorFrame, decision: Any, perception: Any) -> None:
-        """Add one frame (the camera image must be rendered)."""
+    def add(self, frame: SensorFrame, decision: Any, perception: Any, *,
+            trail: Sequence[XY] = (), path: Sequence[XY] = ()) -> None:
+        """Add one frame (the camera image must be rendered).
+
+        Args:
+            frame: The tick's sensor frame.
+            decision: The executive's decision (goal, mode, subtask).
+            perception: The perception result (detections), or ``None``.
+            trail: The positions walked so far [m].
+            path: The navigator's current path [m].
+        """
         assert frame.rgb is not None
-        third, top = self._views(frame)
-        for k, img in enumerate((frame.rgb, third, top)):
+        third = self._third(frame)
+        self._top.update(frame.pose, trail, path, decision.goal)
+        for k, img in enumerate((frame.rgb, third)):
             if self._images[k] is None:
                 self._images[k] = self.axes[k].imshow(img)
             else:
@@ -98,3 +117,42 @@ class VideoWriter:
         """Finish the file."""
         self.writer.close()
         self._plt.close(self.fig)
+
+
+class _TopMap:
+    """The video's top map: the static map once, then the robot, trail, path and goal."""
+
+    def __init__(self, ax: Any, scenario: Scenario) -> None:
+        from matplotlib.patches import Circle
+
+        from vrpc.world.draw import draw_map
+
+        self.ax = ax
+        self.radius = scenario.robot.radius_m
+        draw_map(ax, scenario.map)
+        ax.set_axis_off()
+        ax.set_title("top map: trail (orange), path (blue), goal (red)", fontsize=8)
+        self.trail = ax.plot([], [], "-", color="#ff7f0e", lw=1.4, zorder=20)[0]
+        self.path = ax.plot([], [], "-", color="#1f77b4", lw=1.6, zorder=21)[0]
+        self.goal = ax.plot([], [], marker="*", color="#d62728", mec="k", ms=13, ls="none",
+                            zorder=23)[0]
+        self.body = Circle((0.0, 0.0), self.radius, facecolor="#ff7f0e", edgecolor="k",
+                           lw=0.8, zorder=24)
+        ax.add_patch(self.body)
+        self.heading = ax.plot([], [], "-", color="k", lw=1.4, zorder=25)[0]
+
+    def set_plan(self, prefix: Sequence[XY], suffix: Sequence[XY]) -> None:
+        for pts, style in ((prefix, ":"), (suffix, "--")):
+            if len(pts) >= 2:
+                self.ax.plot([p[0] for p in pts], [p[1] for p in pts], style, color="#555555",
+                             lw=0.9, zorder=15)
+
+    def update(self, pose: Pose2D, trail: Sequence[XY], path: Sequence[XY],
+               goal: XY | None) -> None:
+        self.trail.set_data([p[0] for p in trail], [p[1] for p in trail])
+        self.path.set_data([p[0] for p in path], [p[1] for p in path])
+        self.goal.set_data([goal[0]] if goal else [], [goal[1]] if goal else [])
+        self.body.center = pose.xy
+        nose = (pose.x + 1.6 * self.radius * math.cos(pose.yaw),
+                pose.y + 1.6 * self.radius * math.sin(pose.yaw))
+        self.heading.set_data([pose.x, nose[0]], [pose.y, nose[1]])

@@ -78,7 +78,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     """
     path = scenario_path(name_or_path)
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -86,6 +86,9 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
                             str(path)) from None
     except OSError as exc:
         raise ScenarioError("", f"cannot read: {exc.strerror}", str(path)) from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError("", f"not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at offset "
+                                f"{exc.start})", str(path)) from None
     return scenario_from_dict(data, source=str(path))
 
 
