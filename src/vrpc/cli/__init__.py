@@ -2,8 +2,9 @@
 
 Each command group lives in its own module (``ltl``, ``world``: plan/map/view, ``run``: run/demo,
 ``bench``, ``walk``, ``info``: scenarios/layout) with a ``register(subparsers)`` function; each
-handler calls public functions of the library. A user's mistake (a :class:`~vrpc.errors.VrpcError`) is printed as one
-line, ``vrpc: error: ...``, with exit code 2; it never shows a traceback.
+handler calls public functions of the library. A user's mistake (a
+:class:`~vrpc.errors.VrpcError`) is printed as one line, ``vrpc: error: ...``, with exit code 2;
+it never shows a traceback.
 """
 
 from __future__ import annotations
