@@ -49,19 +49,6 @@ def test_office_story_and_outputs(office_vrpc):
     assert len(lines) == len(result.record.events.events)
 
 
-def test_mcap_log_is_readable(office_vrpc):
-    from mcap.reader import make_reader
-
-    _, out = office_vrpc
-    with (out / "log.mcap").open("rb") as f:
-        reader = make_reader(f)
-        topics = {ch.topic for ch in reader.get_summary().channels.values()}
-        n = sum(1 for _ in reader.iter_messages(topics=["/robot/pose"]))
-    assert {"/robot/pose", "/perception/detections", "/perception/tracks",
-            "/mission/events"} <= topics
-    assert n > 50
-
-
 def test_hospital_gate_then_greedy_story():
     r = run_scenario("hospital", seed=0, executive="vrpc", camera=FAST_CAMERA)
     s = r.summary

@@ -15,6 +15,7 @@ import numpy as np
 
 from vrpc.errors import DependencyNotInstalled
 from vrpc.mission.record import RunRecord
+from vrpc.world.draw import place_labels
 from vrpc.world.scenario import Episode, Scenario
 
 GAIT_COLOURS = {"trot": "#1f77b4", "walk": "#ff7f0e"}
@@ -77,7 +78,7 @@ def draw_trajectory(path: Path, scenario: Scenario, episode: Episode, planned: A
 
     w, h = scenario.map.size
     fig, ax = plt.subplots(figsize=(min(14.0, 2.0 + 0.5 * w), min(10.0, 1.5 + 0.5 * h)), dpi=110)
-    _draw_map(ax, scenario, episode)
+    labels = _draw_map(ax, scenario, episode)
     if planned is not None:
         pre = np.asarray(planned.plan.prefix_points)
         suf = np.asarray(planned.plan.suffix_points)
@@ -96,30 +97,79 @@ def draw_trajectory(path: Path, scenario: Scenario, episode: Episode, planned: A
     for b in record.knowledge.beliefs():
         ax.plot(*b.position, marker="+", ms=12, mew=2,
                 color="#2ca02c" if b.confirmed else "#aaaaaa")
-    seen_kinds = set()
-    for e in record.events.events:
-        if e.kind not in EVENT_MARKERS:
-            continue
-        k = int(np.searchsorted([s.t for s in record.samples], e.t))
-        k = min(k, len(pts) - 1)
-        if k < 0:
-            continue
-        m, c = EVENT_MARKERS[e.kind]
-        ax.plot(pts[k, 0], pts[k, 1], marker=m, color=c, ms=10, mec="k", mew=0.5, ls="none")
-        seen_kinds.add(e.kind)
+    moving = _draw_moving_truth(ax, episode, record.samples[-1].t if record.samples else 0.0)
+    seen_kinds = _draw_events(ax, fig, record, pts)
     handles = [Line2D([], [], color=c, lw=2, label=g) for g, c in GAIT_COLOURS.items()]
     handles += [Line2D([], [], marker=EVENT_MARKERS[k][0], color=EVENT_MARKERS[k][1], ls="none",
                        mec="k", mew=0.5, label=k) for k in sorted(seen_kinds)]
     handles.append(Line2D([], [], marker="+", color="#2ca02c", ls="none", ms=10, mew=2,
                           label="believed (confirmed)"))
+    if moving:
+        handles.append(Line2D([], [], ls="--", color="#555555", lw=0.8,
+                              label="walking people (truth)"))
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     status = "success" if summary["success"] else "failed"
     ax.set_title(f"{scenario.name} · {summary['executive']} · seed {summary['seed']} · {status}"
                  f" · {summary['sim_time_s']:.0f} s · {summary['path_length_m']:.1f} m",
                  fontsize=10)
     fig.tight_layout()
+    place_labels(ax, *labels)
     fig.savefig(path)
     plt.close(fig)
+
+
+MARKER_ORDER = ("unreachable", "explore", "search", "replan", "gait_switch", "collision", "gate",
+                "greedy", "subtask_done")
+"""Event markers from the bottom up: a subtask done is never hidden under another marker."""
+
+
+def _draw_events(ax: Any, fig: Any, record: RunRecord, pts: np.ndarray) -> set[str]:
+    """One marker per event kind and place; markers that share a place sit side by side."""
+    from matplotlib.transforms import offset_copy
+
+    if len(pts) == 0:
+        return set()
+    times = [s.t for s in record.samples]
+    spots: dict[tuple[str, int, int], tuple[float, float]] = {}
+    for e in record.events.events:
+        if e.kind not in EVENT_MARKERS:
+            continue
+        k = min(int(np.searchsorted(times, e.t)), len(pts) - 1)
+        x, y = float(pts[k, 0]), float(pts[k, 1])
+        spots.setdefault((e.kind, round(x / 0.3), round(y / 0.3)), (x, y))
+    placed: list[tuple[float, float]] = []
+    kinds = set()
+    for kind in MARKER_ORDER:
+        for (kk, _, _), (x, y) in spots.items():
+            if kk != kind:
+                continue
+            n = sum(1 for px, py in placed if abs(px - x) < 0.3 and abs(py - y) < 0.3)
+            placed.append((x, y))
+            m, c = EVENT_MARKERS[kind]
+            tr = offset_copy(ax.transData, fig=fig, x=9.0 * n, y=0.0, units="points")
+            ax.plot(x, y, marker=m, color=c, ms=10 if kind != "unreachable" else 7, mec="k",
+                    mew=0.5, ls="none", transform=tr, zorder=30 + MARKER_ORDER.index(kind))
+            kinds.add(kind)
+    return kinds
+
+
+def _draw_moving_truth(ax: Any, episode: Episode, t_end: float) -> int:
+    """The true paths of moving objects (people walking) over the run, thin and dashed.
+
+    Returns:
+        How many objects moved.
+    """
+    from vrpc.world.objects import StaticMotion
+
+    ts = np.linspace(0.0, max(t_end, 0.0), max(2, int(t_end * 2) + 1))
+    n = 0
+    for o in episode.objects:
+        if isinstance(o.motion, StaticMotion):
+            continue
+        xy = np.array([o.position_at(float(t)) for t in ts])
+        ax.plot(xy[:, 0], xy[:, 1], "--", color="#555555", lw=0.8, alpha=0.8, zorder=9)
+        n += 1
+    return n
 
 
 def draw_timeline(path: Path, record: RunRecord, summary: dict[str, Any]) -> None:
@@ -138,15 +188,18 @@ def draw_timeline(path: Path, record: RunRecord, summary: dict[str, Any]) -> Non
     for q in sorted(set(qs.tolist())):
         if q in acc:
             a1.axhline(q, color="#2ca02c", lw=0.5, ls="--")
-    for r in record.executive.records:
+    for r in record.executive.records:  # labels inside the axes, clear of the title
         a1.axvline(r.done_at_s, color="#9467bd", lw=0.8)
-        a1.text(r.done_at_s, float(qs.max()) + 0.2 if len(qs) else 0.0, r.prop, rotation=90,
-                fontsize=7, va="bottom")
+        a1.text(r.done_at_s, 0.97, f" {r.prop}", rotation=90, fontsize=7, va="top", ha="right",
+                transform=a1.get_xaxis_transform(),
+                bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.7, "pad": 0.5})
     for e in record.events.of("gate"):
         a1.axvline(e.t, color="#d62728", lw=0.8, ls=":")
     a1.set_ylabel("NBA state")
     a1.set_title("automaton state (green dashed: accepting; purple: subtask done; red: gate)",
-                 fontsize=9, pad=62)
+                 fontsize=9)
+    if len(qs):
+        a1.set_ylim(float(qs.min()) - 0.3, float(qs.max()) + 0.3 + 0.45 * max(1, int(qs.max())))
     walk = np.array([s.gait == "walk" for s in record.samples], dtype=float)
     a2.fill_between(ts, 0, walk, step="post", color="#ff7f0e", alpha=0.6)
     a2.set_yticks([0, 1], ["trot", "walk"])
@@ -165,8 +218,8 @@ def require_video() -> None:
         raise DependencyNotInstalled("--video", "video") from exc
 
 
-def _draw_map(ax: Any, scenario: Scenario, episode: Episode) -> None:
+def _draw_map(ax: Any, scenario: Scenario, episode: Episode) -> tuple[list[Any], list[Any]]:
     from vrpc.world.draw import draw_map
 
-    draw_map(ax, scenario.map, objects=episode.objects, prior=episode.prior,
+    return draw_map(ax, scenario.map, objects=episode.objects, prior=episode.prior,
              start=scenario.robot.start, reach_m=scenario.task.reach_m)

@@ -24,15 +24,34 @@ def _where(world_map: WorldMap, point: Sequence[float] | None) -> str:
     return f" in {'/'.join(names)}" if names else ""
 
 
+def _name(object_id: str | None) -> str:
+    """``doctor_1``, or ``a doctor it saw (#2)`` for a belief the camera created."""
+    if not object_id:
+        return "the target"
+    if object_id.startswith("seen:"):
+        _, cls, n = (object_id.split(":") + ["", ""])[:3]
+        return f"a {cls} it saw (#{n})"
+    return object_id
+
+
+def _instead(text: str | None) -> str:
+    if not text:
+        return ""
+    if text.startswith("locate "):
+        x, _, y = text.removeprefix("locate ").partition(",")
+        return f" instead of the believed place ({x}, {y})"
+    return f" instead of {_name(text)}"
+
+
 def _sentence(e: dict[str, Any], world_map: WorldMap) -> str | None:
     kind, d = e["kind"], e.get("detail", {})
     prop = d.get("prop", "")
     if kind == "subtask_done":
-        obj = d.get("object_id") or "the target"
-        return f"{prop} done: reached {obj}{_where(world_map, d.get('object_position'))}"
+        return (f"{prop} done: reached {_name(d.get('object_id'))}"
+                f"{_where(world_map, d.get('object_position'))}")
     if kind == "gate":
         why = d.get("reason", "not there")
-        return (f"gate: {d.get('object_id', prop)} is not at its believed place"
+        return (f"gate: {_name(d.get('object_id', prop))} is not at its believed place"
                 f"{_where(world_map, d.get('locate'))} ({why}); {prop} stays open")
     if kind == "search":
         regions = d.get("regions") or []
@@ -40,9 +59,7 @@ def _sentence(e: dict[str, Any], world_map: WorldMap) -> str | None:
     if kind == "explore":
         return f"explore the map for {prop} (no candidate left)"
     if kind == "greedy":
-        instead = d.get("instead_of")
-        return (f"greedy: takes {d.get('object_id')} for {prop}"
-                + (f" instead of {instead}" if instead else ""))
+        return f"greedy: {prop} by {_name(d.get('object_id'))}{_instead(d.get('instead_of'))}"
     if kind == "gait_switch":
         return f"gait: {d.get('gait')} ({d.get('reason', '')})"
     if kind in ("collision", "fall"):

@@ -1,8 +1,11 @@
 # The paper's simulation 1 (V-RPC, Fig. 4): rooms A, B, C and the corridor/platform D.
 # Task: forever visit a nurse in room A, a doctor in room B or C, and any trash can.
-# The prior map places the doctor in room B, but in this world the doctor is in room C (seed 0 and
-# about half of the seeds; otherwise in B), and trash can a, unknown to the prior map, stands in D
-# closer to the route from C than the known trash can b on the platform.
+# The prior map places the doctor in room B, but the doctor "may walk around between room B and
+# room C": here the doctor is in room C at first, walks to room B at t = 50 s, back to C at 200 s,
+# and so on. Trash can a, unknown to the prior map, stands in D closer to the route from C than
+# the known trash can b on the platform. The task loops twice (cycles: 2), so the run shows the
+# return to the nurse that closes the paper's loop: gate at B, the doctor found in C, greedy can a,
+# back to the nurse, then the doctor again (meanwhile walked to B) and a can again.
 name: hospital
 map:
   size: [24.0, 16.0]
@@ -38,7 +41,18 @@ objects:
   - id: doctor_1
     class: doctor
     shape: person
-    position: {one_of: [[12.0, 12.5], [20.0, 12.5]]}
+    position: [20.0, 12.5]
+    motion:                                              # C → B → C → B → C through the doors
+      type: script                                       # [t, x, y], walking at 0.6 m/s
+      keyframes: [[0, 20, 12.5], [50, 20, 12.5],
+                  [52.5, 19.8, 11], [56.2, 19.8, 8.8], [69.5, 11.8, 8.8], [73.2, 11.8, 11],
+                  [75.7, 12, 12.5], [200, 12, 12.5],
+                  [202.5, 11.8, 11], [206.2, 11.8, 8.8], [219.5, 19.8, 8.8], [223.2, 19.8, 11],
+                  [225.7, 20, 12.5], [350, 20, 12.5],
+                  [352.5, 19.8, 11], [356.2, 19.8, 8.8], [369.5, 11.8, 8.8], [373.2, 11.8, 11],
+                  [375.7, 12, 12.5], [500, 12, 12.5],
+                  [502.5, 11.8, 11], [506.2, 11.8, 8.8], [519.5, 19.8, 8.8], [523.2, 19.8, 11],
+                  [525.7, 20, 12.5]]
     prior: {position: [12.0, 12.5]}
   - id: can_b
     class: can
@@ -57,6 +71,6 @@ robot:
 task:
   formula: "GF nurse@RoomA & GF doctor@(RoomB | RoomC) & GF can"
   reach_m: 1.0
-  cycles: 1
+  cycles: 2
   weights: {prefix: 1.0, suffix: 1.0}
 limits: {max_time_s: 600}

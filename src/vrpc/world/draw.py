@@ -60,7 +60,7 @@ def draw_map(
     goals: Iterable[tuple[str, XY]] = (),
     reach_m: float | None = None,
     title: str | None = None,
-) -> None:
+) -> tuple[list[Any], list[Any]]:
     """Draw a map and what is on it onto matplotlib axes.
 
     Args:
@@ -75,18 +75,24 @@ def draw_map(
         goals: ``(label, point)`` goals of subtasks (stars).
         reach_m: Draw this visit radius [m] around prior objects.
         title: Axes title.
+
+    Returns:
+        The object and goal labels (placed clear of the others) and the region names; call
+        :func:`place_labels` with them again after a layout change (``tight_layout``).
     """
     from matplotlib.patches import Circle
     from matplotlib.patches import Polygon as MplPolygon
 
     w, h = world_map.size
+    fixed: list[Any] = []  # labels that stay where they are (region names)
+    movable: list[Any] = []  # labels placed around their point, clear of the others
     for i, (name, poly) in enumerate(sorted(world_map.regions.items())):
         color = _REGION_COLORS[i % len(_REGION_COLORS)]
         ax.add_patch(MplPolygon(list(poly.exterior.coords), closed=True, facecolor=color,
                                 alpha=0.35, edgecolor=color, lw=1.0, zorder=1))
         c = poly.representative_point()
-        ax.text(c.x, c.y, name, ha="center", va="center", fontsize=8, color="#333333",
-                zorder=6)
+        fixed.append(ax.text(c.x, c.y, name, ha="center", va="center", fontsize=8,
+                             color="#333333", zorder=6))
     for st in world_map.terrain:
         ax.add_patch(MplPolygon(list(st.polygon), closed=True, facecolor="#dddddd",
                                 edgecolor="#555555", hatch="///", lw=0.8, zorder=2))
@@ -109,8 +115,8 @@ def draw_map(
         col = _class_color(o.cls, order)
         marker = "s" if o.posture == "lying" else "o"
         ax.plot(*o.start, marker=marker, color=col, ms=7, zorder=8)
-        ax.text(o.start[0], o.start[1] + 0.02 * max(w, h), o.id, fontsize=6, ha="center",
-                color=col, zorder=9)
+        movable.append(ax.text(o.start[0], o.start[1], o.id, fontsize=6, ha="center",
+                               va="bottom", color=col, zorder=9))
     for p in prior:
         col = _class_color(p.cls, order)
         ax.plot(*p.position, marker="o", mfc="none", mec=col, ms=12, mew=1.5, zorder=8)
@@ -128,7 +134,8 @@ def draw_map(
                 ls="--", zorder=11, label="suffix")
     for label, pt in goals:
         ax.plot(*pt, marker="*", color="#ffbe0b", mec="black", ms=12, zorder=12)
-        ax.text(pt[0], pt[1] - 0.03 * max(w, h), label, fontsize=6, ha="center", zorder=12)
+        movable.append(ax.text(pt[0], pt[1], label, fontsize=6, ha="center", va="top",
+                               zorder=12))
     if start is not None:
         ax.plot(start[0], start[1], marker="^", color="#2b9348", ms=10, mec="black", zorder=12,
                 label="start")
@@ -139,9 +146,46 @@ def draw_map(
     ax.set_ylabel("y [m]")
     if title:
         ax.set_title(title, fontsize=9)
+    place_labels(ax, movable, fixed)
     handles, _labels = ax.get_legend_handles_labels()
     if handles:
         ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
+    return movable, fixed
+
+
+_OFFSETS_PT = ((0, 7), (0, -9), (9, 0), (-9, 0), (9, 7), (-9, 7), (9, -9), (-9, -9), (0, 16),
+               (0, -18))
+"""Where a label may go around its point [pt], in order of preference."""
+
+
+def place_labels(ax: Any, movable: Sequence[Any], fixed: Sequence[Any] = ()) -> None:
+    """Move each label of ``movable`` around its point until it overlaps no other label.
+
+    Each label is tried at the offsets of ``_OFFSETS_PT`` (above, below, right, left, the
+    diagonals, farther above and below); it keeps the first that overlaps neither ``fixed``
+    labels nor labels placed before it (the last offset when none is clear).
+
+    Args:
+        ax: The axes (its limits and aspect set).
+        movable: Text artists anchored at their points.
+        fixed: Text artists that stay where they are.
+    """
+    from matplotlib.transforms import offset_copy
+
+    fig = ax.figure
+    renderer = fig.canvas.get_renderer()
+    taken = [t.get_window_extent(renderer) for t in fixed]
+    for text in movable:
+        box = None
+        for dx, dy in _OFFSETS_PT:
+            text.set_transform(offset_copy(ax.transData, fig=fig, x=dx, y=dy, units="points"))
+            text.set_ha("center" if dx == 0 else ("left" if dx > 0 else "right"))
+            text.set_va("center" if dy == 0 else ("bottom" if dy > 0 else "top"))
+            box = text.get_window_extent(renderer)
+            if not any(box.overlaps(other) for other in taken):
+                break
+        if box is not None:
+            taken.append(box)
 
 
 def save_map_png(
@@ -171,11 +215,13 @@ def save_map_png(
     scale = 9.0 / max(w, h)
     fig, ax = plt.subplots(figsize=(max(4.0, w * scale) + 0.8, max(3.0, h * scale) + 0.6))
     try:
-        draw_map(ax, scenario.map, objects=ep.objects, prior=ep.prior,
-                 start=scenario.robot.start, prefix=prefix, suffix=suffix,
-                 trajectory=trajectory, goals=goals, reach_m=scenario.task.reach_m,
-                 title=title or f"{scenario.name} (seed {seed}): {scenario.task.formula}")
+        labels = draw_map(ax, scenario.map, objects=ep.objects, prior=ep.prior,
+                          start=scenario.robot.start, prefix=prefix, suffix=suffix,
+                          trajectory=trajectory, goals=goals, reach_m=scenario.task.reach_m,
+                          title=title or f"{scenario.name} (seed {seed}): "
+                                         f"{scenario.task.formula}")
         fig.tight_layout()
+        place_labels(ax, *labels)
         out = Path(path)
         try:
             fig.savefig(out, dpi=dpi)
