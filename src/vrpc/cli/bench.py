@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from vrpc.cli.common import examples
+from vrpc.cli.common import examples, output_file
 from vrpc.errors import VrpcError
 
 
@@ -57,6 +57,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     bn.add_argument("--workers", type=int, default=1, help="local worker processes")
     bn.add_argument("--ray", dest="ray_address", default=None, metavar="ADDRESS",
                     help="run the episodes on the Ray cluster at ADDRESS (needs vrpc[ray])")
-    bn.add_argument("--json", dest="json_out", metavar="FILE",
+    bn.add_argument("--json", dest="json_out", metavar="FILE", type=output_file,
                     help='write {"rows": [...]} with one row per executive')
     bn.set_defaults(func=_cmd_bench)

@@ -125,11 +125,22 @@ def port(text: str) -> int:
 
 
 def png_file(text: str) -> str:
-    """A PNG file to write: the name ends in ``.png`` and is not a folder."""
+    """A PNG file to write: the name ends in ``.png``, in a folder that exists."""
     if Path(text).is_dir():
         raise argparse.ArgumentTypeError(f"{text} is a folder; give a file name ending in .png")
     if not text.lower().endswith(".png"):
         raise argparse.ArgumentTypeError(f"{text}: the file name must end in .png")
+    return output_file(text)
+
+
+def output_file(text: str) -> str:
+    """A file to write: not a folder, in a folder that exists."""
+    p = Path(text)
+    if not text or p.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} is a folder; give a file name")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise argparse.ArgumentTypeError(f"{text}: the folder {parent} does not exist")
     return text
 
 

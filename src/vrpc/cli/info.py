@@ -6,7 +6,7 @@ import argparse
 import re
 from importlib import resources
 
-from vrpc.cli.common import examples
+from vrpc.cli.common import examples, output_file
 
 
 def scenario_lines() -> list[str]:
@@ -63,6 +63,6 @@ def register(sub: argparse._SubParsersAction) -> None:
                                     "(map, robot, plan, beliefs), the camera with detections, "
                                     "the mission's events and plots of the trunk and automaton.",
                         epilog=examples("vrpc layout --out vrpc-layout.json"))
-    ly.add_argument("--out", default="vrpc-layout.json", metavar="FILE",
+    ly.add_argument("--out", default="vrpc-layout.json", metavar="FILE", type=output_file,
                     help="the layout file to write")
     ly.set_defaults(func=_cmd_layout)

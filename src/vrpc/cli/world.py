@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import argparse
 
-from vrpc.cli.common import bounded_float, examples, nonnegative_float, png_file, seed
+from vrpc.cli.common import (
+    bounded_float,
+    examples,
+    nonnegative_float,
+    output_file,
+    png_file,
+    seed,
+)
 from vrpc.cli.info import bundled_epilog
 from vrpc.errors import VrpcError
 
@@ -93,7 +100,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                          "(default: stop at the first solution)")
     pl.add_argument("--exact", action="store_true",
                     help="also compute the exact optimum on the product roadmap")
-    pl.add_argument("--json", dest="json_out", metavar="FILE", help="write the plan as JSON")
+    pl.add_argument("--json", dest="json_out", metavar="FILE", type=output_file,
+                    help="write the plan as JSON")
     pl.add_argument("--png", dest="png_out", type=png_file, metavar="FILE.png",
                     help="draw the map with the plan")
     pl.set_defaults(func=_cmd_plan)

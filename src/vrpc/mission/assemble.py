@@ -230,9 +230,9 @@ def run_mission(
         if out is not None:
             from vrpc.mission.report import write_interrupted
 
-            write_interrupted(out, runner, {"scenario": scn.name, "seed": int(seed),
-                                            "robot": scn.robot.model,
-                                            "executive": cfg.executive}, why)
+            exc.partial_summary = write_interrupted(  # type: ignore[attr-defined]
+                out, runner, {"scenario": scn.name, "seed": int(seed), "robot": scn.robot.model,
+                              "executive": cfg.executive}, why)
         raise
     finally:
         if recorder is not None:

@@ -61,8 +61,6 @@ class Recorder:
     def __init__(self, out: Path | None, scenario: Scenario, robot: Any, video: bool = False,
                  config: LogConfig | None = None,
                  metadata: dict[str, object] | None = None) -> None:
-        from vrpc import __version__
-
         self.out = out
         self.config = cfg = config or LogConfig()
         self.scenario = scenario
@@ -74,7 +72,7 @@ class Recorder:
         self.log = FoxgloveLog(self.files.get("log"), live_port=cfg.live_port,
                                joints=self._state_fn is not None)
         self.log.metadata(scenario=scenario.name, robot=scenario.robot.model,
-                          vrpc_version=__version__,
+                          vrpc_version=_version(),
                           time_base="simulation time since 2000-01-01T00:00:00Z",
                           **(metadata or {}))
         self._n_events = 0
@@ -216,6 +214,16 @@ class Recorder:
         if self.video is not None:
             self.video.close()
             self.video = None
+
+
+def _version() -> str:
+    """The installed vrpc's version."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("vrpc")
+    except PackageNotFoundError:
+        return "unknown"
 
 
 def _track_json(tr: Any) -> dict[str, Any]:

@@ -46,24 +46,29 @@ def write_interrupted(out: Path, runner: Any, header: dict[str, Any], why: str) 
 
     Args:
         out: The output folder.
-        runner: The :class:`~vrpc.mission.MissionRunner` that was running.
+        runner: The :class:`~vrpc.mission.MissionRunner` that was running, or ``None`` when
+            the signal came before the loop started (while planning).
         header: ``scenario``, ``seed``, ``robot`` and ``executive`` of the run.
         why: The signal's name (``SIGINT``, ``SIGTERM``).
     """
-    ex = runner.executive
-    t = float(runner.robot.time_s)
-    summary = {**header, "interrupted": True, "signal": why, "success": False,
-               "reason": f"interrupted by {why} at {t:.1f} s", "sim_time_s": round(t, 2),
-               "subtasks": [{"prop": r.prop, "object_id": r.object_id,
-                             "done_at_s": round(r.done_at_s, 2),
-                             "position": [round(r.position[0], 2), round(r.position[1], 2)]}
-                            for r in ex.records],
-               "nba_trace": [{"t": round(tt, 2), "state": str(q)} for tt, q in ex.nba_trace],
-               "events": [e.to_json() for e in runner.events.events
-                          if e.kind != "camera_dropped"]}
+    t = 0.0 if runner is None else float(runner.robot.time_s)
+    summary: dict[str, Any] = {**header, "interrupted": True, "signal": why, "success": False,
+                               "reason": f"interrupted by {why} at {t:.1f} s"
+                               + (" (while planning)" if runner is None else ""),
+                               "sim_time_s": round(t, 2), "subtasks": [], "nba_trace": [],
+                               "events": []}
+    if runner is not None:
+        ex = runner.executive
+        summary["subtasks"] = [{"prop": r.prop, "object_id": r.object_id,
+                                "done_at_s": round(r.done_at_s, 2),
+                                "position": [round(r.position[0], 2), round(r.position[1], 2)]}
+                               for r in ex.records]
+        summary["nba_trace"] = [{"t": round(tt, 2), "state": str(q)} for tt, q in ex.nba_trace]
+        summary["events"] = [e.to_json() for e in runner.events.events
+                             if e.kind != "camera_dropped"]
+        runner.events.write_jsonl(out / "events.jsonl")
     path = out / "summary.json"
     path.write_text(json.dumps(summary, indent=2) + "\n")
-    runner.events.write_jsonl(out / "events.jsonl")
     return path
 
 

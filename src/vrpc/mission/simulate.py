@@ -105,6 +105,15 @@ def run_scenario(
         result = run_mission(scn, body, detector, seed=seed, prior=episode.prior, config=cfg,
                              referee=SimReferee(body), truth=episode, out_dir=out_dir,
                              recorder=recorder, progress=progress)
+    except KeyboardInterrupt as exc:  # before the loop (planning): a partial summary all the same
+        if out_dir is not None and not hasattr(exc, "partial_summary"):
+            from vrpc.mission.report import write_interrupted
+
+            exc.partial_summary = write_interrupted(  # type: ignore[attr-defined]
+                Path(out_dir), None, {"scenario": scn.name, "seed": int(seed), "robot": model,
+                                      "executive": executive},
+                str(getattr(exc, "signal_name", "SIGINT")))
+        raise
     finally:
         if recorder is not None:
             recorder.close()

@@ -29,7 +29,7 @@ def _name(object_id: str | None) -> str:
     if not object_id:
         return "the target"
     if object_id.startswith("seen:"):
-        _, cls, n = (object_id.split(":") + ["", ""])[:3]
+        _, cls, n = [*object_id.split(":"), "", ""][:3]
         return f"a {cls} it saw (#{n})"
     return object_id
 
