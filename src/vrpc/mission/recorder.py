@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from vrpc._version import __version__
 from vrpc.mission import foxglove_msgs as fm
 from vrpc.mission.mcaplog import FoxgloveLog
 from vrpc.robot import SensorFrame
@@ -72,7 +73,7 @@ class Recorder:
         self.log = FoxgloveLog(self.files.get("log"), live_port=cfg.live_port,
                                joints=self._state_fn is not None)
         self.log.metadata(scenario=scenario.name, robot=scenario.robot.model,
-                          vrpc_version=_version(),
+                          vrpc_version=__version__,
                           time_base="simulation time since 2000-01-01T00:00:00Z",
                           **(metadata or {}))
         self._n_events = 0
@@ -214,16 +215,6 @@ class Recorder:
         if self.video is not None:
             self.video.close()
             self.video = None
-
-
-def _version() -> str:
-    """The installed vrpc's version."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("vrpc")
-    except PackageNotFoundError:
-        return "unknown"
 
 
 def _track_json(tr: Any) -> dict[str, Any]:
