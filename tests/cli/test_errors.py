@@ -142,7 +142,7 @@ def _base(cmd, tiny):
 
 
 OPTIONS = {
-    "ltl translate": ["-F", "--format", None],
+    "ltl translate": ["-F", "--format", "--from-hoa", "--max-states", "--max-seconds", None],
     "plan": ["--seed", "--budget-s", "--json", "--png", None],
     "map": ["--seed", "--png", None],
     "view": ["--camera", "--t", "--seed", "--png", None],

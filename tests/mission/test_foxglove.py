@@ -208,3 +208,24 @@ def test_interrupted_run_leaves_a_partial_summary_and_a_finished_log(tmp_path):
         metadata = {m.name: m.metadata for m in reader.iter_metadata()}
     assert stats.message_count > 100
     assert metadata["run"]["interrupted"] == "SIGINT"
+
+
+def test_the_legged_robot_logs_its_joints_and_trunk_attitude(tmp_path):
+    run_scenario("hospital", seed=0, robot="a1", out_dir=tmp_path, max_time_s=2.0,
+                 log_config=None)
+    path = tmp_path / "log.mcap"
+    joints = _messages(path, "/robot/joints")
+    assert len(joints) >= 15
+    _, last = joints[-1]
+    from vrpc.sim.a1.model import JOINT_NAMES
+
+    assert [j.name for j in last.joints] == list(JOINT_NAMES)
+    assert all(math.isfinite(j.position) and math.isfinite(j.velocity) for j in last.joints)
+    trunk = [m for _, m in _messages(path, "/robot/trunk")]
+    assert all(0.15 < m["height_m"] < 0.45 for m in trunk[5:])  # the A1 standing, not a floor
+    assert any(abs(m["roll_rad"]) > 1e-4 or abs(m["pitch_rad"]) > 1e-4 for m in trunk)
+    schemas = {}
+    with open(path, "rb") as f:
+        summary = make_reader(f).get_summary()
+        schemas = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+    assert schemas["/robot/joints"] == "foxglove.JointStates"
