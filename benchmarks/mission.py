@@ -1,12 +1,12 @@
 """Monte-Carlo missions: success, path, path ratio to an omniscient plan, decision time, speed.
 
-For each scenario and executive, runs episodes over seeds ``0..N-1`` (the scenarios draw the
-doctor's room, the human's area, ... from the seed) with the kinematic robot and the scenario's
-camera (``--camera 160x120@5`` for a smaller, faster one: the speed target is stated for that
-camera), and prints one row per (scenario, executive): success rate, path length (median, min,
-max over successful episodes), path ratio to the omniscient plan (TL-RRT* on the true object
-positions; prefix + cycles × suffix), decision time per tick (median of the episodes' medians,
-largest max), and wall time per simulated second.
+For each scenario and executive, runs episodes over seeds ``0..N-1`` (the seed draws what the
+scenario leaves open: the office's human area, the planner's samples, ...) with the kinematic
+robot and the scenario's camera (``--camera 160x120@5`` for a smaller, faster one: the speed
+target is stated for that camera), and prints one row per (scenario, executive): success rate,
+path length (median, min, max over successful episodes), path ratio to the omniscient plan
+(TL-RRT* on the true object positions; prefix + cycles × suffix), decision time per tick (median
+of the episodes' medians, largest max), and wall time per simulated second.
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/mission.py --seeds 100 --workers 2 --json out.json
     python benchmarks/mission.py --seeds 100 --camera 160x120@5 --executives vrpc

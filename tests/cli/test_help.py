@@ -44,9 +44,7 @@ def test_every_option_has_help_and_every_command_an_example(path, parser):
 
 
 def test_version(capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(["--version"])
-    assert exc.value.code == 0
+    assert main(["--version"]) == 0
     assert capsys.readouterr().out.strip() == f"vrpc {vrpc.__version__}"
 
 

@@ -103,9 +103,7 @@ def test_state_budget_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
     ],
 )
 def test_bad_budgets_exit_2(argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
-    with pytest.raises(SystemExit) as info:
-        main(["ltl", "translate", *argv])
-    assert info.value.code == 2
+    assert main(["ltl", "translate", *argv]) == 2
     err = capsys.readouterr().err
     assert err.startswith("vrpc: error: ") and "Traceback" not in err
 

@@ -294,7 +294,7 @@ def test_cli_view_bad_input_exits_2(tmp_path: Path, capsys) -> None:
     assert main(["view", "no_such_scenario", "--png", str(tmp_path / "x.png")]) == 2
     assert "vrpc: error:" in capsys.readouterr().err
     assert main(["view", "hospital", "--png", str(tmp_path / "missing" / "x.png")]) == 2
-    assert "cannot write" in capsys.readouterr().err
+    assert "does not exist" in capsys.readouterr().err
 
 
 def _clean_gl_env() -> dict[str, str]:

@@ -39,8 +39,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``vrpc`` console script; returns the exit code."""
-    args = build_parser().parse_args(argv)
+    """Entry point of the ``vrpc`` console script; returns the exit code.
+
+    A bad argument is one ``vrpc: error:`` line and 2; ``--help`` and ``--version`` print and
+    return 0.
+    """
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:  # argparse: a bad argument (2), or --help/--version (0)
+        return exc.code if isinstance(exc.code, int) else 0
     try:
         return int(args.func(args))
     except VrpcError as exc:
