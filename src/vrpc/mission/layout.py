@@ -1,7 +1,8 @@
 """The Foxglove layout shipped with vrpc (``vrpc layout --out FILE``).
 
 It opens a run's ``log.mcap`` (or the live view of ``vrpc run --live``) ready to read: a 3D panel
-on the ``map`` frame with the map, the robot, the plan, the route and the beliefs; the camera with
+in the ``map`` frame that follows the robot, with the map, the robot, the plan, the route and the
+beliefs; the camera with
 its detections; the mission's events as a log; plots of the trunk and the automaton's state.
 
 :func:`build_layout` builds it with ``foxglove-sdk``'s layout types; the package ships the result
@@ -36,9 +37,9 @@ def build_layout() -> str:
     topics["/camera/image"] = fl.BaseRendererImageTopicSettings(
         visible=False, camera_info_topic="/camera/calibration")
     three_d = fl.ThreeDeePanel(title="map, robot, plan and beliefs", config=fl.ThreeDeeConfig(
-        follow_tf="map", fixed_frame="map", follow_mode="follow-none", topics=topics,
-        camera_state=fl.ThreeDeeCameraState(distance=30.0, perspective=True, phi=40.0,
-                                            theta_offset=0.0, target=(12.0, 8.0, 0.0))))
+        follow_tf="base_link", fixed_frame="map", follow_mode="follow-position", topics=topics,
+        camera_state=fl.ThreeDeeCameraState(distance=18.0, perspective=True, phi=45.0,
+                                            theta_offset=0.0)))
     image = fl.ImagePanel(title="camera and detections", config=fl.ImageConfig(
         image_mode=fl.ImageModeConfig(
             image_topic="/camera/image", calibration_topic="/camera/calibration",
