@@ -163,18 +163,23 @@ def place_labels(ax: Any, movable: Sequence[Any], fixed: Sequence[Any] = ()) -> 
 
     Each label is tried at the offsets of ``_OFFSETS_PT`` (above, below, right, left, the
     diagonals, farther above and below); it keeps the first that overlaps neither ``fixed``
-    labels nor labels placed before it (the last offset when none is clear).
+    labels, nor the markers at the labelled points, nor labels placed before it (the last
+    offset when none is clear).
 
     Args:
         ax: The axes (its limits and aspect set).
         movable: Text artists anchored at their points.
         fixed: Text artists that stay where they are.
     """
-    from matplotlib.transforms import offset_copy
+    from matplotlib.transforms import Bbox, offset_copy
 
     fig = ax.figure
     renderer = fig.canvas.get_renderer()
     taken = [t.get_window_extent(renderer) for t in fixed]
+    r = 5.0 * fig.dpi / 72.0  # a marker's half size [px]
+    for text in movable:  # the markers the labels name
+        x, y = ax.transData.transform(text.get_position())
+        taken.append(Bbox.from_extents(x - r, y - r, x + r, y + r))
     for text in movable:
         box = None
         for dx, dy in _OFFSETS_PT:
