@@ -27,6 +27,8 @@ def test_every_path_in_readme_is_in_the_repository():
 
 def test_every_command_in_readme_parses():
     parser = build_parser()
-    for line in re.findall(r"^vrpc [^\n#]+", README, flags=re.M):
+    text = README.replace("\\\n", " ")  # shell line continuations
+    for line in re.findall(r"^vrpc [^\n#]+", text, flags=re.M):
         argv = shlex.split(line)[1:]
-        parser.parse_args(argv)  # exits (and fails the test) on an unknown option
+        cut = [i for i, tok in enumerate(argv) if tok in ("&", "|", ">", "&&", ";")]
+        parser.parse_args(argv[:cut[0]] if cut else argv)  # exits (and fails the test) on an unknown option

@@ -1,8 +1,8 @@
 """The ``vrpc`` command: parse arguments, call the library, print.
 
 Each command group lives in its own module (``ltl``, ``world``: plan/map/view, ``run``: run/demo,
-``bench``, ``walk``, ``info``: scenarios/layout) with a ``register(subparsers)`` function; each
-handler calls public functions of the library. A user's mistake (a
+``bench``, ``walk``, ``ros2``, ``info``: scenarios/layout) with a ``register(subparsers)``
+function; each handler calls public functions of the library. A user's mistake (a
 :class:`~vrpc.errors.VrpcError`) is printed as one line, ``vrpc: error: ...``, with exit code 2;
 it never shows a traceback.
 """
@@ -13,11 +13,11 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from vrpc.cli import bench, info, ltl, run, walk, world
+from vrpc.cli import bench, info, ltl, ros2, run, walk, world
 from vrpc.cli.common import Parser, examples
 from vrpc.errors import VrpcError
 
-_GROUPS = (ltl, world, run, bench, walk, info)
+_GROUPS = (ltl, world, run, bench, walk, ros2, info)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -15,13 +15,14 @@ from vrpc.cli.common import (
     seed,
     terminate_as_interrupt,
 )
+from vrpc.cli.detector import add_detector_options, detector_choice
 from vrpc.cli.info import bundled_epilog
 
 DEMO_STORY = (
     "vrpc demo: the paper's hospital (simulation 1) with the kinematic robot. The prior map puts "
-    "the doctor in room B, but in this episode the doctor is in room C and later walks to room B "
-    "(and back); a trash can the map does not know stands in corridor D, closer to the route "
-    "than the known one. The task loops twice (cycles: 2), so the return to the nurse is seen.")
+    "the doctor in room B, but the doctor is in room C and walks to room B at 40 s (and back "
+    "later); a trash can the map does not know stands in corridor D, closer to the route than "
+    "the known one. The task loops twice (cycles: 2), so the return to the nurse is seen.")
 
 
 def _print_run(result: Any, out: str, scenario: Any) -> None:
@@ -58,6 +59,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from vrpc.world import load_scenario
 
     scn = load_scenario(args.scenario)
+    choice = detector_choice(args)
     if args.video:
         from vrpc.mission.report import require_video
 
@@ -72,7 +74,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             result = run_scenario(scn, seed=args.seed, robot=args.robot,
                                   executive=args.executive, out_dir=args.out, video=args.video,
                                   max_time_s=args.max_time, progress=update,  # type: ignore[arg-type]
-                                  log_config=_log_config(args))
+                                  detector=choice, log_config=_log_config(args))
     except KeyboardInterrupt as exc:
         return interrupted_exit(exc, args.out)
     finally:
@@ -150,6 +152,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                     help="with --live, run at X times real time (0: as fast as possible)")
     rn.add_argument("--log-image-hz", type=nonnegative_float, default=2.0, metavar="HZ",
                     help="camera pictures per simulated second in log.mcap (0: none)")
+    add_detector_options(rn)
     rn.set_defaults(func=_cmd_run)
 
     dm = sub.add_parser(
@@ -159,5 +162,5 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog=examples("vrpc demo", "vrpc demo --out /tmp/demo --overwrite"))
     _out_options(dm, "vrpc-demo")
     dm.add_argument("--seed", type=seed, default=0,
-                    help="episode seed (seed 0 puts the doctor in room C at first)")
+                    help="episode seed (the planner's samples)")
     dm.set_defaults(func=_cmd_demo)

@@ -1,11 +1,12 @@
 # The paper's simulation 1 (V-RPC, Fig. 4): rooms A, B, C and the corridor/platform D.
 # Task: forever visit a nurse in room A, a doctor in room B or C, and any trash can.
 # The prior map places the doctor in room B, but the doctor "may walk around between room B and
-# room C": here the doctor is in room C at first, walks to room B at t = 50 s, back to C at 200 s,
-# and so on. Trash can a, unknown to the prior map, stands in D closer to the route from C than
-# the known trash can b on the platform. The task loops twice (cycles: 2), so the run shows the
-# return to the nurse that closes the paper's loop: gate at B, the doctor found in C, greedy can a,
-# back to the nurse, then the doctor again (meanwhile walked to B) and a can again.
+# room C": here the doctor is in room C at first, walks to room B at t = 40 s (arriving at 66 s),
+# back to C at 216 s, and so on. Trash can a, unknown to the prior map, stands in D closer to the
+# route from C than the known trash can b on the platform. The task loops twice (cycles: 2), so
+# the run shows the return to the nurse that closes the paper's loop: gate at B, the doctor found
+# in C, greedy can a, back to the nurse, then a second gate at C (the doctor has walked to B), the
+# doctor found in B and a can again.
 name: hospital
 map:
   size: [24.0, 16.0]
@@ -44,15 +45,13 @@ objects:
     position: [20.0, 12.5]
     motion:                                              # C → B → C → B → C through the doors
       type: script                                       # [t, x, y], walking at 0.6 m/s
-      keyframes: [[0, 20, 12.5], [50, 20, 12.5],
-                  [52.5, 19.8, 11], [56.2, 19.8, 8.8], [69.5, 11.8, 8.8], [73.2, 11.8, 11],
-                  [75.7, 12, 12.5], [200, 12, 12.5],
-                  [202.5, 11.8, 11], [206.2, 11.8, 8.8], [219.5, 19.8, 8.8], [223.2, 19.8, 11],
-                  [225.7, 20, 12.5], [350, 20, 12.5],
-                  [352.5, 19.8, 11], [356.2, 19.8, 8.8], [369.5, 11.8, 8.8], [373.2, 11.8, 11],
-                  [375.7, 12, 12.5], [500, 12, 12.5],
-                  [502.5, 11.8, 11], [506.2, 11.8, 8.8], [519.5, 19.8, 8.8], [523.2, 19.8, 11],
-                  [525.7, 20, 12.5]]
+      keyframes: [[0, 20, 12.5], [40, 20, 12.5], [42.5, 19.8, 11], [46.2, 19.8, 8.8],
+                  [59.5, 11.8, 8.8], [63.2, 11.8, 11], [65.7, 12, 12.5], [215.7, 12, 12.5],
+                  [218.2, 11.8, 11], [221.9, 11.8, 8.8], [235.2, 19.8, 8.8], [238.9, 19.8, 11],
+                  [241.4, 20, 12.5], [391.4, 20, 12.5], [393.9, 19.8, 11], [397.6, 19.8, 8.8],
+                  [410.9, 11.8, 8.8], [414.6, 11.8, 11], [417.1, 12, 12.5], [567.1, 12, 12.5],
+                  [569.6, 11.8, 11], [573.3, 11.8, 8.8], [586.6, 19.8, 8.8], [590.3, 19.8, 11],
+                  [592.8, 20, 12.5]]
     prior: {position: [12.0, 12.5]}
   - id: can_b
     class: can
