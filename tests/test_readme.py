@@ -30,5 +30,5 @@ def test_every_command_in_readme_parses():
     text = README.replace("\\\n", " ")  # shell line continuations
     for line in re.findall(r"^vrpc [^\n#]+", text, flags=re.M):
         argv = shlex.split(line)[1:]
-        cut = [i for i, tok in enumerate(argv) if tok in ("&", "|", ">", "&&", ";")]
-        parser.parse_args(argv[:cut[0]] if cut else argv)  # exits (and fails the test) on an unknown option
+        cut = [i for i, tok in enumerate(argv) if tok in ("&", "|", ">", "&&")]
+        parser.parse_args(argv[:cut[0]] if cut else argv)  # an unknown option fails the test

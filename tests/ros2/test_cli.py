@@ -19,17 +19,38 @@ def _vrpc(*args: str) -> list[str]:
     return [sys.executable, "-c", "import sys; from vrpc.cli import main; sys.exit(main())", *args]
 
 
+def _static_hospital(tmp_path) -> str:
+    """The bundled hospital with its doctor standing in room C and one loop of the task.
+
+    A walking doctor makes the story depend on a tick's timing, and the two processes' clocks
+    meet at the camera's rate; a still world keeps the comparison exact.
+    """
+    from importlib.resources import files
+
+    import yaml
+
+    doc = yaml.safe_load(files("vrpc.scenarios").joinpath("hospital.yaml").read_text())
+    for obj in doc["objects"]:
+        if obj["id"] == "doctor_1":
+            obj.pop("motion", None)
+    doc["task"]["cycles"] = 1
+    path = tmp_path / "hospital_static.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return str(path)
+
+
 def test_hospital_over_two_processes_tells_the_in_process_story(tmp_path):
+    scenario = _static_hospital(tmp_path)
     env = {**os.environ, "ROS_DOMAIN_ID": str(domain_id()),
            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "OPENBLAS_NUM_THREADS": "1",
            "OMP_NUM_THREADS": "1"}
     env.pop("ROS_LOCALHOST_ONLY", None)
     out = tmp_path / "mind"
     sim_log = (tmp_path / "sim.log").open("w")
-    sim = subprocess.Popen(_vrpc("ros2", "sim", "hospital", "--lockstep", "--max-time", "300"),
+    sim = subprocess.Popen(_vrpc("ros2", "sim", scenario, "--lockstep", "--max-time", "300"),
                            env=env, stdout=sim_log, stderr=subprocess.STDOUT)
     try:
-        mind = subprocess.run(_vrpc("ros2", "mind", "hospital", "--lockstep", "--use-sim-time",
+        mind = subprocess.run(_vrpc("ros2", "mind", scenario, "--lockstep", "--use-sim-time",
                                     "--out", str(out), "--startup-timeout", "60"),
                               env=env, capture_output=True, text=True, timeout=420)
     finally:
@@ -43,7 +64,7 @@ def test_hospital_over_two_processes_tells_the_in_process_story(tmp_path):
     assert mind.returncode == 0, mind.stdout + mind.stderr
     assert sim.returncode == 0, (tmp_path / "sim.log").read_text()
     s = json.loads((out / "summary.json").read_text())
-    ref = run_scenario("hospital", seed=0).summary
+    ref = run_scenario(scenario, seed=0).summary
     assert s["success"] and ref["success"]
     kinds = [e["kind"] for e in s["events"]]
     assert kinds == [e["kind"] for e in ref["events"]]
