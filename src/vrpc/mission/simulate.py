@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any, Literal
 from vrpc.errors import VrpcError
 from vrpc.execute import ExecutiveName
 from vrpc.mission.assemble import MissionResult, run_mission
+from vrpc.mission.recorder import LogConfig
 from vrpc.mission.referee import SimReferee
 from vrpc.mission.runner import RunConfig
 from vrpc.perceive.choice import DetectorChoice, make_detector
@@ -57,6 +58,7 @@ def run_scenario(
     depth_noise: float = 0.0,
     progress: Callable[[float, float], None] | None = None,
     config: RunConfig | None = None,
+    log_config: LogConfig | None = None,
     detector: str | DetectorChoice | Detector = "sim",
     odometry: OdometryConfig | None = None,
     stack: StackConfig | None = None,
@@ -80,6 +82,7 @@ def run_scenario(
         progress: Called with ``(t, max_t)`` as the run goes.
         config: Run parameters (executive, navigation, policy); ``executive`` and ``max_time_s``
             above override it.
+        log_config: What the Foxglove log records (picture rate, a live view).
         detector: ``sim`` (the simulated detector, reading the segmentation image), ``hog``,
             ``yolo:MODEL.onnx``, a :class:`~vrpc.perceive.choice.DetectorChoice` (with its class
             map), or any :class:`~vrpc.perceive.Detector` (then every channel is rendered).
@@ -111,19 +114,35 @@ def run_scenario(
     body = _make_robot(scn, seed, model, video, camera_drop, depth_noise, channels, odometry,
                        stack)
     recorder = None
-    if out_dir is not None:
-        from vrpc.mission.report import Recorder
+    if out_dir is not None or (log_config is not None and log_config.live_port is not None):
+        from vrpc.mission.recorder import Recorder
 
-        Path(out_dir).mkdir(parents=True, exist_ok=True)
-        recorder = Recorder(Path(out_dir), scn, body, video=video)
+        if out_dir is not None:
+            Path(out_dir).mkdir(parents=True, exist_ok=True)
+        try:
+            recorder = Recorder(Path(out_dir) if out_dir is not None else None, scn, body,
+                                video=video, config=log_config,
+                                metadata={"seed": seed, "executive": executive})
+        except BaseException:
+            _close(body)
+            raise
     try:
         result = run_mission(scn, body, det, seed=seed, prior=episode.prior, config=cfg,
                              referee=SimReferee(body), truth=episode, out_dir=out_dir,
                              recorder=recorder, progress=progress)
+    except KeyboardInterrupt as exc:  # before the loop (planning): a partial summary all the same
+        if out_dir is not None and not hasattr(exc, "partial_summary"):
+            from vrpc.mission.report import write_interrupted
+
+            exc.partial_summary = write_interrupted(  # type: ignore[attr-defined]
+                Path(out_dir), None, {"scenario": scn.name, "seed": int(seed), "robot": model,
+                                      "executive": executive},
+                str(getattr(exc, "signal_name", "SIGINT")))
+        raise
     finally:
-        close = getattr(body, "close", None)
-        if close is not None:
-            close()
+        if recorder is not None:
+            recorder.close()
+        _close(body)
     extra: dict[str, Any] = {}
     if omniscient:
         extra["omniscient_path_m"] = _omniscient_length(scn, seed)
@@ -141,6 +160,12 @@ def run_scenario(
 
             result.files["summary"].write_text(json.dumps(result.summary, indent=2) + "\n")
     return result
+
+
+def _close(body: Any) -> None:
+    close = getattr(body, "close", None)
+    if close is not None:
+        close()
 
 
 def sim_channels(detector: tuple[Channel, ...], video: bool) -> tuple[Channel, ...]:
