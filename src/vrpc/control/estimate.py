@@ -21,7 +21,8 @@ and the linear filter of legged_control (Liao et al.), in two stages:
 
        p_fi − p = R fk_i(q_i)                        (leg kinematics),
        v = −ω × (R fk_i(q_i)) − R J_i(q_i) q̇_i        (a stance foot does not move),
-       p_fi,z = h(p_fi,x, p_fi,y) + r_foot            (a stance foot is on the ground).
+       p_fi,z = h(p_fi,x, p_fi,y) + r_foot − c f_i    (a stance foot is on the ground, sunk
+                                                     into it by its pad force f_i).
 
    A foot in swing gets a large process noise (its state is released) and large measurement
    noises for the last two rows, so that only stance feet anchor the trunk: they are the "fixed
@@ -72,11 +73,13 @@ class LegSample:
         q: Joint angles (12,) [rad], order ``LF, LH, RH, RF`` × (hip, thigh, calf).
         qd: Joint velocities (12,) [rad/s].
         contact: Whether each foot touches the ground (4,).
+        force: The foot pads' normal force (4,) [N], if the feet measure it (``None``: not).
     """
 
     q: FArray
     qd: FArray
     contact: NDArray[np.bool_]
+    force: FArray | None = None
 
 
 @dataclass(frozen=True)
@@ -108,8 +111,16 @@ class EstimatorConfig:
             the wrong tread) [m].
         contact_settle_s: A foot counts as a fixed point only this long after touching down
             (its landing impact and the contact's give) [s].
-        accel_filter_s: Time constant of the trunk acceleration taken out of the accelerometer's
-            reading before it corrects the tilt [s].
+        accel_filter_s: Time constant of the low-pass applied alike to the accelerometer's
+            reading (world axes) and to the trunk's acceleration (the derivative of the
+            estimated velocity) before the one is taken from the other to correct the tilt
+            (the same filter on both, so that their lags cancel) [s].
+        foot_compliance_m_per_n: How far a loaded foot sinks into the ground per newton of its
+            pad's normal force [m/N] (a stance foot's centre is ``r_foot − c f`` above the
+            terrain; without it the trunk reads that much too high and the swing feet land
+            early). The default is the A1 foot on MuJoCo's default contact (solref 0.02, 1):
+            1.6 mm at the standing 30 N, 2.9 mm at the trot's 60 N (measured in vrpc's world).
+        foot_sink_max_m: Largest sink taken from the pad force [m].
     """
 
     accel_noise: float = 0.3
@@ -123,7 +134,7 @@ class EstimatorConfig:
     tilt_gain: float = 0.5
     tilt_gain_initial: float = 5.0
     tilt_settle_s: float = 1.0
-    tilt_band: float = 0.1
+    tilt_band: float = 0.3
     bias_window_s: float = 1.0
     still_gyro_radps: float = 0.05
     still_joint_radps: float = 0.05
@@ -131,6 +142,8 @@ class EstimatorConfig:
     contact_settle_s: float = 0.015
     edge_margin_m: float = 0.04
     slip_gate_mps: float = 0.25
+    foot_compliance_m_per_n: float = 4.2e-5
+    foot_sink_max_m: float = 0.006
 
 
 def quat_to_matrix(q: FArray) -> FArray:
@@ -201,6 +214,7 @@ class StateEstimator:
         self._contact = np.ones(4, dtype=bool)
         self._steps = 0
         self._acc_lin = np.zeros(3)
+        self._f_lin = np.array([0.0, 0.0, GRAVITY])
         self._v_prev = np.zeros(3)
         self._t_reset = 0.0
         self._touchdown = np.full(4, -np.inf)
@@ -241,6 +255,7 @@ class StateEstimator:
         self._touchdown = np.where(legs.contact, -np.inf, np.inf)
         self._omega = self.rot @ (imu.gyro - self.gyro_bias)
         self._acc_lin = np.zeros(3)
+        self._f_lin = np.array([0.0, 0.0, GRAVITY])
         self._v_prev = self.x[3:6].copy()
 
     # ------------------------------------------------------------------ stages
@@ -256,8 +271,9 @@ class StateEstimator:
             self._still_n = min(self._still_n + 1, max(1, round(cfg.bias_window_s / dt)))
             self.gyro_bias += (imu.gyro - self.gyro_bias) / self._still_n
             w = imu.gyro - self.gyro_bias
-        # gravity seen by the accelerometer: its reading less the trunk's own acceleration
-        grav = imu.accel - self.rot.T @ self._acc_lin
+        # gravity seen by the accelerometer: its reading less the trunk's own acceleration,
+        # both low-passed alike (world axes), turned into the body frame
+        grav = self.rot.T @ (self._f_lin - self._acc_lin)
         na = float(np.linalg.norm(grav))
         corr = np.zeros(3)
         if na > 1e-6 and abs(na - GRAVITY) < cfg.tilt_band * GRAVITY:
@@ -337,10 +353,14 @@ class StateEstimator:
         feet = self.x[6:].reshape(4, 3)
         level = np.ones(4, dtype=bool)  # the ground is level around the foot (not at an edge)
         m = cfg.edge_margin_m
+        sink = np.zeros(4)
+        if legs.force is not None:  # a loaded foot sinks into the ground
+            sink = np.clip(cfg.foot_compliance_m_per_n * np.asarray(legs.force), 0.0,
+                           cfg.foot_sink_max_m)
         for i in range(4):
             fx, fy = float(feet[i, 0]), float(feet[i, 1])
             h0 = self.terrain(fx, fy)
-            z[24 + i] = h0 + lg.foot_radius_m
+            z[24 + i] = h0 + lg.foot_radius_m - float(sink[i])
             if m > 0.0:
                 around = (self.terrain(fx + m, fy), self.terrain(fx - m, fy),
                           self.terrain(fx, fy + m), self.terrain(fx, fy - m))
@@ -398,6 +418,7 @@ class StateEstimator:
             a = min(1.0, dt / self.config.accel_filter_s)
             acc = (self.x[3:6] - self._v_prev) / dt
             self._acc_lin += a * (acc - self._acc_lin)
+            self._f_lin += a * (self.rot @ imu.accel - self._f_lin)
         self._v_prev = self.x[3:6].copy()
         self._q, self._qd, self._contact = legs.q, legs.qd, legs.contact
         return self.state()

@@ -423,6 +423,15 @@ class A1Body:
         self.controller.lie_down()
 
     def _tick(self) -> None:
+        d = self.data
+        # positions, velocities, contacts and their sensors (encoders, gyro) at the present
+        # time, then the estimate from them: after a whole mj_step the sensors would describe
+        # the state one step before qpos (the swing feet 1-2 mm off); the accelerometer and the
+        # foot pads are of the last step's dynamics, as a real IMU's and pad's readings are
+        t0 = time.perf_counter()
+        mujoco.mj_step1(self.model, d)
+        self.physics_s += time.perf_counter() - t0
+        self.proprio.update(d, self.time_s)
         true_st = self.state()
         est = self.proprio.estimate
         st = est if self.stack.state == "estimated" and est is not None else true_st
@@ -437,7 +446,6 @@ class A1Body:
             tau, planned = out.tau, out.planned_contact
             if out.wbc_ms is not None:
                 self.wbc_times_ms.append(out.wbc_ms)
-        d = self.data
         d.qfrc_applied[self._jv] = 0.0
         for i in range(12):
             a = self._act[i]
@@ -453,10 +461,9 @@ class A1Body:
         if self.steps_taken % 10 == 0:
             self.proprio.record(true_st)
         t0 = time.perf_counter()
-        mujoco.mj_step(self.model, d)
+        mujoco.mj_step2(self.model, d)
         self.physics_s += time.perf_counter() - t0
         self.steps_taken += 1
-        self.proprio.update(d, self.time_s)
 
     def _record(self, st: RobotState, planned: NDArray[np.bool_]) -> None:
         lg = self.log

@@ -106,8 +106,9 @@ class A1Sensors:
             quat /= np.linalg.norm(quat)
         q = np.array(s[self._pos]) + n.encoder_noise * rng.standard_normal(12)
         qd = np.array(s[self._vel]) + n.encoder_velocity_noise * rng.standard_normal(12)
-        contact = np.asarray(s[self._touch]) > n.touch_threshold_n
-        return ImuSample(gyro, acc, quat), LegSample(q, qd, contact)
+        force = np.array(s[self._touch])
+        contact = force > n.touch_threshold_n
+        return ImuSample(gyro, acc, quat), LegSample(q, qd, contact, force)
 
 
 def _quat_mul(a: FArray, b: FArray) -> FArray:

@@ -61,7 +61,7 @@ class StackConfig:
 
     planner: PlannerName = "convex"
     wbc: bool = False
-    state: StateSource = "true"
+    state: StateSource = "estimated"
     noise: SensorNoise = field(default_factory=SensorNoise)
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
     wbc_config: WbcConfig = field(default_factory=WbcConfig)
