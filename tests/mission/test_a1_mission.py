@@ -56,8 +56,8 @@ def test_a1_follows_a_goal_in_the_hospital_with_camera_frames(hospital):
         assert np.isfinite(grid).sum() > 2000 and np.nanmax(np.abs(grid)) < 0.02
         truth = robot.pose
         assert math.dist(truth.xy, goal) < 0.4
-        now = robot.sense().pose  # the simulator is its own state estimator
-        assert math.dist(now.xy, truth.xy) < 1e-9 and abs(now.yaw - truth.yaw) < 1e-9
+        now = robot.sense().pose  # the frame carries the body's estimate, not the truth
+        assert 0.0 < math.dist(now.xy, truth.xy) < 0.1 and abs(now.yaw - truth.yaw) < 0.05
         assert robot.falls == 0 and robot.collisions == 0
         assert robot.timing_s["render"] > 0 and robot.timing_s["mpc"] > 0
     finally:

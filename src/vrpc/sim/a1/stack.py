@@ -20,7 +20,7 @@ from typing import Literal
 import mujoco
 import numpy as np
 
-from vrpc.control.estimate import EstimatorConfig, StateEstimator
+from vrpc.control.estimate import EstimatorConfig, StateEstimator, quat_to_matrix
 from vrpc.control.legs import RobotParams
 from vrpc.control.mpc.qp import MpcConfig
 from vrpc.control.planner import ContactForcePlanner, RobotState
@@ -141,9 +141,18 @@ class Proprioception:
         self.wall_s = 0.0
 
     def reset(self, data: mujoco.MjData, t: float, start: RobotState) -> None:
-        """Start the estimate at the known start position, the IMU's orientation."""
+        """Start the estimate at the known start pose: its position and heading, the IMU's tilt.
+
+        The robot is told where it starts (a mission's start pose); roll and pitch come from
+        the IMU's orientation reading, the heading from the start pose (a real IMU's yaw is
+        not absolute).
+        """
         imu, legs = self.sensors.read(data)
-        self.estimator.reset(t, start.base_pos, imu, legs)
+        r_imu = quat_to_matrix(imu.quat)
+        dyaw = _yaw(start.base_rot) - _yaw(r_imu)
+        c, s = math.cos(dyaw), math.sin(dyaw)
+        rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        self.estimator.reset(t, start.base_pos, imu, legs, base_rot=rz @ r_imu)
         self.estimate = self.estimator.state()
         self.log.clear()
 
