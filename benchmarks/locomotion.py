@@ -50,6 +50,14 @@ BASELINE = StackConfig(planner="convex", wbc=False, state="true")
 """Issue 7's controller, for the tables that compare with it."""
 STACKS = (("convex", False), ("convex", True), ("nmpc", True))
 STATES = ("true", "estimated")
+ONLY: set[str] = set()
+"""``stack/state`` labels (e.g. ``NMPC+WBC/estimated``) the stack, stairs and push tables keep;
+empty: all (``--stacks``)."""
+
+
+def _combos() -> list[tuple[str, bool, str]]:
+    out = [(p, w, s) for p, w in STACKS for s in STATES]
+    return [c for c in out if not ONLY or f"{_label(c[0], c[1])}/{c[2]}" in ONLY]
 
 
 def walk_rows(scale: float) -> list[dict[str, object]]:
@@ -202,34 +210,33 @@ def _label(planner: str, wbc: bool) -> str:
 
 def stack_rows(scale: float) -> list[dict[str, object]]:
     rows = []
-    for planner, wbc in STACKS:
-        for state in STATES:
-            stack = StackConfig(planner=planner, wbc=wbc, state=state)  # type: ignore[arg-type]
-            trot = run_walk(WalkConfig("trot", (0.5, 0.0, 0.0), 10.0 * scale, stack=stack))
-            walk = run_walk(WalkConfig("walk", (0.2, 0.0, 0.0), 10.0 * scale, stack=stack))
-            turn = run_walk(WalkConfig("trot", (0.0, 0.0, 0.8), 8.0 * scale, stack=stack))
-            st = trot.summary()
-            med, p99 = trot.mpc_ms()
-            w = trot.wbc_ms()
-            _, per10, yaw = trot.drift()
-            rows.append(
-                {
-                    "stack": _label(planner, wbc),
-                    "state": state,
-                    "trot_err_mps": st["mean_velocity_error_mps"],
-                    "walk_err_mps": walk.summary()["mean_velocity_error_mps"],
-                    "turn_err_radps": round(turn.velocity_error()[1], 4),
-                    "mpc_median_ms": round(med, 3),
-                    "mpc_p99_ms": round(p99, 3),
-                    "wbc_median_ms": round(w[0], 3) if w else "-",
-                    "wbc_p99_ms": round(w[1], 3) if w else "-",
-                    "rtf": st["real_time_factor"],
-                    "drift_m_per_10m": round(per10, 4) if state == "estimated" else "-",
-                    "yaw_deg_per_min": round(yaw, 3) if state == "estimated" else "-",
-                    "falls": trot.falls() + walk.falls() + turn.falls(),
-                }
-            )
-            print_row(rows[-1])
+    for planner, wbc, state in _combos():
+        stack = StackConfig(planner=planner, wbc=wbc, state=state)  # type: ignore[arg-type]
+        trot = run_walk(WalkConfig("trot", (0.5, 0.0, 0.0), 10.0 * scale, stack=stack))
+        walk = run_walk(WalkConfig("walk", (0.2, 0.0, 0.0), 10.0 * scale, stack=stack))
+        turn = run_walk(WalkConfig("trot", (0.0, 0.0, 0.8), 8.0 * scale, stack=stack))
+        st = trot.summary()
+        med, p99 = trot.mpc_ms()
+        w = trot.wbc_ms()
+        _, per10, yaw = trot.drift()
+        rows.append(
+            {
+                "stack": _label(planner, wbc),
+                "state": state,
+                "trot_err_mps": st["mean_velocity_error_mps"],
+                "walk_err_mps": walk.summary()["mean_velocity_error_mps"],
+                "turn_err_radps": round(turn.velocity_error()[1], 4),
+                "mpc_median_ms": round(med, 3),
+                "mpc_p99_ms": round(p99, 3),
+                "wbc_median_ms": round(w[0], 3) if w else "-",
+                "wbc_p99_ms": round(w[1], 3) if w else "-",
+                "rtf": st["real_time_factor"],
+                "drift_m_per_10m": round(per10, 4) if state == "estimated" else "-",
+                "yaw_deg_per_min": round(yaw, 3) if state == "estimated" else "-",
+                "falls": trot.falls() + walk.falls() + turn.falls(),
+            }
+        )
+        print_row(rows[-1])
     return rows
 
 
@@ -250,26 +257,25 @@ def stairs_trial(stack: StackConfig, trial: int) -> tuple[bool, float]:
 
 def stairs_rows(trials: int, others: int) -> list[dict[str, object]]:
     rows = []
-    for planner, wbc in STACKS:
-        for state in STATES:
-            n = trials if (planner, wbc, state) == ("nmpc", True, "estimated") else others
-            if n <= 0:
-                continue
-            stack = StackConfig(planner=planner, wbc=wbc, state=state)  # type: ignore[arg-type]
-            res = [stairs_trial(stack, k) for k in range(n)]
-            drifts = [d for _, d in res if d == d]
-            rows.append(
-                {
-                    "stack": _label(planner, wbc),
-                    "state": state,
-                    "stairs_success": f"{sum(ok for ok, _ in res)}/{n}",
-                    "drift_m_per_10m_median": round(float(np.median(drifts)), 4)
-                    if state == "estimated" and drifts else "-",
-                    "drift_m_per_10m_max": round(float(np.max(drifts)), 4)
-                    if state == "estimated" and drifts else "-",
-                }
-            )
-            print_row(rows[-1])
+    for planner, wbc, state in _combos():
+        n = trials if (planner, wbc, state) == ("nmpc", True, "estimated") else others
+        if n <= 0:
+            continue
+        stack = StackConfig(planner=planner, wbc=wbc, state=state)  # type: ignore[arg-type]
+        res = [stairs_trial(stack, k) for k in range(n)]
+        drifts = [d for _, d in res if d == d]
+        rows.append(
+            {
+                "stack": _label(planner, wbc),
+                "state": state,
+                "stairs_success": f"{sum(ok for ok, _ in res)}/{n}",
+                "drift_m_per_10m_median": round(float(np.median(drifts)), 4)
+                if state == "estimated" and drifts else "-",
+                "drift_m_per_10m_max": round(float(np.max(drifts)), 4)
+                if state == "estimated" and drifts else "-",
+            }
+        )
+        print_row(rows[-1])
     return rows
 
 
@@ -292,15 +298,14 @@ def push_recovered(stack: StackConfig, force_n: float) -> bool:
 
 def push_rows() -> list[dict[str, object]]:
     rows = []
-    for planner, wbc in STACKS:
-        for state in STATES:
-            stack = StackConfig(planner=planner, wbc=wbc, state=state)  # type: ignore[arg-type]
-            best, f = 0.0, 100.0
-            while f <= 400.0 and push_recovered(stack, f):
-                best, f = f, f + 25.0
-            rows.append({"stack": _label(planner, wbc), "state": state,
-                         "largest_push_n_0p1s": best})
-            print_row(rows[-1])
+    for planner, wbc, state in _combos():
+        stack = StackConfig(planner=planner, wbc=wbc, state=state)  # type: ignore[arg-type]
+        best, f = 0.0, 100.0
+        while f <= 400.0 and push_recovered(stack, f):
+            best, f = f, f + 25.0
+        rows.append({"stack": _label(planner, wbc), "state": state,
+                     "largest_push_n_0p1s": best})
+        print_row(rows[-1])
     return rows
 
 
@@ -335,7 +340,10 @@ def main() -> None:
                     help="stairs trials of NMPC+WBC on the estimated state")
     ap.add_argument("--stairs-trials-others", type=int, default=5,
                     help="stairs trials of the other stacks")
+    ap.add_argument("--stacks", default="",
+                    help="comma-separated stack/state labels to run (e.g. NMPC+WBC/estimated)")
     args = ap.parse_args()
+    ONLY.update(x.strip() for x in args.stacks.split(",") if x.strip())
     tables = {t.strip() for t in args.tables.split(",") if t.strip()}
     scale = 1.0 / 3.0 if args.quick else 1.0
     out: dict[str, list[dict[str, object]]] = {}

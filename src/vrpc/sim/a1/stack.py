@@ -38,12 +38,14 @@ StateSource = Literal["true", "estimated"]
 class StackConfig:
     """Which controller parts the A1 runs.
 
-    The defaults are issue 7's controller (convex MPC, direct torque mapping, MuJoCo's state):
-    no combination on the estimated state has yet passed all of the A1's behaviour tests
-    (measured for issue 16: the convex MPC on the estimate fell to the hospital's 90 N shove;
-    with the whole-body QP the trot's feet land early, duty 0.56 against 0.5; NMPC + WBC fell on
-    hospital_large's narrow stairs), so the choice is made per run (``--planner``, ``--wbc``,
-    ``--state``).
+    The defaults are the best combination measured (``benchmarks/locomotion.py``, issue 16)
+    that passes every A1 behaviour test: the controller and the sensor frames read only the
+    estimate; the convex MPC with the direct torque mapping tracks the walks as well on the
+    estimate as on the truth, recovers the hospital's shove and keeps the legged loop fastest.
+    With the whole-body QP the trot's feet touch down a little early (duty up to 0.55 against
+    0.5: it tracks the swing path a few millimetres low, and the path lands with zero speed);
+    the NMPC's solves are slower than real time on one core. Each is chosen per run
+    (``--planner``, ``--wbc``, ``--state``).
 
     Attributes:
         planner: ``"convex"`` (single-rigid-body convex MPC) or ``"nmpc"`` (the paper's centroidal
