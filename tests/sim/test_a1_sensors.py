@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from vrpc.control.estimate import quat_to_matrix
+from vrpc.control.estimate import EstimatorConfig, quat_to_matrix
 from vrpc.errors import ControlError
 from vrpc.robot import Twist
 from vrpc.sim.a1 import A1Body
@@ -56,6 +56,57 @@ def test_a1_trots_on_its_own_estimate_with_little_drift():
     # the controller acted on the estimate, not the truth
     est, true = sim.controller_state(), sim.state()
     assert not np.array_equal(est.base_pos, true.base_pos)
+
+
+def test_the_controller_acts_on_the_present_readings():
+    # the encoders are read after the physics step's position stage, not one step stale
+    sim = A1Body(stack=StackConfig(state="estimated", noise=NO_NOISE))
+    seen = []
+    compute = sim.controller.compute
+
+    def spy(st):
+        seen.append((st.t, st.q, st.qd, sim.state()))
+        return compute(st)
+
+    sim.controller.compute = spy
+    sim.act(Twist(0.4, 0.0, 0.0), "trot")
+    sim.step(0.4)
+    t, q, qd, true = seen[-1]
+    assert np.abs(true.qd).max() > 0.5  # the legs are moving
+    assert t == true.t
+    assert np.allclose(q, true.q, atol=1e-12) and np.allclose(qd, true.qd, atol=1e-12)
+
+
+@pytest.mark.parametrize(("compliance", "low", "high"), [(None, 0.0, 6e-4), (0.0, 1e-3, 3e-3)])
+def test_loaded_feet_sink_into_the_ground(compliance, low, high):
+    # standing, each foot carries ~30 N and sinks ~1.5 mm into MuJoCo's soft contact: with the
+    # pads' force the estimate reads the trunk's height, without it that much too high
+    est_cfg = EstimatorConfig() if compliance is None else EstimatorConfig(
+        foot_compliance_m_per_n=compliance)
+    sim = A1Body(stack=StackConfig(state="estimated", noise=NO_NOISE, estimator=est_cfg))
+    sim.begin_calibration(1.5)
+    sim.step(1.5)
+    err = abs(float(sim.controller_state().base_pos[2] - sim.state().base_pos[2]))
+    assert low <= err < high
+
+
+def test_trotting_on_the_estimate_keeps_its_tilt_unbiased():
+    sim = A1Body(stack=StackConfig(state="estimated", seed=2))
+    sim.begin_calibration(1.0)
+    sim.step(1.0)
+    errs = []
+    for k in range(60):
+        sim.act(Twist(0.5, 0.0, 0.0), "trot")
+        sim.step(0.05)
+        if k >= 20:
+            errs.append(sim.controller_state().rpy()[:2] - sim.state().rpy()[:2])
+    # an accelerometer bias b tilts the estimate by (b_y / g, -b_x / g) (unobservable); beyond
+    # that the mean roll and pitch errors stay under 0.15° (filtering the accelerometer and the
+    # velocity's derivative with different lags left a 0.4-0.6° pitch bias, and the front feet
+    # landed early)
+    b = sim.proprio.sensors.accel_bias / 9.81
+    assert np.abs(b).max() > 0.003  # this seed's bias is sizeable
+    assert np.abs(np.mean(errs, axis=0) - (b[1], -b[0])).max() < 0.0025
 
 
 def test_stack_names_are_checked():
