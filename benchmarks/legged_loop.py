@@ -6,9 +6,10 @@
 
 Table 1 (timing): the mission loop (sense → perception → executive → navigation → gait policy →
 act → step) on ``hospital`` with the legged A1 and a 320×240 camera at 10 Hz, for ``--sim-s``
-simulated seconds, repeated; the real-time factor (simulated / wall time of the loop) and each
-stage's share of the wall time per simulated second: rendering (depth + segmentation of the head
-camera), the depth elevation grid of the footholds, perception, planning (executive, navigator,
+simulated seconds, repeated; the real-time factor (simulated / wall time of the loop; and
+simulated / CPU time of the process, set-up and offline plan included, for a shared machine) and
+each stage's share of the wall time per simulated second: rendering (depth + segmentation of the
+head camera), the depth elevation grid of the footholds, perception, planning (executive, navigator,
 gait policy), MPC (the planner's build + solve), WBC (the whole-body QP), estimate (sensors and
 state estimator), the rest of the controller (scheduler, swing legs, leg Jacobians), physics
 (``mj_step``), other (people, contacts, the loop itself). Median, min, max over repeats. BLAS is
@@ -66,8 +67,9 @@ def _run_capturing(scn: Scenario | str, **kw: Any) -> tuple[api.MissionResult, A
 
 
 def timing_once(sim_s: float) -> dict[str, float]:
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     res, body = _run_capturing("hospital", camera=(320, 240, 10.0), max_time_s=sim_s)
+    cpu = time.process_time() - c0
     rec = res.record
     wall = rec.wall_time_s
     sim = rec.sim_time_s
@@ -85,7 +87,10 @@ def timing_once(sim_s: float) -> dict[str, float]:
         "physics": ts["physics"],
     }
     parts["other"] = max(0.0, wall - sum(parts.values()))
-    row = {"rtf": sim / wall, "wall_s": wall, "sim_s": sim,
+    # on a shared machine the wall time counts other processes' turns: the CPU time of this
+    # process (the offline plan and set-up included, so a lower bound of the loop's) does not
+    row = {"rtf": sim / wall, "cpu_rtf_with_setup": sim / max(cpu, 1e-9), "wall_s": wall,
+           "sim_s": sim,
            "setup_s": time.perf_counter() - t0 - wall}
     for k, v in parts.items():
         row[f"{k}_ms_per_sim_s"] = 1e3 * v / sim
@@ -96,7 +101,7 @@ def timing_once(sim_s: float) -> dict[str, float]:
 def timing_rows(repeats: int, sim_s: float) -> list[dict[str, Any]]:
     runs = [timing_once(sim_s) for _ in range(repeats)]
     rows = []
-    keys = ["rtf"] + [f"{k}_ms_per_sim_s" for k in STAGES]
+    keys = ["rtf", "cpu_rtf_with_setup"] + [f"{k}_ms_per_sim_s" for k in STAGES]
     for k in keys:
         vals = [r[k] for r in runs]
         rows.append({"quantity": k, "median": round(statistics.median(vals), 3),

@@ -17,7 +17,7 @@ Table 4 (stairs): success over ``--stairs-trials`` walks up and down the stairs 
 0.25 m/s, start drawn per trial: x in [0.3, 0.6] m, y in ±0.15 m, yaw in ±0.15 rad, sensor
 noise seed = trial); success = no fall and past the stairs' end. The other stacks get
 ``--stairs-trials-others`` trials.
-Table 5 (push): the largest lateral trunk push (N for 0.1 s, in 25 N steps from 100 N) that a
+Table 5 (push): the largest lateral trunk push (N for 0.1 s, in 25 N steps from 25 N) that a
 trot at 0.5 m/s recovers from (no fall in the 3 s after).
 One run per case unless said; BLAS is pinned to one thread.
 """
@@ -300,7 +300,7 @@ def push_rows() -> list[dict[str, object]]:
     rows = []
     for planner, wbc, state in _combos():
         stack = StackConfig(planner=planner, wbc=wbc, state=state)  # type: ignore[arg-type]
-        best, f = 0.0, 100.0
+        best, f = 0.0, 25.0
         while f <= 400.0 and push_recovered(stack, f):
             best, f = f, f + 25.0
         rows.append({"stack": _label(planner, wbc), "state": state,
