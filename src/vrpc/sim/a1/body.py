@@ -81,7 +81,8 @@ class A1Body:
             matrix products run far slower with several BLAS threads on a loaded machine.
         stack: The controller parts (planner, whole-body control, state source); the
             controller reads only the estimate with ``state="estimated"``, and so does
-            :meth:`sense`. :meth:`state` stays the truth (for logs and the referee).
+            :meth:`sense`. :meth:`state` stays the truth (for logs and the referee). On
+            ``state="true"`` the estimator is not run (no drift is reported).
     """
 
     def __init__(
@@ -431,10 +432,12 @@ class A1Body:
         t0 = time.perf_counter()
         mujoco.mj_step1(self.model, d)
         self.physics_s += time.perf_counter() - t0
-        self.proprio.update(d, self.time_s)
+        estimated = self.stack.state == "estimated"
+        if estimated:  # on the true state nothing reads the estimate: it is not run
+            self.proprio.update(d, self.time_s)
         true_st = self.state()
         est = self.proprio.estimate
-        st = est if self.stack.state == "estimated" and est is not None else true_st
+        st = est if estimated and est is not None else true_st
         planned = np.ones(4, dtype=bool)
         if self.time_s < self._calibrate_until:  # hold still: the estimator learns its biases
             cfg = self.controller.config
@@ -458,7 +461,7 @@ class A1Body:
             self._right(true_st)
         if self.recording:
             self._record(true_st, planned)
-        if self.steps_taken % 10 == 0:
+        if estimated and self.steps_taken % 10 == 0:
             self.proprio.record(true_st)
         t0 = time.perf_counter()
         mujoco.mj_step2(self.model, d)
