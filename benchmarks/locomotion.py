@@ -240,8 +240,8 @@ def stack_rows(scale: float) -> list[dict[str, object]]:
     return rows
 
 
-def stairs_trial(stack: StackConfig, trial: int) -> tuple[bool, float]:
-    """One walk up and down the stairs from a drawn start: (success, drift per 10 m)."""
+def stairs_trial(stack: StackConfig, trial: int) -> tuple[bool, float, int]:
+    """One walk up and down the stairs from a drawn start: (success, drift per 10 m, falls)."""
     import dataclasses
 
     rng = np.random.default_rng(1000 + trial)
@@ -252,7 +252,8 @@ def stairs_trial(stack: StackConfig, trial: int) -> tuple[bool, float]:
     res = run_walk(cfg)
     end_x = float(res.arrays()["position"][-1, 0])
     ok = res.falls() == 0 and end_x > 5.8  # the default stairs end at x = 5.6 m
-    return ok, res.drift()[1]
+    print(f"  stairs trial {trial}: ok={ok} falls={res.falls()} end_x={end_x:.2f}", flush=True)
+    return ok, res.drift()[1], res.falls()
 
 
 def stairs_rows(trials: int, others: int) -> list[dict[str, object]]:
@@ -263,12 +264,13 @@ def stairs_rows(trials: int, others: int) -> list[dict[str, object]]:
             continue
         stack = StackConfig(planner=planner, wbc=wbc, state=state)  # type: ignore[arg-type]
         res = [stairs_trial(stack, k) for k in range(n)]
-        drifts = [d for _, d in res if d == d]
+        drifts = [d for _, d, _ in res if d == d]
         rows.append(
             {
                 "stack": _label(planner, wbc),
                 "state": state,
-                "stairs_success": f"{sum(ok for ok, _ in res)}/{n}",
+                "stairs_success": f"{sum(ok for ok, _, _ in res)}/{n}",
+                "trials_with_a_fall": sum(f > 0 for _, _, f in res),
                 "drift_m_per_10m_median": round(float(np.median(drifts)), 4)
                 if state == "estimated" and drifts else "-",
                 "drift_m_per_10m_max": round(float(np.max(drifts)), 4)
