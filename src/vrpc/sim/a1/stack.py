@@ -41,11 +41,12 @@ class StackConfig:
     The defaults are the best combination measured (``benchmarks/locomotion.py``, issue 16)
     that passes every A1 behaviour test: the controller and the sensor frames read only the
     estimate; the convex MPC with the direct torque mapping tracks the walks as well on the
-    estimate as on the truth, recovers the hospital's shove and keeps the legged loop fastest.
-    With the whole-body QP the trot's feet touch down a little early (duty up to 0.55 against
-    0.5: it tracks the swing path a few millimetres low, and the path lands with zero speed);
-    the NMPC's solves are slower than real time on one core. Each is chosen per run
-    (``--planner``, ``--wbc``, ``--state``).
+    estimate as on the truth (trot error 0.002 m/s, drift 0.06 m per 10 m), walks the stairs,
+    recovers the hospital's shove and keeps the legged loop fastest. With the whole-body QP the
+    trot's feet touch down a little early (duty up to 0.55 against 0.5: it tracks the swing path
+    a millimetre or two low, and the path lands with zero speed); NMPC + WBC recovers the
+    largest pushes but its solves take about ten times the convex MPC's. Each part is chosen
+    per run (``--planner``, ``--wbc``, ``--state``).
 
     Attributes:
         planner: ``"convex"`` (single-rigid-body convex MPC) or ``"nmpc"`` (the paper's centroidal
