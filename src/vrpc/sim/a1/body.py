@@ -81,7 +81,8 @@ class A1Body:
             matrix products run far slower with several BLAS threads on a loaded machine.
         stack: The controller parts (planner, whole-body control, state source); the
             controller reads only the estimate with ``state="estimated"``, and so does
-            :meth:`sense`. :meth:`state` stays the truth (for logs and the referee).
+            :meth:`sense`. :meth:`state` stays the truth (for logs and the referee). On
+            ``state="true"`` the estimator is not run (no drift is reported).
     """
 
     def __init__(
@@ -423,9 +424,20 @@ class A1Body:
         self.controller.lie_down()
 
     def _tick(self) -> None:
+        d = self.data
+        # positions, velocities, contacts and their sensors (encoders, gyro) at the present
+        # time, then the estimate from them: after a whole mj_step the sensors would describe
+        # the state one step before qpos (the swing feet 1-2 mm off); the accelerometer and the
+        # foot pads are of the last step's dynamics, as a real IMU's and pad's readings are
+        t0 = time.perf_counter()
+        mujoco.mj_step1(self.model, d)
+        self.physics_s += time.perf_counter() - t0
+        estimated = self.stack.state == "estimated"
+        if estimated:  # on the true state nothing reads the estimate: it is not run
+            self.proprio.update(d, self.time_s)
         true_st = self.state()
         est = self.proprio.estimate
-        st = est if self.stack.state == "estimated" and est is not None else true_st
+        st = est if estimated and est is not None else true_st
         planned = np.ones(4, dtype=bool)
         if self.time_s < self._calibrate_until:  # hold still: the estimator learns its biases
             cfg = self.controller.config
@@ -437,7 +449,6 @@ class A1Body:
             tau, planned = out.tau, out.planned_contact
             if out.wbc_ms is not None:
                 self.wbc_times_ms.append(out.wbc_ms)
-        d = self.data
         d.qfrc_applied[self._jv] = 0.0
         for i in range(12):
             a = self._act[i]
@@ -450,13 +461,12 @@ class A1Body:
             self._right(true_st)
         if self.recording:
             self._record(true_st, planned)
-        if self.steps_taken % 10 == 0:
+        if estimated and self.steps_taken % 10 == 0:
             self.proprio.record(true_st)
         t0 = time.perf_counter()
-        mujoco.mj_step(self.model, d)
+        mujoco.mj_step2(self.model, d)
         self.physics_s += time.perf_counter() - t0
         self.steps_taken += 1
-        self.proprio.update(d, self.time_s)
 
     def _record(self, st: RobotState, planned: NDArray[np.bool_]) -> None:
         lg = self.log
