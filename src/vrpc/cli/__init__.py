@@ -12,11 +12,11 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from vrpc.cli import bench, ltl, run, walk, world
+from vrpc.cli import bench, generate, ltl, run, walk, world
 from vrpc.cli.common import Parser
 from vrpc.errors import VrpcError
 
-_GROUPS = (ltl, world, run, bench, walk)
+_GROUPS = (ltl, world, generate, run, bench, walk)
 
 
 def build_parser() -> argparse.ArgumentParser:

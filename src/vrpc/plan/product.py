@@ -93,6 +93,8 @@ def build_roadmap(space: ProductSpace, start: XY, resolution_m: float) -> Roadma
     sets = [(space.field.prop_set(p), p in labeling.region_props) for p in space.field.props
             if not space.field.wild & space.field.bit[p]]
     for s, is_region in sets:
+        if s.is_empty:  # a target with no instance: nothing to reach
+            continue
         inner = s.buffer(-hair, join_style="mitre")
         for ring in _rings(inner):
             critical.append(_along(ring, resolution_m))

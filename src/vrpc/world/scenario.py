@@ -128,6 +128,8 @@ class Scenario:
         task: Task block.
         limits: Limits block.
         source: The file it was read from, if any.
+        infeasible: Generated worlds only: why the task cannot be done (``"<subtask>:
+            <why>"``), or ``None``.
     """
 
     name: str
@@ -137,6 +139,7 @@ class Scenario:
     task: TaskSpec
     limits: Limits = field(default_factory=Limits)
     source: str | None = None
+    infeasible: str | None = None
 
     @property
     def classes(self) -> frozenset[str]:
@@ -163,7 +166,7 @@ class Scenario:
         """The same scenario with another robot model (radius kept when it was given)."""
         robot = RobotSpec(model, self.robot.start, self.robot.radius_m, self.robot.camera)
         return Scenario(self.name, self.map, self.objects, robot, self.task, self.limits,
-                        self.source)
+                        self.source, self.infeasible)
 
 
 def _draw_position(scn: Scenario, spec: ObjectSpec, rng: np.random.Generator, path: str) -> XY:

@@ -102,8 +102,8 @@ class _Loader(YamlReader):
     """The sections of a scenario document, each read with the typed readers of its base."""
 
     def scenario(self, d: Any) -> Scenario:
-        d = self.mapping(d, "", ["name", "map", "objects", "robot", "task", "limits"],
-                         ["name", "map", "task"])
+        d = self.mapping(d, "", ["name", "map", "objects", "robot", "task", "limits",
+                                 "infeasible"], ["name", "map", "task"])
         name = self.string(d["name"], "name")
         world = self.world_map(d["map"], "map")
         raw_objects = d.get("objects", []) or []
@@ -119,7 +119,9 @@ class _Loader(YamlReader):
         robot = self.robot(d.get("robot", {}) or {}, "robot", world)
         task = self.task(d["task"], "task", world)
         limits = self.limits(d.get("limits", {}) or {}, "limits")
-        return Scenario(name, world, objects, robot, task, limits, self.source)
+        infeasible = (self.string(d["infeasible"], "infeasible")
+                      if d.get("infeasible") is not None else None)
+        return Scenario(name, world, objects, robot, task, limits, self.source, infeasible)
 
     def world_map(self, d: Any, path: str) -> WorldMap:
         d = self.mapping(d, path, ["size", "walls", "regions", "terrain", "furniture"], ["size"])
