@@ -4,7 +4,7 @@
 record a run keeps. The kinds (``shared/DESIGN.md``):
 
 * the executive: ``subtask_done``, ``gate``, ``greedy``, ``search``, ``explore``, ``replan``,
-  ``unreachable``, ``stuck``, ``give_up``, ``violation``;
+  ``unreachable``, ``stuck``, ``wait`` (what the robot waits for), ``give_up``, ``violation``;
 * the mission loop: ``gait_switch``, ``collision``, ``fall``, ``camera_dropped``,
   ``detector_fault``;
 * the legged controller: ``command_clamped``, ``qp_failure``, ``stand_up``, ``lie_down``,
@@ -21,7 +21,7 @@ from typing import Any, Literal, get_args
 
 EventKind = Literal[
     "subtask_done", "gate", "greedy", "search", "explore", "replan", "unreachable", "stuck",
-    "give_up", "violation",
+    "wait", "give_up", "violation",
     "gait_switch", "collision", "fall", "camera_dropped", "detector_fault",
     "command_clamped", "qp_failure", "stand_up", "lie_down", "righting_needed", "righted",
 ]

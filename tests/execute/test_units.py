@@ -160,7 +160,9 @@ def test_search_rounds_start_again_then_give_up_with_a_reason(rooms):
     assert [e.detail["round"] for e in rounds] == [2, 3]
     assert rounds[1].t - rounds[0].t >= 10.0  # rounds at least 10 s apart
     assert ex.finished and not ex.success
-    assert "after searching the map 2 times" in ex.reason
+    assert "after searching every reachable place 2 times" in ex.reason
+    assert ex.failure is not None and ex.failure.kind == "not_found"
+    assert ex.failure.subtask == "can"
 
 
 # ------------------------------------------------------------------ blocked sites
@@ -173,9 +175,9 @@ def test_an_unreachable_site_is_held_and_the_robot_waits_then_tries_again(rooms)
     held = ex.mark_unreachable(0.05, hold_s=5.0)
     assert held[0].kind == "unreachable" and held[0].detail["retry_after_s"] == 5.0
     d = ex.update(0.1, here, kn)
-    assert d.goal is None and d.mode == "idle"
-    waits = [e for e in d.events if e.kind == "unreachable"]
-    assert waits and "waiting" in waits[0].detail["reason"]
+    assert d.goal is None and d.mode == "wait"
+    waits = [e for e in d.events if e.kind == "wait"]
+    assert waits and waits[0].detail["for"] == ["can"]  # the events say what it waits for
     assert not ex.finished  # blocked is not "nothing to find"
     d = ex.update(5.2, here, kn)
     assert d.prop == "can" and ex.goal_site.belief_id == "c"

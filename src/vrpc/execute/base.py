@@ -7,6 +7,11 @@ still not confirmed, the belief is ruled out and the subtask stays open. Subclas
 goal (:meth:`Executive._tick`); the sites they choose among come from
 :class:`~vrpc.execute.sites.SiteModel`.
 
+Every executive also watches its own progress (:mod:`~vrpc.execute.stuck`: a strike after
+30 s without any, a ``stuck`` verdict after three in a row), keeps the robot out of places the
+task forbids (:mod:`~vrpc.execute.safety`), and ends a failed run with a verdict
+(:class:`~vrpc.execute.types.Failure`: what kind, which subtask, why).
+
 The executive never reads simulator truth: it sees a :class:`~vrpc.world.knowledge.Knowledge`
 updated by perception, and the robot's pose estimate.
 """
@@ -16,12 +21,19 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+import numpy as np
+from numpy.typing import NDArray
+
 from vrpc.events import Event
+from vrpc.execute.safety import SafetyMask
 from vrpc.execute.sites import SiteModel
+from vrpc.execute.stuck import ProgressMonitor
 from vrpc.execute.types import (
     Decision,
     ExecConfig,
     ExecutiveName,
+    Failure,
+    FailureKind,
     Mode,
     Site,
     SubtaskLike,
@@ -63,6 +75,9 @@ class Executive:
         sites_model: Candidate sites and what has been learnt about places.
         mode: What the robot is doing.
         finished, success, reason: Whether the run is over, how, and why.
+        failure: The verdict of a failed run (``None`` while running or after success).
+        monitor: The stuck detector.
+        safety: Where the task forbids the robot to go.
     """
 
     name: ExecutiveName = "paper"
@@ -104,6 +119,13 @@ class Executive:
         succ = successor_map(buchi)
         self._dead = dead_states(succ, buchi.accepting)
         self._ranks = rank_to(succ, [f for f in buchi.accepting if f not in self._dead])
+        self.failure: Failure | None = None
+        self.monitor = ProgressMonitor(self.config.stuck)
+        self.safety = SafetyMask(buchi, labeling, navigator.grid, self._dead)
+        self._no_approach = False
+        self._here: XY = (0.0, 0.0)
+        if is_accepting_sink(buchi, self.state):  # a task such as ``true``: nothing to do
+            self.finished, self.success, self.reason = True, True, "task accepted"
 
     # ------------------------------------------------------------------ views
     @property
@@ -143,17 +165,26 @@ class Executive:
             return site.point
         key = (site.anchor[0], site.anchor[1])
         reach = self.labeling.reach_m
-        if self._approach is not None and math.dist(self._approach[0], key) < 0.1:
+        self._no_approach = False
+        tol = self.nav.config.goal_tolerance_m + 0.05
+        if self._approach is not None and math.dist(self._approach[0], key) < 0.1 and \
+                self.nav.is_free(*self._approach[1]):
             goal = self._approach[1]
-            if math.dist(here, goal) > 0.25 or math.dist(here, site.anchor) <= reach:
+            if math.dist(here, goal) > tol or math.dist(here, site.anchor) <= reach:
                 return goal
-            self._approach_shrink *= 0.8  # arrived but out of reach: stand closer
-        else:
+            # standing at the approach point, still out of reach: stand closer
+            self._approach_shrink = max(0.5, self._approach_shrink * 0.85)
+        elif self._approach is None or math.dist(self._approach[0], key) >= 0.1:
             self._approach_shrink = 1.0
         pt = self.nav.approach_point(site.anchor, reach * self._approach_shrink, here)
-        goal = pt if pt is not None else site.anchor
-        self._approach = (key, goal)
-        return goal
+        if pt is None and self._approach_shrink < 1.0:  # no closer place: the first one
+            pt = self.nav.approach_point(site.anchor, reach, here)
+        if pt is None:  # no free point within reach: never the object's own centre
+            self._approach = None
+            self._no_approach = True
+            return None
+        self._approach = (key, pt)
+        return pt
 
     # ------------------------------------------------------------------ progress
     def _rank(self, q: int) -> float:
@@ -174,8 +205,8 @@ class Executive:
             if loop_ok:
                 return events
             if not options:
-                self.finished, self.success = True, False
-                self.reason = f"task violated in state {q} by {sorted(letter)}"
+                self.fail(f"task violated in state {q} by {sorted(letter)}", "violation",
+                          ", ".join(self.display(p) for p in sorted(letter)) or None)
                 events.append(Event(t, "violation", {"state": q, "letter": sorted(letter)}))
                 return events
             # the run cannot stay: take the best enabled move (no subtask is done by it)
@@ -226,6 +257,7 @@ class Executive:
             knowledge: Current belief (updated by perception this tick).
         """
         here = pose.xy
+        self._here = here
         letter = self.labeling.label(here[0], here[1], knowledge.beliefs(), confirmed_only=True)
         events = self._advance(t, here, knowledge, letter) if not self.finished else []
         if self.finished:
@@ -233,8 +265,48 @@ class Executive:
             return self._decision(None, events)
         self._now = t
         events += self._tick(t, pose, knowledge)
-        goal = self.goal_point(here) if self.mode != "look" else None
+        goal = self.goal_point(here) if self.mode not in ("look", "wait") else None
+        if goal is None and self._no_approach and self.goal_site is not None:
+            static = not self.sites_model.reachable_without_people(self.goal_site, here)
+            events += self.mark_unreachable(
+                t, self.config.static_hold_s if static else self.config.unreachable_hold_s,
+                "no free point within reach of it" if static else "people in the way")
+            self.mode = "idle"
+        events += self._watch(t, here, goal, knowledge)
+        if self.finished:
+            self.mode = "done"
+            goal = None
         return self._decision(goal, events)
+
+    def forbidden(self, knowledge: Knowledge) -> NDArray[np.bool_]:
+        """Cells of the navigator's grid the task forbids in the current state."""
+        return self.safety.mask(self.state, knowledge.beliefs())
+
+    def _watch(self, t: float, here: XY, goal: XY | None, knowledge: Knowledge) -> list[Event]:
+        """The stuck detector: a strike re-selects (the goal is held); enough of them fail."""
+        dist = self.nav.remaining_m(here, goal) if goal is not None else math.inf
+        if not self.monitor.update(t, self.state, goal, dist, int(knowledge.coverage.sum())):
+            return []
+        site = self.goal_site
+        what = self.display(site.prop) if site is not None and site.prop else None
+        idle = self.monitor.idle_s(t)
+        ev = Event(t, "stuck", {"for_s": round(idle, 1), "prop": what, "mode": self.mode,
+                                "goal": None if goal is None else [round(v, 2) for v in goal],
+                                "strike": self.monitor.strikes})
+        if self.monitor.exhausted:
+            doing = f"heading for {what}" if what else f"while {self.mode}"
+            self.fail(f"no progress for {idle:.0f} s ({doing})", "stuck", what or self._needed())
+        elif site is not None:
+            self.sites_model.hold(site, t + self.config.stuck.hold_s, radius_m=1.5)
+            self.goal_site = None
+        return [ev]
+
+    def _needed(self) -> str | None:
+        """Display text of the propositions the current state waits for (for verdicts)."""
+        props = sorted({p for g, d in self.buchi.edges.get(self.state, ()) if d != self.state
+                        and d not in self._dead for c in g.cubes for p in c.pos} & set(
+                            self.labeling.targets))
+        return " | ".join(self.display(p) for p in props) or None
 
     def _decision(self, goal: XY | None, events: list[Event]) -> Decision:
         prop = self.display(self.goal_site.prop) if self.goal_site is not None else None
@@ -282,7 +354,7 @@ class Executive:
                                   "locate": list(site.point)})]
 
     def _new_search_round(self, t: float, knowledge: Knowledge, key: str,
-                          what: str) -> list[Event]:
+                          what: str, subtask: str | None = None) -> list[Event]:
         """Everything was searched: forget what was seen and search again, or give up.
 
         Targets may move (a doctor walking between rooms), so a search is repeated up to
@@ -294,28 +366,49 @@ class Executive:
         n = self.searched_rounds.get(key, 0) + 1
         self.searched_rounds[key] = n
         if n > self.config.search_rounds:
-            self.fail(f"{what} after searching the map {self.config.search_rounds} times")
+            self.fail(f"{what} after searching every reachable place "
+                      f"{self.config.search_rounds} times", "not_found", subtask)
             return []
         knowledge.reset_coverage()
         self.sites_model.new_round()
         return [Event(t, "explore", {"round": n + 1,
                                      "reason": "map searched; searching again"})]
 
-    def fail(self, reason: str) -> None:
-        """End the run without success (e.g. the time limit)."""
+    def fail(self, reason: str, kind: FailureKind = "timeout",
+             subtask: str | None = None) -> None:
+        """End the run without success, with a verdict (default: the time limit).
+
+        Args:
+            reason: What happened, in words (``summary.json``'s ``reason``).
+            kind: The verdict's kind.
+            subtask: The subtask it failed on (default: what the current state waits for).
+        """
         if not self.finished:
             self.finished, self.success, self.reason = True, False, reason
+            self.failure = Failure(kind, subtask if subtask is not None else self._needed(),
+                                   reason)
 
-    def mark_unreachable(self, t: float, hold_s: float = 5.0) -> list[Event]:
-        """The navigator found no path to the current goal: skip the site for ``hold_s`` [s]."""
+    def mark_unreachable(self, t: float, hold_s: float | None = None,
+                         reason: str | None = None) -> list[Event]:
+        """The current goal cannot be reached now: skip its site for a while.
+
+        A site that nothing but walls and obstacles keep the robot from (no way there even
+        without the people's keep-outs) is skipped ``static_hold_s``, others
+        ``unreachable_hold_s`` (the people may step aside).
+        """
         site = self.goal_site
         if site is None:
             return []
+        if hold_s is None:
+            static = not self.sites_model.reachable_without_people(site, self._here)
+            hold_s = self.config.static_hold_s if static else self.config.unreachable_hold_s
+            reason = reason or ("no way there" if static else "people in the way")
         self.sites_model.hold(site, t + hold_s)
         self.goal_site = None
         self._approach = None
         return [Event(t, "unreachable", {"prop": self.display(site.prop),
                                          "goal": [round(v, 2) for v in site.point],
+                                         "reason": reason or "no path",
                                          "retry_after_s": hold_s})]
 
 

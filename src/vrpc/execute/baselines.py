@@ -51,7 +51,7 @@ class StaticExecutive(Executive):
                 self._laps += 1
                 if not self._looping or self._laps > max(1, self.cycles):
                     self.fail(f"walked the pre-plan's path ({self._laps} loop(s)) without the "
-                              "task accepted")
+                              "task accepted", "not_found")
                     self.mode = "idle"
                     return [Event(t, "give_up", {"reason": self.reason})]
                 self._k = self._loop_start + 1 if self._loop_start + 1 < len(self.waypoints) else 0

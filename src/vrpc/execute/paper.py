@@ -130,7 +130,7 @@ class PaperExecutive(Executive):
         self.goal_site = site
         if site is None:
             self.mode = "idle"
-            events += self._give_up_round(t, knowledge)
+            events += self._give_up_round(t, here, knowledge)
         else:
             self.mode = "target" if site.kind in ("instance", "region") else "search"
         return events
@@ -162,10 +162,22 @@ class PaperExecutive(Executive):
         cands = [c for c in cands if not self.sites_model.blocked(c, self._now)]
         return cands[0] if cands else None
 
-    def _give_up_round(self, t: float, knowledge: Knowledge) -> list[Event]:
+    def _give_up_round(self, t: float, here: XY, knowledge: Knowledge) -> list[Event]:
+        """No goal for the current subtask: wait, end ``unreachable``, or search again."""
         self._greedy2_target = None
+        sub = self.current()
+        prop = self._plain(sub)
+        if prop in self.labeling.targets:
+            why = self.sites_model.why_missing(prop, knowledge, here)
+            if why == "wait":
+                self.mode = "wait"
+                return []
+            if why == "static":
+                self.fail(f"{sub.prop}: no free point within reach of any instance can be "
+                          "reached", "unreachable", sub.prop)
+                return [Event(t, "give_up", {"reason": self.reason})]
         return self._new_search_round(t, knowledge, f"sub{self.index}",
-                                      f"{self.current().prop} not found")
+                                      f"{sub.prop} not found", sub.prop)
 
 
 __all__ = ["PaperExecutive"]

@@ -125,6 +125,7 @@ class PathCosts:
         self._origin: XY | None = None
         self._field: FloatGrid | None = None
         self._version = -1
+        self._static: tuple[XY, int, FloatGrid] | None = None
 
     def from_robot(self, here: XY) -> FloatGrid:
         """Path length from ``here`` to every cell [m] (``inf``: unreachable now)."""
@@ -134,6 +135,14 @@ class PathCosts:
             self._origin = here
             self._version = self.nav.version
         return self._field
+
+    def from_robot_static(self, here: XY) -> FloatGrid:
+        """Path length from ``here`` to every cell [m] as if the people stepped aside."""
+        s = self._static
+        if s is None or math.dist(s[0], here) > 0.3 or s[1] != self.nav.version:
+            s = (here, self.nav.version, self.nav.distances_from(*here, people=False))
+            self._static = s
+        return s[2]
 
     def robot_to(self, here: XY, point: XY) -> float:
         """Path length from the robot at ``here`` to ``point`` [m]."""

@@ -18,8 +18,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Literal
 
 import numpy as np
+from numpy.typing import NDArray
 
 from vrpc.execute.search import PathCosts, SearchMap
 from vrpc.execute.types import ExecConfig, Site
@@ -43,7 +45,9 @@ class SiteModel:
         ruled_out: Belief id → time the gate ruled it out (a later sighting revives it).
         gated_regions: Regions of failed locates: searched last.
         disproved: Prior beliefs the camera found wrong (kept over search rounds).
-        blocked_now: Set by the last queries when places exist but none can be reached now.
+        blocked_now: Set by the last queries when places exist but none can be reached now
+            (people in the way, or held); places that the walls and obstacles alone cut off do
+            not count: they cannot be searched.
     """
 
     def __init__(self, labeling: Labeling, navigator: Navigator, config: ExecConfig) -> None:
@@ -56,7 +60,7 @@ class SiteModel:
         self.gated_regions: set[str] = set()
         self.disproved: set[str] = set()
         self.blocked_now = False
-        self._unreachable_until: dict[tuple[str, int, int], float] = {}
+        self._holds: list[tuple[str, XY, float, float]] = []
         self._target_classes = frozenset(t.cls for t in labeling.targets.values())
 
     # ------------------------------------------------------------------ bookkeeping
@@ -65,13 +69,57 @@ class SiteModel:
         """A site's identity for holds: its proposition and half-metre cell."""
         return (site.prop, round(site.point[0] * 2), round(site.point[1] * 2))
 
-    def hold(self, site: Site, until_s: float) -> None:
-        """Skip ``site`` until time ``until_s`` [s] (the navigator found no path to it)."""
-        self._unreachable_until[self.key(site)] = until_s
+    def hold(self, site: Site, until_s: float, radius_m: float = 0.3) -> None:
+        """Skip ``site`` (and its proposition's sites within ``radius_m`` [m]) until ``until_s``.
+
+        Args:
+            site: The site (the navigator found no path to it, or the robot got stuck).
+            until_s: Time the hold ends [s].
+            radius_m: Sites of the same proposition this close are held too [m].
+        """
+        self._holds = self._holds[-200:]
+        self._holds.append((site.prop, site.point, until_s, radius_m))
 
     def blocked(self, site: Site, t: float) -> bool:
         """Whether ``site`` is held unreachable at time ``t`` [s]."""
-        return self._unreachable_until.get(self.key(site), -math.inf) > t
+        return any(p == site.prop and until > t and math.dist(pt, site.point) <= r
+                   for p, pt, until, r in self._holds)
+
+    def reachable_without_people(self, site: Site, here: XY) -> bool:
+        """Whether ``site`` could be reached from ``here`` if the people stepped aside."""
+        if site.kind == "instance" and site.anchor is not None:
+            return self.nav.approach_point(site.anchor, self.labeling.reach_m, here,
+                                           people=False) is not None
+        field = self.costs.from_robot_static(here)
+        return math.isfinite(self.nav.distance_at(field, *site.point, people=False))
+
+    def why_missing(self, prop: str, knowledge: Knowledge,
+                    here: XY) -> Literal["wait", "static", "searched"]:
+        """Why a proposition has no site now.
+
+        ``wait``: a believed instance, or an unseen place it may be in, could be reached if
+        the people stepped aside (or once a hold ends); ``static``: instances are believed,
+        but walls and obstacles leave no free point within reach of any; ``searched``: no
+        instance is believed and every place it may be in that can be reached has been seen.
+        """
+        beliefs = self.labeling.instances(prop, self.valid_beliefs(knowledge))
+        if beliefs:
+            for b in beliefs:
+                if self.nav.approach_point(b.position, self.labeling.reach_m, here,
+                                           people=False) is not None:
+                    return "wait"
+            return "static"
+        field = self.costs.from_robot_static(here)
+        open_ = np.isfinite(field) & ~self.search.seen_mask(knowledge)
+        for group in self.search_groups(prop):
+            area = self.search.region_mask(group[0]) if group else self.search.rest_mask()
+            if (area & open_).any():
+                return "wait"
+        return "searched"
+
+    def _people_block(self, here: XY, unseen: NDArray[np.bool_]) -> bool:
+        """Whether some of these unseen cells could be reached if the people stepped aside."""
+        return bool((unseen & np.isfinite(self.costs.from_robot_static(here))).any())
 
     def rule_out(self, site: Site, t: float, disproved: bool) -> None:
         """The gate: the site's belief is not where it was believed (at time ``t`` [s]).
@@ -141,8 +189,8 @@ class SiteModel:
             area = self.search.regions_mask(group)
             unseen = area & reachable & ~seen
             if not unseen.any():
-                if (area & ~seen).any():
-                    self.blocked_now = True  # unseen places exist, but none is reachable now
+                if self._people_block(here, area & ~seen):
+                    self.blocked_now = True  # unseen places exist, but people are in the way
                 continue
             point, score = self.search.cheapest(np.where(unseen, field, np.inf))
             if group:
@@ -221,8 +269,8 @@ class SiteModel:
                 continue
             unseen = area & reachable & ~seen
             if not unseen.any():
-                if (area & ~seen).any():
-                    self.blocked_now = True  # unseen places exist, but none is reachable now
+                if self._people_block(here, area & ~seen):
+                    self.blocked_now = True  # unseen places exist, but people are in the way
                 continue
             gated = region is not None and region in self.gated_regions
             frac = 1.0 if gated else float((area & seen).sum()) / n

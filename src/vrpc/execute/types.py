@@ -3,17 +3,46 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import Literal, Protocol
+from dataclasses import dataclass, field
+from typing import Any, Literal, Protocol
 
 from vrpc.events import Event
+from vrpc.execute.stuck import StuckConfig
 from vrpc.world.geometry import XY
 
 ExecutiveName = Literal["vrpc", "paper", "static", "replan"]
 """The executives (``--executive``)."""
 
-Mode = Literal["target", "search", "explore", "look", "waypoint", "idle", "done"]
+Mode = Literal["target", "search", "explore", "look", "waypoint", "idle", "wait", "done"]
 """What the robot is doing."""
+
+FailureKind = Literal["not_found", "unreachable", "stuck", "timeout", "collision", "fall",
+                      "infeasible_task", "violation"]
+"""Why a run failed (``summary.json``'s ``failure.kind``; ``shared/DESIGN.md``).
+
+``violation`` is the one kind DESIGN's list lacks: the robot read a letter the task forbids
+(it entered a region under ``G !R``, or reached ``b`` before ``a`` in ``!b U a``), which is
+neither a target missing nor a way blocked.
+"""
+
+
+@dataclass(frozen=True)
+class Failure:
+    """A failed run's verdict.
+
+    Attributes:
+        kind: Why it failed.
+        subtask: The subtask (display text of its proposition) it failed on, if any.
+        detail: What happened, in words.
+    """
+
+    kind: FailureKind
+    subtask: str | None
+    detail: str
+
+    def to_json(self) -> dict[str, Any]:
+        """``{"kind", "subtask", "detail"}``."""
+        return {"kind": self.kind, "subtask": self.subtask, "detail": self.detail}
 
 
 class SubtaskLike(Protocol):
@@ -91,7 +120,8 @@ class ExecConfig:
         search_penalty_m: Extra cost of a site that is only a place to search (vrpc) [m].
         region_seen_fraction: A bind region counts as searched once this fraction is seen.
         search_rounds: Full searches of a target's regions before giving up (moving targets may
-            be missed by one round).
+            be missed by one round): every reachable cell seen, at the detector's coverage
+            range, this many times.
         doubt_penalty_m: Once the camera has found the prior map wrong about an object, extra
             cost of the map's other unconfirmed positions (vrpc): they are places to look, no
             surer than a search [m].
@@ -99,6 +129,12 @@ class ExecConfig:
         speck_cost_m: Extra cost of a search place with no unseen neighbourhood (vrpc) [m].
         switch_margin_m: A search of one region yields to another search only when that plan
             is cheaper by more than this (vrpc) [m].
+        unreachable_hold_s: A site the navigator finds no path to (people in the way) is
+            skipped this long [s].
+        static_hold_s: A site that nothing but the walls and obstacles keep the robot from
+            (no free point within reach, or no way there without people) is skipped this long
+            [s].
+        stuck: The stuck detector's parameters.
     """
 
     look_s: float = 3.0
@@ -106,11 +142,14 @@ class ExecConfig:
     decide_every_s: float = 2.0
     search_penalty_m: float = 4.0
     region_seen_fraction: float = 0.85
-    search_rounds: int = 3
+    search_rounds: int = 2
     doubt_penalty_m: float = 4.0
     speck_radius_m: float = 1.0
     speck_cost_m: float = 2.0
     switch_margin_m: float = 1.5
+    unreachable_hold_s: float = 5.0
+    static_hold_s: float = 120.0
+    stuck: StuckConfig = field(default_factory=StuckConfig)
 
 
 @dataclass(frozen=True)
@@ -142,5 +181,5 @@ class Site:
     region: str | None = None
 
 
-__all__ = ["Decision", "ExecConfig", "ExecutiveName", "Mode", "Site", "SubtaskLike",
-           "SubtaskRecord"]
+__all__ = ["Decision", "ExecConfig", "ExecutiveName", "Failure", "FailureKind", "Mode", "Site",
+           "SubtaskLike", "SubtaskRecord"]

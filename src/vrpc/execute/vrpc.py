@@ -14,7 +14,7 @@ from __future__ import annotations
 import heapq
 import itertools
 import math
-from typing import Any, Literal
+from typing import Any
 
 from vrpc.events import Event, EventKind
 from vrpc.execute.base import Executive
@@ -40,8 +40,8 @@ class VrpcExecutive(Executive):
         self._greedy_told: set[tuple[str, str]] = set()
         self._last_decide_t = -math.inf
         self._last_version = -1
-        self._no_site_reason: Literal["no_sites", "unreachable"] = "no_sites"
         self._last_wait_event = -math.inf
+        self._live_props: set[str] = set()
 
     def _tick(self, t: float, pose: Pose2D, knowledge: Knowledge) -> list[Event]:
         here = pose.xy
@@ -72,7 +72,7 @@ class VrpcExecutive(Executive):
             self.goal_site = new
         if self.goal_site is None:
             self.mode = "idle"
-            events += self._maybe_give_up(t, knowledge)
+            events += self._maybe_give_up(t, here, knowledge)
         else:
             self.mode = "search" if self.goal_site.kind == "search" else "target"
         return events
@@ -136,12 +136,12 @@ class VrpcExecutive(Executive):
         all_sites: list[Site] = []
         model = self.sites_model
         model.blocked_now = False
+        self._live_props = set()
         for p in props:
-            all_sites.extend(self.sites(p, knowledge, here))
-        self._no_site_reason = "unreachable" if model.blocked_now else "no_sites"
+            all_sites.extend(s for s in self.sites(p, knowledge, here)
+                             if not model.blocked(s, self._now))
         if not all_sites:
             return None
-        self._no_site_reason = "unreachable"
         # what a site is credited with: its own proposition and the regions it lies in (another
         # target that happens to be near is not counted: the robot's stand-off point may be out
         # of its reach; passing targets are still taken by the monitor when they are in reach)
@@ -152,6 +152,8 @@ class VrpcExecutive(Executive):
             letter.add(s.prop)
             letters.append(frozenset(letter))
         start_cost = [model.costs.robot_to(here, s.point) for s in all_sites]
+        self._live_props = {s.prop for s, c in zip(all_sites, start_cost, strict=True)
+                            if math.isfinite(c)}
         penalty = [self.config.search_penalty_m + s.extra_m if s.kind == "search" else 0.0
                    for s in all_sites]
         if model.disproved:
@@ -194,7 +196,15 @@ class VrpcExecutive(Executive):
 
         cost, first = cheapest(None)
         if first is None:
-            return None
+            # no accepting continuation now (a subtask it needs is blocked): take any other
+            # step the automaton allows, and come back to the blocked one later
+            steps = [(start_cost[k] + penalty[k], self._rank(d), k)
+                     for k, s in enumerate(all_sites) if math.isfinite(start_cost[k])
+                     for g, d in self.buchi.edges.get(q0, ())
+                     if d != q0 and d not in self._dead and g.holds(letters[k])]
+            if not steps:
+                return None
+            return all_sites[min(steps)[2]]
         cur = self.goal_site
         new = all_sites[first]
         if cur is not None and cur.kind == "search" and cur.region is not None and not (
@@ -209,19 +219,49 @@ class VrpcExecutive(Executive):
                     return all_sites[f2]
         return new
 
-    def _maybe_give_up(self, t: float, knowledge: Knowledge) -> list[Event]:
-        """No site at all: every place has been searched; start a new round or give up.
+    def _maybe_give_up(self, t: float, here: XY, knowledge: Knowledge) -> list[Event]:
+        """No step of the task can be taken now: wait, search again, or end with a verdict.
 
-        When sites exist but none can be reached now (people in the way), the robot waits.
+        For each target the current state needs that has no site: if it could be reached
+        once the people step aside (or a hold ends), the robot waits (``wait`` events say for
+        whom; the stuck detector bounds it); if instances are believed but walls and
+        obstacles leave no free point within reach of any, the run ends ``unreachable``; if
+        every reachable place it may be in has been seen, a new search round starts, and
+        after ``search_rounds`` the run ends ``not_found``.
         """
-        if self._no_site_reason == "unreachable":
-            if t - self._last_wait_event >= 10.0:
-                self._last_wait_event = t
-                return [Event(t, "unreachable", {"reason": "every candidate is blocked; "
-                                                               "waiting"})]
-            return []
+        needed = self._needed_props()
+        model = self.sites_model
+        why = {p: model.why_missing(p, knowledge, here) for p in needed
+               if p not in self._live_props}
+        waiting = [p for p, w in why.items() if w == "wait"] or (needed if not why else [])
+        if waiting:
+            self.mode = "wait"
+            if t - self._last_wait_event < 10.0:
+                return []
+            self._last_wait_event = t
+            people = []
+            for p in waiting:
+                for b in self.labeling.instances(p, model.valid_beliefs(knowledge)):
+                    people += [[round(v, 2) for v in o.position]
+                               for o in self.nav.blockers(here, b.position)]
+            return [Event(t, "wait", {"for": [self.display(p) for p in waiting],
+                                      "blocked_by_people_at": people[:6],
+                                      "reason": "people in the way, or a place held"})]
+        static = [p for p, w in why.items() if w == "static"]
+        if static:
+            names = ", ".join(self.display(p) for p in static)
+            self.fail(f"{names}: no free point within reach of any instance can be reached",
+                      "unreachable", self.display(static[0]))
+            return [Event(t, "give_up", {"reason": self.reason})]
+        missing = [self.display(p) for p in why] or [self._needed() or "the next step"]
         return self._new_search_round(t, knowledge, f"state{self.state}",
-                                      "no target found for the next step of the task")
+                                      f"{' | '.join(missing)}: not found", missing[0])
+
+    def _needed_props(self) -> list[str]:
+        """Target propositions on the current state's ways forward."""
+        return sorted({p for g, d in self.buchi.edges.get(self.state, ()) if d != self.state
+                       and d not in self._dead for c in g.cubes for p in c.pos}
+                      & set(self.labeling.targets))
 
 
 __all__ = ["VrpcExecutive"]

@@ -55,6 +55,50 @@ class RunRecord:
         return float(sum(math.dist(a, b) for a, b in itertools.pairwise(pts)))
 
 
+def verdict(record: RunRecord) -> dict[str, Any] | None:
+    """The failed run's ``failure`` object (``None`` after success).
+
+    The executive's verdict, except that a run that failed after the robot fell is a
+    ``fall``, and one that got stuck while bumping into something (three contacts in its last
+    30 s) is a ``collision``.
+    """
+    ex = record.executive
+    if record.success:
+        return None
+    f = ex.failure
+    kind = f.kind if f is not None else "timeout"
+    subtask = f.subtask if f is not None else None
+    detail = f.detail if f is not None else record.reason
+    if record.falls:
+        kind, detail = "fall", f"the robot fell ({record.falls} time(s)); {detail}"
+    elif kind == "stuck":
+        t_end = record.sim_time_s
+        bumps = [e for e in record.events.of("collision") if e.t >= t_end - 30.0]
+        if len(bumps) >= 3:
+            kind, detail = "collision", f"{len(bumps)} contacts in the last 30 s; {detail}"
+    return {"kind": kind, "subtask": subtask, "detail": detail}
+
+
+def accepted_word(record: RunRecord) -> dict[str, Any] | None:
+    """A successful run's accepted word as automaton states with times.
+
+    ``prefix``: the states from the start to the first entry into an accepting state (that
+    entry included); ``loop``: the states walked from there to the last entry into an
+    accepting state, the cycle the task repeats (just the accepting state when the run
+    ended at its first accepting entry, ``cycles`` ≤ 1, or sat in an accepting sink).
+    """
+    if not record.success:
+        return None
+    ex = record.executive
+    acc = ex.buchi.accepting
+    trace = [{"t": round(t, 2), "state": str(q)} for t, q in ex.nba_trace]
+    hits = [k for k, (_, q) in enumerate(ex.nba_trace) if q in acc]
+    if not hits:
+        return {"prefix": trace, "loop": []}
+    first, last = hits[0], hits[-1]
+    return {"prefix": trace[:first + 1], "loop": trace[first:last + 1]}
+
+
 def summary_dict(record: RunRecord, scenario: str, seed: int, robot: str,
                  executive: str) -> dict[str, Any]:
     """The ``summary.json`` object of ``shared/DESIGN.md``."""
@@ -82,7 +126,10 @@ def summary_dict(record: RunRecord, scenario: str, seed: int, robot: str,
         "gait_time_s": {k: round(v, 2) for k, v in record.gait_time_s.items()},
         "decision_ms": {"median": round(float(np.median(dm)), 4),
                         "max": round(float(np.max(dm)), 3)},
+        "longest_stuck_s": round(float(ex.monitor.longest_s), 1),
+        "failure": verdict(record),
+        "accepted": accepted_word(record),
     }
 
 
-__all__ = ["RunRecord", "Sample", "summary_dict"]
+__all__ = ["RunRecord", "Sample", "accepted_word", "summary_dict", "verdict"]

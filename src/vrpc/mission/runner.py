@@ -124,7 +124,9 @@ class MissionRunner:
         self.policy = GaitPolicy(world_map, self.config.policy_config, ground=self.elevation)
         targets = frozenset(t.cls for t in self.executive.labeling.targets.values())
         self.avoid = Avoidance(world_map, radius_m, self.nav.config.margin_m, targets,
-                               self.config.avoid_config)
+                               self.config.avoid_config,
+                               reach_m=self.executive.labeling.reach_m,
+                               hard_margin_m=self.nav.config.hard_margin_m)
         self.obstacles = DepthObstacles(world_map)
         self.referee = referee
         self.on_tick = on_tick
@@ -154,6 +156,7 @@ class MissionRunner:
         beliefs = self.knowledge.beliefs()
         people = self.avoid.people(beliefs, t)
         objects = self.avoid.objects(beliefs, t)
+        self.nav.set_forbidden(self.executive.forbidden(self.knowledge))
         self.nav.set_obstacles(people + objects, t)
         # a newly seen (or moved) object changes the ways around it: plan afresh (the
         # navigator itself replans only when its path is blocked)

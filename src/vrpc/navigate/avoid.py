@@ -47,6 +47,9 @@ class AvoidConfig:
         object_radius_m: Radius of an object of unknown size [m].
         object_radius_range_m: Least and largest radius of an object's disc [m].
         object_memory_s: How long an object's disc is kept [s] (objects stay where they are).
+        reach_slack_m: A target's own keep-out (person or object) is at most the task's reach
+            less this, so that free places within reach remain; never less than its footprint
+            plus the robot's radius and the navigator's hard margin [m].
         evade_horizon_s: A walking person predicted to come closer than the keep-out within
             this time makes the robot side-step [s]; the horizon grows (up to
             ``evade_max_horizon_s``) to the time the gait's side-step needs to reach
@@ -84,6 +87,7 @@ class AvoidConfig:
     object_radius_m: float = 0.25
     object_radius_range_m: tuple[float, float] = (0.1, 1.0)
     object_memory_s: float = 1e6
+    reach_slack_m: float = 0.3
     evade_horizon_s: float = 2.5
     evade_max_horizon_s: float = 6.0
     evade_clearance_m: float = 0.8
@@ -113,21 +117,42 @@ class Avoidance:
         margin_m: The navigator's extra inflation [m] (a disc's radius excludes it).
         target_classes: Classes the task targets (their people get the shorter keep-out).
         config: Parameters.
+        reach_m: The task's reach [m]: a target's keep-out gives way to it (``None``: no cap).
+        hard_margin_m: The navigator's hard margin [m] (the least a keep-out leaves).
     """
 
     def __init__(self, world_map: WorldMap, radius_m: float, margin_m: float,
-                 target_classes: Iterable[str] = (), config: AvoidConfig | None = None) -> None:
+                 target_classes: Iterable[str] = (), config: AvoidConfig | None = None,
+                 reach_m: float | None = None, hard_margin_m: float = 0.02) -> None:
         self.map = world_map
         self.radius = float(radius_m)
         self.margin = float(margin_m)
         self.target_classes = frozenset(target_classes)
         self.config = config or AvoidConfig()
+        self.reach_m = reach_m
+        self.hard_margin = float(hard_margin_m)
         self._side: dict[str, NDArray[np.float64]] = {}
         """Belief id of a person being evaded → the side (map-frame unit vector) chosen."""
 
     # ------------------------------------------------------------------ keep-outs
+    def _target_keep(self, keep_m: float, body_m: float) -> float:
+        """A target's keep-out [m, centre to centre]: it gives way to the task's reach.
+
+        At most ``reach - reach_slack_m``, never less than the body's radius plus the robot's
+        and the hard margin (so a target no free point can reach stays unreachable).
+        """
+        if self.reach_m is None:
+            return keep_m
+        least = body_m + self.radius + self.hard_margin
+        return min(keep_m, max(self.reach_m - self.config.reach_slack_m, least))
+
     def people(self, beliefs: Sequence[ObjectBelief], t: float) -> list[DynamicObstacle]:
-        """Discs around the people seen, now and along a walker's predicted way."""
+        """Discs around the people seen, now and along a walker's predicted way.
+
+        A person the task targets keeps a shorter keep-out (it gives way to reach), but the
+        robot slows down by the full one (``keep_m``). A lying person whose size is known is
+        a row of discs along the longer side of its footprint.
+        """
         cfg = self.config
         out = []
         for b in beliefs:
@@ -137,29 +162,51 @@ class Avoidance:
             if age > cfg.obstacle_memory_s and b.moving:
                 continue
             lying = b.posture == "lying"
+            target = b.cls in self.target_classes
             keep = cfg.lying_keepout_m if lying else (
-                cfg.person_keepout_m if b.cls in self.target_classes else cfg.bystander_keepout_m)
+                cfg.person_keepout_m if target else cfg.bystander_keepout_m)
+            full = keep
+            centres = [b.position]
+            if lying and b.size is not None:
+                long, short = max(b.size[0], b.size[1]), min(b.size[0], b.size[1])
+                half = max(0.0, 0.5 * (long - short))
+                ax = (1.0, 0.0) if b.size[0] >= b.size[1] else (0.0, 1.0)
+                centres = [(b.position[0] + u * half * ax[0], b.position[1] + u * half * ax[1])
+                           for u in (-1.0, 0.0, 1.0)]
+                if target:
+                    keep = self._target_keep(keep, 0.5 * short)
+            elif target:
+                keep = self._target_keep(keep, 0.22)
             r = max(cfg.min_disc_m, keep - self.radius - self.margin)
             kind = "lying_person" if lying else "person"
             vx, vy = b.velocity if b.moving else (0.0, 0.0)
             for tau in cfg.predict_s if b.moving else (0.0,):
                 dt = max(0.0, t - b.last_seen_s) + tau
-                p = (b.position[0] + vx * dt, b.position[1] + vy * dt)
                 grow = cfg.prediction_growth_mps * tau
-                out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, kind))
+                for c in centres:
+                    p = (c[0] + vx * dt, c[1] + vy * dt)
+                    out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, kind,
+                                               keep_m=full - self.radius - self.margin))
         return out
 
     def objects(self, beliefs: Sequence[ObjectBelief], t: float) -> list[DynamicObstacle]:
-        """Objects believed to stand on the floor (not people): discs of their size."""
+        """Objects believed to stand on the floor (not people): discs that cover them.
+
+        The disc's radius is half the diagonal of the object's footprint (its corners
+        included); a target's gives way to the task's reach (see :meth:`_target_keep`).
+        """
         cfg = self.config
         lo, hi = cfg.object_radius_range_m
         out = []
         for b in beliefs:
             if b.cls in PERSON_CLASSES:
                 continue
-            r = 0.5 * max(b.size[0], b.size[1]) if b.size else cfg.object_radius_m
-            out.append(DynamicObstacle(b.position, min(max(r, lo), hi),
-                                       t + cfg.object_memory_s, "object"))
+            r = 0.5 * math.hypot(b.size[0], b.size[1]) if b.size else cfg.object_radius_m
+            r = min(max(r, lo), hi)
+            if b.cls in self.target_classes:
+                keep = self._target_keep(r + self.radius + self.margin, r)
+                r = max(cfg.min_disc_m, keep - self.radius - self.margin)
+            out.append(DynamicObstacle(b.position, r, t + cfg.object_memory_s, "object"))
         return out
 
     @staticmethod

@@ -27,10 +27,22 @@ from scipy import ndimage
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from vrpc.navigate.follow import (
+    closest_segment,
+    disk,
+    pursuit_point,
+    remaining_along,
+    samples_ahead,
+)
 from vrpc.navigate.grid import FreeGrid
 from vrpc.robot import Pose2D, Twist
 from vrpc.world.geometry import XY
 from vrpc.world.worldmap import WorldMap
+
+APPROACH_SLACK_M = 0.2
+"""An approach point lies this much inside the reach disc (tracking and belief errors) [m]."""
+PEOPLE_KINDS = frozenset({"person", "lying_person"})
+"""Kinds of :class:`DynamicObstacle` that are people (they may step aside)."""
 
 
 @dataclass(frozen=True)
@@ -41,13 +53,16 @@ class DynamicObstacle:
         position: Centre [m].
         radius: Radius of the disc, already including the wanted clearance [m].
         expires_s: Time after which it is dropped [s].
-        kind: ``person``, ``lying_person`` or ``unknown``.
+        kind: ``person``, ``lying_person``, ``object`` or ``unknown``.
+        keep_m: For a person whose disc gives way to the robot's reach (a target): the
+            radius the robot slows down by, as for any person [m] (``None``: ``radius``).
     """
 
     position: XY
     radius: float
     expires_s: float
     kind: str = "person"
+    keep_m: float | None = None
 
 
 @dataclass(frozen=True)
@@ -66,8 +81,22 @@ class NavConfig:
         turn_in_place_rad: Heading error above which the robot turns before moving [rad].
         max_yaw_rate: Largest commanded yaw rate [rad/s].
         replan_deviation_m: Distance from the path that triggers a replan [m].
-        margin_m: Extra inflation beyond the robot's radius, so that path following's corner
-            cutting never touches an obstacle [m].
+        margin_m: Extra inflation beyond the robot's radius around what the camera sees
+            (people's and objects' discs, depth points), whose places are uncertain; near the
+            map's walls and furniture the same margin is only preferred (cells closer cost
+            ``tight_weight`` more), so that a doorway 0.9 m wide stays passable [m].
+        hard_margin_m: Inflation beyond the robot's radius of the map's walls and furniture,
+            which are where the map says [m].
+        tight_weight: Extra cost per metre through a cell within ``margin_m`` of the map's
+            obstacles (unitless).
+        tight_m: Clearance [m] (robot footprint to the map's obstacles, measured on the grid
+            along the next ``tight_ahead_m`` of path) below which the robot follows the path
+            closely: short look-ahead, turning in place beyond ``tight_turn_rad``, at most
+            ``tight_speed_mps``.
+        tight_ahead_m: How far along the path the clearance is measured [m].
+        tight_lookahead_m: Look-ahead in tight places [m].
+        tight_turn_rad: Heading error above which the robot turns in place in tight places.
+        tight_speed_mps: Speed limit in tight places [m/s].
         depth_memory_s: How long a cell seen occupied in depth stays an obstacle [s].
     """
 
@@ -83,6 +112,13 @@ class NavConfig:
     max_yaw_rate: float = 1.5
     replan_deviation_m: float = 0.6
     margin_m: float = 0.12
+    hard_margin_m: float = 0.02
+    tight_weight: float = 6.0
+    tight_m: float = 0.2
+    tight_ahead_m: float = 1.2
+    tight_lookahead_m: float = 0.35
+    tight_turn_rad: float = 0.3
+    tight_speed_mps: float = 0.35
     depth_memory_s: float = 1.5
 
 
@@ -117,23 +153,30 @@ class Navigator:
     def __init__(self, world_map: WorldMap, radius: float, config: NavConfig | None = None) -> None:
         self.config = config or NavConfig()
         cfg = self.config
-        self.grid = FreeGrid.for_robot(world_map, radius + cfg.margin_m, cfg.resolution_m)
-        clearance = ndimage.distance_transform_edt(self.grid.free) * self.grid.res
+        self.grid = FreeGrid.for_robot(world_map, radius + cfg.hard_margin_m, cfg.resolution_m)
+        # distance from a cell centre to the nearest blocked cell's edge: how far the footprint
+        # (inflated by the hard margin) is from the map's obstacles there [m]
+        clearance = (ndimage.distance_transform_edt(self.grid.free) - 0.5) * self.grid.res
+        self.clearance: NDArray[np.float64] = np.maximum(clearance, 0.0)
+        """Footprint-to-map-obstacle clearance of each cell [m] (0 where blocked)."""
         self.penalty: NDArray[np.float64] = 1.0 + cfg.clearance_weight * np.clip(
-            1.0 - clearance / max(cfg.clearance_m, 1e-6), 0.0, 1.0)
-        """Cost factor of each cell: 1 far from walls, up to ``1 + clearance_weight`` at them."""
+            1.0 - self.clearance / max(cfg.clearance_m, 1e-6), 0.0, 1.0) + cfg.tight_weight * (
+            self.clearance < cfg.margin_m - cfg.hard_margin_m)
+        """Cost factor of each cell: 1 far from walls, more near them, most within the margin."""
         self.static_graph = self.grid.graph(cost=self.penalty, corner_cutting=False)
         """The map's graph without dynamic obstacles (clearance-weighted, no corner cutting)."""
         self.radius = radius
         self.obstacles: list[DynamicObstacle] = []
         self.forbidden: NDArray[np.bool_] = np.zeros(self.grid.shape, dtype=bool)
         self._free = self.grid.free.copy()
+        self._free_static = self.grid.free.copy()
+        self._static_graph: csr_matrix | None = self.static_graph
         self._graph_cache: csr_matrix | None = self.static_graph
         self._graph_key: tuple[object, ...] = ()
         self.version = 0
         self._occupied_t = np.full(self.grid.shape, -np.inf)
         self._depth_mask = np.zeros(self.grid.shape, dtype=bool)
-        self._disk = _disk(math.ceil((radius + self.config.margin_m) / self.grid.res))
+        self._disk = disk(math.ceil((radius + self.config.margin_m) / self.grid.res))
         self.goal: XY | None = None
         self.path: list[XY] = []
         self._path_index = 0
@@ -183,9 +226,15 @@ class Navigator:
         self.version += 1
         free = self.grid.free & ~self.forbidden & ~self._depth_mask
         for o in self.obstacles:
-            free &= ~self.grid.disc(o.position, o.radius + self.radius + self.config.margin_m)
+            if o.kind not in PEOPLE_KINDS:
+                free &= ~self.grid.disc(o.position, o.radius + self.radius + self.config.margin_m)
+        self._free_static = free.copy()
+        for o in self.obstacles:
+            if o.kind in PEOPLE_KINDS:
+                free &= ~self.grid.disc(o.position, o.radius + self.radius + self.config.margin_m)
         self._free = free
         self._graph_cache = None  # built on the next search, not on every obstacle update
+        self._static_graph = None
 
     @property
     def _graph(self) -> csr_matrix:
@@ -193,6 +242,18 @@ class Navigator:
             self._graph_cache = self.grid.graph(self._free, cost=self.penalty,
                                                  corner_cutting=False)
         return self._graph_cache
+
+    @property
+    def _graph_no_people(self) -> csr_matrix:
+        if self._static_graph is None:
+            self._static_graph = self.grid.graph(self._free_static, cost=self.penalty,
+                                                 corner_cutting=False)
+        return self._static_graph
+
+    def _mask(self, static: bool, people: bool) -> NDArray[np.bool_]:
+        if static:
+            return self.grid.free
+        return self._free if people else self._free_static
 
     def _path_blocked(self) -> bool:
         """Whether a cell on the rest of the path is no longer free.
@@ -216,7 +277,8 @@ class Navigator:
         return not bool(self._free[i, j].all())
 
     # -- queries
-    def distances_from(self, x: float, y: float, static: bool = False) -> NDArray[np.float64]:
+    def distances_from(self, x: float, y: float, static: bool = False,
+                       people: bool = True) -> NDArray[np.float64]:
         """Path length [m, clearance-weighted] from ``(x, y)`` to every cell (``inf``: no path).
 
         The result has the grid's shape; look a point up with :meth:`distance_at`.
@@ -225,21 +287,24 @@ class Navigator:
             x: Start [m].
             y: Start [m].
             static: Use the map alone, without dynamic obstacles and forbidden cells.
+            people: Keep clear of the people's discs (``False``: as if they had stepped
+                aside; objects, depth points and forbidden cells still count).
         """
-        free = self.grid.free if static else self._free
+        free = self._mask(static, people)
         start = self.grid.nearest_free(free, x, y)
         if start is None:
             return np.full(self.grid.shape, np.inf)
         i, j = start
-        graph = self.static_graph if static else self._graph
+        graph = self.static_graph if static else (self._graph if people
+                                                   else self._graph_no_people)
         d = dijkstra(graph, directed=False, indices=i * self.grid.shape[1] + j)
         return np.asarray(d).reshape(self.grid.shape)
 
     def distance_at(self, field: NDArray[np.float64], x: float, y: float,
-                    tolerance_m: float = 1.0, static: bool = False) -> float:
+                    tolerance_m: float = 1.0, static: bool = False,
+                    people: bool = True) -> float:
         """Value of a distance field at the free cell nearest ``(x, y)`` (within tolerance)."""
-        c = self.grid.nearest_free(self.grid.free if static else self._free, x, y,
-                                   tolerance_m)
+        c = self.grid.nearest_free(self._mask(static, people), x, y, tolerance_m)
         if c is None:
             return math.inf
         return float(field[c])
@@ -249,18 +314,23 @@ class Navigator:
         i, j = self.grid.cell(x, y)
         return bool(self._free[i, j])
 
-    def approach_point(self, target: XY, reach_m: float, origin: XY) -> XY | None:
-        """A free point within ``reach_m`` [m] of ``target``, the nearest to ``origin`` by path."""
-        field = self.distances_from(*origin)
+    def approach_point(self, target: XY, reach_m: float, origin: XY,
+                       people: bool = True) -> XY | None:
+        """A free point within ``reach_m`` [m] of ``target``, the nearest to ``origin`` by path.
+
+        Free means outside every keep-out disc and obstacle (``people=False``: people's discs
+        left out); ``None`` when no such point can be reached from ``origin``.
+        """
+        field = self.distances_from(*origin, people=people)
         rows, cols = self.grid.shape
         r = math.ceil(reach_m / self.grid.res)
         i, j = self.grid.cell(*target)
         i0, i1 = max(0, i - r), min(rows, i + r + 1)
         j0, j1 = max(0, j - r), min(cols, j + r + 1)
-        sub_free = self._free[i0:i1, j0:j1]
+        sub_free = self._mask(False, people)[i0:i1, j0:j1]
         gy = self.grid.ys[i0:i1, None]
         gx = self.grid.xs[None, j0:j1]
-        inner = max(0.5 * reach_m, reach_m - self.config.goal_tolerance_m - 0.1)
+        inner = max(0.5 * reach_m, reach_m - APPROACH_SLACK_M)
         within = ((gx - target[0]) ** 2 + (gy - target[1]) ** 2) <= inner**2
         cand = sub_free & within & np.isfinite(field[i0:i1, j0:j1])
         if not cand.any():
@@ -350,16 +420,21 @@ class Navigator:
             self.path = path
             self._path_index = 0
         target, remaining = self._pursuit_point(here)
+        # in a tight place (a doorway) follow the path closely: the footprint's clearance to
+        # the map's obstacles is measured along the way ahead, not assumed from the margin
+        tight = self.clearance_ahead(here) < cfg.tight_m
+        if tight:
+            target, remaining = self._pursuit_point(here, cfg.tight_lookahead_m)
         dx, dy = pose.to_body(*target)
         heading_err = math.atan2(dy, dx)
         wz = float(np.clip(2.0 * heading_err, -cfg.max_yaw_rate, cfg.max_yaw_rate))
-        speed = speed_limit
+        speed = min(speed_limit, cfg.tight_speed_mps) if tight else speed_limit
         for p in people:
-            gap = math.dist(here, p.position) - p.radius
+            gap = math.dist(here, p.position) - (p.keep_m if p.keep_m is not None else p.radius)
             if gap < cfg.slow_radius_m:
                 speed = min(speed, speed_limit * max(0.25, gap / cfg.slow_radius_m))
         speed = min(speed, 0.8 * remaining + 0.1)
-        if abs(heading_err) > cfg.turn_in_place_rad:
+        if abs(heading_err) > (cfg.tight_turn_rad if tight else cfg.turn_in_place_rad):
             vx = 0.0
         else:
             vx = speed * max(0.0, math.cos(heading_err))
@@ -368,56 +443,58 @@ class Navigator:
     def _deviation(self, here: XY) -> float:
         if len(self.path) < 2:
             return 0.0
-        best = math.inf
-        for a, b in zip(self.path[self._path_index:-1], self.path[self._path_index + 1:],
-                        strict=True):
-            best = min(best, _point_segment_distance(here, a, b))
-        return best
+        return closest_segment(self.path, self._path_index, here)[1]
 
-    def _pursuit_point(self, here: XY) -> tuple[XY, float]:
-        """The look-ahead point on the path and the remaining length [m]."""
-        path = self.path
-        # advance the index past segments we have passed
-        best_k, best_d = self._path_index, math.inf
-        for k in range(self._path_index, len(path) - 1):
-            d = _point_segment_distance(here, path[k], path[k + 1])
-            if d < best_d - 1e-9:
-                best_k, best_d = k, d
-        self._path_index = best_k
-        a, b = path[best_k], path[best_k + 1] if best_k + 1 < len(path) else path[best_k]
-        proj = _project(here, a, b)
-        remaining = math.dist(proj, b) + sum(
-            math.dist(path[k], path[k + 1]) for k in range(best_k + 1, len(path) - 1)
-        )
-        need = self.config.lookahead_m
-        cur = proj
-        for k in range(best_k, len(path) - 1):
-            seg_end = path[k + 1]
-            d = math.dist(cur, seg_end)
-            if d >= need:
-                u = need / d if d > 0 else 0.0
-                return (cur[0] + u * (seg_end[0] - cur[0]), cur[1] + u * (seg_end[1] - cur[1])), \
-                    remaining
-            need -= d
-            cur = seg_end
-        return path[-1], remaining
+    def clearance_ahead(self, here: XY) -> float:
+        """Least footprint-to-map-obstacle clearance here and along the path ahead [m].
 
+        Measured on the grid at ``here`` and along the next ``tight_ahead_m`` of the path.
+        """
+        pts = samples_ahead(self.path, self._path_index, here, self.config.tight_ahead_m,
+                            0.5 * self.grid.res)
+        idx = self.grid.indices(np.asarray(pts, dtype=float))
+        return float(self.clearance.ravel()[idx].min())
 
-def _disk(r: int) -> NDArray[np.bool_]:
-    y, x = np.mgrid[-r:r + 1, -r:r + 1]
-    return np.asarray(x * x + y * y <= r * r + r)
+    def remaining_m(self, here: XY, goal: XY) -> float:
+        """Remaining path length from ``here`` to ``goal`` [m].
 
+        The straight distance when the navigator has no path to ``goal``.
+        """
+        if self.goal is None or math.dist(self.goal, goal) > 0.05 or len(self.path) < 2:
+            return math.dist(here, goal)
+        k, d = closest_segment(self.path, self._path_index, here)
+        return d + remaining_along(self.path, k, here)
 
-def _project(p: XY, a: XY, b: XY) -> XY:
-    ax, ay = a
-    bx, by = b
-    vx, vy = bx - ax, by - ay
-    L2 = vx * vx + vy * vy
-    if L2 <= 1e-12:
-        return a
-    u = max(0.0, min(1.0, ((p[0] - ax) * vx + (p[1] - ay) * vy) / L2))
-    return (ax + u * vx, ay + u * vy)
+    def blockers(self, here: XY, goal: XY) -> list[DynamicObstacle]:
+        """The people whose keep-outs cut the shortest way to ``goal`` without them.
 
+        Empty when there is no such way, or when it is clear.
+        """
+        s = self.grid.nearest_free(self._free_static, *here)
+        g = self.grid.nearest_free(self._free_static, *goal, max_m=0.6)
+        if s is None or g is None:
+            return []
+        cols = self.grid.shape[1]
+        si, gi = s[0] * cols + s[1], g[0] * cols + g[1]
+        dist, pred = dijkstra(self._graph_no_people, directed=False, indices=si,
+                              return_predecessors=True)
+        if not math.isfinite(dist[gi]):
+            return []
+        cells = [gi]
+        while cells[-1] != si and pred[cells[-1]] >= 0:
+            cells.append(int(pred[cells[-1]]))
+        on_way = np.zeros(self.grid.size, dtype=bool)
+        on_way[cells] = True
+        on_way = on_way.reshape(self.grid.shape)
+        return [o for o in self.obstacles if o.kind in PEOPLE_KINDS and (self.grid.disc(
+            o.position, o.radius + self.radius + self.config.margin_m) & on_way).any()]
 
-def _point_segment_distance(p: XY, a: XY, b: XY) -> float:
-    return math.dist(p, _project(p, a, b))
+    def _pursuit_point(self, here: XY, lookahead_m: float | None = None) -> tuple[XY, float]:
+        """The look-ahead point on the path and the remaining length [m].
+
+        Advances the segment index past what the robot has passed.
+        """
+        self._path_index, _ = closest_segment(self.path, self._path_index, here)
+        k = self._path_index
+        need = self.config.lookahead_m if lookahead_m is None else lookahead_m
+        return pursuit_point(self.path, k, here, need), remaining_along(self.path, k, here)
