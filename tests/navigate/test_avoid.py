@@ -68,7 +68,9 @@ def test_keepouts_target_person_closer_than_bystander_and_walker_predicted():
     discs = avoid.people([nurse, visitor, prior], 1.0)
     assert [d.position for d in discs] == [(5.0, 2.0), (8.0, 2.0)]  # the map's word is no one
     assert discs[0].radius == pytest.approx(cfg.person_keepout_m - 0.3 - 0.12)
-    assert discs[1].radius == pytest.approx(cfg.bystander_keepout_m - 0.3 - 0.12)
+    # a bystander's disc is the passing distance; the rest of the keep-out is a cost (keep_m)
+    assert discs[1].radius == pytest.approx(cfg.pass_m - 0.3 - 0.12)
+    assert discs[1].keep_m == pytest.approx(cfg.bystander_keepout_m - 0.3 - 0.12)
     walker = _walker(5.0, 2.0, -1.0, 1.0)
     way = avoid.people([walker], 2.0)  # one second after the sighting
     assert len(way) == len(cfg.predict_s)

@@ -1,52 +1,225 @@
-"""``vrpc bench``: Monte-Carlo episodes over seeds."""
+"""``vrpc bench``: Monte-Carlo episodes over seeds, or the suite of generated worlds."""
 
 from __future__ import annotations
 
 import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
 
 from vrpc.errors import VrpcError
 
+EXECUTIVE_CHOICES = ["vrpc", "paper", "static", "replan"]
+
+
+def _check_out_file(path: str, what: str) -> None:
+    p = Path(path)
+    if p.is_dir():
+        raise VrpcError(f"{what} {path}: is a folder; give a file name")
+    if not p.parent.is_dir():
+        raise VrpcError(f"{what} {path}: the folder {p.parent} does not exist")
+
+
+def _validate(args: argparse.Namespace) -> None:
+    """Every mistake one line, before any episode runs."""
+    if args.suite is None and args.scenario is None:
+        raise VrpcError("give a SCENARIO, or --suite procedural")
+    if args.suite is not None and args.scenario is not None:
+        raise VrpcError("give a SCENARIO or --suite, not both")
+    for name in ("episodes", "worlds", "workers"):
+        v = getattr(args, name)
+        if v is not None and v < 1:
+            raise VrpcError(f"--{name} must be at least 1, got {v}")
+    if args.seed_start < 0:
+        raise VrpcError(f"--seed-start must be >= 0, got {args.seed_start}")
+    if args.ray_address is not None and args.workers not in (None, 1):
+        raise VrpcError("give --workers or --ray, not both")
+    if args.max_time is not None and not (args.max_time > 0 and args.max_time < float("inf")):
+        raise VrpcError(f"--max-time must be a finite number > 0, got {args.max_time}")
+    if args.json_out:
+        _check_out_file(args.json_out, "--json")
+    if args.gallery:
+        g = Path(args.gallery)
+        if g.exists() and not g.is_dir():
+            raise VrpcError(f"--gallery {args.gallery}: is a file; give a folder")
+        if not g.parent.is_dir():
+            raise VrpcError(f"--gallery {args.gallery}: the folder {g.parent} does not exist")
+    if args.scenario is not None:
+        from vrpc.world import load_scenario
+
+        load_scenario(args.scenario)  # a bad file is one line before any worker starts
+
+
+class _Progress:
+    """Progress of a bench: bars on a terminal, one line per finished episode either way.
+
+    The bars: episodes done, and the running episode's simulated time (one worker).
+    """
+
+    def __init__(self, total: int, label: str) -> None:
+        self.total = total
+        self.done = 0
+        self.tty = sys.stderr.isatty()
+        self.bar: Any = None
+        self.ep: Any = None
+        if self.tty:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, desc=label, unit="episode", file=sys.stderr,
+                            position=0)
+
+    def tick(self, t: float, max_t: float) -> None:
+        """Simulated time of the episode running here."""
+        if not self.tty:
+            return
+        if self.ep is None:
+            from tqdm import tqdm
+
+            self.ep = tqdm(total=round(max_t), desc="  episode", unit="sim s", leave=False,
+                           file=sys.stderr, position=1)
+        self.ep.update(max(0, round(t) - self.ep.n))
+
+    def finished(self, s: dict[str, Any]) -> None:
+        self.done += 1
+        f = s.get("failure") or {}
+        status = "success" if s.get("success") else f"FAILED {f.get('kind', '?')}" + (
+            f" ({f['subtask']})" if f.get("subtask") else "")
+        world = (f"world {s['world_seed']} ({s.get('family')}, {s.get('pattern')}"
+                 f"{', infeasible' if s.get('infeasible') else ''})"
+                 if s.get("world_seed") is not None else f"{s['scenario']} seed {s['seed']}")
+        line = (f"[{self.done}/{self.total}] {s['executive']} {world}: {status}; "
+                f"{s.get('sim_time_s', 0):.0f} s simulated in {s.get('wall_time_s', 0):.0f} s")
+        if self.ep is not None:
+            self.ep.close()
+            self.ep = None
+        if self.bar is not None:
+            self.bar.write(line, file=sys.stderr)
+            self.bar.update(1)
+        else:
+            print(line, flush=True)
+
+    def close(self) -> None:
+        if self.ep is not None:
+            self.ep.close()
+        if self.bar is not None:
+            self.bar.close()
+
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    import json
-
     from vrpc.bench import EpisodeSpec, aggregate, run_episodes
-    from vrpc.world import load_scenario
+    from vrpc.bench.sweep import ray_connect
 
-    load_scenario(args.scenario)  # validate before starting workers
-    if args.episodes < 1:
-        raise VrpcError("--episodes must be at least 1")
+    _validate(args)
+    if args.ray_address is not None:
+        ray_connect(args.ray_address)  # one line now if it does not answer
     executives = args.executive or ["vrpc"]
-    rows = []
+    workers = args.workers or 1
+    rows, everything = [], []
     for ex in executives:
-        specs = [EpisodeSpec(args.scenario, seed, ex, omniscient=True)
-                 for seed in range(args.episodes)]
-        summaries = run_episodes(specs, workers=args.workers, ray_address=args.ray_address)
-        agg = aggregate(summaries)
-        rows.append({"executive": ex, **agg})
-        pr = agg["path_ratio"]["median"]
-        print(f"{ex:>7}: success {agg['success_rate'] * 100:5.1f}% over {agg['episodes']} "
-              f"episodes; path ratio median {pr if pr is None else round(pr, 3)}; decision "
-              f"median {agg['decision_median_ms']['median']:.3f} ms, max "
-              f"{agg['decision_max_ms']['max']:.1f} ms")
+        if args.suite is not None:
+            from vrpc.bench.suite import suite_specs
+
+            specs = suite_specs(args.worlds or 10, ex, family=args.family,
+                                seed_start=args.seed_start, robot=args.robot,
+                                max_time_s=args.max_time)
+            if args.gallery:
+                specs = [_keep(s) for s in specs]
+        else:
+            n = args.episodes or 10
+            specs = [EpisodeSpec(args.scenario, seed, ex, args.robot, args.max_time,
+                                 omniscient=True, keep_path=bool(args.gallery))
+                     for seed in range(args.seed_start, args.seed_start + n)]
+        bar = _Progress(len(specs), ex)
+        t0 = time.perf_counter()
+        try:
+            summaries = run_episodes(specs, workers=workers, ray_address=args.ray_address,
+                                     on_done=bar.finished,
+                                     progress=bar.tick if workers == 1 else None)
+        finally:
+            bar.close()
+        everything += summaries
+        if args.suite is not None:
+            from vrpc.bench.suite import suite_row, taxonomy
+
+            row = suite_row(ex, summaries)
+            row["bench_wall_s"] = round(time.perf_counter() - t0, 1)
+            row["taxonomy"] = taxonomy(summaries)
+            rows.append(row)
+        else:
+            agg = aggregate(summaries)
+            rows.append({"executive": ex, **agg})
+            pr = agg["path_ratio"]["median"]
+            print(f"{ex:>7}: success {agg['success_rate'] * 100:5.1f}% over {agg['episodes']} "
+                  f"episodes; path ratio median {pr if pr is None else round(pr, 3)}; decision "
+                  f"median {agg['decision_median_ms']['median']:.3f} ms, max "
+                  f"{agg['decision_max_ms']['max']:.1f} ms")
+    if args.suite is not None:
+        from vrpc.bench.suite import format_table
+
+        print(f"suite {args.suite}: worlds {args.seed_start}..{args.seed_start + args.worlds - 1}"
+              f", {args.family or 'all families'}, robot {args.robot}, each world's camera")
+        print(format_table(rows))
+        print("failures by kind:")
+        for r in rows:
+            print(f"  {r['executive']}: " + (", ".join(f"{k} {v}" for k, v in
+                                                     r["taxonomy"].items()) or "none"))
+    if args.gallery:
+        from vrpc.bench.gallery import save_gallery
+
+        files = save_gallery(args.gallery, everything)
+        print(f"gallery: {len(files)} file(s) in {args.gallery}")
     if args.json_out:
-        with open(args.json_out, "w") as f:
-            json.dump({"rows": rows}, f, indent=2)
+        try:
+            with open(args.json_out, "w") as f:
+                json.dump({"rows": rows}, f, indent=2)
+        except OSError as exc:
+            raise VrpcError(f"cannot write {args.json_out}: {exc.strerror}") from None
     return 0
+
+
+def _keep(spec: Any) -> Any:
+    import dataclasses
+
+    return dataclasses.replace(spec, keep_path=True)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``vrpc bench``."""
-    bn = sub.add_parser("bench", help="Monte-Carlo episodes over seeds")
-    bn.add_argument("scenario")
-    bn.add_argument("--episodes", type=int, default=10)
-    bn.add_argument(
-        "--executive",
-        action="append",
-        choices=["vrpc", "paper", "static", "replan"],
-        help="repeatable; default: vrpc",
-    )
-    bn.add_argument("--workers", type=int, default=1)
-    bn.add_argument("--ray", dest="ray_address", default=None)
-    bn.add_argument("--json", dest="json_out")
+    from vrpc.world.procedural import FAMILIES
+
+    bn = sub.add_parser(
+        "bench", help="Monte-Carlo episodes over seeds, or the suite of generated worlds",
+        description="Run missions over seeds of a scenario, or over generated worlds "
+                    "(--suite procedural), and print a table per executive.",
+        epilog="examples:\n  vrpc bench hospital --episodes 20 --workers 2\n"
+               "  vrpc bench --suite procedural --worlds 200 --executive vrpc "
+               "--executive paper --workers 2 --json suite.json --gallery failures/",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    bn.add_argument("scenario", nargs="?", default=None,
+                    help="scenario YAML or bundled name (omit with --suite)")
+    bn.add_argument("--suite", choices=["procedural"], default=None,
+                    help="run the suite of generated worlds instead of a scenario")
+    bn.add_argument("--worlds", type=int, default=None,
+                    help="number of generated worlds, seeds from --seed-start (default: 10)")
+    bn.add_argument("--family", choices=FAMILIES, default=None,
+                    help="only this family of generated worlds (default: by seed)")
+    bn.add_argument("--episodes", type=int, default=None,
+                    help="episodes of a scenario, seeds from --seed-start (default: 10)")
+    bn.add_argument("--seed-start", type=int, default=0, help="first seed (default: 0)")
+    bn.add_argument("--robot", choices=["kinematic", "a1"], default="kinematic",
+                    help="robot model (default: kinematic)")
+    bn.add_argument("--executive", action="append", choices=EXECUTIVE_CHOICES,
+                    help="repeatable; default: vrpc")
+    bn.add_argument("--max-time", type=float, default=None,
+                    help="simulated time limit per episode [s] (default: each scenario's)")
+    bn.add_argument("--workers", type=int, default=None,
+                    help="local worker processes, >= 1 (default: 1)")
+    bn.add_argument("--ray", dest="ray_address", default=None,
+                    help="run on the Ray cluster at ADDRESS ('auto': the one 'ray start "
+                         "--head' runs here); needs vrpc[ray]")
+    bn.add_argument("--json", dest="json_out", help="write the table rows to this JSON file")
+    bn.add_argument("--gallery", default=None,
+                    help="draw every failure's path, and a sheet of them all, in this folder")
     bn.set_defaults(func=_cmd_bench)

@@ -50,6 +50,9 @@ class AvoidConfig:
         reach_slack_m: A target's own keep-out (person or object) is at most the task's reach
             less this, so that free places within reach remain; never less than its footprint
             plus the robot's radius and the navigator's hard margin [m].
+        pass_m: Robot centre to person centre distance the robot never comes closer than; a
+            bystander's wider keep-out is a cost, not a wall, so a corridor a person stands
+            or walks in stays passable where there is room [m].
         evade_horizon_s: A walking person predicted to come closer than the keep-out within
             this time makes the robot side-step [s]; the horizon grows (up to
             ``evade_max_horizon_s``) to the time the gait's side-step needs to reach
@@ -88,6 +91,7 @@ class AvoidConfig:
     object_radius_range_m: tuple[float, float] = (0.1, 1.0)
     object_memory_s: float = 1e6
     reach_slack_m: float = 0.3
+    pass_m: float = 0.7
     evade_horizon_s: float = 2.5
     evade_max_horizon_s: float = 6.0
     evade_clearance_m: float = 0.8
@@ -177,7 +181,10 @@ class Avoidance:
                     keep = self._target_keep(keep, 0.5 * short)
             elif target:
                 keep = self._target_keep(keep, 0.22)
-            r = max(cfg.min_disc_m, keep - self.radius - self.margin)
+            # the hard disc: the keep-out itself for a target (it gives way to reach), else
+            # the passing distance; the rest of the keep-out is a cost and slows the robot
+            hard = keep if target else min(keep, cfg.pass_m)
+            r = max(cfg.min_disc_m, hard - self.radius - self.margin)
             kind = "lying_person" if lying else "person"
             vx, vy = b.velocity if b.moving else (0.0, 0.0)
             for tau in cfg.predict_s if b.moving else (0.0,):

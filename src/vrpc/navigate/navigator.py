@@ -97,6 +97,8 @@ class NavConfig:
         tight_lookahead_m: Look-ahead in tight places [m].
         tight_turn_rad: Heading error above which the robot turns in place in tight places.
         tight_speed_mps: Speed limit in tight places [m/s].
+        person_weight: Extra cost per metre through a person's full keep-out, where the
+            robot passes closer than it (but not closer than the person's hard disc).
         depth_memory_s: How long a cell seen occupied in depth stays an obstacle [s].
     """
 
@@ -119,6 +121,7 @@ class NavConfig:
     tight_lookahead_m: float = 0.35
     tight_turn_rad: float = 0.3
     tight_speed_mps: float = 0.35
+    person_weight: float = 4.0
     depth_memory_s: float = 1.5
 
 
@@ -171,6 +174,7 @@ class Navigator:
         self._free = self.grid.free.copy()
         self._free_static = self.grid.free.copy()
         self._static_graph: csr_matrix | None = self.static_graph
+        self._cost: NDArray[np.float64] = self.penalty
         self._graph_cache: csr_matrix | None = self.static_graph
         self._graph_key: tuple[object, ...] = ()
         self.version = 0
@@ -217,29 +221,45 @@ class Navigator:
             self._rebuild()
 
     def _rebuild(self) -> None:
-        key = (tuple((round(o.position[0], 1), round(o.position[1], 1), round(o.radius, 2))
-                     for o in self.obstacles), self.forbidden.tobytes(),
+        key = (tuple((round(o.position[0], 1), round(o.position[1], 1), round(o.radius, 2),
+                      o.keep_m) for o in self.obstacles), self.forbidden.tobytes(),
                self._depth_mask.tobytes())
         if key == self._graph_key:
             return
         self._graph_key = key
         self.version += 1
-        free = self.grid.free & ~self.forbidden & ~self._depth_mask
+        grow = self.radius + self.config.margin_m
+        people = [o for o in self.obstacles if o.kind in PEOPLE_KINDS]
+        # a person's own depth points are the person, not a wall: without the people (the
+        # verdicts' "could it be reached if they stepped aside"), their cells are free
+        near_people = np.zeros(self.grid.shape, dtype=bool)
+        for o in people:
+            near_people |= self.grid.disc(o.position, max(o.radius, o.keep_m or 0.0) + grow)
+        free = self.grid.free & ~self.forbidden
         for o in self.obstacles:
             if o.kind not in PEOPLE_KINDS:
-                free &= ~self.grid.disc(o.position, o.radius + self.radius + self.config.margin_m)
-        self._free_static = free.copy()
-        for o in self.obstacles:
-            if o.kind in PEOPLE_KINDS:
-                free &= ~self.grid.disc(o.position, o.radius + self.radius + self.config.margin_m)
+                free &= ~self.grid.disc(o.position, o.radius + grow)
+        self._free_static = free & ~(self._depth_mask & ~near_people)
+        free = free & ~self._depth_mask
+        cost = self.penalty
+        if people:
+            cost = self.penalty.copy()
+        for o in people:
+            free &= ~self.grid.disc(o.position, o.radius + grow)
+            if o.keep_m is not None and o.keep_m > o.radius:
+                # passing closer than the full keep-out is allowed where there is no other
+                # way (a corridor), at a cost
+                cost = cost + self.config.person_weight * self.grid.disc(
+                    o.position, o.keep_m + grow)
         self._free = free
+        self._cost = cost
         self._graph_cache = None  # built on the next search, not on every obstacle update
         self._static_graph = None
 
     @property
     def _graph(self) -> csr_matrix:
         if self._graph_cache is None:
-            self._graph_cache = self.grid.graph(self._free, cost=self.penalty,
+            self._graph_cache = self.grid.graph(self._free, cost=self._cost,
                                                  corner_cutting=False)
         return self._graph_cache
 

@@ -1,0 +1,196 @@
+"""The issue's symptoms on small worlds built here, and the verdicts runs end with.
+
+Each symptom test failed before its fix: a blocked subtask froze the others; a target class
+that does not exist left the robot waiting for unseen places it could never reach; a target
+that no free point could reach got its own centre as the goal.
+"""
+
+import math
+
+import numpy as np
+
+from vrpc.execute import ExecConfig, VrpcExecutive
+from vrpc.execute.stuck import ProgressMonitor, StuckConfig
+from vrpc.navigate import Navigator
+from vrpc.plan import scenario_labeling, task_automaton
+from vrpc.robot import Pose2D
+from vrpc.world import Knowledge, ObjectBelief, scenario_from_dict
+
+from .test_units import prior, see_region, seen
+
+
+def world(formula, objects, walls=(), size=(12.0, 6.0), regions=None):
+    w, h = size
+    doc = {
+        "name": "verdicts",
+        "map": {"size": [w, h],
+                "walls": [[[0, 0], [w, 0], [w, h], [0, h], [0, 0]], *walls],
+                "regions": regions or {"Hall": [[0, 0], [w, 0], [w, h], [0, h]]}},
+        "objects": objects,
+        "robot": {"model": "kinematic", "start": [1.0, 1.0, 0.0], "radius_m": 0.3},
+        "task": {"formula": formula, "reach_m": 1.0},
+    }
+    scn = scenario_from_dict(doc)
+    lab = scenario_labeling(scn)
+    return scn, lab, task_automaton(scn.task.formula, lab), Navigator(scn.map, 0.3)
+
+
+def obj(id_, cls, xy, **kw):
+    return {"id": id_, "class": cls, "shape": kw.pop("shape", {"cylinder": [0.2, 0.5]}),
+            "position": list(xy), **kw}
+
+
+def test_a_blocked_subtask_never_freezes_the_others(rooms):
+    # F doctor & F can: either first. The doctor's place is blocked (held unreachable); the
+    # executive takes the can meanwhile, and comes back to the doctor afterwards
+    scn, lab, nba, nav = rooms("F doctor & F can")
+    kn = Knowledge(scn.map, [seen("d", "doctor", (2.0, 3.0)), seen("c", "can", (10.0, 1.0))])
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    here = Pose2D(4.0, 3.0, 0.0)  # the doctor is the nearer one
+    assert ex.update(0.0, here, kn).prop == "doctor"
+    ex.mark_unreachable(0.05, hold_s=30.0)
+    d = ex.update(0.1, here, kn)
+    assert d.prop == "can" and d.mode == "target"  # not "wait": the can is allowed first
+    assert not [e for e in d.events if e.kind == "wait"]
+    # the can is done; then the doctor again (its hold has ended)
+    d = ex.update(31.0, Pose2D(10.0, 1.9, 0.0), kn)
+    assert [e.detail["prop"] for e in d.events if e.kind == "subtask_done"] == ["can"]
+    assert ex.update(31.1, Pose2D(10.0, 1.9, 0.0), kn).prop == "doctor"
+
+
+def test_an_absent_target_ends_not_found_after_every_reachable_cell_was_seen_twice():
+    # room Sealed (x 8-12) has no door: its cells can never be seen. The prior map believes in
+    # a can in the hall that is not there. Before: the unseen sealed cells kept the robot
+    # "waiting" until the time limit; now the search ends when the reachable cells are seen
+    objects = [obj("c", "can", (5.0, 3.0), present=0.0, prior={"position": [5.0, 3.0]})]
+    regions = {"Hall": [[0, 0], [8, 0], [8, 6], [0, 6]],
+               "Sealed": [[8, 0], [12, 0], [12, 6], [8, 6]]}
+    scn, lab, nba, nav = world("F can", objects, walls=[[[8, 0], [8, 6]]], regions=regions)
+    kn = Knowledge(scn.map, [prior("c", "can", (5.0, 3.0))])
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0, config=ExecConfig(look_s=0.5))
+    kn.forget("c", 0.0, "seen empty")  # the camera saw the believed place empty
+    t, here = 0.0, Pose2D(3.0, 3.0, 0.0)
+    while not ex.finished and t < 120.0:
+        see_region(kn, (0, 0, 8, 6), t)  # every reachable place seen, again and again
+        ex.update(t, here, kn)
+        t += 1.0
+    assert ex.finished and not ex.success and t < 60.0
+    assert ex.failure is not None and ex.failure.kind == "not_found"
+    assert ex.failure.subtask == "can"
+    assert ex.searched_rounds  # it searched again before giving up
+
+
+def test_a_target_no_free_point_can_reach_is_unreachable_at_once_never_its_centre():
+    # a can in a closed cabinet 4 m wide: no place of the robot's centre within 1 m of it.
+    # Before: the goal became the can's own centre, inside the obstacle, and the robot tried
+    # forever
+    walls = [[[4.0, 1.0], [8.0, 1.0], [8.0, 5.0], [4.0, 5.0], [4.0, 1.0]]]
+    scn, lab, nba, nav = world("F can", [obj("c", "can", (6.0, 3.0))], walls=walls)
+    kn = Knowledge(scn.map, [seen("c", "can", (6.0, 3.0))])
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    here = Pose2D(2.0, 3.0, 0.0)
+    goals, events = [], []
+    t = 0.0
+    while not ex.finished and t < 20.0:
+        d = ex.update(t, here, kn)
+        events += d.events
+        if d.goal is not None:
+            goals.append(d.goal)
+        t += 0.5
+    assert all(nav.is_free(*g) for g in goals)  # never a goal inside an obstacle
+    assert all(math.dist(g, (6.0, 3.0)) > 0.3 for g in goals)
+    assert ex.finished and ex.failure is not None and ex.failure.kind == "unreachable"
+    assert "no free point within reach" in ex.failure.detail
+    assert ex.failure.subtask == "can" and t <= 1.0  # at once
+
+
+def test_the_task_true_succeeds_at_once(rooms):
+    scn, lab, nba, nav = rooms("true")
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=1)
+    d = ex.update(0.0, Pose2D(6.0, 3.0, 0.0), Knowledge(scn.map, []))
+    assert d.finished and d.success and ex.failure is None
+
+
+def test_a_violated_safety_task_is_a_violation(rooms):
+    scn, lab, nba, nav = rooms("G !RoomB & F doctor")
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    kn = Knowledge(scn.map, [seen("d", "doctor", (2.0, 3.0))])
+    ex.update(0.0, Pose2D(6.0, 3.0, 0.0), kn)
+    ex.update(0.1, Pose2D(9.0, 3.0, 0.0), kn)  # walked into room B
+    assert ex.finished and ex.failure is not None and ex.failure.kind == "violation"
+    assert ex.failure.subtask == "RoomB"
+
+
+def test_forbidden_cells_follow_the_automaton(rooms):
+    scn, lab, nba, nav = rooms("G !RoomB & F doctor")
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    mask = ex.forbidden(Knowledge(scn.map, []))
+    gx, gy = np.meshgrid(nav.grid.xs, nav.grid.ys)
+    inside_b = (gx > 7.0) & (gx < 12.0)
+    assert mask[inside_b].all() and not mask[gx < 6.9].any()
+    # !can U doctor: the can's reach is forbidden until the doctor is visited, then allowed
+    scn, lab, nba, nav = rooms("(!can U doctor) & F can")
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    kn = Knowledge(scn.map, [seen("d", "doctor", (2.0, 3.0)), seen("c", "can", (10.0, 1.0))])
+    near_can = np.hypot(gx - 10.0, gy - 1.0) <= 1.0
+    assert ex.forbidden(kn)[near_can].all() and ex.forbidden(kn).sum() < near_can.sum() * 3
+    ex.update(0.0, Pose2D(2.5, 3.0, 0.0), kn)  # at the doctor
+    assert not ex.forbidden(kn).any()
+
+
+def test_progress_monitor_strikes_after_the_window_and_measures_the_longest_gap():
+    m = ProgressMonitor(StuckConfig(window_s=30.0, strikes=3))
+    strikes = []
+    for k in range(0, 1000):
+        t = 0.1 * k
+        # approaching the goal for 20 s, then standing still
+        dist = max(2.0, 18.0 - 0.8 * t)
+        if m.update(t, 0, (20.0, 0.0), dist, 100):
+            strikes.append(round(t, 1))
+    assert strikes == [50.0, 80.0]  # progress ended at 20 s: strikes at 50 and 80 s
+    assert 79.0 < m.longest_s < 80.5 and m.strikes == 2 and not m.exhausted
+    # new coverage is progress
+    assert not m.update(100.0, 0, (20.0, 0.0), 2.0, 150)
+    assert m.strikes == 0 and m.idle_s(100.0) == 0.0
+
+
+def test_a_stuck_robot_re_selects_then_ends_stuck(rooms):
+    scn, lab, nba, nav = rooms("F can")
+    kn = Knowledge(scn.map, [seen("c", "can", (10.0, 1.0))])
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    here = Pose2D(2.0, 3.0, 0.0)  # never moves
+    stuck = []
+    t = 0.0
+    while not ex.finished and t < 200.0:
+        stuck += [e for e in ex.update(t, here, kn).events if e.kind == "stuck"]
+        t += 0.5
+    assert [round(e.t) for e in stuck] == [30, 60, 90]
+    assert ex.failure is not None and ex.failure.kind == "stuck" and ex.failure.subtask == "can"
+    assert ex.monitor.longest_s >= 90.0
+
+
+def test_a_target_person_keep_out_gives_way_to_reach():
+    # a lying patient who is a target: the lying keep-out (1.4 m) is wider than reach (1 m);
+    # before, no free point was within reach and the goal was unreachable
+    from vrpc.navigate import Avoidance, AvoidConfig
+
+    scn, lab, nba, nav = world("F patient", [{"id": "p", "class": "patient", "shape": "person",
+                                              "posture": "lying", "position": [6.0, 3.0]}])
+    b = ObjectBelief("p", "patient", (6.0, 3.0), "seen", True, last_seen_s=0.0,
+                     size=(1.7, 0.42, 0.4), posture="lying")
+    # before: the full lying keep-out was a wall around the target
+    before = Avoidance(scn.map, 0.3, nav.config.margin_m, target_classes=(),
+                       config=AvoidConfig(pass_m=10.0))
+    target = Avoidance(scn.map, 0.3, nav.config.margin_m, target_classes={"patient"},
+                       reach_m=1.0)
+    nav.set_obstacles(before.people([b], 0.0), 0.0)
+    assert nav.approach_point((6.0, 3.0), 1.0, (1.0, 1.0)) is None
+    discs = target.people([b], 0.0)
+    nav.set_obstacles(discs, 0.0)
+    pt = nav.approach_point((6.0, 3.0), 1.0, (1.0, 1.0))
+    assert pt is not None and math.dist(pt, (6.0, 3.0)) <= 1.0
+    # clear of the body (a capsule along x, 0.22 m thick): footprint 0.3 m
+    along = max(-0.655, min(0.655, pt[0] - 6.0))
+    assert math.dist(pt, (6.0 + along, 3.0)) >= 0.22 + 0.3
+    # it still slows the robot as a lying person does
+    assert all(d.keep_m is not None and d.keep_m > d.radius for d in discs)
