@@ -78,15 +78,15 @@ def suite_row(executive: str, summaries: Sequence[dict[str, Any]]) -> dict[str, 
 
 
 def taxonomy(summaries: Sequence[dict[str, Any]]) -> dict[str, int]:
-    """Failures by kind (``feasible:<kind>`` and ``infeasible:<kind>``; wrong verdicts too)."""
+    """Failures by kind: ``feasible:<kind>``, ``infeasible:<kind> (correct|wrong verdict)``."""
     out: Counter[str] = Counter()
     for s in summaries:
         if s.get("success"):
             continue
         kind = (s.get("failure") or {}).get("kind", "error")
         side = "feasible" if s.get("infeasible") is None else "infeasible"
-        if side == "infeasible" and not verdict_correct(s):
-            kind = f"{kind} (wrong verdict)"
+        if side == "infeasible":
+            kind = f"{kind} ({'correct' if verdict_correct(s) else 'wrong'} verdict)"
         out[f"{side}:{kind}"] += 1
     return dict(sorted(out.items()))
 

@@ -229,11 +229,11 @@ class VrpcExecutive(Executive):
         every reachable place it may be in has been seen, a new search round starts, and
         after ``search_rounds`` the run ends ``not_found``.
         """
-        needed = self._needed_props()
+        missing = self._missing_props()
         model = self.sites_model
-        why = {p: model.why_missing(p, knowledge, here) for p in needed
-               if p not in self._live_props}
-        waiting = [p for p, w in why.items() if w == "wait"] or (needed if not why else [])
+        why = {p: model.why_missing(p, knowledge, here) for p in missing}
+        waiting = [p for p, w in why.items() if w == "wait"] or (
+            self._needed_props() if not why else [])
         if waiting:
             self.mode = "wait"
             if t - self._last_wait_event < 10.0:
@@ -256,6 +256,24 @@ class VrpcExecutive(Executive):
         missing = [self.display(p) for p in why] or [self._needed() or "the next step"]
         return self._new_search_round(t, knowledge, f"state{self.state}",
                                       f"{' | '.join(missing)}: not found", missing[0])
+
+    def _missing_props(self) -> list[str]:
+        """The targets that keep the easiest way forward from the current state closed.
+
+        Each way forward is a cube of a transition to another live state; its targets
+        without a reachable site now are what it misses. The way missing the fewest is the
+        one to report (``!b U a`` before ``a``: ``a`` is missing, not the forbidden ``b``).
+        """
+        best: list[str] | None = None
+        for g, d in self.buchi.edges.get(self.state, ()):
+            if d == self.state or d in self._dead:
+                continue
+            for c in g.cubes:
+                miss = sorted(p for p in c.pos if p in self.labeling.targets
+                              and p not in self._live_props)
+                if best is None or len(miss) < len(best):
+                    best = miss
+        return best or []
 
     def _needed_props(self) -> list[str]:
         """Target propositions on the current state's ways forward."""

@@ -230,16 +230,14 @@ class Navigator:
         self.version += 1
         grow = self.radius + self.config.margin_m
         people = [o for o in self.obstacles if o.kind in PEOPLE_KINDS]
-        # a person's own depth points are the person, not a wall: without the people (the
-        # verdicts' "could it be reached if they stepped aside"), their cells are free
-        near_people = np.zeros(self.grid.shape, dtype=bool)
-        for o in people:
-            near_people |= self.grid.disc(o.position, max(o.radius, o.keep_m or 0.0) + grow)
         free = self.grid.free & ~self.forbidden
         for o in self.obstacles:
             if o.kind not in PEOPLE_KINDS:
                 free &= ~self.grid.disc(o.position, o.radius + grow)
-        self._free_static = free & ~(self._depth_mask & ~near_people)
+        # without the people (the verdicts' "could it be reached if they stepped aside"):
+        # the map, the objects believed in and the forbidden cells; not the depth points of
+        # the last second, which are mostly people
+        self._free_static = free.copy()
         free = free & ~self._depth_mask
         cost = self.penalty
         if people:
@@ -307,8 +305,9 @@ class Navigator:
             x: Start [m].
             y: Start [m].
             static: Use the map alone, without dynamic obstacles and forbidden cells.
-            people: Keep clear of the people's discs (``False``: as if they had stepped
-                aside; objects, depth points and forbidden cells still count).
+            people: Keep clear of the people's discs and the depth points (``False``: as if
+                the people had stepped aside; the objects believed in and forbidden cells
+                still count).
         """
         free = self._mask(static, people)
         start = self.grid.nearest_free(free, x, y)
