@@ -258,6 +258,7 @@ class Executive:
         """
         here = pose.xy
         self._here = here
+        self.sites_model.search.visit(here)
         letter = self.labeling.label(here[0], here[1], knowledge.beliefs(), confirmed_only=True)
         events = self._advance(t, here, knowledge, letter) if not self.finished else []
         if self.finished:

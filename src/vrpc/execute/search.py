@@ -39,6 +39,8 @@ class SearchMap:
         self.map = world_map
         self._region_masks: dict[str, BoolGrid] = {}
         self._rest_mask: BoolGrid | None = None
+        self.visited: BoolGrid = np.zeros(self.grid.shape, dtype=bool)
+        """Cells the robot itself stood on (searched: its camera cannot see under itself)."""
 
     # ------------------------------------------------------------------ regions
     def region_mask(self, region: str) -> BoolGrid:
@@ -78,11 +80,22 @@ class SearchMap:
 
     # ------------------------------------------------------------------ coverage
     def seen_mask(self, knowledge: Knowledge) -> BoolGrid:
-        """Cells whose floor the camera has seen (the belief's coverage, resampled)."""
+        """Cells whose floor the camera has seen, and the cells the robot stood on.
+
+        The camera's are the belief's coverage, resampled to the grid.
+        """
         cov = knowledge.coverage
         ii = np.clip((self.grid.ys / knowledge.resolution).astype(int), 0, cov.shape[0] - 1)
         jj = np.clip((self.grid.xs / knowledge.resolution).astype(int), 0, cov.shape[1] - 1)
-        return np.asarray(cov[np.ix_(ii, jj)])
+        return np.asarray(cov[np.ix_(ii, jj)]) | self.visited
+
+    def visit(self, here: XY, radius_m: float = 0.45) -> None:
+        """The robot stands at ``here``: nothing its size is within ``radius_m`` [m] of it."""
+        self.visited |= self.disc(here, radius_m)
+
+    def forget_visits(self) -> None:
+        """A new search round: the places stood on are to be searched again."""
+        self.visited[:] = False
 
     def seen_fraction(self, knowledge: Knowledge, region: str) -> float:
         """Fraction of a region's free cells that the camera has seen."""

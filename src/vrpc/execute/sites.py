@@ -139,6 +139,7 @@ class SiteModel:
         """A new search round: ruled-out beliefs and gated regions are given another chance."""
         self.ruled_out.clear()
         self.gated_regions.clear()
+        self.search.forget_visits()
 
     # ------------------------------------------------------------------ instances
     def valid_beliefs(self, knowledge: Knowledge) -> list[ObjectBelief]:

@@ -484,13 +484,13 @@ class Navigator:
         k, d = closest_segment(self.path, self._path_index, here)
         return d + remaining_along(self.path, k, here)
 
-    def blockers(self, here: XY, goal: XY) -> list[DynamicObstacle]:
+    def blockers(self, here: XY, goal: XY, within_m: float = 1.0) -> list[DynamicObstacle]:
         """The people whose keep-outs cut the shortest way to ``goal`` without them.
 
         Empty when there is no such way, or when it is clear.
         """
         s = self.grid.nearest_free(self._free_static, *here)
-        g = self.grid.nearest_free(self._free_static, *goal, max_m=0.6)
+        g = self.grid.nearest_free(self._free_static, *goal, max_m=within_m)
         if s is None or g is None:
             return []
         cols = self.grid.shape[1]
