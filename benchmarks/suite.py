@@ -136,7 +136,7 @@ def main() -> None:
         t0 = time.perf_counter()
         done = []
 
-        def tell(s: dict, done: list = done, n: int = len(specs)) -> None:
+        def tell(s: dict, done: list = done, n: int = len(specs), ex: str = ex) -> None:
             done.append(s)
             f = s.get("failure") or {}
             status = "ok" if s.get("success") else f"{f.get('kind')} ({f.get('subtask')})"

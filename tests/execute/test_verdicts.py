@@ -174,7 +174,7 @@ def test_a_target_person_keep_out_gives_way_to_reach():
     # before, no free point was within reach and the goal was unreachable
     from vrpc.navigate import Avoidance, AvoidConfig
 
-    scn, lab, nba, nav = world("F patient", [{"id": "p", "class": "patient", "shape": "person",
+    scn, _, _, nav = world("F patient", [{"id": "p", "class": "patient", "shape": "person",
                                               "posture": "lying", "position": [6.0, 3.0]}])
     b = ObjectBelief("p", "patient", (6.0, 3.0), "seen", True, last_seen_s=0.0,
                      size=(1.7, 0.42, 0.4), posture="lying")

@@ -152,37 +152,6 @@ class Buchi:
             edges[q] = tuple(out)
         return Buchi(self.aps, self.states, self.initial, self.accepting, MappingProxyType(edges))
 
-    # ------------------------------------------------------------------ formats
-    def to_hoa(self, name: str | None = None) -> str:
-        """The automaton in HOA v1 (explicit labels, state-based Büchi acceptance)."""
-        from vrpc.ltl.formats import write_hoa
-
-        return write_hoa(self, name)
-
-    @staticmethod
-    def from_hoa(text: str) -> Buchi:
-        """Read the first automaton of a HOA v1 text (state-based Büchi or all-accepting).
-
-        Raises:
-            SpecError: If the text is not HOA v1 or uses what this reader lacks (transition-based
-                acceptance, implicit labels, other acceptance conditions).
-        """
-        from vrpc.ltl.formats import read_hoa
-
-        return read_hoa(text)[0]
-
-    def to_never(self, formula: str | None = None) -> str:
-        """The automaton as a Spin never claim."""
-        from vrpc.ltl.formats import write_never
-
-        return write_never(self, formula)
-
-    def to_dot(self, name: str | None = None) -> str:
-        """The automaton in Graphviz DOT."""
-        from vrpc.ltl.formats import write_dot
-
-        return write_dot(self, name)
-
 
 def empty_buchi(aps: tuple[str, ...]) -> Buchi:
     """The automaton of the empty language: one non-accepting state without edges."""

@@ -9,7 +9,8 @@ On that form the reductions are exact and simple:
   ``p --σ--> p'`` is matched by some ``q --σ--> q'`` with ``p' ≤ q'``;
 * **quotient** by mutual simulation (merging equivalent states) and **little-brother pruning**: a
   letter is dropped from an edge to ``p'`` when the same source reads it into a ``q'`` that strictly
-  simulates ``p'``.
+  simulates ``p'``;
+* **reverse (backward) simulation** and its quotient (Somenzi and Bloem).
 
 Guards are turned back into cubes by a greedy prime-implicant cover; letters excluded by the
 mutual-exclusion groups are don't-cares there.
@@ -19,6 +20,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+
+from vrpc.ltl.simrel import refine
 
 MAX_LETTER_APS = 12
 """Above this many propositions the letter-level reductions are skipped (``2**k`` letters)."""
@@ -225,36 +228,23 @@ def letter_classes(aut: LetterAut) -> list[int]:
     return [(c & -c).bit_length() - 1 for c in classes]
 
 
+_MAX_BITSET_CLASSES = 256
+"""With more letter classes the relation is refined pair by pair instead of on bit sets."""
+
+
 def _simulation_pairs(aut: LetterAut) -> list[set[int]]:
     """The same relation as :func:`simulation`, pair by pair (better with many letters)."""
     n = aut.n
-    items = [list(t.items()) for t in aut.trans]
+    moves = [[(w, 0, bits) for w, bits in t.items() if bits] for t in aut.trans]
     enabled = [0] * n
     for v in range(n):
-        for _w, bits in items[v]:
+        for _w, _t, bits in moves[v]:
             enabled[v] |= bits
     sim = [
         {q for q in range(n) if (aut.acc[q] or not aut.acc[p]) and (enabled[p] & ~enabled[q]) == 0}
         for p in range(n)
     ]
-    changed = True
-    while changed:
-        changed = False
-        for p in range(n):
-            for q in list(sim[p]):
-                if q == p:
-                    continue
-                for p2, lp in items[p]:
-                    ups = sim[p2]
-                    cover = 0
-                    for q2, lq in items[q]:
-                        if q2 in ups:
-                            cover |= lq
-                    if lp & ~cover:
-                        sim[p].discard(q)
-                        changed = True
-                        break
-    return sim
+    return refine(moves, sim)
 
 
 def simulation(aut: LetterAut) -> list[set[int]]:
@@ -266,8 +256,7 @@ def simulation(aut: LetterAut) -> list[set[int]]:
     """
     n = aut.n
     reps = letter_classes(aut)
-    n_edges = sum(len(t) for t in aut.trans)
-    if n_edges * len(reps) > n_edges * n_edges // max(n, 1):
+    if len(reps) > _MAX_BITSET_CLASSES:
         return _simulation_pairs(aut)
     succ: list[list[int]] = []  # per class: successor mask of each state
     pred: list[list[int]] = []  # per class: mask of the predecessors of each state
@@ -386,12 +375,62 @@ def _acyclic(graph: dict[int, list[int]]) -> bool:
     return seen == len(graph)
 
 
+def cosimulation(aut: LetterAut) -> list[set[int]]:
+    """Backward (reverse) direct simulation: ``result[p]`` is the set of ``q`` with ``p ≤ q``.
+
+    ``p ≤ q`` when ``q`` is accepting whenever ``p`` is, ``q`` is initial whenever ``p`` is, and
+    every edge ``p' --σ--> p`` is matched by an edge ``q' --σ--> q`` with ``p' ≤ q'`` (Somenzi and
+    Bloem's reverse simulation). Quotienting by it keeps the language.
+    """
+    n = aut.n
+    rev: list[list[tuple[int, int, int]]] = [[] for _ in range(n)]
+    for v in range(n):
+        for w, bits in aut.trans[v].items():
+            if bits:
+                rev[w].append((v, 0, bits))
+    sim = [
+        {q for q in range(n) if (aut.acc[q] or not aut.acc[p]) and (p != 0 or q == 0)}
+        for p in range(n)
+    ]
+    return refine(rev, sim)
+
+
+def co_quotient(aut: LetterAut, sim: Sequence[set[int]]) -> LetterAut:
+    """Merge mutually co-simulating states (their edges are united)."""
+    n = aut.n
+    rep = list(range(n))
+    for p in range(n):
+        for q in sim[p]:
+            if q < rep[p] and p in sim[q]:
+                rep[p] = q
+    reps = sorted(set(rep))
+    if len(reps) == n:
+        return aut
+    new = {r: i for i, r in enumerate(reps)}
+    trans: list[dict[int, int]] = [{} for _ in reps]
+    acc = [False] * len(reps)
+    for v in range(n):
+        t = trans[new[rep[v]]]
+        acc[new[rep[v]]] |= aut.acc[v]
+        for w, bits in aut.trans[v].items():
+            k = new[rep[w]]
+            t[k] = t.get(k, 0) | bits
+    return LetterAut(aut.k, acc, trans)
+
+
+MAX_SIMULATION_STATES = 400
+"""Larger automata are only pruned: the simulation relations have quadratically many pairs."""
+
+
 def reduce(aut: LetterAut) -> LetterAut:
-    """Prune, simulate and quotient until the size stops shrinking."""
+    """Prune, simulate (forward and backward) and quotient until the size stops shrinking."""
     aut = prune(aut)
+    if aut.n > MAX_SIMULATION_STATES:
+        return aut
     while True:
         before = aut.size()
         sat = saturate(aut)
         aut = prune(quotient(sat, simulation(sat)))
+        aut = prune(co_quotient(aut, cosimulation(aut)))
         if aut.size() >= before:
             return aut

@@ -19,7 +19,6 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,113 +34,16 @@ from vrpc.navigate.follow import (
     samples_ahead,
 )
 from vrpc.navigate.grid import FreeGrid
+from vrpc.navigate.types import (  # the values live there; re-exported here
+    APPROACH_SLACK_M,
+    PEOPLE_KINDS,
+    DynamicObstacle,
+    NavConfig,
+    NavStatus,
+)
 from vrpc.robot import Pose2D, Twist
 from vrpc.world.geometry import XY
 from vrpc.world.worldmap import WorldMap
-
-APPROACH_SLACK_M = 0.2
-"""An approach point lies this much inside the reach disc (tracking and belief errors) [m]."""
-PEOPLE_KINDS = frozenset({"person", "lying_person"})
-"""Kinds of :class:`DynamicObstacle` that are people (they may step aside)."""
-
-
-@dataclass(frozen=True)
-class DynamicObstacle:
-    """A disc to keep clear of: a person or an unmapped obstacle seen by the camera.
-
-    Attributes:
-        position: Centre [m].
-        radius: Radius of the disc, already including the wanted clearance [m].
-        expires_s: Time after which it is dropped [s].
-        kind: ``person``, ``lying_person``, ``object`` or ``unknown``.
-        keep_m: For a person whose disc gives way to the robot's reach (a target): the
-            radius the robot slows down by, as for any person [m] (``None``: ``radius``).
-    """
-
-    position: XY
-    radius: float
-    expires_s: float
-    kind: str = "person"
-    keep_m: float | None = None
-
-
-@dataclass(frozen=True)
-class NavConfig:
-    """Navigation parameters.
-
-    Attributes:
-        resolution_m: Grid cell size [m].
-        clearance_m: Distance from inflated obstacles below which a cell costs extra [m].
-        clearance_weight: Extra cost per metre travelled at zero clearance (unitless).
-        lookahead_m: Pure-pursuit look-ahead distance [m].
-        goal_tolerance_m: Distance at which the goal counts as reached [m].
-        person_clearance_m: Clearance kept from standing people (beyond their radius) [m].
-        lying_clearance_m: Clearance kept from lying (sleeping) people [m].
-        slow_radius_m: Within this distance of a person the speed is scaled down [m].
-        turn_in_place_rad: Heading error above which the robot turns before moving [rad].
-        max_yaw_rate: Largest commanded yaw rate [rad/s].
-        replan_deviation_m: Distance from the path that triggers a replan [m].
-        margin_m: Extra inflation beyond the robot's radius around what the camera sees
-            (people's and objects' discs, depth points), whose places are uncertain; near the
-            map's walls and furniture the same margin is only preferred (cells closer cost
-            ``tight_weight`` more), so that a doorway 0.9 m wide stays passable [m].
-        hard_margin_m: Inflation beyond the robot's radius of the map's walls and furniture,
-            which are where the map says [m].
-        tight_weight: Extra cost per metre through a cell within ``margin_m`` of the map's
-            obstacles (unitless).
-        tight_m: Clearance [m] (robot footprint to the map's obstacles, measured on the grid
-            along the next ``tight_ahead_m`` of path) below which the robot follows the path
-            closely: short look-ahead, turning in place beyond ``tight_turn_rad``, at most
-            ``tight_speed_mps``.
-        tight_ahead_m: How far along the path the clearance is measured [m].
-        tight_lookahead_m: Look-ahead in tight places [m].
-        tight_turn_rad: Heading error above which the robot turns in place in tight places.
-        tight_speed_mps: Speed limit in tight places [m/s].
-        person_weight: Extra cost per metre through a person's full keep-out, where the
-            robot passes closer than it (but not closer than the person's hard disc).
-        depth_memory_s: How long a cell seen occupied in depth stays an obstacle [s].
-    """
-
-    resolution_m: float = 0.15
-    clearance_m: float = 0.4
-    clearance_weight: float = 2.0
-    lookahead_m: float = 0.7
-    goal_tolerance_m: float = 0.15
-    person_clearance_m: float = 0.45
-    lying_clearance_m: float = 0.9
-    slow_radius_m: float = 1.5
-    turn_in_place_rad: float = 1.0
-    max_yaw_rate: float = 1.5
-    replan_deviation_m: float = 0.6
-    margin_m: float = 0.12
-    hard_margin_m: float = 0.02
-    tight_weight: float = 6.0
-    tight_m: float = 0.2
-    tight_ahead_m: float = 1.2
-    tight_lookahead_m: float = 0.35
-    tight_turn_rad: float = 0.3
-    tight_speed_mps: float = 0.35
-    person_weight: float = 4.0
-    depth_memory_s: float = 1.5
-
-
-@dataclass(frozen=True)
-class NavStatus:
-    """The navigator's answer for one tick.
-
-    Attributes:
-        twist: Velocity command.
-        reached: The goal is reached.
-        unreachable: No path to the goal exists on the known map with current obstacles.
-        replanned: A new path was computed this tick.
-        path_length_m: Remaining path length [m] (``inf`` when unreachable).
-    """
-
-    twist: Twist
-    reached: bool
-    unreachable: bool
-    replanned: bool
-    path_length_m: float
 
 
 class Navigator:
