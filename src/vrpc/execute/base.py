@@ -265,6 +265,8 @@ class Executive:
             self.mode = "done"
             return self._decision(None, events)
         self._now = t
+        # where the task forbids the robot to go in this state, before anything is chosen
+        self.nav.set_forbidden(self.forbidden(knowledge))
         events += self._tick(t, pose, knowledge)
         goal = self.goal_point(here) if self.mode not in ("look", "wait") else None
         if goal is None and self._no_approach and self.goal_site is not None:

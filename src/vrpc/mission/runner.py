@@ -156,7 +156,6 @@ class MissionRunner:
         beliefs = self.knowledge.beliefs()
         people = self.avoid.people(beliefs, t)
         objects = self.avoid.objects(beliefs, t)
-        self.nav.set_forbidden(self.executive.forbidden(self.knowledge))
         self.nav.set_obstacles(people + objects, t)
         # a newly seen (or moved) object changes the ways around it: plan afresh (the
         # navigator itself replans only when its path is blocked)
