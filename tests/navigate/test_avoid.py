@@ -1,5 +1,7 @@
 """Keep-outs and evasion on a small corridor built in the test (no simulator)."""
 
+import math
+
 import pytest
 
 from vrpc.control.gait import TROT, WALK
@@ -85,6 +87,11 @@ def test_objects_are_discs_of_their_size_within_bounds():
     small = ObjectBelief("c", "can", (9.0, 2.0), "seen", True, size=(0.1, 0.1, 0.5))
     big = ObjectBelief("s", "sofa", (4.0, 2.0), "seen", True, size=(3.0, 1.0, 0.8))
     unknown = ObjectBelief("u", "bin", (6.0, 2.0), "prior", False)
-    r = [d.radius for d in avoid.objects([small, big, unknown], 0.0)]
+    discs = avoid.objects([small, big, unknown], 0.0)
     lo, hi = AvoidConfig().object_radius_range_m
-    assert r == [lo, hi, AvoidConfig().object_radius_m]
+    assert discs[0].radius == lo and discs[-1].radius == AvoidConfig().object_radius_m
+    sofa = discs[1:-1]  # elongated: three discs along its longer side, its corners covered
+    assert len(sofa) == 3 and all(d.radius <= hi for d in sofa)
+    for cx in (2.5, 5.5):
+        for cy in (1.5, 2.5):
+            assert any(math.dist((cx, cy), d.position) <= d.radius + 1e-9 for d in sofa)

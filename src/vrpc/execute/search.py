@@ -157,6 +157,21 @@ class PathCosts:
             self._static = s
         return s[2]
 
+    def robot_within(self, here: XY, point: XY, radius_m: float) -> float:
+        """Path length from the robot to within ``radius_m`` of ``point`` [m]."""
+        return self.nav.distance_within(self.from_robot(here), *point, radius_m)
+
+    def between_within(self, a: XY, b: XY, radius_m: float) -> float:
+        """Path length between a site and within ``radius_m`` of another, on the map [m]."""
+        key = (round(a[0] * 2), round(a[1] * 2))
+        f = self._field_cache.get(key)
+        if f is None:
+            if len(self._field_cache) > 128:
+                self._field_cache.clear()
+            f = self.nav.distances_from(*a, static=True)
+            self._field_cache[key] = f
+        return self.nav.distance_within(f, *b, radius_m, static=True)
+
     def robot_to(self, here: XY, point: XY) -> float:
         """Path length from the robot at ``here`` to ``point`` [m]."""
         return self.nav.distance_at(self.from_robot(here), *point)

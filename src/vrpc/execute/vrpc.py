@@ -19,6 +19,7 @@ from typing import Any
 from vrpc.events import Event, EventKind
 from vrpc.execute.base import Executive
 from vrpc.execute.types import ExecutiveName, Site
+from vrpc.navigate.types import APPROACH_SLACK_M
 from vrpc.robot import Pose2D
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge
@@ -151,7 +152,11 @@ class VrpcExecutive(Executive):
             letter = set(self.labeling.map.regions_at(*spot)) & set(self.labeling.region_props)
             letter.add(s.prop)
             letters.append(frozenset(letter))
-        start_cost = [model.costs.robot_to(here, s.point) for s in all_sites]
+        # an object's cost is that of getting within reach of it (an approach point), not of
+        # the free cell nearest its centre, which may lie behind a wall
+        reach = max(0.3, self.labeling.reach_m - APPROACH_SLACK_M)
+        start_cost = [model.costs.robot_within(here, s.point, reach) if s.kind == "instance"
+                      else model.costs.robot_to(here, s.point) for s in all_sites]
         self._live_props = {s.prop for s, c in zip(all_sites, start_cost, strict=True)
                             if math.isfinite(c)}
         penalty = [self.config.search_penalty_m + s.extra_m if s.kind == "search" else 0.0
@@ -179,8 +184,10 @@ class VrpcExecutive(Executive):
                         if sj == si or not g.holds(letters[sj]) or (
                                 si < 0 and firsts is not None and sj not in firsts):
                             continue
-                        leg = start_cost[sj] if si < 0 else model.costs.between(
-                            all_sites[si].point, s.point)
+                        leg = start_cost[sj] if si < 0 else (
+                            model.costs.between_within(all_sites[si].point, s.point, reach)
+                            if s.kind == "instance" else model.costs.between(
+                                all_sites[si].point, s.point))
                         if not math.isfinite(leg):
                             continue
                         # one look serves every target searched for at the same place

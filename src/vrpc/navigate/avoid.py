@@ -29,6 +29,11 @@ from vrpc.world.geometry import XY
 from vrpc.world.knowledge import ObjectBelief
 from vrpc.world.worldmap import WorldMap
 
+BODY_LENGTH_M = 1.9
+"""Longest footprint of a lying person [m] (a tall adult)."""
+BODY_THICKNESS_M = 0.5
+"""Widest footprint across a lying person [m]."""
+
 
 @dataclass(frozen=True)
 class AvoidConfig:
@@ -172,7 +177,9 @@ class Avoidance:
             full = keep
             centres = [b.position]
             if lying and b.size is not None:
-                long, short = max(b.size[0], b.size[1]), min(b.size[0], b.size[1])
+                # a person's footprint, whatever the hull also caught (a bed beside them)
+                long = min(max(b.size[0], b.size[1]), BODY_LENGTH_M)
+                short = min(b.size[0], b.size[1], BODY_THICKNESS_M)
                 half = max(0.0, 0.5 * (long - short))
                 ax = (1.0, 0.0) if b.size[0] >= b.size[1] else (0.0, 1.0)
                 centres = [(b.position[0] + u * half * ax[0], b.position[1] + u * half * ax[1])
@@ -199,8 +206,10 @@ class Avoidance:
     def objects(self, beliefs: Sequence[ObjectBelief], t: float) -> list[DynamicObstacle]:
         """Objects believed to stand on the floor (not people): discs that cover them.
 
-        The disc's radius is half the diagonal of the object's footprint (its corners
-        included); a target's gives way to the task's reach (see :meth:`_target_keep`).
+        A footprint about as long as wide is one disc of half its diagonal (its corners
+        included); an elongated one is three discs along its longer side, each covering a
+        third (so the robot may stand closer beside it than at its ends). A target's discs
+        give way to the task's reach (see :meth:`_target_keep`).
         """
         cfg = self.config
         lo, hi = cfg.object_radius_range_m
@@ -208,12 +217,23 @@ class Avoidance:
         for b in beliefs:
             if b.cls in PERSON_CLASSES:
                 continue
-            r = 0.5 * math.hypot(b.size[0], b.size[1]) if b.size else cfg.object_radius_m
+            centres = [b.position]
+            if b.size is None:
+                r = cfg.object_radius_m
+            else:
+                long, short = max(b.size[0], b.size[1]), min(b.size[0], b.size[1])
+                r = 0.5 * math.hypot(long, short)
+                if long > 1.3 * short:
+                    step = 0.5 * (long - short)
+                    ax = (1.0, 0.0) if b.size[0] >= b.size[1] else (0.0, 1.0)
+                    centres = [(b.position[0] + u * step * ax[0],
+                                b.position[1] + u * step * ax[1]) for u in (-1.0, 0.0, 1.0)]
+                    r = math.hypot(0.5 * short, 0.5 * step)
             r = min(max(r, lo), hi)
             if b.cls in self.target_classes:
                 keep = self._target_keep(r + self.radius + self.margin, r)
                 r = max(cfg.min_disc_m, keep - self.radius - self.margin)
-            out.append(DynamicObstacle(b.position, r, t + cfg.object_memory_s, "object"))
+            out += [DynamicObstacle(c, r, t + cfg.object_memory_s, "object") for c in centres]
         return out
 
     @staticmethod

@@ -230,6 +230,18 @@ class Navigator:
             return math.inf
         return float(field[c])
 
+    def distance_within(self, field: NDArray[np.float64], x: float, y: float, radius_m: float,
+                        static: bool = False, people: bool = True) -> float:
+        """Least value of a distance field over the free cells within ``radius_m`` of a point.
+
+        The cost of getting within reach of an object, which the free cell nearest its centre
+        (maybe behind a wall) does not tell.
+        """
+        mask = self.grid.disc((x, y), radius_m) & self._mask(static, people)
+        if not mask.any():
+            return math.inf
+        return float(np.min(np.where(mask, field, np.inf)))
+
     def is_free(self, x: float, y: float) -> bool:
         """Whether the robot's centre may be at ``(x, y)`` given current obstacles."""
         i, j = self.grid.cell(x, y)
