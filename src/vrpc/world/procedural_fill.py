@@ -293,7 +293,7 @@ def _flight(x0: float, y0: float, x1: float, y1: float, steps: int, rise: float,
             "profile": profile}
 
 
-def stairs_across(site: Site, cell: Cell, axis: str) -> bool:
+def stairs_across(site: Site, cell: Cell, axis: str, end_m: float = 2.0) -> bool:
     """A flight across ``cell`` (a corridor along ``axis``), clear of its doorways.
 
     Half of the flights are ``up_down`` (rise, landing, descend), the others two ``up``
@@ -307,15 +307,16 @@ def stairs_across(site: Site, cell: Cell, axis: str) -> bool:
     length = run * (2 * steps if pair else 2 * steps + 1)
     g = 0.5 * WALL_M + 0.05
     lo, hi = (cell.x0, cell.x1) if axis == "x" else (cell.y0, cell.y1)
-    if hi - lo < length + 4.0:
+    if hi - lo < length + 2.0 * end_m:
         return False
     for _ in range(30):
-        s = round(float(rng.uniform(lo + 2.0, hi - 2.0 - length)), 2)
+        s = round(float(rng.uniform(lo + end_m, hi - end_m - length)), 2)
         if axis == "x":
             rect = box(s, cell.y0 + g, s + length, cell.y1 - g)
         else:
             rect = box(cell.x0 + g, s, cell.x1 - g, s + length)
-        if any(z.intersects(rect.buffer(0.6)) for z in site.keep_free):
+        # not in front of a doorway (0.3 m from its gap): a room is entered on the flat
+        if any(d.gap(0.3).intersects(rect.buffer(0.3)) for d in site.layout.doors):
             continue
         if site.obstacles(False).intersection(rect.buffer(-0.01)).area > 1e-6:
             continue
@@ -340,11 +341,11 @@ def stairs_across(site: Site, cell: Cell, axis: str) -> bool:
 def place_stairs(site: Site, family: str) -> int:
     """Flights of stairs on some routes; returns how many.
 
-    Across the corridor (hospital, p 0.4), across the hall's front lane (warehouse, p 0.4),
-    across an area (office, p 0.2).
+    Across the corridor (hospital, p 0.5), across the hall's front lane (warehouse, p 0.5),
+    across an area (office, p 0.3); a flight keeps 0.3 m from every doorway.
     """
     rng = site.rng
-    p = {"hospital": 0.4, "warehouse": 0.4, "office": 0.2}[family]
+    p = {"hospital": 0.5, "warehouse": 0.5, "office": 0.3}[family]
     if rng.random() >= p:
         return 0
     if family == "hospital":
@@ -357,7 +358,7 @@ def place_stairs(site: Site, family: str) -> int:
         return int(stairs_across(site, lane, "x"))
     rooms = [c for c in site.layout.cells if c.kind == "room"]
     c = rooms[int(rng.integers(len(rooms)))]
-    return int(stairs_across(site, c, "x" if c.width >= c.height else "y"))
+    return int(stairs_across(site, c, "x" if c.width >= c.height else "y", end_m=0.6))
 
 
 # ---------------------------------------------------------------------------------------------
