@@ -125,6 +125,17 @@ def ray_connect(address: str) -> Any:
         import ray
     except ImportError as exc:
         raise DependencyNotInstalled("vrpc bench --ray", "ray") from exc
+    if address != "auto" and "://" not in address and ":" in address:
+        # a host:port that does not answer is told at once (ray.init retries for minutes)
+        import socket
+
+        host, _, port = address.rpartition(":")
+        try:
+            with socket.create_connection((host or "127.0.0.1", int(port)), timeout=3.0):
+                pass
+        except (OSError, ValueError) as exc:
+            raise VrpcError(f"--ray {address}: no Ray cluster answers there ({exc}); start one "
+                            "with 'ray start --head' (see README, Benchmarks)") from None
     try:
         ray.init(address=address, ignore_reinit_error=True, log_to_driver=False,
                  logging_level=logging.ERROR)
