@@ -135,6 +135,7 @@ class MissionRunner:
         self.last_perception: Any = None
         self._objects_seen: frozenset[tuple[int, int, float]] = frozenset()
         self._backoff_until = -math.inf
+        self._last_twist = Twist()
 
     # ------------------------------------------------------------------ stages
     def _perceive(self, frame: SensorFrame) -> PerceptionOutput | None:
@@ -176,7 +177,14 @@ class MissionRunner:
         speed = gait.speed_limit_mps
         if frame.bumped:
             self._backoff_until = t + cfg.bump_backoff_s
-            self.nav.reset_path()
+            # the bumper: the touch is ahead in the direction the robot was moving
+            vx, vy = self._last_twist.vx, self._last_twist.vy
+            norm = math.hypot(vx, vy)
+            ux, uy = (vx / norm, vy / norm) if norm > 1e-6 else (1.0, 0.0)
+            c, s = math.cos(frame.pose.yaw), math.sin(frame.pose.yaw)
+            reach = self.nav.radius + 0.05
+            self.nav.add_contact((frame.pose.x + reach * (c * ux - s * uy),
+                                  frame.pose.y + reach * (s * ux + c * uy)), t)
         evade = self.avoid.evasion(t, frame.pose, self.knowledge.beliefs(), speed, gait.limits)
         if t < self._backoff_until:
             return Twist(-cfg.bump_backoff_mps, 0.0, 0.0)  # back away, then replan
@@ -251,6 +259,7 @@ class MissionRunner:
                 self.events.add(t, "gait_switch", gait=gait.gait, reason=gait.reason)
             people = self._update_obstacles(frame, t)
             twist = gait.limits.fit(self._command(frame, decision, gait, people))
+            self._last_twist = twist
             c4 = time.perf_counter()
             self.robot.act(twist, gait.gait)
             gait_time[gait.gait] = gait_time.get(gait.gait, 0.0) + dt

@@ -81,6 +81,7 @@ class Navigator:
         self._graph_key: tuple[object, ...] = ()
         self.version = 0
         self._occupied_t = np.full(self.grid.shape, -np.inf)
+        self._contact_t = np.full(self.grid.shape, -np.inf)
         self._depth_mask = np.zeros(self.grid.shape, dtype=bool)
         self._disk = disk(math.ceil((radius + self.config.margin_m) / self.grid.res))
         self.goal: XY | None = None
@@ -106,13 +107,25 @@ class Navigator:
             j = np.clip((pts[:, 0] / self.grid.res).astype(int), 0, self.grid.shape[1] - 1)
             i = np.clip((pts[:, 1] / self.grid.res).astype(int), 0, self.grid.shape[0] - 1)
             self._occupied_t[i, j] = t
-        occ = (t - self._occupied_t) <= self.config.depth_memory_s
+        occ = ((t - self._occupied_t) <= self.config.depth_memory_s) | (
+            (t - self._contact_t) <= self.config.contact_memory_s)
         mask = ndimage.binary_dilation(occ, structure=self._disk) if occ.any() else occ
         if not np.array_equal(mask, self._depth_mask):
             self._depth_mask = mask
             self._graph_key = ()
             self._rebuild()
         return self._path_blocked()
+
+    def add_contact(self, point: XY, t: float) -> None:
+        """The footprint touched something at ``point`` [m] at ``t`` [s] (the bumper).
+
+        Whatever it was (an object the camera placed wrong, or did not see), the place stays
+        an obstacle for ``contact_memory_s``, inflated like the depth points, so the next path
+        goes round it instead of into it again.
+        """
+        i, j = self.grid.cell(*point)
+        self._contact_t[i, j] = t
+        self.reset_path()
 
     def set_forbidden(self, mask: NDArray[np.bool_]) -> None:
         """Cells the task forbids entering (e.g. regions under ``G !r``)."""

@@ -68,6 +68,7 @@ class NavConfig:
         person_weight: Extra cost per metre through a person's full keep-out, where the
             robot passes closer than it (but not closer than the person's hard disc).
         depth_memory_s: How long a cell seen occupied in depth stays an obstacle [s].
+        contact_memory_s: How long the place of a bump stays an obstacle [s].
     """
 
     resolution_m: float = 0.15
@@ -91,6 +92,7 @@ class NavConfig:
     tight_speed_mps: float = 0.35
     person_weight: float = 4.0
     depth_memory_s: float = 1.5
+    contact_memory_s: float = 30.0
 
 
 @dataclass(frozen=True)
