@@ -42,6 +42,11 @@ def test_walks_straight_with_its_gait(gait, vx, duration):
         "phase_offsets",
         "mpc_solve_ms",
         "real_time_factor",
+        "planner",
+        "wbc",
+        "state",
+        "wbc_solve_ms",
+        "drift_m_per_10m",
     }
     assert res.sim.controller.qp_failures == 0
     dist = res.arrays()["position"][-1, 0]

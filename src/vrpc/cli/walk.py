@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import Any
 
 
 def _cmd_walk(args: argparse.Namespace) -> int:
@@ -16,6 +17,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         duration_s=args.duration,
         terrain=args.terrain,
         switch_every_s=args.switch_every,
+        stack=stack_from_args(args),
     )
     result = run_walk(cfg)
     for msg in result.warnings:
@@ -27,6 +29,14 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         f"velocity error {s['mean_velocity_error_mps']:.3f} m/s, "
         f"MPC median {s['mpc_solve_ms']['median']:.2f} ms, "
         f"real-time factor {s['real_time_factor']:.2f}"
+    )
+    wbc = s["wbc_solve_ms"]
+    drift = s["drift_m_per_10m"]
+    print(
+        f"  planner {s['planner']}, wbc {s['wbc']}"
+        + (f" (median {wbc['median']:.2f} ms)" if wbc else "")
+        + f", state {s['state']}"
+        + (f", estimator drift {drift:.3f} m per 10 m" if drift is not None else "")
     )
     for p in paths:
         print(p)
@@ -44,4 +54,36 @@ def register(sub: argparse._SubParsersAction) -> None:
     wk.add_argument("--terrain", choices=["flat", "stairs"], default="flat")
     wk.add_argument("--switch-every", type=float, default=None, help="[s]")
     wk.add_argument("--out", default="vrpc-walk")
+    add_stack_arguments(wk)
     wk.set_defaults(func=_cmd_walk)
+
+
+def add_stack_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--planner``, ``--wbc``, ``--state``: the A1's controller parts.
+
+    Unset, each is :class:`~vrpc.sim.a1.stack.StackConfig`'s default (the best measured
+    combination); the module is imported only when a command runs.
+    """
+    parser.add_argument("--planner", choices=["convex", "nmpc"], default=None,
+                        help="the A1's contact-force planner (default: the best measured)")
+    parser.add_argument("--wbc", choices=["on", "off"], default=None,
+                        help="whole-body QP for the A1's torques (default: the best measured)")
+    parser.add_argument("--state", choices=["estimated", "true"], default=None,
+                        help="the A1's controller reads its estimator or the simulator "
+                             "(default: the best measured)")
+
+
+def stack_from_args(args: argparse.Namespace) -> Any:
+    """The :class:`~vrpc.sim.a1.stack.StackConfig` the stack arguments name."""
+    import dataclasses
+
+    from vrpc.sim.a1.stack import StackConfig
+
+    given: dict[str, Any] = {}
+    if args.planner is not None:
+        given["planner"] = args.planner
+    if args.wbc is not None:
+        given["wbc"] = args.wbc == "on"
+    if args.state is not None:
+        given["state"] = args.state
+    return dataclasses.replace(StackConfig(), **given)

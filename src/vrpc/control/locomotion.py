@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vrpc.control.gait import Gait, get_gait
-from vrpc.control.legs import RobotParams
+from vrpc.control.legs import RobotParams, stand_feedforward
 from vrpc.control.locomotion_types import (
     CommandClampedWarning,
     ControlOutput,
@@ -42,11 +42,12 @@ from vrpc.control.rotation import cross
 from vrpc.control.scheduler import GaitScheduler
 from vrpc.control.swing import (
     HeightMap,
-    SwingTrajectory,
     flat_ground,
     raibert_foothold,
     safe_foothold,
+    swing_path,
 )
+from vrpc.control.wbc import WbcReference, WholeBodyController
 from vrpc.events import Event
 
 FArray = NDArray[np.float64]
@@ -67,6 +68,8 @@ class LocomotionController:
         terrain: Ground height map used for footholds and the trunk height; default flat.
         gait: Starting gait name.
         mode: Starting mode (``"locomotion"`` for a robot spawned standing).
+        wbc: A whole-body controller that turns the plan into torques in locomotion mode, instead
+            of ``τ = −Jᵀ Rᵀ f`` on stance legs and the Cartesian PD on swing legs.
     """
 
     def __init__(
@@ -77,8 +80,11 @@ class LocomotionController:
         terrain: HeightMap | None = None,
         gait: str = "trot",
         mode: Mode = "locomotion",
+        wbc: WholeBodyController | None = None,
     ) -> None:
         self.params = params
+        self.wbc = wbc
+        self._pitch_ref = 0.0
         self.config = config or LocomotionConfig()
         self.planner: ContactForcePlanner = planner or ConvexMpc(params, self.config.mpc)
         self.terrain: HeightMap = terrain or flat_ground
@@ -293,7 +299,7 @@ class LocomotionController:
             q_des = self._q_from + s * (goal - self._q_from)
             tau = self._joint_pd(st, q_des)
             if mode == "stand_up" and t_in < dur:
-                tau = tau + self._stand_feedforward(st)
+                tau = tau + stand_feedforward(self.params, st.q, st.base_rot)
             if t_in >= dur + 0.2:
                 if mode == "stand_up":
                     self.events.append(Event(st.t, "stand_up", {}))
@@ -314,16 +320,6 @@ class LocomotionController:
         tau = np.clip(tau, -self._tau_max, self._tau_max)
         pos, _, _ = self._feet(st)
         return ControlOutput(tau, self._mode, all_down, pos)
-
-    def _stand_feedforward(self, st: RobotState) -> FArray:
-        """Gravity share of each leg while standing up: ``τ = −Jᵀ Rᵀ (0, 0, m g / 4)``."""
-        tau = np.zeros(12)
-        f = np.array([0.0, 0.0, self.params.mass_kg * 9.81 / 4.0])
-        for i in range(4):
-            qi = st.q[3 * i : 3 * i + 3]
-            j = self.params.legs.jacobian(qi, i)
-            tau[3 * i : 3 * i + 3] = -j.T @ (st.base_rot.T @ f)
-        return tau
 
     def _reset_locomotion(self, st: RobotState) -> None:
         pos, _, _ = self._feet(st)
@@ -414,6 +410,7 @@ class LocomotionController:
             z_ref, pitch_ref = self._height_ref(st, since)
             height = z_ref - self.terrain(float(st.base_pos[0]), float(st.base_pos[1]))
             self._footholds_now, _ = self._footholds(st, pos, gait, height)
+            self._pitch_ref = pitch_ref
             self._replan(st, gait, pos, self._footholds_now, z_ref, pitch_ref)
             self._last_plan_t = st.t
             self._next_plan_t = st.t + cfg.mpc_period_s
@@ -422,25 +419,24 @@ class LocomotionController:
         targets = pos.copy()
         r = st.base_rot
         progress = self.scheduler.progress()
+        forces = np.zeros((4, 3))
+        foot_vel = np.zeros((4, 3))
+        foot_acc = np.zeros((4, 3))
         for i in range(4):
             sl = slice(3 * i, 3 * i + 3)
             if contact[i]:
                 f = force_at(self._plan, st.t, i) if self._plan is not None else np.zeros(3)
+                forces[i] = f
                 tau[sl] = -jac[i].T @ (r.T @ f)
             else:
-                end = footholds[i].copy()
-                end[2] -= sw.touchdown_depth_m
-                apex = gait.swing_height_m  # per gait, plus a margin over a step edge
-                if abs(float(end[2] - self._swing_start[i][2])) > 0.01:
-                    apex += sw.step_clearance_m
-                # keep the apex inside the leg's workspace: at least min_hip_drop_m below the hip
                 hip_z = float((st.base_pos + r @ self.params.legs.hip(i))[2])
-                top = max(float(end[2]), float(self._swing_start[i][2]))
-                apex = min(apex, max(hip_z - sw.min_hip_drop_m - top, sw.min_apex_m))
-                traj = SwingTrajectory(
-                    self._swing_start[i], end, apex, gait.swing_s, sw.lift_fraction
-                )
-                p_des, v_des = traj.at(progress[i] * gait.swing_s)
+                traj = swing_path(self._swing_start[i], footholds[i], gait.swing_height_m,
+                                  gait.swing_s, hip_z, sw)
+                t_sw = progress[i] * gait.swing_s
+                p_des, v_des = traj.at(t_sw)
+                foot_vel[i] = v_des
+                if self.wbc is not None:  # the swing path's acceleration, for the WBC's task
+                    foot_acc[i] = traj.accel(t_sw)
                 force = sw.kp * (p_des - pos[i]) + sw.kd * (v_des - vel[i])
                 # joint damping about the joint velocity that moves the foot along the path
                 rel = p_des - st.base_pos
@@ -449,8 +445,18 @@ class LocomotionController:
                 qd_des = np.linalg.solve(jj.T @ jj + 1e-4 * np.eye(3), jj.T @ v_rel)
                 tau[sl] = jj.T @ (r.T @ force) + cfg.swing_joint_kd * (qd_des - st.qd[sl])
                 targets[i] = p_des
+        z_ref = self._z_ref if self._z_ref is not None else float(st.base_pos[2])
+        wz = float(self._cmd[2])
+        ref = WbcReference(contact.copy(), forces, targets.copy(), foot_vel, foot_acc,
+                           z_ref - float(self._com[2]), 0.0, self._pitch_ref, np.array([0, 0, wz]))
+        wbc_ms = None
+        if self.wbc is not None:
+            sol = self.wbc.solve(st, ref)
+            wbc_ms = sol.solve_ms
+            if sol.found:  # else keep the direct mapping for this tick
+                tau = sol.tau
         tau = np.clip(tau, -self._tau_max, self._tau_max)
-        return ControlOutput(tau, "locomotion", contact, targets)
+        return ControlOutput(tau, "locomotion", contact, targets, ref, wbc_ms)
 
     def _replan(
         self,

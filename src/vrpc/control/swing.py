@@ -119,6 +119,34 @@ class SwingTrajectory:
             vel[2] = db / (0.5 * self.duration_s) * (z1 - apex)
         return pos, vel
 
+    def accel(self, t: float, eps_s: float = 1e-3) -> FArray:
+        """Acceleration at ``t`` [m/s²] (central difference of :meth:`at`'s velocity)."""
+        return (self.at(t + eps_s)[1] - self.at(t - eps_s)[1]) / (2.0 * eps_s)
+
+
+def swing_path(
+    start: FArray,
+    foothold: FArray,
+    apex_m: float,
+    duration_s: float,
+    hip_z: float,
+    config: SwingConfig,
+) -> SwingTrajectory:
+    """The swing path from ``start`` to ``foothold`` with the gait's apex ``apex_m`` [m].
+
+    The apex gets ``step_clearance_m`` more when the swing goes up or down a step, and stays at
+    least ``min_hip_drop_m`` below the hip (``hip_z``, world) so that it is in the leg's reach.
+    """
+    end = np.asarray(foothold, dtype=float).copy()
+    end[2] -= config.touchdown_depth_m
+    apex = apex_m
+    if abs(float(end[2] - start[2])) > 0.01:
+        apex += config.step_clearance_m
+    top = max(float(end[2]), float(start[2]))
+    apex = min(apex, max(hip_z - config.min_hip_drop_m - top, config.min_apex_m))
+    return SwingTrajectory(np.asarray(start, dtype=float), end, apex, duration_s,
+                           config.lift_fraction)
+
 
 def raibert_foothold(
     hip_now: FArray,
@@ -206,4 +234,5 @@ __all__ = [
     "flat_ground",
     "raibert_foothold",
     "safe_foothold",
+    "swing_path",
 ]

@@ -20,6 +20,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from vrpc.control.legs import stand_feedforward
 from vrpc.control.locomotion import LocomotionController
 from vrpc.control.locomotion_types import LocomotionConfig
 from vrpc.control.planner import ContactForcePlanner, RobotState
@@ -29,6 +30,7 @@ from vrpc.errors import SimulationError
 from vrpc.events import Event
 from vrpc.robot import CameraIntrinsics, GaitName, Pose2D, SensorFrame, Twist
 from vrpc.sim.a1.model import CAMERA, FOOT_SITES, JOINT_NAMES, TRUNK, UNITREE_LEGS, robot_params
+from vrpc.sim.a1.stack import Proprioception, StackConfig, make_planner, make_wbc
 from vrpc.sim.a1.terrain import FlatGround, Ground, StairsGround, build_world
 
 FArray = NDArray[np.float64]
@@ -74,9 +76,12 @@ class A1Body:
         backend: QP backend of the convex MPC (``"proxsuite"`` or ``"osqp"``).
         start_lying: Spawn lying down and stand up first.
         intrinsics: Camera intrinsics reported in sensor frames.
-        planner: A contact-force planner instead of the convex MPC (e.g. a centroidal NMPC).
+        planner: A contact-force planner instead of the one ``stack`` names.
         blas_threads: BLAS threads allowed while stepping (``None``: leave as is). The MPC's small
             matrix products run far slower with several BLAS threads on a loaded machine.
+        stack: The controller parts (planner, whole-body control, state source); the
+            controller reads only the estimate with ``state="estimated"``, and so does
+            :meth:`sense`. :meth:`state` stays the truth (for logs and the referee).
     """
 
     def __init__(
@@ -92,6 +97,7 @@ class A1Body:
         intrinsics: CameraIntrinsics | None = None,
         blas_threads: int | None = 1,
         planner: ContactForcePlanner | None = None,
+        stack: StackConfig | None = None,
     ) -> None:
         if isinstance(terrain, str):
             if terrain == "flat":
@@ -117,8 +123,11 @@ class A1Body:
             intrinsics,
             blas_threads,
             planner,
+            stack,
+            mjcf,
         )
         self._place(start, lying=start_lying)
+        self._start_estimate()
 
     @classmethod
     def in_world(
@@ -135,6 +144,8 @@ class A1Body:
         blas_threads: int | None = 1,
         start: tuple[float, float, float] | None = None,
         planner: ContactForcePlanner | None = None,
+        stack: StackConfig | None = None,
+        mjcf: str | Path | None = None,
     ) -> A1Body:
         """Drive an A1 that is part of another MuJoCo world (attached with :func:`attach_a1`).
 
@@ -150,7 +161,9 @@ class A1Body:
             intrinsics: Camera intrinsics reported in sensor frames.
             blas_threads: See :class:`A1Body`.
             start: If given, place the robot at ``(x, y, yaw)`` standing (or lying) on the ground.
-            planner: Contact-force planner instead of the convex MPC.
+            planner: Contact-force planner instead of the one ``stack`` names.
+            stack: The controller parts (see :class:`A1Body`).
+            mjcf: The robot's MJCF, for the whole-body controller's and the NMPC's own model.
         """
         self = cls.__new__(cls)
         self.ground = None
@@ -166,9 +179,12 @@ class A1Body:
             intrinsics,
             blas_threads,
             planner,
+            stack,
+            mjcf,
         )
         if start is not None:
             self._place(start, lying=start_lying)
+        self._start_estimate()
         return self
 
     def _setup(
@@ -184,9 +200,10 @@ class A1Body:
         intrinsics: CameraIntrinsics | None,
         blas_threads: int | None,
         planner: ContactForcePlanner | None = None,
+        stack: StackConfig | None = None,
+        mjcf: str | Path | None = None,
     ) -> None:
-        from vrpc.control.mpc.convex import ConvexMpc
-
+        self.stack = stack or StackConfig()
         self.model = model
         self.data = data
         self.prefix = prefix
@@ -194,7 +211,8 @@ class A1Body:
         self.params = robot_params(model, prefix=prefix)
         cfg = config or LocomotionConfig()
         if planner is None:
-            planner = ConvexMpc(self.params, cfg.mpc, backend=backend)
+            planner = make_planner(self.stack.planner, self.params, backend, cfg.mpc, mjcf)
+        wbc = make_wbc(self.params, self.stack.wbc_config, mjcf) if self.stack.wbc else None
         self.controller = LocomotionController(
             self.params,
             cfg,
@@ -202,7 +220,12 @@ class A1Body:
             terrain=height,
             gait=gait,
             mode="stand_up" if start_lying else "locomotion",
+            wbc=wbc,
         )
+        self.proprio = Proprioception(model, prefix, self.params, self.stack, height)
+        self._calibrate_until = -math.inf
+        self._hold_q = np.tile(np.asarray(self.params.q_stand, dtype=float), 4)
+        self._hold_standing = True
         self.intrinsics = intrinsics or CameraIntrinsics.from_fov(320, 240, 70.0)
         self.recording = False
         self.log = WalkLog()
@@ -210,6 +233,7 @@ class A1Body:
         self._index()
         self.steps_taken = 0
         self.physics_s = 0.0
+        self.wbc_times_ms: list[float] = []
         self._blas_threads = blas_threads
         self._blas: Any = None
         if blas_threads is not None:
@@ -285,16 +309,18 @@ class A1Body:
                 self._tick()
 
     def sense(self) -> SensorFrame:
-        """Base pose, velocity, gait and fall flag; the camera pose; no images."""
-        st = self.state()
+        """Base pose, velocity, gait and fall flag; the camera pose; no images.
+
+        With ``stack.state="estimated"`` all of it is the estimate's (the camera pose too: the
+        estimated trunk pose times the camera's mount), else the simulator's.
+        """
+        st = self.controller_state()
         rpy = matrix_to_euler_zyx(st.base_rot)
         vb = st.base_rot.T @ st.base_vel
         cam = None
         if self._cam >= 0:
-            r = self.data.cam_xmat[self._cam].reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])
-            cam = np.eye(4)
-            cam[:3, :3] = r
-            cam[:3, 3] = self.data.cam_xpos[self._cam]
+            estimated = self.stack.state == "estimated"
+            cam = self._camera_pose(st) if estimated else self.true_camera_pose()
         name = self.controller.gait.name
         return SensorFrame(
             t=self.time_s,
@@ -306,6 +332,50 @@ class A1Body:
             gait="walk" if name == "walk" else "trot",
             fallen=self.controller.recovering,
         )
+
+    def true_camera_pose(self) -> FArray:
+        """The head camera's true pose, map ← camera (OpenCV axes), 4 × 4 (for rendering)."""
+        r = self.data.cam_xmat[self._cam].reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])
+        cam = np.eye(4)
+        cam[:3, :3] = r
+        cam[:3, 3] = self.data.cam_xpos[self._cam]
+        return cam
+
+    def _camera_pose(self, st: RobotState) -> FArray:
+        """The camera's pose for a trunk at ``st``: the trunk pose times the camera's mount."""
+        m = self.model
+        q = np.empty(9)
+        mujoco.mju_quat2Mat(q, m.cam_quat[self._cam])
+        cam = np.eye(4)
+        cam[:3, :3] = st.base_rot @ q.reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])
+        cam[:3, 3] = st.base_pos + st.base_rot @ m.cam_pos[self._cam]
+        return cam
+
+    def controller_state(self) -> RobotState:
+        """The state the controller acts on: the estimate, or the truth with ``state="true"``."""
+        if self.stack.state == "estimated" and self.proprio.estimate is not None:
+            return self.proprio.estimate
+        return self.state()
+
+    def drift(self, since_s: float = -math.inf) -> tuple[float, float, float]:
+        """The estimator's drift against the truth (see :meth:`Proprioception.drift`)."""
+        return self.proprio.drift(since_s)
+
+    def begin_calibration(self, duration_s: float) -> None:
+        """Hold the present pose for the next ``duration_s`` of stepping [s], commands ignored.
+
+        The estimator learns its gyro bias while the body stands still (a real robot does this
+        at boot); the walk and the mission call it with ``stack.calibration_s``.
+        """
+        st = self.controller_state()
+        self._hold_q = st.q.copy()
+        self._hold_standing = self.controller.mode == "locomotion"
+        self._calibrate_until = self.time_s + duration_s
+
+    def _start_estimate(self) -> None:
+        """Start the estimate at the placed pose (the robot knows where it starts)."""
+        mujoco.mj_forward(self.model, self.data)
+        self.proprio.reset(self.data, self.time_s, self.state())
 
     # ------------------------------------------------------------------ body
     def state(self) -> RobotState:
@@ -353,9 +423,20 @@ class A1Body:
         self.controller.lie_down()
 
     def _tick(self) -> None:
-        st = self.state()
-        out = self.controller.compute(st)
-        tau = out.tau
+        true_st = self.state()
+        est = self.proprio.estimate
+        st = est if self.stack.state == "estimated" and est is not None else true_st
+        planned = np.ones(4, dtype=bool)
+        if self.time_s < self._calibrate_until:  # hold still: the estimator learns its biases
+            cfg = self.controller.config
+            tau = cfg.joint_kp * (self._hold_q - st.q) - cfg.joint_kd * st.qd
+            if self._hold_standing:
+                tau = tau + stand_feedforward(self.params, st.q, st.base_rot)
+        else:
+            out = self.controller.compute(st)
+            tau, planned = out.tau, out.planned_contact
+            if out.wbc_ms is not None:
+                self.wbc_times_ms.append(out.wbc_ms)
         d = self.data
         d.qfrc_applied[self._jv] = 0.0
         for i in range(12):
@@ -366,22 +447,28 @@ class A1Body:
                 d.qfrc_applied[self._jv[i]] = tau[i]
         self._sync_events()
         if self.controller.needs_righting:
-            self._right(st)
+            self._right(true_st)
         if self.recording:
-            lg = self.log
-            lg.t.append(st.t)
-            lg.contact.append(st.contact)
-            lg.planned.append(out.planned_contact)
-            vb = st.base_rot.T @ st.base_vel
-            lg.velocity.append(np.array([vb[0], vb[1], st.base_omega[2]]))
-            lg.command.append(self.controller.command)
-            lg.position.append(st.base_pos)
-            lg.rpy.append(matrix_to_euler_zyx(st.base_rot))
-            lg.gait.append(self.controller.gait.name)
+            self._record(true_st, planned)
+        if self.steps_taken % 10 == 0:
+            self.proprio.record(true_st)
         t0 = time.perf_counter()
         mujoco.mj_step(self.model, d)
         self.physics_s += time.perf_counter() - t0
         self.steps_taken += 1
+        self.proprio.update(d, self.time_s)
+
+    def _record(self, st: RobotState, planned: NDArray[np.bool_]) -> None:
+        lg = self.log
+        lg.t.append(st.t)
+        lg.contact.append(st.contact)
+        lg.planned.append(planned)
+        vb = st.base_rot.T @ st.base_vel
+        lg.velocity.append(np.array([vb[0], vb[1], st.base_omega[2]]))
+        lg.command.append(self.controller.command)
+        lg.position.append(st.base_pos)
+        lg.rpy.append(matrix_to_euler_zyx(st.base_rot))
+        lg.gait.append(self.controller.gait.name)
 
     def _sync_events(self) -> None:
         ev = self.controller.events
@@ -395,6 +482,7 @@ class A1Body:
         self.controller.events.append(Event(self.time_s, "righted", {"by": "simulator"}))
         self.controller.righted()
         self._sync_events()
+        self._start_estimate()  # a rescued robot is told where it was put
 
 
 __all__ = ["A1Body", "TerrainName", "WalkLog"]

@@ -2,7 +2,8 @@
 
 The scenario's episode is compiled into MuJoCo (:func:`~vrpc.sim.compile.compile_world`) with the
 A1 attached (prefix ``a1/``) in place of the kinematic base; :class:`~vrpc.sim.a1.body.A1Body`
-drives it with the locomotion controller (convex MPC, gait scheduler, swing legs). The robot walks
+drives it with the locomotion controller (the planner, gait scheduler, swing legs, whole-body
+control and state estimator that ``config.stack`` names). The robot walks
 on the world's floor and stairs and touches its walls, furniture and people physically.
 
 * :meth:`A1Robot.act` passes the twist (clamped to the gait's limits, and to the next gait's while
@@ -42,6 +43,7 @@ from vrpc.perceive.elevation import ElevationConfig, ElevationMap
 from vrpc.robot import CameraIntrinsics, Channel, GaitName, Pose2D, SensorFrame, Twist
 from vrpc.sim.a1.body import A1Body
 from vrpc.sim.a1.model import TRUNK, attach_a1
+from vrpc.sim.a1.stack import StackConfig
 from vrpc.sim.compile import CompiledWorld, compile_world
 from vrpc.sim.kinematic import Contact
 from vrpc.sim.render import Renderer
@@ -68,8 +70,11 @@ class A1RobotConfig:
         people_dt_s: Period at which moving people are placed and contacts checked [s].
         depth_footholds: Fold depth frames into the foothold height map.
         elevation: The depth elevation grid's settings.
-        settle_s: Time the robot stands still at the start, before the first frame [s].
+        settle_s: Time the robot steps in place at the start, before the first frame [s] (after
+            the stack's standing calibration, ``stack.calibration_s``).
         mjcf: A user's robot MJCF with vrpc's A1 names instead of vrpc's A1.
+        stack: The controller parts: planner, whole-body control, estimated or true state
+            (:class:`~vrpc.sim.a1.stack.StackConfig`).
     """
 
     channels: tuple[Channel, ...] = ("depth", "segmentation")
@@ -80,6 +85,7 @@ class A1RobotConfig:
     elevation: ElevationConfig = field(default_factory=ElevationConfig)
     settle_s: float = 0.3
     mjcf: str | Path | None = None
+    stack: StackConfig = field(default_factory=StackConfig)
 
 
 class A1Robot:
@@ -103,7 +109,8 @@ class A1Robot:
         contacts: Each contact onset (truth).
         min_person_distance_m: Smallest centre-to-centre distance to a person so far [m] (truth).
         timing_s: Wall time spent per stage: ``render``, ``physics`` (MuJoCo), ``control``
-            (controller without the planner), ``mpc`` (the contact-force planner), ``elevation``.
+            (controller without the planner), ``mpc`` (the contact-force planner), ``wbc`` (the
+            whole-body QP), ``estimate`` (sensors and state estimator), ``elevation``.
 
     Raises:
         RenderError: when ``render`` and no headless OpenGL backend works.
@@ -138,7 +145,7 @@ class A1Robot:
         self.sim = A1Body.in_world(model, data, PREFIX, terrain_height=self.elevation,
                                   gait="trot", config=cfg.locomotion, backend=cfg.backend,
                                   intrinsics=self.intrinsics, start=(x, y, yaw),
-                                  blas_threads=None)
+                                  blas_threads=None, stack=cfg.stack, mjcf=cfg.mjcf)
         self._blas = _blas_limiter()
         self.renderer: Renderer | None = (Renderer(self.world, max(640, cam.width),
                                                    max(480, cam.height)) if render else None)
@@ -153,15 +160,19 @@ class A1Robot:
         self._bumped = False
         self._in_contact = False
         self.timing_s: dict[str, float] = {"render": 0.0, "physics": 0.0, "control": 0.0,
-                                           "mpc": 0.0, "elevation": 0.0}
+                                           "mpc": 0.0, "wbc": 0.0, "estimate": 0.0,
+                                           "elevation": 0.0}
+        self._wbc_ms_seen = 0
         self._index_geoms()
         objs = self.compiled.objects
         self._people = [i for i, o in enumerate(objs) if isinstance(o.shape, PersonShape)]
         self._mpc_ms_seen = 0
         # the body's clock (and the people's scripts) start after the settling
         self._time0 = float(data.time)
-        if cfg.settle_s > 0:
-            self._time0 += round(cfg.settle_s / model.opt.timestep) * float(model.opt.timestep)
+        settle = cfg.settle_s + cfg.stack.calibration_s
+        self.sim.begin_calibration(cfg.stack.calibration_s)
+        if settle > 0:
+            self._time0 += round(settle / model.opt.timestep) * float(model.opt.timestep)
             self._advance(self._time0 - float(data.time))
         self.world.set_time(self.time_s)
 
@@ -244,13 +255,14 @@ class A1Robot:
             if self._drop > 0 and self._drop_rng.random() < self._drop:
                 dropped = True
             elif self.renderer is not None and base.camera_pose is not None:
-                pose_cv = base.camera_pose
+                pose_cv = base.camera_pose  # what the robot believes (the estimate's)
                 cam = self.scenario.robot.camera
                 t0 = time.perf_counter()
                 self.world.mark_dirty()
-                im = self.renderer.render(pose_cv, cam.width, cam.height, fovy_deg=cam.fov_deg,
-                                          channels=self.config.channels, range_m=cam.range_m,
-                                          camera="robot")
+                # the images are taken where the camera truly is
+                im = self.renderer.render(self.sim.true_camera_pose(), cam.width, cam.height,
+                                          fovy_deg=cam.fov_deg, channels=self.config.channels,
+                                          range_m=cam.range_m, camera="robot")
                 t1 = time.perf_counter()
                 rgb, depth, seg = im.rgb, im.depth, im.segmentation
                 if depth is not None and self.config.depth_footholds:
@@ -310,6 +322,7 @@ class A1Robot:
         self.world.set_time(max(0.0, float(d.time) + k * dt_phys - self._time0))
         t0 = time.perf_counter()
         phys0 = self.sim.physics_s
+        est0 = self.sim.proprio.wall_s
         self.sim.step(k * dt_phys)
         wall = time.perf_counter() - t0
         phys = self.sim.physics_s - phys0
@@ -317,9 +330,15 @@ class A1Robot:
         new = mpc_ms[self._mpc_ms_seen:]
         self._mpc_ms_seen = len(mpc_ms)
         mpc = 1e-3 * float(sum(new))
+        wbc_ms = self.sim.wbc_times_ms
+        wbc = 1e-3 * float(sum(wbc_ms[self._wbc_ms_seen:]))
+        self._wbc_ms_seen = len(wbc_ms)
+        est = self.sim.proprio.wall_s - est0
         self.timing_s["mpc"] += mpc
+        self.timing_s["wbc"] += wbc
+        self.timing_s["estimate"] += est
         self.timing_s["physics"] += phys
-        self.timing_s["control"] += max(0.0, wall - phys - mpc)
+        self.timing_s["control"] += max(0.0, wall - phys - mpc - wbc - est)
         self._check_contacts()
         self._track_people()
         return k
