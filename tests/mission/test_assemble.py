@@ -1,5 +1,8 @@
 """run_mission: a robot, a detector, a prior map and a task are all a mission needs."""
 
+import dataclasses
+import math
+
 from tests.execute.conftest import two_rooms
 from vrpc.mission import mission_scenario, run_mission
 from vrpc.perceive import SimDetector
@@ -8,9 +11,12 @@ from vrpc.world import PriorObject
 
 
 def test_a_mission_from_a_map_a_formula_and_priors_on_any_body(tmp_path):
-    # the world (truth) has the doctor in room B; the robot's prior map believes room A
+    # the world (truth) has the doctor in room B; the robot's prior map believes room A; the
+    # robot starts facing room A (facing B it would see the doctor at once and go straight there)
     truth, _, _, _ = two_rooms("F doctor@(RoomA | RoomB)", objects=[
         {"id": "doc", "class": "doctor", "shape": "person", "position": [10.0, 3.0]}])
+    truth = dataclasses.replace(truth, robot=dataclasses.replace(truth.robot,
+                                                                 start=(6.0, 3.0, math.pi)))
     body = KinematicBase(truth, 0, config=KinematicConfig(channels=("depth", "segmentation")))
     mind = mission_scenario(truth.map, "F doctor@(RoomA | RoomB)",
                             [PriorObject("doc", "doctor", (2.0, 3.0))],
