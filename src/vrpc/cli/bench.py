@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from vrpc.cli.common import examples, output_file
 from vrpc.errors import VrpcError
 
 EXECUTIVE_CHOICES = ["vrpc", "paper", "static", "replan"]
@@ -193,10 +194,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         "bench", help="Monte-Carlo episodes over seeds, or the suite of generated worlds",
         description="Run missions over seeds of a scenario, or over generated worlds "
                     "(--suite procedural), and print a table per executive.",
-        epilog="examples:\n  vrpc bench hospital --episodes 20 --workers 2\n"
-               "  vrpc bench --suite procedural --worlds 200 --executive vrpc "
-               "--executive paper --workers 2 --json suite.json --gallery failures/",
-        formatter_class=argparse.RawDescriptionHelpFormatter)
+        epilog=examples("vrpc bench hospital --episodes 20 --workers 2",
+                        "vrpc bench office --episodes 50 --executive vrpc --executive paper "
+                        "--workers 2 --json office.json",
+                        "vrpc bench --suite procedural --worlds 200 --executive vrpc "
+                        "--executive paper --workers 2 --json suite.json --gallery failures/"))
     bn.add_argument("scenario", nargs="?", default=None,
                     help="scenario YAML or bundled name (omit with --suite)")
     bn.add_argument("--suite", choices=["procedural"], default=None,
@@ -216,10 +218,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                     help="simulated time limit per episode [s] (default: each scenario's)")
     bn.add_argument("--workers", type=int, default=None,
                     help="local worker processes, >= 1 (default: 1)")
-    bn.add_argument("--ray", dest="ray_address", default=None,
+    bn.add_argument("--ray", dest="ray_address", default=None, metavar="ADDRESS",
                     help="run on the Ray cluster at ADDRESS ('auto': the one 'ray start "
                          "--head' runs here); needs vrpc[ray]")
-    bn.add_argument("--json", dest="json_out", help="write the table rows to this JSON file")
+    bn.add_argument("--json", dest="json_out", metavar="FILE", type=output_file,
+                    help='write {"rows": [...]} with one row per executive')
     bn.add_argument("--gallery", default=None,
                     help="draw every failure's path, and a sheet of them all, in this folder")
     bn.set_defaults(func=_cmd_bench)

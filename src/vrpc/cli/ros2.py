@@ -7,7 +7,13 @@ import dataclasses
 import signal
 from typing import Any
 
-from vrpc.cli.common import progress_bar
+from vrpc.cli.common import (
+    examples,
+    nonnegative_float,
+    positive_float,
+    progress_bar,
+    seed,
+)
 from vrpc.cli.detector import add_detector_options, detector_choice
 from vrpc.errors import VrpcError
 
@@ -107,7 +113,7 @@ def _cmd_mind(args: argparse.Namespace) -> int:
     finally:
         if bar is not None:
             bar.close()  # type: ignore[attr-defined]
-    _print_run(result, args.out)
+    _print_run(result, args.out, scn)
     link = result.summary.get("ros2", {})
     print(f"  ROS 2: {link.get('frames_used')} of {link.get('frames_received')} camera frames "
           f"used; transport median {link.get('transport_ms_median')} ms"
@@ -143,12 +149,17 @@ def _cmd_sim(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``vrpc ros2 mind`` and ``vrpc ros2 sim``."""
-    ros = sub.add_parser("ros2", help="the mind and the simulator as ROS 2 nodes (vrpc[ros2])")
+    ros = sub.add_parser("ros2", help="the mind and the simulator as ROS 2 nodes (vrpc[ros2])",
+                         description="The robot's mind and the MuJoCo simulator as ROS 2 nodes "
+                                     "(needs rclpy and vrpc[ros2]).",
+                         epilog=examples("vrpc ros2 sim hospital & vrpc ros2 mind hospital"))
     rsub = ros.add_subparsers(dest="ros2_command", required=True, parser_class=type(ros))
 
     def common(p: argparse.ArgumentParser) -> None:
-        p.add_argument("--seed", type=int, default=0)
-        p.add_argument("--max-time", type=float, default=None, help="time limit [s]")
+        p.add_argument("--seed", type=seed, default=0,
+                       help="episode seed (the simulator's world; the mind's planner)")
+        p.add_argument("--max-time", type=positive_float, default=None, metavar="S",
+                       help="time limit [s] (default: the scenario's limits.max_time_s)")
         p.add_argument("--camera", default=None, metavar="WxH@HZ",
                        help="override the scenario's camera size and rate")
         p.add_argument("--lockstep", action="store_true",
@@ -156,13 +167,22 @@ def register(sub: argparse._SubParsersAction) -> None:
         p.add_argument("--topic", action="append", metavar="NAME=TOPIC",
                        help="rename a topic or frame, e.g. odom=/a1/odom (repeatable)")
 
-    mind = rsub.add_parser("mind", help="the robot's mind as a node: run a mission over topics")
-    mind.add_argument("scenario", metavar="SCENARIO_OR_MAP")
+    mind = rsub.add_parser(
+        "mind", help="the robot's mind as a node: run a mission over topics",
+        description="Plan on the scenario's (or map's) prior and run the mission on a robot "
+                    "reached over ROS 2 topics: camera images, depth, camera info, odometry in; "
+                    "cmd_vel and gait out.",
+        epilog=examples("vrpc ros2 mind hospital --use-sim-time",
+                        "vrpc ros2 mind office --task 'F human@AreaA' --detector yolo:model.onnx "
+                        "--class-map person=human"))
+    mind.add_argument("scenario", metavar="SCENARIO_OR_MAP",
+                      help="scenario YAML file or bundled name: its map, prior and task")
     mind.add_argument("--task", default=None, metavar="FORMULA",
                       help="the task (default: the scenario's)")
-    mind.add_argument("--out", default="vrpc-ros2")
+    mind.add_argument("--out", default="vrpc-ros2", metavar="DIR",
+                      help="folder for the run's outputs (summary.json, log.mcap, ...)")
     mind.add_argument("--executive", choices=["vrpc", "paper", "static", "replan"],
-                      default="vrpc")
+                      default="vrpc", help="the online executive (see vrpc run --help)")
     mind.add_argument("--use-sim-time", action="store_true", help="follow /clock")
     mind.add_argument("--camera-extrinsics", default=None, metavar="X,Y,Z,PITCH_DEG",
                       help="base_link → camera optical frame (default: the simulated base's)")
@@ -172,20 +192,29 @@ def register(sub: argparse._SubParsersAction) -> None:
     mind.add_argument("--reliable", action="store_true",
                       help="subscribe the sensors reliably (the publisher must be reliable, as "
                            "'vrpc ros2 sim' is); default: best effort, which matches any")
-    mind.add_argument("--startup-timeout", type=float, default=30.0,
+    mind.add_argument("--startup-timeout", type=positive_float, default=30.0, metavar="S",
                       help="wall time to wait for the sensors [s]")
     common(mind)
     add_detector_options(mind)
     mind.set_defaults(func=_cmd_mind)
 
-    sim = rsub.add_parser("sim", help="the MuJoCo simulator as a node publishing the sensors")
-    sim.add_argument("scenario")
-    sim.add_argument("--robot", choices=["kinematic", "a1"], default=None)
-    sim.add_argument("--rate", type=float, default=1.0, help="real-time factor")
-    sim.add_argument("--step", type=float, default=0.1, help="lockstep step [s]")
-    sim.add_argument("--odom-hz", type=float, default=50.0, help="odometry rate (real time)")
-    sim.add_argument("--drift", type=float, default=None,
-                     help="odometry drift, fraction of the distance (kinematic base)")
+    sim = rsub.add_parser(
+        "sim", help="the MuJoCo simulator as a node publishing the sensors",
+        description="Simulate a scenario's world and robot and publish its sensors (camera, "
+                    "depth, segmentation, odometry, a clock); obey cmd_vel and gait.",
+        epilog=examples("vrpc ros2 sim hospital", "vrpc ros2 sim hospital_large --robot a1 "
+                        "--rate 0.5", "vrpc ros2 sim office --lockstep --step 0.1"))
+    sim.add_argument("scenario", help="scenario YAML file, or the name of a bundled scenario")
+    sim.add_argument("--robot", choices=["kinematic", "a1"], default=None,
+                     help="the body (default: the scenario's robot.model)")
+    sim.add_argument("--rate", type=positive_float, default=1.0, help="real-time factor")
+    sim.add_argument("--step", type=positive_float, default=0.1, metavar="S",
+                     help="lockstep step [s]")
+    sim.add_argument("--odom-hz", type=positive_float, default=50.0, metavar="HZ",
+                     help="odometry rate (real time)")
+    sim.add_argument("--drift", type=nonnegative_float, default=None,
+                     help="odometry drift, fraction of the distance (kinematic base; default: "
+                          "the base's own)")
     sim.add_argument("--no-colour", action="store_true",
                      help="publish no colour image (the simulated detector needs none)")
     common(sim)
