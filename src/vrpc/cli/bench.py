@@ -174,7 +174,9 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     if args.json_out:
         try:
             with open(args.json_out, "w") as f:
-                json.dump({"rows": rows}, f, indent=2)
+                slim = [{k: v for k, v in e.items() if k not in ("events", "trajectory")}
+                        for e in everything]
+                json.dump({"rows": rows, "episodes": slim}, f, indent=2)
         except OSError as exc:
             raise VrpcError(f"cannot write {args.json_out}: {exc.strerror}") from None
     return 0
