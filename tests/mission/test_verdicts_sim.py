@@ -14,14 +14,15 @@ from vrpc.world import scenario_from_dict
 LIMIT_S = 400.0
 
 
-def hall_and_room(objects, formula="F can@Room"):
+def hall_and_room(objects, formula="F can@Room", furniture=()):
     doc = {
         "name": "hall_and_room",
         "map": {"size": [10.0, 6.0],
                 "walls": [[[0, 0], [10, 0], [10, 6], [0, 6], [0, 0]],
                           [[6, 0], [6, 2.4]], [[6, 3.6], [6, 6]]],
                 "regions": {"Hall": [[0, 0], [6, 0], [6, 6], [0, 6]],
-                            "Room": [[6, 0], [10, 0], [10, 6], [6, 6]]}},
+                            "Room": [[6, 0], [10, 0], [10, 6], [6, 6]]},
+                "furniture": list(furniture)},
         "objects": objects,
         "robot": {"model": "kinematic", "start": [1.5, 3.0, 0.0], "radius_m": 0.3,
                   "camera": {"width": 120, "height": 90, "fov_deg": 70, "hz": 5,
@@ -76,3 +77,15 @@ def test_the_task_true_succeeds_at_once():
     s = run_scenario(hall_and_room([CAN], formula="true"), seed=0).summary
     assert s["success"] and s["sim_time_s"] == pytest.approx(0.0, abs=0.11)
     assert s["failure"] is None and s["accepted"]["prefix"][0]["state"] is not None
+
+
+def test_a_large_cart_is_reached_nearer_the_rim_of_the_reach_disc():
+    # a cart 0.9 x 0.7 m: its disc (half its diagonal, 0.57 m, + 0.3 + 0.02 m) leaves no free
+    # point 0.2 m inside the reach disc (1 m), though its side is 0.35 m from its centre;
+    # before, the robot waited until the stuck detector ended the run; now it stands nearer
+    # the rim of the reach disc, and stops closer to that point
+    cart = {"id": "cart_1", "class": "cart", "shape": {"box": [0.9, 0.7, 1.0]},
+            "position": [8.5, 3.0], "prior": {"position": [8.5, 3.0]}}
+    s = run_scenario(hall_and_room([cart], "F cart@Room"), seed=0).summary
+    assert s["success"], s["failure"]
+    assert s["collisions"] == 0 and s["sim_time_s"] < 60.0

@@ -49,6 +49,7 @@ from vrpc.ltl.graph import (
     successor_map,
 )
 from vrpc.navigate import Navigator
+from vrpc.navigate.types import approach_tolerance
 from vrpc.robot import Pose2D
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge, ObjectBelief
@@ -166,10 +167,11 @@ class Executive:
         key = (site.anchor[0], site.anchor[1])
         reach = self.labeling.reach_m
         self._no_approach = False
-        tol = self.nav.config.goal_tolerance_m + 0.05
         if self._approach is not None and math.dist(self._approach[0], key) < 0.1 and \
                 self.nav.is_free(*self._approach[1]):
             goal = self._approach[1]
+            tight = approach_tolerance(site.anchor, goal, reach)
+            tol = (self.nav.config.goal_tolerance_m if tight is None else tight) + 0.05
             if math.dist(here, goal) > tol or math.dist(here, site.anchor) <= reach:
                 return goal
             # standing at the approach point, still out of reach: stand closer
@@ -185,6 +187,17 @@ class Executive:
             return None
         self._approach = (key, pt)
         return pt
+
+    @property
+    def goal_tolerance(self) -> float | None:
+        """How close the navigator must stop to the current approach point [m].
+
+        ``None``: its own tolerance; see :func:`~vrpc.navigate.types.approach_tolerance`.
+        """
+        site = self._goal_site
+        if site is None or site.anchor is None or self._approach is None:
+            return None
+        return approach_tolerance(site.anchor, self._approach[1], self.labeling.reach_m)
 
     # ------------------------------------------------------------------ progress
     def _rank(self, q: int) -> float:
@@ -313,8 +326,10 @@ class Executive:
 
     def _decision(self, goal: XY | None, events: list[Event]) -> Decision:
         prop = self.display(self.goal_site.prop) if self.goal_site is not None else None
+        tol = self.goal_tolerance if goal is not None and self._approach is not None and \
+            math.dist(goal, self._approach[1]) < 1e-9 else None
         return Decision(goal, self.mode, prop, tuple(events), self.finished, self.success,
-                        self.reason, self.state)
+                        self.reason, self.state, tol)
 
     def _tick(self, t: float, pose: Pose2D, knowledge: Knowledge) -> list[Event]:
         """Choose the goal for this tick (set :attr:`goal_site` and :attr:`mode`)."""

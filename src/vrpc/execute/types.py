@@ -97,6 +97,8 @@ class Decision:
         success: The task was accepted.
         reason: Why the run ended (or what the robot is doing).
         nba_state: The automaton state of the run.
+        tolerance_m: How close to ``goal`` the navigator must stop [m] (``None``: its own
+            tolerance; less for an approach point near the rim of the reach disc).
     """
 
     goal: XY | None
@@ -107,6 +109,7 @@ class Decision:
     success: bool
     reason: str
     nba_state: int
+    tolerance_m: float | None = None
 
 
 @dataclass(frozen=True)

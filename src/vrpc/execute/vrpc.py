@@ -19,7 +19,7 @@ from typing import Any
 from vrpc.events import Event, EventKind
 from vrpc.execute.base import Executive
 from vrpc.execute.types import ExecutiveName, Site
-from vrpc.navigate.types import APPROACH_SLACK_M
+from vrpc.navigate.types import APPROACH_MIN_SLACK_M, APPROACH_SLACK_M
 from vrpc.robot import Pose2D
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge
@@ -154,8 +154,19 @@ class VrpcExecutive(Executive):
             letters.append(frozenset(letter))
         # an object's cost is that of getting within reach of it (an approach point), not of
         # the free cell nearest its centre, which may lie behind a wall
+        # (where no free point lies the usual slack inside the reach disc, closer to its rim)
         reach = max(0.3, self.labeling.reach_m - APPROACH_SLACK_M)
-        start_cost = [model.costs.robot_within(here, s.point, reach) if s.kind == "instance"
+        rim = self.labeling.reach_m - APPROACH_MIN_SLACK_M
+
+        def robot_within(p: XY) -> float:
+            c = model.costs.robot_within(here, p, reach)
+            return c if math.isfinite(c) else model.costs.robot_within(here, p, rim)
+
+        def between_within(a: XY, b: XY) -> float:
+            c = model.costs.between_within(a, b, reach)
+            return c if math.isfinite(c) else model.costs.between_within(a, b, rim)
+
+        start_cost = [robot_within(s.point) if s.kind == "instance"
                       else model.costs.robot_to(here, s.point) for s in all_sites]
         self._live_props = {s.prop for s, c in zip(all_sites, start_cost, strict=True)
                             if math.isfinite(c)}
@@ -185,7 +196,7 @@ class VrpcExecutive(Executive):
                                 si < 0 and firsts is not None and sj not in firsts):
                             continue
                         leg = start_cost[sj] if si < 0 else (
-                            model.costs.between_within(all_sites[si].point, s.point, reach)
+                            between_within(all_sites[si].point, s.point)
                             if s.kind == "instance" else model.costs.between(
                                 all_sites[si].point, s.point))
                         if not math.isfinite(leg):

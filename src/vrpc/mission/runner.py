@@ -195,7 +195,8 @@ class MissionRunner:
             return Twist(0.0, 0.0, self.executive.config.look_rate)
         if decision.goal is None:
             return Twist()
-        status = self.nav.command(frame.pose, decision.goal, t, speed, people)
+        status = self.nav.command(frame.pose, decision.goal, t, speed, people,
+                                  tolerance_m=decision.tolerance_m)
         if status.unreachable:
             self.events.extend(self.executive.mark_unreachable(t))
         return status.twist

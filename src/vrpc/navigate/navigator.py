@@ -35,6 +35,7 @@ from vrpc.navigate.follow import (
 )
 from vrpc.navigate.grid import FreeGrid
 from vrpc.navigate.types import (  # the values live there; re-exported here
+    APPROACH_MIN_SLACK_M,
     APPROACH_SLACK_M,
     PEOPLE_KINDS,
     DynamicObstacle,
@@ -265,7 +266,10 @@ class Navigator:
         """A free point within ``reach_m`` [m] of ``target``, the nearest to ``origin`` by path.
 
         Free means outside every keep-out disc and obstacle (``people=False``: people's discs
-        left out); ``None`` when no such point can be reached from ``origin``.
+        left out); ``None`` when no such point can be reached from ``origin``. A point
+        ``APPROACH_SLACK_M`` inside the reach disc is preferred; where there is none (a bed's
+        side), one ``APPROACH_MIN_SLACK_M`` inside it (stop there with
+        :func:`~vrpc.navigate.types.approach_tolerance`).
         """
         field = self.distances_from(*origin, people=people)
         rows, cols = self.grid.shape
@@ -276,10 +280,14 @@ class Navigator:
         sub_free = self._mask(False, people)[i0:i1, j0:j1]
         gy = self.grid.ys[i0:i1, None]
         gx = self.grid.xs[None, j0:j1]
-        inner = max(0.5 * reach_m, reach_m - APPROACH_SLACK_M)
-        within = ((gx - target[0]) ** 2 + (gy - target[1]) ** 2) <= inner**2
-        cand = sub_free & within & np.isfinite(field[i0:i1, j0:j1])
-        if not cand.any():
+        d2 = (gx - target[0]) ** 2 + (gy - target[1]) ** 2
+        open_ = sub_free & np.isfinite(field[i0:i1, j0:j1])
+        for inner in (max(0.5 * reach_m, reach_m - APPROACH_SLACK_M),
+                      reach_m - APPROACH_MIN_SLACK_M):
+            cand = open_ & (d2 <= inner**2)
+            if cand.any():
+                break
+        else:
             return None
         sub = np.where(cand, field[i0:i1, j0:j1], np.inf)
         k = np.unravel_index(int(np.argmin(sub)), sub.shape)
@@ -337,7 +345,8 @@ class Navigator:
 
     # -- following
     def command(self, pose: Pose2D, goal: XY, t: float, speed_limit: float,
-                people: Sequence[DynamicObstacle] = ()) -> NavStatus:
+                people: Sequence[DynamicObstacle] = (),
+                tolerance_m: float | None = None) -> NavStatus:
         """The velocity command that follows the path to ``goal`` from ``pose``.
 
         Args:
@@ -346,11 +355,15 @@ class Navigator:
             t: Time [s].
             speed_limit: Largest forward speed allowed now (gait limit) [m/s].
             people: People near the path, for slowing down.
+            tolerance_m: Stop this close to ``goal`` [m] when closer than the configured
+                tolerance (an approach point near the rim of the reach disc).
         """
         cfg = self.config
         here = pose.xy
         replanned = False
-        if math.dist(here, goal) <= cfg.goal_tolerance_m:
+        tol = cfg.goal_tolerance_m if tolerance_m is None else min(cfg.goal_tolerance_m,
+                                                                   tolerance_m)
+        if math.dist(here, goal) <= tol:
             self.goal = goal
             return NavStatus(Twist(), True, False, False, 0.0)
         need = (self.goal is None or math.dist(self.goal, goal) > 0.05 or not self.path

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from vrpc.robot import Twist
@@ -9,6 +10,10 @@ from vrpc.world.geometry import XY
 
 APPROACH_SLACK_M = 0.2
 """An approach point lies this much inside the reach disc (tracking and belief errors) [m]."""
+APPROACH_MIN_SLACK_M = 0.06
+"""Where no free point lies :data:`APPROACH_SLACK_M` inside the reach disc (a patient in a bed
+1 m wide: its side is 0.5 + 0.32 m from the patient), one this much inside will do, and the
+robot is told to stop closer to it (:func:`approach_tolerance`) [m]."""
 PEOPLE_KINDS = frozenset({"person", "lying_person"})
 """Kinds of :class:`DynamicObstacle` that are people (they may step aside)."""
 
@@ -114,4 +119,18 @@ class NavStatus:
     path_length_m: float
 
 
-__all__ = ["APPROACH_SLACK_M", "PEOPLE_KINDS", "DynamicObstacle", "NavConfig", "NavStatus"]
+def approach_tolerance(target: XY, point: XY, reach_m: float) -> float | None:
+    """How close [m] the robot must stop to an approach ``point`` to be within reach of ``target``.
+
+    ``None`` (the navigator's own tolerance) for a point :data:`APPROACH_SLACK_M` inside the
+    reach disc; for a point closer to its rim, what is left of the reach, less 3 cm for the
+    belief's jitter, and never under 3 cm.
+    """
+    d = math.dist(target, point)
+    if d <= reach_m - APPROACH_SLACK_M + 1e-9:
+        return None
+    return max(0.03, reach_m - 0.03 - d)
+
+
+__all__ = ["APPROACH_MIN_SLACK_M", "APPROACH_SLACK_M", "PEOPLE_KINDS", "DynamicObstacle",
+           "NavConfig", "NavStatus", "approach_tolerance"]
