@@ -89,5 +89,9 @@ def test_bench_suite_runs_and_writes_json_with_a_line_per_episode(tmp_path, caps
                  "--family", "office", "--max-time", "20", "--json", str(out)]) == 0
     text = capsys.readouterr().out
     assert "[1/1] vrpc world 4 (office" in text and "success(feasible)" in text
-    rows = json.loads(out.read_text())["rows"]
+    doc = json.loads(out.read_text())
+    rows = doc["rows"]
     assert rows[0]["executive"] == "vrpc" and rows[0]["worlds"] == 1
+    # every episode's summary too, without its events (rewritten after each episode)
+    assert [e["world_seed"] for e in doc["episodes"]] == [4] and "running" not in doc
+    assert "events" not in doc["episodes"][0]

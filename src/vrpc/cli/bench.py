@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import sys
 import time
@@ -117,7 +118,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         ray_connect(args.ray_address)  # one line now if it does not answer
     executives = args.executive or ["vrpc"]
     workers = args.workers or 1
-    rows, everything = [], []
+    rows: list[dict[str, Any]] = []
+    everything: list[dict[str, Any]] = []
     for ex in executives:
         if args.suite is not None:
             from vrpc.bench.suite import suite_specs
@@ -134,9 +136,12 @@ def _cmd_bench(args: argparse.Namespace) -> int:
                      for seed in range(args.seed_start, args.seed_start + n)]
         bar = _Progress(len(specs), ex)
         t0 = time.perf_counter()
+
+        done = functools.partial(_episode_done, bar, args.json_out, rows, list(everything), [],
+                                 ex)
         try:
             summaries = run_episodes(specs, workers=workers, ray_address=args.ray_address,
-                                     on_done=bar.finished,
+                                     on_done=done,
                                      progress=bar.tick if workers == 1 else None)
         finally:
             bar.close()
@@ -172,14 +177,36 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         files = save_gallery(args.gallery, everything)
         print(f"gallery: {len(files)} file(s) in {args.gallery}")
     if args.json_out:
-        try:
-            with open(args.json_out, "w") as f:
-                slim = [{k: v for k, v in e.items() if k not in ("events", "trajectory")}
-                        for e in everything]
-                json.dump({"rows": rows, "episodes": slim}, f, indent=2)
-        except OSError as exc:
-            raise VrpcError(f"cannot write {args.json_out}: {exc.strerror}") from None
+        _write_json(args.json_out, rows, everything)
     return 0
+
+
+def _episode_done(bar: _Progress, json_out: str | None, rows: list[dict[str, Any]],
+                  before: list[dict[str, Any]], partial: list[dict[str, Any]], executive: str,
+                  summary: dict[str, Any]) -> None:
+    """One episode finished: tell it, and rewrite ``--json`` (so an interruption keeps it)."""
+    bar.finished(summary)
+    partial.append(summary)
+    if json_out:
+        _write_json(json_out, rows, before + partial, running=executive)
+
+
+def _write_json(path: str, rows: list[dict[str, Any]], episodes: list[dict[str, Any]],
+                running: str | None = None) -> None:
+    """Write ``{"rows", "episodes"}``: each episode's summary without its events and path.
+
+    While an executive's episodes are still running, ``"running": EXECUTIVE`` too.
+    """
+    slim = [{k: v for k, v in e.items() if k not in ("events", "trajectory")}
+            for e in episodes]
+    doc: dict[str, Any] = {"rows": rows, "episodes": slim}
+    if running is not None:
+        doc["running"] = running
+    try:
+        with open(path, "w") as f:
+            json.dump(doc, f, indent=2)
+    except OSError as exc:
+        raise VrpcError(f"cannot write {path}: {exc.strerror}") from None
 
 
 def _keep(spec: Any) -> Any:
