@@ -3,7 +3,9 @@ process, its topics, and sensors that are missing or stop (events and a stop, ne
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import math
 import threading
 import time
 
@@ -19,11 +21,13 @@ FORMULA = "F doctor@(RoomA | RoomB)"
 
 
 def _world():
-    # the doctor is in room B; the prior map believes room A (a gate, then a search)
+    # the doctor is in room B; the prior map believes room A (a gate, then a search); the
+    # robot starts facing room A (facing B, it would see the doctor at once and go straight there)
     scn, _, _, _ = two_rooms(FORMULA, objects=[
         {"id": "doc", "class": "doctor", "shape": "person", "position": [10.0, 3.0],
          "prior": {"position": [2.0, 3.0]}}])
-    return scn
+    return dataclasses.replace(scn, robot=dataclasses.replace(scn.robot,
+                                                              start=(6.0, 3.0, math.pi)))
 
 
 class Watcher:
