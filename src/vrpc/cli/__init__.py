@@ -13,11 +13,11 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from vrpc.cli import bench, info, ltl, ros2, run, walk, world
+from vrpc.cli import bench, generate, info, ltl, ros2, run, walk, world
 from vrpc.cli.common import Parser, examples
 from vrpc.errors import VrpcError
 
-_GROUPS = (ltl, world, run, bench, walk, ros2, info)
+_GROUPS = (ltl, world, generate, run, bench, walk, ros2, info)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -39,6 +39,8 @@ class SearchMap:
         self.map = world_map
         self._region_masks: dict[str, BoolGrid] = {}
         self._rest_mask: BoolGrid | None = None
+        self.visited: BoolGrid = np.zeros(self.grid.shape, dtype=bool)
+        """Cells the robot itself stood on (searched: its camera cannot see under itself)."""
 
     # ------------------------------------------------------------------ regions
     def region_mask(self, region: str) -> BoolGrid:
@@ -78,11 +80,22 @@ class SearchMap:
 
     # ------------------------------------------------------------------ coverage
     def seen_mask(self, knowledge: Knowledge) -> BoolGrid:
-        """Cells whose floor the camera has seen (the belief's coverage, resampled)."""
+        """Cells whose floor the camera has seen, and the cells the robot stood on.
+
+        The camera's are the belief's coverage, resampled to the grid.
+        """
         cov = knowledge.coverage
         ii = np.clip((self.grid.ys / knowledge.resolution).astype(int), 0, cov.shape[0] - 1)
         jj = np.clip((self.grid.xs / knowledge.resolution).astype(int), 0, cov.shape[1] - 1)
-        return np.asarray(cov[np.ix_(ii, jj)])
+        return np.asarray(cov[np.ix_(ii, jj)]) | self.visited
+
+    def visit(self, here: XY, radius_m: float = 0.45) -> None:
+        """The robot stands at ``here``: nothing its size is within ``radius_m`` [m] of it."""
+        self.visited |= self.disc(here, radius_m)
+
+    def forget_visits(self) -> None:
+        """A new search round: the places stood on are to be searched again."""
+        self.visited[:] = False
 
     def seen_fraction(self, knowledge: Knowledge, region: str) -> float:
         """Fraction of a region's free cells that the camera has seen."""
@@ -125,6 +138,7 @@ class PathCosts:
         self._origin: XY | None = None
         self._field: FloatGrid | None = None
         self._version = -1
+        self._static: tuple[XY, int, FloatGrid] | None = None
 
     def from_robot(self, here: XY) -> FloatGrid:
         """Path length from ``here`` to every cell [m] (``inf``: unreachable now)."""
@@ -134,6 +148,29 @@ class PathCosts:
             self._origin = here
             self._version = self.nav.version
         return self._field
+
+    def from_robot_static(self, here: XY) -> FloatGrid:
+        """Path length from ``here`` to every cell [m] as if the people stepped aside."""
+        s = self._static
+        if s is None or math.dist(s[0], here) > 0.3 or s[1] != self.nav.version:
+            s = (here, self.nav.version, self.nav.distances_from(*here, people=False))
+            self._static = s
+        return s[2]
+
+    def robot_within(self, here: XY, point: XY, radius_m: float) -> float:
+        """Path length from the robot to within ``radius_m`` of ``point`` [m]."""
+        return self.nav.distance_within(self.from_robot(here), *point, radius_m)
+
+    def between_within(self, a: XY, b: XY, radius_m: float) -> float:
+        """Path length between a site and within ``radius_m`` of another, on the map [m]."""
+        key = (round(a[0] * 2), round(a[1] * 2))
+        f = self._field_cache.get(key)
+        if f is None:
+            if len(self._field_cache) > 128:
+                self._field_cache.clear()
+            f = self.nav.distances_from(*a, static=True)
+            self._field_cache[key] = f
+        return self.nav.distance_within(f, *b, radius_m, static=True)
 
     def robot_to(self, here: XY, point: XY) -> float:
         """Path length from the robot at ``here`` to ``point`` [m]."""

@@ -19,7 +19,6 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -27,82 +26,25 @@ from scipy import ndimage
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from vrpc.navigate.follow import (
+    closest_segment,
+    disk,
+    pursuit_point,
+    remaining_along,
+    samples_ahead,
+)
 from vrpc.navigate.grid import FreeGrid
+from vrpc.navigate.types import (  # the values live there; re-exported here
+    APPROACH_MIN_SLACK_M,
+    APPROACH_SLACK_M,
+    PEOPLE_KINDS,
+    DynamicObstacle,
+    NavConfig,
+    NavStatus,
+)
 from vrpc.robot import Pose2D, Twist
 from vrpc.world.geometry import XY
 from vrpc.world.worldmap import WorldMap
-
-
-@dataclass(frozen=True)
-class DynamicObstacle:
-    """A disc to keep clear of: a person or an unmapped obstacle seen by the camera.
-
-    Attributes:
-        position: Centre [m].
-        radius: Radius of the disc, already including the wanted clearance [m].
-        expires_s: Time after which it is dropped [s].
-        kind: ``person``, ``lying_person`` or ``unknown``.
-    """
-
-    position: XY
-    radius: float
-    expires_s: float
-    kind: str = "person"
-
-
-@dataclass(frozen=True)
-class NavConfig:
-    """Navigation parameters.
-
-    Attributes:
-        resolution_m: Grid cell size [m].
-        clearance_m: Distance from inflated obstacles below which a cell costs extra [m].
-        clearance_weight: Extra cost per metre travelled at zero clearance (unitless).
-        lookahead_m: Pure-pursuit look-ahead distance [m].
-        goal_tolerance_m: Distance at which the goal counts as reached [m].
-        person_clearance_m: Clearance kept from standing people (beyond their radius) [m].
-        lying_clearance_m: Clearance kept from lying (sleeping) people [m].
-        slow_radius_m: Within this distance of a person the speed is scaled down [m].
-        turn_in_place_rad: Heading error above which the robot turns before moving [rad].
-        max_yaw_rate: Largest commanded yaw rate [rad/s].
-        replan_deviation_m: Distance from the path that triggers a replan [m].
-        margin_m: Extra inflation beyond the robot's radius, so that path following's corner
-            cutting never touches an obstacle [m].
-        depth_memory_s: How long a cell seen occupied in depth stays an obstacle [s].
-    """
-
-    resolution_m: float = 0.15
-    clearance_m: float = 0.4
-    clearance_weight: float = 2.0
-    lookahead_m: float = 0.7
-    goal_tolerance_m: float = 0.15
-    person_clearance_m: float = 0.45
-    lying_clearance_m: float = 0.9
-    slow_radius_m: float = 1.5
-    turn_in_place_rad: float = 1.0
-    max_yaw_rate: float = 1.5
-    replan_deviation_m: float = 0.6
-    margin_m: float = 0.12
-    depth_memory_s: float = 1.5
-
-
-@dataclass(frozen=True)
-class NavStatus:
-    """The navigator's answer for one tick.
-
-    Attributes:
-        twist: Velocity command.
-        reached: The goal is reached.
-        unreachable: No path to the goal exists on the known map with current obstacles.
-        replanned: A new path was computed this tick.
-        path_length_m: Remaining path length [m] (``inf`` when unreachable).
-    """
-
-    twist: Twist
-    reached: bool
-    unreachable: bool
-    replanned: bool
-    path_length_m: float
 
 
 class Navigator:
@@ -117,23 +59,32 @@ class Navigator:
     def __init__(self, world_map: WorldMap, radius: float, config: NavConfig | None = None) -> None:
         self.config = config or NavConfig()
         cfg = self.config
-        self.grid = FreeGrid.for_robot(world_map, radius + cfg.margin_m, cfg.resolution_m)
-        clearance = ndimage.distance_transform_edt(self.grid.free) * self.grid.res
+        self.grid = FreeGrid.for_robot(world_map, radius + cfg.hard_margin_m, cfg.resolution_m)
+        # distance from a cell centre to the nearest blocked cell's edge: how far the footprint
+        # (inflated by the hard margin) is from the map's obstacles there [m]
+        clearance = (ndimage.distance_transform_edt(self.grid.free) - 0.5) * self.grid.res
+        self.clearance: NDArray[np.float64] = np.maximum(clearance, 0.0)
+        """Footprint-to-map-obstacle clearance of each cell [m] (0 where blocked)."""
         self.penalty: NDArray[np.float64] = 1.0 + cfg.clearance_weight * np.clip(
-            1.0 - clearance / max(cfg.clearance_m, 1e-6), 0.0, 1.0)
-        """Cost factor of each cell: 1 far from walls, up to ``1 + clearance_weight`` at them."""
+            1.0 - self.clearance / max(cfg.clearance_m, 1e-6), 0.0, 1.0) + cfg.tight_weight * (
+            self.clearance < cfg.margin_m - cfg.hard_margin_m)
+        """Cost factor of each cell: 1 far from walls, more near them, most within the margin."""
         self.static_graph = self.grid.graph(cost=self.penalty, corner_cutting=False)
         """The map's graph without dynamic obstacles (clearance-weighted, no corner cutting)."""
         self.radius = radius
         self.obstacles: list[DynamicObstacle] = []
         self.forbidden: NDArray[np.bool_] = np.zeros(self.grid.shape, dtype=bool)
         self._free = self.grid.free.copy()
+        self._free_static = self.grid.free.copy()
+        self._static_graph: csr_matrix | None = self.static_graph
+        self._cost: NDArray[np.float64] = self.penalty
         self._graph_cache: csr_matrix | None = self.static_graph
         self._graph_key: tuple[object, ...] = ()
         self.version = 0
         self._occupied_t = np.full(self.grid.shape, -np.inf)
+        self._contact_t = np.full(self.grid.shape, -np.inf)
         self._depth_mask = np.zeros(self.grid.shape, dtype=bool)
-        self._disk = _disk(math.ceil((radius + self.config.margin_m) / self.grid.res))
+        self._disk = disk(math.ceil((radius + self.config.margin_m) / self.grid.res))
         self.goal: XY | None = None
         self.path: list[XY] = []
         self._path_index = 0
@@ -157,13 +108,25 @@ class Navigator:
             j = np.clip((pts[:, 0] / self.grid.res).astype(int), 0, self.grid.shape[1] - 1)
             i = np.clip((pts[:, 1] / self.grid.res).astype(int), 0, self.grid.shape[0] - 1)
             self._occupied_t[i, j] = t
-        occ = (t - self._occupied_t) <= self.config.depth_memory_s
+        occ = ((t - self._occupied_t) <= self.config.depth_memory_s) | (
+            (t - self._contact_t) <= self.config.contact_memory_s)
         mask = ndimage.binary_dilation(occ, structure=self._disk) if occ.any() else occ
         if not np.array_equal(mask, self._depth_mask):
             self._depth_mask = mask
             self._graph_key = ()
             self._rebuild()
         return self._path_blocked()
+
+    def add_contact(self, point: XY, t: float) -> None:
+        """The footprint touched something at ``point`` [m] at ``t`` [s] (the bumper).
+
+        Whatever it was (an object the camera placed wrong, or did not see), the place stays
+        an obstacle for ``contact_memory_s``, inflated like the depth points, so the next path
+        goes round it instead of into it again.
+        """
+        i, j = self.grid.cell(*point)
+        self._contact_t[i, j] = t
+        self.reset_path()
 
     def set_forbidden(self, mask: NDArray[np.bool_]) -> None:
         """Cells the task forbids entering (e.g. regions under ``G !r``)."""
@@ -174,25 +137,57 @@ class Navigator:
             self._rebuild()
 
     def _rebuild(self) -> None:
-        key = (tuple((round(o.position[0], 1), round(o.position[1], 1), round(o.radius, 2))
-                     for o in self.obstacles), self.forbidden.tobytes(),
+        key = (tuple((round(o.position[0], 1), round(o.position[1], 1), round(o.radius, 2),
+                      o.keep_m) for o in self.obstacles), self.forbidden.tobytes(),
                self._depth_mask.tobytes())
         if key == self._graph_key:
             return
         self._graph_key = key
         self.version += 1
-        free = self.grid.free & ~self.forbidden & ~self._depth_mask
+        grow = self.radius + self.config.margin_m
+        people = [o for o in self.obstacles if o.kind in PEOPLE_KINDS]
+        free = self.grid.free & ~self.forbidden
         for o in self.obstacles:
-            free &= ~self.grid.disc(o.position, o.radius + self.radius + self.config.margin_m)
+            if o.kind not in PEOPLE_KINDS:
+                free &= ~self.grid.disc(o.position, o.radius + grow)
+        # without the people (the verdicts' "could it be reached if they stepped aside"):
+        # the map, the objects believed in and the forbidden cells; not the depth points of
+        # the last second, which are mostly people
+        self._free_static = free.copy()
+        free = free & ~self._depth_mask
+        cost = self.penalty
+        if people:
+            cost = self.penalty.copy()
+        for o in people:
+            free &= ~self.grid.disc(o.position, o.radius + grow)
+            if o.keep_m is not None and o.keep_m > o.radius:
+                # passing closer than the full keep-out is allowed where there is no other
+                # way (a corridor), at a cost
+                cost = cost + self.config.person_weight * self.grid.disc(
+                    o.position, o.keep_m + grow)
         self._free = free
+        self._cost = cost
         self._graph_cache = None  # built on the next search, not on every obstacle update
+        self._static_graph = None
 
     @property
     def _graph(self) -> csr_matrix:
         if self._graph_cache is None:
-            self._graph_cache = self.grid.graph(self._free, cost=self.penalty,
+            self._graph_cache = self.grid.graph(self._free, cost=self._cost,
                                                  corner_cutting=False)
         return self._graph_cache
+
+    @property
+    def _graph_no_people(self) -> csr_matrix:
+        if self._static_graph is None:
+            self._static_graph = self.grid.graph(self._free_static, cost=self.penalty,
+                                                 corner_cutting=False)
+        return self._static_graph
+
+    def _mask(self, static: bool, people: bool) -> NDArray[np.bool_]:
+        if static:
+            return self.grid.free
+        return self._free if people else self._free_static
 
     def _path_blocked(self) -> bool:
         """Whether a cell on the rest of the path is no longer free.
@@ -216,7 +211,8 @@ class Navigator:
         return not bool(self._free[i, j].all())
 
     # -- queries
-    def distances_from(self, x: float, y: float, static: bool = False) -> NDArray[np.float64]:
+    def distances_from(self, x: float, y: float, static: bool = False,
+                       people: bool = True) -> NDArray[np.float64]:
         """Path length [m, clearance-weighted] from ``(x, y)`` to every cell (``inf``: no path).
 
         The result has the grid's shape; look a point up with :meth:`distance_at`.
@@ -225,45 +221,73 @@ class Navigator:
             x: Start [m].
             y: Start [m].
             static: Use the map alone, without dynamic obstacles and forbidden cells.
+            people: Keep clear of the people's discs and the depth points (``False``: as if
+                the people had stepped aside; the objects believed in and forbidden cells
+                still count).
         """
-        free = self.grid.free if static else self._free
+        free = self._mask(static, people)
         start = self.grid.nearest_free(free, x, y)
         if start is None:
             return np.full(self.grid.shape, np.inf)
         i, j = start
-        graph = self.static_graph if static else self._graph
+        graph = self.static_graph if static else (self._graph if people
+                                                   else self._graph_no_people)
         d = dijkstra(graph, directed=False, indices=i * self.grid.shape[1] + j)
         return np.asarray(d).reshape(self.grid.shape)
 
     def distance_at(self, field: NDArray[np.float64], x: float, y: float,
-                    tolerance_m: float = 1.0, static: bool = False) -> float:
+                    tolerance_m: float = 1.0, static: bool = False,
+                    people: bool = True) -> float:
         """Value of a distance field at the free cell nearest ``(x, y)`` (within tolerance)."""
-        c = self.grid.nearest_free(self.grid.free if static else self._free, x, y,
-                                   tolerance_m)
+        c = self.grid.nearest_free(self._mask(static, people), x, y, tolerance_m)
         if c is None:
             return math.inf
         return float(field[c])
+
+    def distance_within(self, field: NDArray[np.float64], x: float, y: float, radius_m: float,
+                        static: bool = False, people: bool = True) -> float:
+        """Least value of a distance field over the free cells within ``radius_m`` of a point.
+
+        The cost of getting within reach of an object, which the free cell nearest its centre
+        (maybe behind a wall) does not tell.
+        """
+        mask = self.grid.disc((x, y), radius_m) & self._mask(static, people)
+        if not mask.any():
+            return math.inf
+        return float(np.min(np.where(mask, field, np.inf)))
 
     def is_free(self, x: float, y: float) -> bool:
         """Whether the robot's centre may be at ``(x, y)`` given current obstacles."""
         i, j = self.grid.cell(x, y)
         return bool(self._free[i, j])
 
-    def approach_point(self, target: XY, reach_m: float, origin: XY) -> XY | None:
-        """A free point within ``reach_m`` [m] of ``target``, the nearest to ``origin`` by path."""
-        field = self.distances_from(*origin)
+    def approach_point(self, target: XY, reach_m: float, origin: XY,
+                       people: bool = True) -> XY | None:
+        """A free point within ``reach_m`` [m] of ``target``, the nearest to ``origin`` by path.
+
+        Free means outside every keep-out disc and obstacle (``people=False``: people's discs
+        left out); ``None`` when no such point can be reached from ``origin``. A point
+        ``APPROACH_SLACK_M`` inside the reach disc is preferred; where there is none (a bed's
+        side), one ``APPROACH_MIN_SLACK_M`` inside it (stop there with
+        :func:`~vrpc.navigate.types.approach_tolerance`).
+        """
+        field = self.distances_from(*origin, people=people)
         rows, cols = self.grid.shape
         r = math.ceil(reach_m / self.grid.res)
         i, j = self.grid.cell(*target)
         i0, i1 = max(0, i - r), min(rows, i + r + 1)
         j0, j1 = max(0, j - r), min(cols, j + r + 1)
-        sub_free = self._free[i0:i1, j0:j1]
+        sub_free = self._mask(False, people)[i0:i1, j0:j1]
         gy = self.grid.ys[i0:i1, None]
         gx = self.grid.xs[None, j0:j1]
-        inner = max(0.5 * reach_m, reach_m - self.config.goal_tolerance_m - 0.1)
-        within = ((gx - target[0]) ** 2 + (gy - target[1]) ** 2) <= inner**2
-        cand = sub_free & within & np.isfinite(field[i0:i1, j0:j1])
-        if not cand.any():
+        d2 = (gx - target[0]) ** 2 + (gy - target[1]) ** 2
+        open_ = sub_free & np.isfinite(field[i0:i1, j0:j1])
+        for inner in (max(0.5 * reach_m, reach_m - APPROACH_SLACK_M),
+                      reach_m - APPROACH_MIN_SLACK_M):
+            cand = open_ & (d2 <= inner**2)
+            if cand.any():
+                break
+        else:
             return None
         sub = np.where(cand, field[i0:i1, j0:j1], np.inf)
         k = np.unravel_index(int(np.argmin(sub)), sub.shape)
@@ -321,7 +345,8 @@ class Navigator:
 
     # -- following
     def command(self, pose: Pose2D, goal: XY, t: float, speed_limit: float,
-                people: Sequence[DynamicObstacle] = ()) -> NavStatus:
+                people: Sequence[DynamicObstacle] = (),
+                tolerance_m: float | None = None) -> NavStatus:
         """The velocity command that follows the path to ``goal`` from ``pose``.
 
         Args:
@@ -330,11 +355,15 @@ class Navigator:
             t: Time [s].
             speed_limit: Largest forward speed allowed now (gait limit) [m/s].
             people: People near the path, for slowing down.
+            tolerance_m: Stop this close to ``goal`` [m] when closer than the configured
+                tolerance (an approach point near the rim of the reach disc).
         """
         cfg = self.config
         here = pose.xy
         replanned = False
-        if math.dist(here, goal) <= cfg.goal_tolerance_m:
+        tol = cfg.goal_tolerance_m if tolerance_m is None else min(cfg.goal_tolerance_m,
+                                                                   tolerance_m)
+        if math.dist(here, goal) <= tol:
             self.goal = goal
             return NavStatus(Twist(), True, False, False, 0.0)
         need = (self.goal is None or math.dist(self.goal, goal) > 0.05 or not self.path
@@ -350,16 +379,21 @@ class Navigator:
             self.path = path
             self._path_index = 0
         target, remaining = self._pursuit_point(here)
+        # in a tight place (a doorway) follow the path closely: the footprint's clearance to
+        # the map's obstacles is measured along the way ahead, not assumed from the margin
+        tight = self.clearance_ahead(here) < cfg.tight_m
+        if tight:
+            target, remaining = self._pursuit_point(here, cfg.tight_lookahead_m)
         dx, dy = pose.to_body(*target)
         heading_err = math.atan2(dy, dx)
         wz = float(np.clip(2.0 * heading_err, -cfg.max_yaw_rate, cfg.max_yaw_rate))
-        speed = speed_limit
+        speed = min(speed_limit, cfg.tight_speed_mps) if tight else speed_limit
         for p in people:
-            gap = math.dist(here, p.position) - p.radius
+            gap = math.dist(here, p.position) - (p.keep_m if p.keep_m is not None else p.radius)
             if gap < cfg.slow_radius_m:
                 speed = min(speed, speed_limit * max(0.25, gap / cfg.slow_radius_m))
         speed = min(speed, 0.8 * remaining + 0.1)
-        if abs(heading_err) > cfg.turn_in_place_rad:
+        if abs(heading_err) > (cfg.tight_turn_rad if tight else cfg.turn_in_place_rad):
             vx = 0.0
         else:
             vx = speed * max(0.0, math.cos(heading_err))
@@ -368,56 +402,58 @@ class Navigator:
     def _deviation(self, here: XY) -> float:
         if len(self.path) < 2:
             return 0.0
-        best = math.inf
-        for a, b in zip(self.path[self._path_index:-1], self.path[self._path_index + 1:],
-                        strict=True):
-            best = min(best, _point_segment_distance(here, a, b))
-        return best
+        return closest_segment(self.path, self._path_index, here)[1]
 
-    def _pursuit_point(self, here: XY) -> tuple[XY, float]:
-        """The look-ahead point on the path and the remaining length [m]."""
-        path = self.path
-        # advance the index past segments we have passed
-        best_k, best_d = self._path_index, math.inf
-        for k in range(self._path_index, len(path) - 1):
-            d = _point_segment_distance(here, path[k], path[k + 1])
-            if d < best_d - 1e-9:
-                best_k, best_d = k, d
-        self._path_index = best_k
-        a, b = path[best_k], path[best_k + 1] if best_k + 1 < len(path) else path[best_k]
-        proj = _project(here, a, b)
-        remaining = math.dist(proj, b) + sum(
-            math.dist(path[k], path[k + 1]) for k in range(best_k + 1, len(path) - 1)
-        )
-        need = self.config.lookahead_m
-        cur = proj
-        for k in range(best_k, len(path) - 1):
-            seg_end = path[k + 1]
-            d = math.dist(cur, seg_end)
-            if d >= need:
-                u = need / d if d > 0 else 0.0
-                return (cur[0] + u * (seg_end[0] - cur[0]), cur[1] + u * (seg_end[1] - cur[1])), \
-                    remaining
-            need -= d
-            cur = seg_end
-        return path[-1], remaining
+    def clearance_ahead(self, here: XY) -> float:
+        """Least footprint-to-map-obstacle clearance here and along the path ahead [m].
 
+        Measured on the grid at ``here`` and along the next ``tight_ahead_m`` of the path.
+        """
+        pts = samples_ahead(self.path, self._path_index, here, self.config.tight_ahead_m,
+                            0.5 * self.grid.res)
+        idx = self.grid.indices(np.asarray(pts, dtype=float))
+        return float(self.clearance.ravel()[idx].min())
 
-def _disk(r: int) -> NDArray[np.bool_]:
-    y, x = np.mgrid[-r:r + 1, -r:r + 1]
-    return np.asarray(x * x + y * y <= r * r + r)
+    def remaining_m(self, here: XY, goal: XY) -> float:
+        """Remaining path length from ``here`` to ``goal`` [m].
 
+        The straight distance when the navigator has no path to ``goal``.
+        """
+        if self.goal is None or math.dist(self.goal, goal) > 0.05 or len(self.path) < 2:
+            return math.dist(here, goal)
+        k, d = closest_segment(self.path, self._path_index, here)
+        return d + remaining_along(self.path, k, here)
 
-def _project(p: XY, a: XY, b: XY) -> XY:
-    ax, ay = a
-    bx, by = b
-    vx, vy = bx - ax, by - ay
-    L2 = vx * vx + vy * vy
-    if L2 <= 1e-12:
-        return a
-    u = max(0.0, min(1.0, ((p[0] - ax) * vx + (p[1] - ay) * vy) / L2))
-    return (ax + u * vx, ay + u * vy)
+    def blockers(self, here: XY, goal: XY, within_m: float = 1.0) -> list[DynamicObstacle]:
+        """The people whose keep-outs cut the shortest way to ``goal`` without them.
 
+        Empty when there is no such way, or when it is clear.
+        """
+        s = self.grid.nearest_free(self._free_static, *here)
+        g = self.grid.nearest_free(self._free_static, *goal, max_m=within_m)
+        if s is None or g is None:
+            return []
+        cols = self.grid.shape[1]
+        si, gi = s[0] * cols + s[1], g[0] * cols + g[1]
+        dist, pred = dijkstra(self._graph_no_people, directed=False, indices=si,
+                              return_predecessors=True)
+        if not math.isfinite(dist[gi]):
+            return []
+        cells = [gi]
+        while cells[-1] != si and pred[cells[-1]] >= 0:
+            cells.append(int(pred[cells[-1]]))
+        on_way = np.zeros(self.grid.size, dtype=bool)
+        on_way[cells] = True
+        on_way = on_way.reshape(self.grid.shape)
+        return [o for o in self.obstacles if o.kind in PEOPLE_KINDS and (self.grid.disc(
+            o.position, o.radius + self.radius + self.config.margin_m) & on_way).any()]
 
-def _point_segment_distance(p: XY, a: XY, b: XY) -> float:
-    return math.dist(p, _project(p, a, b))
+    def _pursuit_point(self, here: XY, lookahead_m: float | None = None) -> tuple[XY, float]:
+        """The look-ahead point on the path and the remaining length [m].
+
+        Advances the segment index past what the robot has passed.
+        """
+        self._path_index, _ = closest_segment(self.path, self._path_index, here)
+        k = self._path_index
+        need = self.config.lookahead_m if lookahead_m is None else lookahead_m
+        return pursuit_point(self.path, k, here, need), remaining_along(self.path, k, here)
