@@ -58,9 +58,9 @@ def test_loader_errors_name_the_key_path(path: list[Any], value: Any, key: str) 
 ])
 def test_moving_objects_inside_or_through_walls(motion: dict[str, Any], key: str) -> None:
     doc = _with(["objects", 0], {"id": "w", "class": "nurse", "motion": motion})
-    scn = scenario_from_dict(doc)  # the loader checks only that waypoints are on the map
-    with pytest.raises(ScenarioError) as err:
-        compile_world(scn, scn.episode(0))
+    doc["task"]["formula"] = "F nurse"
+    with pytest.raises(ScenarioError) as err:  # caught at load time, before any run
+        scenario_from_dict(doc)
     assert err.value.path == key
 
 

@@ -8,12 +8,13 @@ stream per object, so the same seed gives the same world.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
 
 from vrpc.errors import ScenarioError
+from vrpc.world.faults import Faults
 from vrpc.world.geometry import XY
 from vrpc.world.objects import (
     ObjectInstance,
@@ -128,6 +129,7 @@ class Scenario:
         task: Task block.
         limits: Limits block.
         source: The file it was read from, if any.
+        faults: The ``faults:`` block: how imperfect the simulated robot's senses are.
     """
 
     name: str
@@ -137,6 +139,7 @@ class Scenario:
     task: TaskSpec
     limits: Limits = field(default_factory=Limits)
     source: str | None = None
+    faults: Faults = field(default_factory=Faults)
 
     @property
     def classes(self) -> frozenset[str]:
@@ -162,8 +165,7 @@ class Scenario:
     def with_robot(self, model: RobotModel) -> Scenario:
         """The same scenario with another robot model (radius kept when it was given)."""
         robot = RobotSpec(model, self.robot.start, self.robot.radius_m, self.robot.camera)
-        return Scenario(self.name, self.map, self.objects, robot, self.task, self.limits,
-                        self.source)
+        return replace(self, robot=robot)
 
 
 def _draw_position(scn: Scenario, spec: ObjectSpec, rng: np.random.Generator, path: str) -> XY:

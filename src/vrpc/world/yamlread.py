@@ -1,21 +1,108 @@
-"""Typed readers of a parsed YAML document that name the key path of every bad value.
+"""Reading YAML files strictly, and typed readers that name the key path of every bad value.
 
-:class:`YamlReader` checks one value at a time (a mapping with known keys, a bounded number, an
-integer, a string, a point, a polygon) and raises :class:`~vrpc.errors.ScenarioError` with the key
-path (``objects[3].motion.speed``) and the file, with a hint for a misspelt key. The scenario schema
-that uses it is :mod:`vrpc.world.scenario_yaml`.
+:func:`read_yaml` turns a file into a parsed document or one :class:`~vrpc.errors.ScenarioError`:
+the file must be UTF-8 text holding one YAML document, no mapping may repeat a key (a repeated
+key names its key path and both lines), and aliases may not expand the document beyond
+:data:`MAX_NODES` values. :class:`YamlReader` checks one value at a time (a mapping with known keys,
+a bounded number, an integer, a string, a point, a polygon) and raises
+:class:`~vrpc.errors.ScenarioError` with the key path (``objects[3].motion.speed``) and the file,
+with a hint for a misspelt key. The scenario schema that uses it is
+:mod:`vrpc.world.scenario_yaml`.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
+import yaml
 from shapely.geometry import Polygon
 
 from vrpc.errors import ScenarioError
 from vrpc.world.geometry import XY
+
+MAX_NODES = 200_000
+"""The most values a document may hold once its aliases are expanded (a guard against alias
+bombs: nine nested lists of nine aliases are 9**9 values to validate)."""
+
+
+def read_yaml(path: str | Path) -> Any:
+    """The document of a YAML file, read strictly.
+
+    Raises:
+        ScenarioError: naming the file when it cannot be read, is not UTF-8, is not one valid YAML
+            document, repeats a key in a mapping (the key path and both lines), or expands past
+            :data:`MAX_NODES` values.
+    """
+    source = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise ScenarioError("", f"cannot read: {exc.strerror or exc}", source) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise ScenarioError("", f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at line {line}); "
+                                "save the file as UTF-8", source) from None
+    loader = yaml.SafeLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is not None:
+            _check_nodes(node, source)
+        return loader.construct_document(node) if node is not None else None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ScenarioError(where, f"not valid YAML: {problem}", source) from None
+    finally:
+        loader.dispose()
+
+
+def _check_nodes(root: yaml.Node, source: str) -> None:
+    """Repeated keys and the expanded size of a composed document."""
+    sizes: dict[int, int] = {}
+
+    def size(node: yaml.Node) -> int:
+        if id(node) in sizes:
+            return sizes[id(node)]
+        sizes[id(node)] = 1  # a recursive alias counts once
+        n = 1
+        if isinstance(node, yaml.SequenceNode):
+            n += sum(size(c) for c in node.value)
+        elif isinstance(node, yaml.MappingNode):
+            n += sum(size(k) + size(v) for k, v in node.value)
+        sizes[id(node)] = min(n, MAX_NODES + 1)
+        return sizes[id(node)]
+
+    if size(root) > MAX_NODES:
+        raise ScenarioError("", f"the document expands to more than {MAX_NODES} values "
+                                "(nested aliases?)", source)
+    seen: set[int] = set()
+    stack: list[tuple[yaml.Node, str]] = [(root, "")]
+    while stack:
+        node, path = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        if isinstance(node, yaml.SequenceNode):
+            stack.extend((c, f"{path}[{i}]") for i, c in enumerate(node.value))
+        elif isinstance(node, yaml.MappingNode):
+            first: dict[tuple[str, str], int] = {}
+            for k, v in node.value:
+                if isinstance(k, yaml.ScalarNode) and k.tag != "tag:yaml.org,2002:merge":
+                    key = (k.tag, k.value)
+                    if key in first:
+                        raise ScenarioError(_join(path, k.value),
+                                            f"duplicate key (line {k.start_mark.line + 1}; "
+                                            f"first at line {first[key]})", source)
+                    first[key] = k.start_mark.line + 1
+                    stack.append((v, _join(path, k.value)))
+                else:
+                    stack.append((v, path))
 
 
 class YamlReader:
@@ -62,17 +149,20 @@ class YamlReader:
             raise self.fail(path, f"must be <= {hi:g}, got {x:g}")
         return x
 
-    def integer(self, v: Any, path: str, *, lo: int | None = None) -> int:
-        """``v`` as an integer of at least ``lo``."""
+    def integer(self, v: Any, path: str, *, lo: int | None = None,
+                hi: int | None = None) -> int:
+        """``v`` as an integer within ``[lo, hi]``."""
         if isinstance(v, bool) or not isinstance(v, int):
             raise self.fail(path, f"expected an integer, got {value_kind(v)}")
         if lo is not None and v < lo:
             raise self.fail(path, f"must be >= {lo}, got {v}")
+        if hi is not None and v > hi:
+            raise self.fail(path, f"must be <= {hi}, got {v}")
         return int(v)
 
     def string(self, v: Any, path: str) -> str:
         """``v`` as a non-empty string."""
-        if not isinstance(v, str) or not v:
+        if not isinstance(v, str) or not v.strip():
             raise self.fail(path, f"expected a non-empty string, got {value_kind(v)}")
         return v
 
@@ -95,6 +185,26 @@ class YamlReader:
             raise self.fail(path, f"needs at least {least} points, got {len(v)}")
         return tuple(self.xy(p, f"{path}[{i}]") for i, p in enumerate(v))
 
+    def sequence(self, v: Any, path: str) -> Sequence[Any]:
+        """``v`` as a list (``None``: empty)."""
+        if v is None:
+            return []
+        if not isinstance(v, Sequence) or isinstance(v, str):
+            raise self.fail(path, f"expected a list, got {value_kind(v)}")
+        return v
+
+    def on_map(self, p: XY, path: str, size: XY) -> None:
+        """``p`` must lie on the map (boundary included)."""
+        if not (0 <= p[0] <= size[0] and 0 <= p[1] <= size[1]):
+            raise self.fail(path, f"({p[0]:g}, {p[1]:g}) is outside the map "
+                                  f"[0, {size[0]:g}] x [0, {size[1]:g}]")
+
+    def within_map(self, poly: Polygon, path: str, size: XY) -> None:
+        """``poly`` must lie on the map."""
+        x0, y0, x1, y1 = poly.bounds
+        if x0 < -1e-9 or y0 < -1e-9 or x1 > size[0] + 1e-9 or y1 > size[1] + 1e-9:
+            raise self.fail(path, f"reaches outside the map [0, {size[0]:g}] x [0, {size[1]:g}]")
+
     def polygon(self, v: Any, path: str) -> Polygon:
         """``v`` as a valid polygon of at least 3 points with an area."""
         pts = self.points(v, path, 3)
@@ -115,7 +225,7 @@ def value_kind(v: Any) -> str:
     if isinstance(v, Mapping):
         return "a mapping"
     if isinstance(v, str):
-        return f"the string {v!r}"
+        return f"the string {v!r}" if len(v) <= 40 else f"a string of {len(v)} characters"
     if isinstance(v, Sequence):
         return f"a list of {len(v)}"
     return f"{type(v).__name__} {v!r}"
@@ -124,6 +234,17 @@ def value_kind(v: Any) -> str:
 def is_identifier(s: str) -> bool:
     """Whether ``s`` matches ``[A-Za-z_][A-Za-z0-9_]*``."""
     return bool(s) and (s[0].isalpha() or s[0] == "_") and all(c.isalnum() or c == "_" for c in s)
+
+
+def is_ltl_word(name: str) -> bool:
+    """Whether ``name`` is an LTL operator or constant, which a formula never reads as a name.
+
+    Spot's lexer (``shared/DESIGN.md``, "Task syntax") reads a word made only of the letters
+    ``F``, ``G`` and ``X`` as prefix operators (``F``, ``GF``, ``XXG``), the words ``U R V W M``
+    and ``xor`` as binary operators, and ``true`` and ``false`` (any case) as constants.
+    """
+    return (name in ("U", "R", "V", "W", "M", "xor") or name.lower() in ("true", "false")
+            or (bool(name) and set(name) <= set("FGX")))
 
 
 def _closest(key: str, allowed: Sequence[str]) -> str | None:
