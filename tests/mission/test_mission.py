@@ -7,8 +7,8 @@ import math
 import pytest
 
 from vrpc.mission import run_scenario
-from vrpc.perceive import SimNoise
 from vrpc.world import load_scenario
+from vrpc.world.faults import Faults
 
 FAST_CAMERA = (160, 120, 5.0)  # the bench camera: quick to render, still enough to see targets
 
@@ -109,12 +109,12 @@ def test_same_seed_same_run():
 
 
 def test_faulty_detector_noisy_depth_and_dropped_frames_still_succeed():
-    noise = SimNoise(miss_rate=0.3, false_positives_per_frame=0.05, box_jitter_px=2.0)
-    r = run_scenario("office", seed=1, executive="vrpc", camera=FAST_CAMERA, detector_noise=noise,
-                     camera_drop=0.2, depth_noise=0.01)
+    faults = Faults(miss=0.3, fp=0.05, jitter=2.0, drop=0.2, depth=0.01)
+    r = run_scenario("office", seed=1, executive="vrpc", camera=FAST_CAMERA, faults=faults)
     s = r.summary
     assert s["success"], s["reason"]
     assert r.record.events.count("camera_dropped") > 0
+    assert s["faults"] == faults.to_json()
 
 
 def test_target_that_never_exists_ends_with_a_reason():

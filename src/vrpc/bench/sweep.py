@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from vrpc.errors import DependencyNotInstalled
+from vrpc.world.faults import Faults
 
 
 @dataclass(frozen=True)
@@ -30,6 +31,7 @@ class EpisodeSpec:
         max_time_s: Simulated time limit [s] (``None``: the scenario's).
         camera: Override of the camera as ``(width, height, hz)``, or ``None``.
         omniscient: Also plan on the true object positions (for the path ratio).
+        faults: Sensor faults (:class:`vrpc.world.faults.Faults`; ``None``: the scenario's).
     """
 
     scenario: str
@@ -39,6 +41,7 @@ class EpisodeSpec:
     max_time_s: float | None = None
     camera: tuple[int, int, float] | None = None
     omniscient: bool = False
+    faults: Faults | None = None
 
 
 def _run_one(spec: EpisodeSpec) -> dict[str, Any]:
@@ -52,7 +55,7 @@ def _run_one(spec: EpisodeSpec) -> dict[str, Any]:
                               robot=spec.robot,  # type: ignore[arg-type]
                               executive=spec.executive,  # type: ignore[arg-type]
                               max_time_s=spec.max_time_s, camera=spec.camera, out_dir=None,
-                              omniscient=spec.omniscient)
+                              omniscient=spec.omniscient, faults=spec.faults)
     except VrpcError as exc:  # an episode that cannot even start is a failed episode
         return {"scenario": spec.scenario, "seed": spec.seed, "executive": spec.executive,
                 "robot": spec.robot, "success": False, "reason": f"error: {exc}",

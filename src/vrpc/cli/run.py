@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from vrpc.cli import faults as fault_option
 from vrpc.cli.common import progress_bar
 
 
@@ -12,6 +13,8 @@ def _print_run(result: object, out: str) -> None:
     status = "success" if summary["success"] else "FAILED"
     print(f"{summary['scenario']} · {summary['robot']} · {summary['executive']} · seed "
           f"{summary['seed']}: {status} ({summary['reason']})")
+    if any(summary.get("faults", {}).values()):
+        print("  faults: " + ", ".join(f"{k}={v:g}" for k, v in summary["faults"].items() if v))
     print(f"  simulated {summary['sim_time_s']:.1f} s in {summary['wall_time_s']:.1f} s wall; "
           f"path {summary['path_length_m']:.1f} m; collisions {summary['collisions']}; "
           f"decision median {summary['decision_ms']['median']:.3f} ms")
@@ -32,6 +35,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from vrpc.world import load_scenario
 
     scn = load_scenario(args.scenario)
+    faults = fault_option.resolve(args.faults, scn.faults)
     if args.video:
         from vrpc.mission.report import require_video
 
@@ -40,7 +44,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     try:
         result = run_scenario(scn, seed=args.seed, robot=args.robot, executive=args.executive,
                               out_dir=args.out, video=args.video, max_time_s=args.max_time,
-                              progress=update)  # type: ignore[arg-type]
+                              faults=faults, progress=update)  # type: ignore[arg-type]
     finally:
         if bar is not None:
             bar.close()  # type: ignore[attr-defined]
@@ -79,6 +83,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     rn.add_argument("--out", default="vrpc-run")
     rn.add_argument("--video", action="store_true")
     rn.add_argument("--max-time", type=float, default=None, help="simulated time limit [s]")
+    fault_option.add_option(rn)
     rn.set_defaults(func=_cmd_run)
 
     dm = sub.add_parser("demo", help="the bundled hospital with the kinematic robot")

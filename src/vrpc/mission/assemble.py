@@ -222,6 +222,7 @@ def run_mission(
             recorder.close()
     summary = summary_dict(record, scn.name, seed, scn.robot.model, cfg.executive)
     summary["planned_cost"] = round(planned.plan.cost, 3)
+    summary["faults"] = scn.faults.to_json()
     files: dict[str, Path] = {}
     if out is not None:
         from vrpc.mission.report import write_reports

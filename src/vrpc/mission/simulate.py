@@ -4,6 +4,11 @@ It plans offline (TL-RRT* on the prior map), builds the simulated robot and its 
 perception pipeline with the simulated detector, the executive, navigator and gait policy, runs the
 loop, and writes the outputs (``summary.json``, ``trajectory.png``, ``nba_timeline.png``,
 ``events.jsonl``, ``log.mcap``, and with ``video`` an MP4).
+
+Faults (:class:`~vrpc.world.faults.Faults`, the scenario's ``faults:`` block or the caller's) reach
+the simulated detector (misses, false positives, class confusion, box jitter: :func:`sim_noise`)
+and the body (lost frames, depth noise, pose noise: :func:`fault_config` for the kinematic base,
+the same values for the A1), each from its own stream seeded by the episode's seed.
 """
 
 from __future__ import annotations
@@ -18,11 +23,33 @@ from vrpc.execute import ExecutiveName
 from vrpc.mission.assemble import MissionResult, run_mission
 from vrpc.mission.referee import SimReferee
 from vrpc.mission.runner import RunConfig
+from vrpc.world.faults import Faults
 from vrpc.world.geometry import XY
 from vrpc.world.scenario import RobotSpec, Scenario
 from vrpc.world.scenario_yaml import load_scenario
 
 RobotName = Literal["kinematic", "a1"]
+
+FAULT_SEED_OFFSET = 7919
+"""The bodies' fault streams are seeded with the episode's seed plus this (independent of the
+detector's stream, which the episode's seed seeds)."""
+
+
+def sim_noise(faults: Faults) -> Any:
+    """The simulated detector's noise model (:class:`vrpc.perceive.SimNoise`) for ``faults``."""
+    from vrpc.perceive import SimNoise
+
+    return SimNoise(miss_rate=faults.miss, false_positives_per_frame=faults.fp,
+                    class_confusion=faults.confuse, box_jitter_px=faults.jitter)
+
+
+def fault_config(faults: Faults, seed: int) -> Any:
+    """The kinematic base's fault injection (:class:`vrpc.sim.kinematic.FaultConfig`)."""
+    from vrpc.sim.kinematic import FaultConfig
+
+    return FaultConfig(drop_probability=faults.drop, pose_noise_m=faults.pose,
+                       yaw_noise_rad=faults.yaw, depth_noise_rel=faults.depth,
+                       seed=seed + FAULT_SEED_OFFSET)
 
 
 def _with_camera(scn: Scenario, camera: tuple[int, int, float] | None) -> Scenario:
@@ -45,9 +72,7 @@ def run_scenario(
     max_time_s: float | None = None,
     camera: tuple[int, int, float] | None = None,
     omniscient: bool = False,
-    detector_noise: Any = None,
-    camera_drop: float = 0.0,
-    depth_noise: float = 0.0,
+    faults: Faults | None = None,
     progress: Callable[[float, float], None] | None = None,
     config: RunConfig | None = None,
 ) -> MissionResult:
@@ -64,9 +89,8 @@ def run_scenario(
         camera: Override ``(width, height, hz)`` of the camera.
         omniscient: Also plan on the true object positions and report that path's length as
             ``omniscient_path_m`` (benchmarks' path ratio).
-        detector_noise: A :class:`vrpc.perceive.SimNoise` (default: perfect detector).
-        camera_drop: Probability that a camera frame is dropped.
-        depth_noise: Relative standard deviation of the depth noise (0.01: 1 % of the range).
+        faults: How imperfect the senses are (default: the scenario's ``faults:`` block);
+            recorded in the summary.
         progress: Called with ``(t, max_t)`` as the run goes.
         config: Run parameters (executive, navigation, policy); ``executive`` and ``max_time_s``
             above override it.
@@ -75,6 +99,8 @@ def run_scenario(
 
     scn = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     scn = _with_camera(scn, camera)
+    if faults is not None:
+        scn = dataclasses.replace(scn, faults=faults)
     model: RobotName = robot or scn.robot.model
     if model != scn.robot.model:
         scn = scn.with_robot(model)
@@ -83,8 +109,8 @@ def run_scenario(
     cfg = dataclasses.replace(cfg, executive=executive,
                               max_time_s=max_time_s if max_time_s is not None
                               else scn.limits.max_time_s)
-    body = _make_robot(scn, seed, model, video, camera_drop, depth_noise)
-    detector = SimDetector(detector_noise, classes=sorted(scn.classes), seed=seed)
+    body = _make_robot(scn, seed, model, video)
+    detector = SimDetector(sim_noise(scn.faults), classes=sorted(scn.classes), seed=seed)
     recorder = None
     if out_dir is not None:
         from vrpc.mission.report import Recorder
@@ -108,22 +134,19 @@ def run_scenario(
     return result
 
 
-def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool,
-                camera_drop: float, depth_noise: float = 0.0) -> Any:
+def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool) -> Any:
+    faults = fault_config(scn.faults, seed)
     if model == "kinematic":
-        from vrpc.sim.kinematic import FaultConfig, KinematicBase, KinematicConfig
+        from vrpc.sim.kinematic import KinematicBase, KinematicConfig
 
         channels: tuple[Any, ...] = ("rgb", "depth", "segmentation") if video else (
             "depth", "segmentation")
-        kcfg = KinematicConfig(channels=channels,
-                               faults=FaultConfig(drop_probability=camera_drop,
-                                                  depth_noise_rel=depth_noise, seed=seed + 7919))
-        return KinematicBase(scn, seed, config=kcfg)
+        return KinematicBase(scn, seed, config=KinematicConfig(channels=channels, faults=faults))
     try:
         from vrpc.sim.a1 import A1Robot
     except ImportError as exc:  # pragma: no cover - depends on the legged stack
         raise VrpcError("the legged A1 robot is not available in this build") from exc
-    return A1Robot(scn, seed, video=video, camera_drop=camera_drop)
+    return A1Robot(scn, seed, video=video, faults=faults)
 
 
 def _omniscient_length(scn: Scenario, seed: int) -> float:

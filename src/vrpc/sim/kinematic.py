@@ -14,9 +14,10 @@ terrain under its centre (stairs up and down).
 Camera frames: the camera runs at ``scenario.robot.camera.hz`` on the simulation clock. A
 :meth:`KinematicBase.sense` call at or after a camera tick renders the channels configured (one
 frame per tick, at the time of the call); between ticks frames carry no images (``camera_pose``,
-``rgb``, ``depth``, ``segmentation`` are ``None``, ``dropped=False``). With fault injection a due
-frame is dropped with probability ``drop_probability`` (``dropped=True``, no images), from its own
-seeded stream.
+``rgb``, ``depth``, ``segmentation`` are ``None``, ``dropped=False``). With fault injection
+(:mod:`vrpc.sim.faults`, its own seeded stream) a due frame is dropped with probability
+``drop_probability`` (``dropped=True``, no images), depth gets noise, and the reported pose (and the
+camera pose it implies) gets noise.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from vrpc.errors import ControlError
 from vrpc.robot import CameraIntrinsics, Channel, GaitName, Pose2D, SensorFrame, Twist
 from vrpc.sim.camera import CameraMount, camera_pose
 from vrpc.sim.compile import CompiledWorld, compile_world
+from vrpc.sim.faults import FaultConfig, SensorFaults, moved_camera
 from vrpc.sim.render import ALL_CHANNELS, Renderer
 from vrpc.sim.world import SimWorld
 from vrpc.world.geometry import XY
@@ -58,27 +60,6 @@ TROT_ACCEL = Accelerations(1.5, 1.0, 3.0)
 """Trot: brisk (the A1 trots up to about 1 m/s indoors under convex MPC, Di Carlo et al. 2018)."""
 WALK_ACCEL = Accelerations(0.8, 0.5, 2.0)
 """Walk: slow and careful (crowds, stairs)."""
-
-
-@dataclass(frozen=True)
-class FaultConfig:
-    """Fault injection for robustness tests.
-
-    Attributes:
-        drop_probability: Probability that a due camera frame is dropped.
-        pose_noise_m: Standard deviation of the Gaussian noise on the reported position [m]
-            (each frame independently; the camera pose stays true).
-        yaw_noise_rad: Standard deviation of the noise on the reported yaw [rad].
-        depth_noise_rel: Standard deviation of the Gaussian depth noise relative to the depth
-            (a stereo camera's error grows with range; 0.01 is 1 cm at 1 m, 5 cm at 5 m).
-        seed: Seed of the fault stream (independent of the episode's seed).
-    """
-
-    drop_probability: float = 0.0
-    pose_noise_m: float = 0.0
-    yaw_noise_rad: float = 0.0
-    depth_noise_rel: float = 0.0
-    seed: int = 0
 
 
 @dataclass(frozen=True)
@@ -165,7 +146,7 @@ class KinematicBase:
         self.collisions = 0
         self.contacts: list[Contact] = []
         self.min_person_distance_m = math.inf
-        self._fault_rng = np.random.default_rng(self.config.faults.seed)
+        self._faults = SensorFaults(self.config.faults)
         objs = self.compiled.objects
         self._obj_static = np.array([o.is_static for o in objs], dtype=bool)
         self._obj_radius = np.array([self._object_radius(i) for i in range(len(objs))])
@@ -243,8 +224,7 @@ class KinematicBase:
         dropped = False
         if t >= self._next_frame_t - 1e-9:
             self._next_frame_t = (math.floor(t / self._period + 1e-9) + 1) * self._period
-            p = self.config.faults.drop_probability
-            if p > 0 and self._fault_rng.random() < p:
+            if self._faults.drop():
                 dropped = True
             elif self.renderer is not None:
                 pose_cv = camera_pose(self._x, self._y, floor, self._yaw, self.config.mount)
@@ -253,16 +233,10 @@ class KinematicBase:
                                           channels=self.config.channels, range_m=cam.range_m,
                                           camera="robot")
                 rgb, depth, seg = im.rgb, im.depth, im.segmentation
-                if depth is not None and self.config.faults.depth_noise_rel > 0:
-                    noise = self._fault_rng.standard_normal(depth.shape).astype(np.float32)
-                    depth = depth * (1.0 + np.float32(self.config.faults.depth_noise_rel) * noise)
+                depth = self._faults.depth(depth)
         bumped, self._bumped = self._bumped, False
-        faults = self.config.faults
-        pose = self.pose
-        if faults.pose_noise_m > 0 or faults.yaw_noise_rad > 0:
-            nx, ny = self._fault_rng.normal(0.0, faults.pose_noise_m, 2)
-            nyaw = self._fault_rng.normal(0.0, faults.yaw_noise_rad)
-            pose = Pose2D(pose.x + float(nx), pose.y + float(ny), _wrap(pose.yaw + float(nyaw)))
+        pose = self._faults.pose(self.pose)
+        pose_cv = moved_camera(pose_cv, self.pose, pose)
         return SensorFrame(
             t=t, pose=pose, intrinsics=self.intrinsics,
             base_height_m=floor + self.config.standing_height_m, velocity=self.velocity,

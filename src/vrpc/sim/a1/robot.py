@@ -13,7 +13,9 @@ on the world's floor and stairs and touches its walls, furniture and people phys
 * :meth:`A1Robot.sense` returns the body's pose, velocity, gait and fall flag and, at the camera's
   rate (``scenario.robot.camera.hz`` on the simulation clock), depth and segmentation (and RGB when
   asked) rendered from the A1's head camera, which moves with the trunk (bobbing, pitching on the
-  stairs). With ``camera_drop`` a due frame is dropped with that probability (seeded stream).
+  stairs). With ``faults`` (:class:`~vrpc.sim.faults.FaultConfig`, its own seeded stream) a due
+  frame is dropped, depth gets noise (before the foothold map sees it) and the reported pose (with
+  the camera pose it implies) gets noise; ``camera_drop`` alone sets the drop probability.
 * Footholds and the trunk's height follow :class:`~vrpc.perceive.elevation.ElevationMap`: the
   prior map's terrain, and the depth camera's elevation grid where the map is silent.
 
@@ -43,6 +45,7 @@ from vrpc.robot import CameraIntrinsics, Channel, GaitName, Pose2D, SensorFrame,
 from vrpc.sim.a1.body import A1Body
 from vrpc.sim.a1.model import TRUNK, attach_a1
 from vrpc.sim.compile import CompiledWorld, compile_world
+from vrpc.sim.faults import FaultConfig, SensorFaults, moved_camera
 from vrpc.sim.kinematic import Contact
 from vrpc.sim.render import Renderer
 from vrpc.sim.world import SimWorld
@@ -89,7 +92,10 @@ class A1Robot:
         scenario: The scenario (map, objects, robot block with start and camera).
         seed: Episode seed (objects' positions and presence; the camera-drop stream).
         video: Also render RGB at camera ticks (the mission video needs it).
-        camera_drop: Probability that a due camera frame is dropped.
+        camera_drop: Probability that a due camera frame is dropped (when ``faults`` is not
+            given).
+        faults: Sensor faults: lost frames, depth noise, pose noise (overrides
+            ``camera_drop``).
         config: Further settings.
         render: ``False`` creates no renderer (frames then carry no images).
         episode: An explicit episode instead of ``scenario.episode(seed)``.
@@ -110,8 +116,9 @@ class A1Robot:
     """
 
     def __init__(self, scenario: Scenario, seed: int = 0, *, video: bool = False,
-                 camera_drop: float = 0.0, config: A1RobotConfig | None = None,
-                 render: bool = True, episode: Episode | None = None) -> None:
+                 camera_drop: float = 0.0, faults: FaultConfig | None = None,
+                 config: A1RobotConfig | None = None, render: bool = True,
+                 episode: Episode | None = None) -> None:
         cfg = config or A1RobotConfig()
         if video and "rgb" not in cfg.channels:
             cfg = A1RobotConfig(**{**cfg.__dict__, "channels": ("rgb", *cfg.channels)})
@@ -144,8 +151,8 @@ class A1Robot:
                                                    max(480, cam.height)) if render else None)
         self._period = 1.0 / cam.hz
         self._next_frame_t = 0.0
-        self._drop = float(camera_drop)
-        self._drop_rng = np.random.default_rng(seed + 7919)
+        self._faults = SensorFaults(faults if faults is not None else FaultConfig(
+            drop_probability=float(camera_drop), seed=seed + 7919))
         self._gait: GaitName = "trot"
         self.collisions = 0
         self.contacts: list[Contact] = []
@@ -241,7 +248,7 @@ class A1Robot:
         dropped = False
         if t >= self._next_frame_t - 1e-9:
             self._next_frame_t = (math.floor(t / self._period + 1e-9) + 1) * self._period
-            if self._drop > 0 and self._drop_rng.random() < self._drop:
+            if self._faults.drop():
                 dropped = True
             elif self.renderer is not None and base.camera_pose is not None:
                 pose_cv = base.camera_pose
@@ -253,6 +260,7 @@ class A1Robot:
                                           camera="robot")
                 t1 = time.perf_counter()
                 rgb, depth, seg = im.rgb, im.depth, im.segmentation
+                depth = self._faults.depth(depth)
                 if depth is not None and self.config.depth_footholds:
                     self.elevation.update(depth, self.intrinsics, pose_cv, base.pose.xy)
                 self.timing_s["render"] += t1 - t0
@@ -260,8 +268,10 @@ class A1Robot:
         bumped, self._bumped = self._bumped, False
         classes: Mapping[int, str] | None = dict(self.compiled.classes) if seg is not None \
             else None
+        pose = self._faults.pose(base.pose)
+        pose_cv = moved_camera(pose_cv, base.pose, pose)
         return SensorFrame(
-            t=t, pose=base.pose, intrinsics=self.intrinsics, base_height_m=base.base_height_m,
+            t=t, pose=pose, intrinsics=self.intrinsics, base_height_m=base.base_height_m,
             velocity=base.velocity, camera_pose=pose_cv, rgb=rgb, depth=depth, segmentation=seg,
             segmentation_classes=classes, gait=base.gait, bumped=bumped, fallen=base.fallen,
             dropped=dropped)
