@@ -242,12 +242,24 @@ def test_garbage_never_crashes_and_every_detection_is_accounted_for(
         assert o.size is not None and all(math.isfinite(v) and v >= 0 for v in o.size)
 
 
+def test_a_person_counts_in_the_scene_only_once_confirmed():
+    p = Perception(SimDetector())
+    kn = _knowledge()
+    first = p.process(_frame(0.0, 0), kn)
+    assert any(o.posture == "lying" for o in first.observations)
+    assert not first.scene.lying_person_in_view  # one frame: not yet a confirmed person
+    for i in (1, 2):
+        res = p.process(_frame(i / 10, i), kn)
+    assert res.scene.lying_person_in_view
+
+
 def test_frames_without_images_repeat_the_last_scene_facts():
     p = Perception(SimDetector())
     kn = _knowledge()
-    res = p.process(_frame(), kn)
+    for i in range(3):
+        res = p.process(_frame(i / 10, i), kn)
     assert res.fresh and res.scene.lying_person_in_view
-    between = SensorFrame(t=0.05, pose=_FRAME.pose, intrinsics=K)  # no images this tick
+    between = SensorFrame(t=0.25, pose=_FRAME.pose, intrinsics=K)  # no images this tick
     res2 = p.process(between, kn)
     assert not res2.fresh and res2.scene is res.scene and res2.observations == ()
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from vrpc.errors import RenderError
-from vrpc.perceive import Perception, SimDetector
+from vrpc.perceive import Perception, PerceptionConfig, SimDetector
 from vrpc.world.knowledge import Knowledge
 from vrpc.world.scenario_yaml import load_scenario
 
@@ -92,7 +92,8 @@ def test_ward_lying_patient_is_static_and_the_walking_doctor_is_moving(tmp_path)
     with _robot(scn) as rb:
         truth = rb.truth_positions()
         for d, a, fr in _views(rb, truth["patient_1"], (1.5, 3.0), 4):
-            res = Perception(SimDetector()).process(fr, Knowledge(scn.map))
+            one_frame = PerceptionConfig(scene_confirmed_only=False)  # no track to confirm
+            res = Perception(SimDetector(), config=one_frame).process(fr, Knowledge(scn.map))
             (obs,) = [o for o in res.observations if o.cls == "patient"]
             assert obs.posture == "lying"
             assert math.dist(obs.position, truth["patient_1"]) < 0.15, (d, a)

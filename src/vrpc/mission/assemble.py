@@ -181,7 +181,7 @@ def run_mission(
     knowledge = Knowledge.from_prior(scn.map, [(p.id, p.cls, p.position) for p in prior])
     targets = sorted({t.cls for t in planned.labeling.targets.values()})
     perception = Perception(detector, classes=classes, config=PerceptionConfig(
-        coverage_target_m=smallest_target(scn, targets)))
+        coverage_target_m=smallest_target(scn, targets)), world_map=scn.map)
 
     def replan(state: int, here: XY, view: Knowledge) -> Sequence[SubtaskLike] | None:
         try:

@@ -11,8 +11,14 @@ unknown class, a non-finite or outside box, a malformed mask, or too few valid p
 its reason counted in :attr:`PerceptionResult.dropped` (and cumulatively in
 :attr:`Perception.dropped_total`). Reasons: ``no_depth``, ``bad_depth``, ``bad_camera_pose``,
 ``bad_detection``, ``unknown_class``, ``low_score``, ``bad_box``, ``box_outside``, ``bad_mask``,
-``no_valid_points``, ``too_few_points``, ``no_cluster``, ``bad_fit`` (a non-finite estimate),
+``no_valid_points``, ``too_few_points``, ``no_cluster``, ``on_map`` (the points are mostly the
+known map's walls or furniture: a false detection), ``bad_fit`` (a non-finite estimate),
 ``out_of_range``, ``detector_error``.
+
+False detections are kept from acting: a detection must become a *confirmed* track (the tracker's
+M-of-N rule over the frames its place is in view) before it is written to the knowledge (and so
+blocks a path as a keep-out) and before it counts as a person in view in the scene facts (and so
+switches a gait).
 """
 
 from __future__ import annotations
@@ -31,6 +37,7 @@ from vrpc.perceive.camera import camera_to_map, depth_to_points
 from vrpc.perceive.cluster import ClusterConfig, ClusterDrop, clip_box, cluster_detection
 from vrpc.perceive.detect import Detection, Detector
 from vrpc.perceive.emptiness import View
+from vrpc.perceive.mapsurface import MapSurfaces
 from vrpc.perceive.person import fit_person
 from vrpc.perceive.scene import PersonObservation, SceneFacts, scene_facts
 from vrpc.perceive.shapes import footprint_estimate
@@ -39,6 +46,7 @@ from vrpc.perceive.track import Tracker
 from vrpc.perceive.track_types import KnowledgeStore, Observation, TrackerConfig, TrackState
 from vrpc.robot import CameraIntrinsics, SensorFrame
 from vrpc.world.classes import PERSON_CLASSES, STAIRS_CLASSES
+from vrpc.world.worldmap import WorldMap
 
 FloatArray = NDArray[np.float64]
 
@@ -74,6 +82,11 @@ class PerceptionConfig:
             floor is marked seen only as far as such an object still covers
             ``coverage_min_pixels`` in the image (``None``: as far as depth reaches).
         coverage_min_pixels: The detector's smallest reliable detection [px].
+        map_margin_m: Points this close to the map's walls or furniture are the map's [m].
+        map_fraction_max: A detection whose cluster has more than this fraction of map points
+            is dropped (``on_map``); needs the map (``Perception(world_map=...)``).
+        scene_confirmed_only: Only people of confirmed tracks are "in view" for the scene
+            facts (a false detection never switches a gait).
     """
 
     cluster: ClusterConfig = field(default_factory=ClusterConfig)
@@ -92,6 +105,9 @@ class PerceptionConfig:
     floor_band_m: float = 0.08
     coverage_target_m: tuple[float, float] | None = None
     coverage_min_pixels: int = 20
+    map_margin_m: float = 0.1
+    map_fraction_max: float = 0.6
+    scene_confirmed_only: bool = True
 
 
 @dataclass(frozen=True)
@@ -161,6 +177,8 @@ class Perception:
             ``unknown_class``, except people and stairs classes, which the scene always needs.
             ``None``: every class is kept.
         config: Parameters.
+        world_map: The map the robot knows; with it, detections of the map's own walls and
+            furniture are dropped (``on_map``).
 
     Example:
         >>> p = Perception(SimDetector(), classes={"doctor", "can"})   # doctest: +SKIP
@@ -173,10 +191,13 @@ class Perception:
         detector: Detector,
         classes: Collection[str] | None = None,
         config: PerceptionConfig | None = None,
+        world_map: WorldMap | None = None,
     ) -> None:
         self.detector = detector
         self.config = config or PerceptionConfig()
         cfg = self.config
+        self.surfaces = (MapSurfaces(world_map, cfg.map_margin_m) if world_map is not None
+                         else None)
         self.classes: frozenset[str] | None = (
             None
             if classes is None
@@ -243,6 +264,10 @@ class Perception:
                 continue
             cam_xy = (float(pose[0, 3]), float(pose[1, 3]))
             pts = cl.points
+            if (self.surfaces is not None and det.cls not in cfg.stairs_classes
+                    and self.surfaces.fraction(pts) > cfg.map_fraction_max):
+                dropped["on_map"] += 1
+                continue
             if det.cls in cfg.stairs_classes:
                 d = self._stairs_distance(pts, pose)
                 if d is not None:
@@ -304,6 +329,8 @@ class Perception:
             if o.cls not in cfg.person_classes:
                 continue
             tr = by_id.get(self.tracker.last_assignment.get(oi, -1))
+            if cfg.scene_confirmed_only and (tr is None or not tr.confirmed):
+                continue
             people.append(
                 PersonObservation(
                     cls=o.cls,

@@ -26,9 +26,13 @@ detection that survived clustering) and:
    track of another class: that is class confusion, not a second object); a new track within
    ``prior_gate_m`` of a belief of its class that no track owns (a prior-map entry, say) adopts
    that belief's id.
-   A track is **confirmed** after ``confirm_hits`` hits and is then written to :class:`Knowledge`
-   (``source="seen"``, ``confirmed=True``; new objects get ids ``seen:<class>:<n>``). Tentative
-   tracks not hit for ``tentative_timeout_s`` are dropped (false positives);
+   A track is **confirmed** after ``confirm_hits`` hits among its last ``confirm_window`` frames
+   in view (an M-of-N rule: a frame whose depth shows the track's place, inside the image and
+   unoccluded, counts, hit or not; a false detection seldom repeats at one place, a real object is
+   hit in most frames that show it) and is then written to :class:`Knowledge` (``source="seen"``,
+   ``confirmed=True``; new objects get ids ``seen:<class>:<n>``). Tentative tracks not hit for
+   ``tentative_timeout_s``, or whose place is seen empty in ``tentative_empty_frames`` frames, are
+   dropped (false positives);
 6. **forgets**: for every confirmed track and every belief no track owns, when the belief's place is
    in view (inside the image, within ``forget_range_m``), unoccluded and empty — the depth at its
    projected pixel lies more than ``forget_margin_m`` *beyond* it, at both of two reference
@@ -72,6 +76,8 @@ class _Track:
     posture: str | None = None
     empty_frames: int = 0
     centroid_xy: tuple[float, float] | None = None
+    recent: deque[bool] = field(default_factory=deque)
+    """Hit or not in each of the last frames that showed the place (tentative tracks)."""
 
     def snapshot(self) -> TrackState:
         return TrackState(
@@ -335,21 +341,40 @@ class Tracker:
             self._tracks[tr.id] = tr
             hit_ids.add(tr.id)
             self.last_assignment[oi] = tr.id
-        # confirmation and publication
+        # confirmation (M of the last N frames in view) and publication
+        for k, tr in list(self._tracks.items()):
+            if tr.confirmed:
+                continue
+            if k in hit_ids:
+                self._record_view(tr, True)
+            elif view is not None:
+                state = place_state((float(tr.position[0]), float(tr.position[1])),
+                                    self._heights(tr.cls, tr.size, tr.posture), view, cfg)
+                if state in ("empty", "occupied", "unknown"):
+                    self._record_view(tr, False)
+                tr.empty_frames = tr.empty_frames + 1 if state == "empty" else 0
         for k in hit_ids:
             tr = self._tracks[k]
-            if not tr.confirmed and tr.hits >= cfg.confirm_hits:
+            if not tr.confirmed and tr.hits >= cfg.confirm_hits and \
+                    sum(tr.recent) >= cfg.confirm_hits:
                 tr.confirmed = True
             if tr.confirmed:
                 self._publish(tr, knowledge, t)
         # tentative timeouts
         for k in [k for k, tr in self._tracks.items() if not tr.confirmed]:
-            if t - self._tracks[k].last_seen_s > cfg.tentative_timeout_s:
+            tr = self._tracks[k]
+            if (t - tr.last_seen_s > cfg.tentative_timeout_s
+                    or tr.empty_frames >= cfg.tentative_empty_frames):
                 del self._tracks[k]
         # forgetting
         if view is not None:
             self._forget(t, hit_ids, knowledge, view)
         return self.tracks
+
+    def _record_view(self, tr: _Track, hit: bool) -> None:
+        tr.recent.append(hit)
+        while len(tr.recent) > max(self.config.confirm_window, self.config.confirm_hits):
+            tr.recent.popleft()
 
     def _forget(self, t: float, hit_ids: set[int], knowledge: KnowledgeStore, view: View) -> None:
         cfg = self.config

@@ -76,8 +76,11 @@ class TrackerConfig:
         min_separation_m: No new track within this of a track of its class hit this frame, or
             (comparing visible-point centroids) of a confirmed track of another class seen within
             ``coast_s`` (a confused class) [m].
-        confirm_hits: Hits that confirm a track.
+        confirm_hits: Hits that confirm a track (M) ...
+        confirm_window: ... among its last N frames in view (hit or not).
         tentative_timeout_s: A tentative track not hit for this long is dropped [s].
+        tentative_empty_frames: A tentative track whose place is seen empty in this many frames
+            in a row is dropped.
         coast_s: Longest constant-velocity prediction after the last hit [s].
         revive_s: A moving track re-seen within this long after its last hit, near where its
             walk leads (within ``revive_gate_m + revive_gate_growth_mps`` · gap), keeps its
@@ -103,7 +106,9 @@ class TrackerConfig:
     prior_gate_m: float = 2.0
     min_separation_m: float = 0.3
     confirm_hits: int = 3
+    confirm_window: int = 8
     tentative_timeout_s: float = 1.0
+    tentative_empty_frames: int = 2
     coast_s: float = 1.0
     revive_s: float = 5.0
     revive_gate_m: float = 0.5
