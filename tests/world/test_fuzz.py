@@ -115,7 +115,7 @@ def formula_strategy(doc: Any) -> st.SearchStrategy[str]:
     classes = sorted({o["class"] for o in objects if isinstance(o, dict)
                       and isinstance(o.get("class"), str)}) if isinstance(objects, list) else []
     names = regions + classes + ["true", "false", "1", "0", "nobody", "F", "xor", '"Room A"']
-    where = st.sampled_from(regions + ["Nowhere"]) if regions else st.just("Nowhere")
+    where = st.sampled_from([*regions, "Nowhere"]) if regions else st.just("Nowhere")
     atom = st.one_of(
         st.sampled_from(names),
         st.builds(lambda c, r: f"{c}@{r}", st.sampled_from(classes or ["ghost"]), where),
@@ -163,7 +163,7 @@ def mutated(draw: st.DrawFn) -> tuple[str, Any, bytes | None]:
         elif kind == "repeat" and isinstance(parent, list):
             parent.insert(key, copy.deepcopy(parent[key]))
         elif kind == "add_key" and isinstance(parent, dict):
-            parent[draw(st.sampled_from(KNOWN_KEYS + ["colour", "sped"]))] = draw(values)
+            parent[draw(st.sampled_from([*KNOWN_KEYS, "colour", "sped"]))] = draw(values)
         elif kind == "scale" and isinstance(parent[key], int | float) \
                 and not isinstance(parent[key], bool):
             parent[key] = parent[key] * draw(st.sampled_from([-1, 0, 1e-6, 1e6, math.nan]))

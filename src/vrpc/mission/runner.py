@@ -20,6 +20,7 @@ from vrpc.execute import Decision, ExecConfig, Executive, ExecutiveName
 from vrpc.mission.record import RunRecord, Sample
 from vrpc.mission.referee import Referee
 from vrpc.navigate import Avoidance, AvoidConfig, NavConfig, Navigator
+from vrpc.perceive.denoise import DepthFilter
 from vrpc.perceive.detect import Detection
 from vrpc.perceive.elevation import ElevationMap
 from vrpc.perceive.obstacles import DepthObstacles
@@ -126,6 +127,8 @@ class MissionRunner:
         self.avoid = Avoidance(world_map, radius_m, self.nav.config.margin_m, targets,
                                self.config.avoid_config)
         self.obstacles = DepthObstacles(world_map)
+        self.depth_filter = DepthFilter()
+        """Estimates each frame's depth noise and filters noisy depth before the mind reads it."""
         self.referee = referee
         self.on_tick = on_tick
         self.progress = progress
@@ -162,8 +165,9 @@ class MissionRunner:
         if seen != self._objects_seen:
             self._objects_seen = seen
             self.nav.reset_path()
-        if frame.depth is not None:
-            self.nav.set_seen_points(self.obstacles.points(frame), t)
+        evidence = self.obstacles.evidence(frame, self.depth_filter.residual_rel)
+        if evidence is not None:
+            self.nav.set_depth_evidence(evidence, t)
         return people
 
     def _command(self, frame: SensorFrame, decision: Decision, gait: GaitDecision,
@@ -221,6 +225,7 @@ class MissionRunner:
             was_fallen = frame.fallen
             if frame.dropped:
                 self.events.add(t, "camera_dropped")
+            frame = self.depth_filter.apply(frame)
             result = self._perceive(frame)
             scene = result.scene if result is not None else None
             dets = result.detections if result is not None else ()

@@ -8,7 +8,8 @@ goals with a single call (:meth:`Navigator.distances_from`).
 
 Obstacles the camera sees but the map lacks (people, unknown furniture) are added as
 :class:`DynamicObstacle` discs that expire (:mod:`vrpc.navigate.avoid` makes them), and depth
-points as short-lived occupied cells; a path they block is replanned. Path following is pure
+evidence fused over frames into short-lived occupied cells (:mod:`vrpc.navigate.occupancy`); a path
+they block is replanned. Path following is pure
 pursuit with a look-ahead, slowing near people and turning in place when the heading error is
 large, which also serves a drifting legged body: the pursuit point is recomputed from the measured
 pose every tick, and the path is replanned when the robot strays from it.
@@ -28,6 +29,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from vrpc.navigate.grid import FreeGrid
+from vrpc.navigate.occupancy import EvidenceLike, OccupancyConfig, OccupancyGrid
 from vrpc.robot import Pose2D, Twist
 from vrpc.world.geometry import XY
 from vrpc.world.worldmap import WorldMap
@@ -133,6 +135,9 @@ class Navigator:
         self.version = 0
         self._occupied_t = np.full(self.grid.shape, -np.inf)
         self._depth_mask = np.zeros(self.grid.shape, dtype=bool)
+        self.occupancy = OccupancyGrid(self.grid.shape, self.grid.res,
+                                       OccupancyConfig(memory_s=cfg.depth_memory_s))
+        """Depth evidence fused over frames (:meth:`set_depth_evidence`)."""
         self._disk = _disk(math.ceil((radius + self.config.margin_m) / self.grid.res))
         self.goal: XY | None = None
         self.path: list[XY] = []
@@ -158,6 +163,22 @@ class Navigator:
             i = np.clip((pts[:, 1] / self.grid.res).astype(int), 0, self.grid.shape[0] - 1)
             self._occupied_t[i, j] = t
         occ = (t - self._occupied_t) <= self.config.depth_memory_s
+        return self._set_depth_cells(occ)
+
+    def set_depth_evidence(self, evidence: EvidenceLike, t: float) -> bool:
+        """Fold one frame's depth evidence (hits and see-through samples) in at ``t`` [s].
+
+        The occupancy grid's obstacle cells (:mod:`vrpc.navigate.occupancy`) are inflated by the
+        robot's footprint like the map. Returns whether the current path became blocked.
+        """
+        self.occupancy.update(evidence, t)
+        return self.refresh_depth(t)
+
+    def refresh_depth(self, t: float) -> bool:
+        """Forget depth obstacles not seen lately (a tick without a frame); path blocked?"""
+        return self._set_depth_cells(self.occupancy.occupied(t))
+
+    def _set_depth_cells(self, occ: NDArray[np.bool_]) -> bool:
         mask = ndimage.binary_dilation(occ, structure=self._disk) if occ.any() else occ
         if not np.array_equal(mask, self._depth_mask):
             self._depth_mask = mask

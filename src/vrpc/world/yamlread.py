@@ -57,6 +57,9 @@ def read_yaml(path: str | Path) -> Any:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        context = getattr(exc, "context", None)
+        if context:
+            problem = f"{context}, {problem}"
         raise ScenarioError(where, f"not valid YAML: {problem}", source) from None
     finally:
         loader.dispose()

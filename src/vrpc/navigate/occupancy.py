@@ -1,0 +1,136 @@
+"""Depth evidence fused over frames into occupied cells: a noise-aware occupancy update.
+
+Each frame brings *hits* (obstacle points) and *free* samples (places the camera saw through) with
+their heights above the floor (:class:`vrpc.perceive.obstacles.DepthEvidence`). Per cell and
+height bin (:attr:`OccupancyConfig.height_bins_m`) the frame votes: *occupied* when, in some bin,
+the hits are at least ``hit_fraction`` of the hits and passes together (an obstacle stops the rays
+that reach it; a noisy outlier is one short ray among many that pass the same place at that
+height), else *free* when any ray passed. The votes update a log-odds value per cell, clamped; a
+cell is an obstacle while its value is at least ``occupied_log_odds`` (two occupied frames in a
+row by default: one frame never closes a corridor) and its last occupied vote is at most
+``memory_s`` old (a place not seen again is given up, as before).
+
+Height bins matter: rays passing *over* a low box (towards the wall behind it) do not clear the
+box's cell, because they pass at other heights than the rays the box stopped. A thin pole much
+narrower than a cell is a known limit: the rays passing beside it in the same cell outvote it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+class EvidenceLike(Protocol):
+    """One frame's depth evidence (:class:`vrpc.perceive.obstacles.DepthEvidence`)."""
+
+    @property
+    def hit_xy(self) -> FloatArray:
+        """N×2 obstacle points [m]."""
+        ...
+
+    @property
+    def hit_z(self) -> FloatArray:
+        """Their heights above the floor [m]."""
+        ...
+
+    @property
+    def free_xy(self) -> FloatArray:
+        """K×2 places the rays passed [m]."""
+        ...
+
+    @property
+    def free_z(self) -> FloatArray:
+        """Their heights above the floor [m]."""
+        ...
+
+
+@dataclass(frozen=True)
+class OccupancyConfig:
+    """Parameters of :class:`OccupancyGrid`.
+
+    Attributes:
+        height_bins_m: Edges of the height bins above the floor [m].
+        hit_fraction: A bin votes occupied when hits ≥ this · (hits + passes).
+        hit_log_odds: Increase per occupied vote.
+        miss_log_odds: Decrease per free vote.
+        occupied_log_odds: Value from which a cell is an obstacle.
+        clamp_log_odds: Least and largest value.
+        memory_s: An obstacle cell whose last occupied vote is older is dropped [s].
+    """
+
+    height_bins_m: Sequence[float] = (0.12, 0.35, 0.7, 1.1, 1.6)
+    hit_fraction: float = 0.4
+    hit_log_odds: float = 0.85
+    miss_log_odds: float = 0.6
+    occupied_log_odds: float = 1.2
+    clamp_log_odds: tuple[float, float] = (-1.2, 3.0)
+    memory_s: float = 1.5
+
+
+class OccupancyGrid:
+    """Log-odds occupancy on a grid of ``shape`` cells of ``resolution_m`` (origin at 0, 0).
+
+    Args:
+        shape: ``(rows, columns)``: rows along y, columns along x.
+        resolution_m: Cell size [m].
+        config: Parameters.
+    """
+
+    def __init__(self, shape: tuple[int, int], resolution_m: float,
+                 config: OccupancyConfig | None = None) -> None:
+        self.shape = shape
+        self.res = float(resolution_m)
+        self.config = config or OccupancyConfig()
+        self.log_odds = np.zeros(shape)
+        self.last_hit_s = np.full(shape, -np.inf)
+        self._edges = np.asarray(self.config.height_bins_m, dtype=float)
+
+    def _keys(self, xy: FloatArray, z: FloatArray) -> NDArray[np.int64]:
+        """Cell × height-bin keys of points inside the grid and the bins (others dropped)."""
+        h, w = self.shape
+        j = np.floor(xy[:, 0] / self.res).astype(np.int64)
+        i = np.floor(xy[:, 1] / self.res).astype(np.int64)
+        b = np.searchsorted(self._edges, z, side="right") - 1
+        nb = len(self._edges) - 1
+        ok = (i >= 0) & (i < h) & (j >= 0) & (j < w) & (b >= 0) & (b < nb)
+        return np.asarray((i[ok] * w + j[ok]) * nb + b[ok], dtype=np.int64)
+
+    def update(self, evidence: EvidenceLike, t: float) -> None:
+        """Fold one frame's evidence in at time ``t`` [s]."""
+        cfg = self.config
+        nb = len(self._edges) - 1
+        hit_k, hit_n = np.unique(self._keys(np.asarray(evidence.hit_xy).reshape(-1, 2),
+                                            np.asarray(evidence.hit_z).ravel()),
+                                 return_counts=True)
+        free_k, free_n = np.unique(self._keys(np.asarray(evidence.free_xy).reshape(-1, 2),
+                                              np.asarray(evidence.free_z).ravel()),
+                                   return_counts=True)
+        passes = np.zeros(len(hit_k), dtype=np.int64)
+        if len(free_k) and len(hit_k):
+            pos = np.clip(np.searchsorted(free_k, hit_k), 0, len(free_k) - 1)
+            match = free_k[pos] == hit_k
+            passes[match] = free_n[pos[match]]
+        occupied_cells = np.unique(hit_k[hit_n >= cfg.hit_fraction * (hit_n + passes)] // nb)
+        free_cells = np.setdiff1d(np.unique(free_k // nb), occupied_cells, assume_unique=True)
+        lo, hi = cfg.clamp_log_odds
+        flat = self.log_odds.reshape(-1)
+        last = self.last_hit_s.reshape(-1)
+        flat[occupied_cells] = np.minimum(flat[occupied_cells] + cfg.hit_log_odds, hi)
+        last[occupied_cells] = t
+        flat[free_cells] = np.maximum(flat[free_cells] - cfg.miss_log_odds, lo)
+
+    def occupied(self, t: float) -> NDArray[np.bool_]:
+        """The obstacle cells at time ``t`` [s] (forgetting those not voted occupied lately)."""
+        stale = (t - self.last_hit_s) > self.config.memory_s
+        self.log_odds[stale & (self.log_odds > 0)] = 0.0
+        return np.asarray((self.log_odds >= self.config.occupied_log_odds) & ~stale)
+
+
+__all__ = ["EvidenceLike", "OccupancyConfig", "OccupancyGrid"]
