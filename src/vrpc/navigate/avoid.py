@@ -146,7 +146,8 @@ class Avoidance:
                 dt = max(0.0, t - b.last_seen_s) + tau
                 p = (b.position[0] + vx * dt, b.position[1] + vy * dt)
                 grow = cfg.prediction_growth_mps * tau
-                out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, kind))
+                out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, kind,
+                                           moving=b.moving))
         return out
 
     def objects(self, beliefs: Sequence[ObjectBelief], t: float) -> list[DynamicObstacle]:

@@ -28,6 +28,7 @@ from scipy import ndimage
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from vrpc.navigate.gap import wait_for_gap
 from vrpc.navigate.grid import FreeGrid
 from vrpc.navigate.occupancy import EvidenceLike, OccupancyConfig, OccupancyGrid
 from vrpc.robot import Pose2D, Twist
@@ -44,12 +45,14 @@ class DynamicObstacle:
         radius: Radius of the disc, already including the wanted clearance [m].
         expires_s: Time after which it is dropped [s].
         kind: ``person``, ``lying_person`` or ``unknown``.
+        moving: A walking person's disc (now or along the walk): the way may open again soon.
     """
 
     position: XY
     radius: float
     expires_s: float
     kind: str = "person"
+    moving: bool = False
 
 
 @dataclass(frozen=True)
@@ -71,6 +74,8 @@ class NavConfig:
         margin_m: Extra inflation beyond the robot's radius, so that path following's corner
             cutting never touches an obstacle [m].
         depth_memory_s: How long a cell seen occupied in depth stays an obstacle [s].
+        wait_penalty_m: Extra cost [m] of a place that only walking people shut off now (the
+            robot would wait for a gap on the way).
     """
 
     resolution_m: float = 0.15
@@ -86,6 +91,7 @@ class NavConfig:
     replan_deviation_m: float = 0.6
     margin_m: float = 0.12
     depth_memory_s: float = 1.5
+    wait_penalty_m: float = 5.0
 
 
 @dataclass(frozen=True)
@@ -98,6 +104,8 @@ class NavStatus:
         unreachable: No path to the goal exists on the known map with current obstacles.
         replanned: A new path was computed this tick.
         path_length_m: Remaining path length [m] (``inf`` when unreachable).
+        waiting: Only walking people block the way: the robot goes as far as is free and
+            waits there for a gap (:mod:`vrpc.navigate.gap`); not unreachable.
     """
 
     twist: Twist
@@ -105,6 +113,7 @@ class NavStatus:
     unreachable: bool
     replanned: bool
     path_length_m: float
+    waiting: bool = False
 
 
 class Navigator:
@@ -132,8 +141,8 @@ class Navigator:
         self._free = self.grid.free.copy()
         self._graph_cache: csr_matrix | None = self.static_graph
         self._graph_key: tuple[object, ...] = ()
+        self._walker_cache: tuple[tuple[object, ...], csr_matrix] | None = None
         self.version = 0
-        self._occupied_t = np.full(self.grid.shape, -np.inf)
         self._depth_mask = np.zeros(self.grid.shape, dtype=bool)
         self.occupancy = OccupancyGrid(self.grid.shape, self.grid.res,
                                        OccupancyConfig(memory_s=cfg.depth_memory_s))
@@ -150,20 +159,6 @@ class Navigator:
         self.obstacles = [o for o in obstacles if o.expires_s >= t]
         self._rebuild()
         return self._path_blocked()
-
-    def set_seen_points(self, points_xy: NDArray[np.float64], t: float) -> bool:
-        """Obstacle points the camera saw (above the floor, not on the map) at time ``t`` [s].
-
-        Cells holding a point stay obstacles for ``depth_memory_s``; they are inflated by the
-        robot's footprint like the map. Returns whether the current path became blocked.
-        """
-        pts = np.asarray(points_xy, dtype=float).reshape(-1, 2)
-        if len(pts):
-            j = np.clip((pts[:, 0] / self.grid.res).astype(int), 0, self.grid.shape[1] - 1)
-            i = np.clip((pts[:, 1] / self.grid.res).astype(int), 0, self.grid.shape[0] - 1)
-            self._occupied_t[i, j] = t
-        occ = (t - self._occupied_t) <= self.config.depth_memory_s
-        return self._set_depth_cells(occ)
 
     def set_depth_evidence(self, evidence: EvidenceLike, t: float) -> bool:
         """Fold one frame's depth evidence (hits and see-through samples) in at ``t`` [s].
@@ -247,20 +242,37 @@ class Navigator:
             y: Start [m].
             static: Use the map alone, without dynamic obstacles and forbidden cells.
         """
-        free = self.grid.free if static else self._free
+        if static:
+            return self._field(self.grid.free, self.static_graph, x, y)
+        field = self._field(self._free, self._graph, x, y)
+        if any(o.moving for o in self.obstacles):  # shut by walkers only: reachable, later
+            free = self.free_without_walkers()
+            alt = self._field(free, self._walker_free_graph(free), x, y)
+            field = np.where(np.isfinite(field), field, alt + self.config.wait_penalty_m)
+        return field
+
+    def _field(self, free: NDArray[np.bool_], graph: csr_matrix, x: float,
+               y: float) -> NDArray[np.float64]:
         start = self.grid.nearest_free(free, x, y)
         if start is None:
             return np.full(self.grid.shape, np.inf)
         i, j = start
-        graph = self.static_graph if static else self._graph
         d = dijkstra(graph, directed=False, indices=i * self.grid.shape[1] + j)
         return np.asarray(d).reshape(self.grid.shape)
+
+    def _walker_free_graph(self, free: NDArray[np.bool_]) -> csr_matrix:
+        key = (self._graph_key, "walkers")
+        if self._walker_cache is None or self._walker_cache[0] != key:
+            self._walker_cache = (key, self.grid.graph(free, cost=self.penalty,
+                                                       corner_cutting=False))
+        return self._walker_cache[1]
 
     def distance_at(self, field: NDArray[np.float64], x: float, y: float,
                     tolerance_m: float = 1.0, static: bool = False) -> float:
         """Value of a distance field at the free cell nearest ``(x, y)`` (within tolerance)."""
-        c = self.grid.nearest_free(self.grid.free if static else self._free, x, y,
-                                   tolerance_m)
+        free = self.grid.free if static else (
+            self.free_without_walkers() if any(o.moving for o in self.obstacles) else self._free)
+        c = self.grid.nearest_free(free, x, y, tolerance_m)
         if c is None:
             return math.inf
         return float(field[c])
@@ -284,21 +296,43 @@ class Navigator:
         inner = max(0.5 * reach_m, reach_m - self.config.goal_tolerance_m - 0.1)
         within = ((gx - target[0]) ** 2 + (gy - target[1]) ** 2) <= inner**2
         cand = sub_free & within & np.isfinite(field[i0:i1, j0:j1])
+        if not cand.any() and any(o.moving for o in self.obstacles):
+            # walkers take every place in reach now: the place beyond them, to wait for a gap
+            sub_free = self.free_without_walkers()[i0:i1, j0:j1]
+            cand = sub_free & within & np.isfinite(field[i0:i1, j0:j1])
         if not cand.any():
             return None
         sub = np.where(cand, field[i0:i1, j0:j1], np.inf)
         k = np.unravel_index(int(np.argmin(sub)), sub.shape)
         return self.grid.center(int(k[0]) + i0, int(k[1]) + j0)
 
-    def plan(self, start: XY, goal: XY) -> list[XY] | None:
-        """A path ``[start, ..., goal]`` on the free grid, shortened by line of sight, or None."""
-        s = self.grid.nearest_free(self._free, *start)
-        g = self.grid.nearest_free(self._free, *goal, max_m=0.6)
+    def free_without_walkers(self) -> NDArray[np.bool_]:
+        """The free cells if walking people's discs were gone (all else as now)."""
+        free = self.grid.free & ~self.forbidden & ~self._depth_mask
+        for o in self.obstacles:
+            if not o.moving:
+                free &= ~self.grid.disc(o.position, o.radius + self.radius + self.config.margin_m)
+        return free
+
+    def plan(self, start: XY, goal: XY,
+             free: NDArray[np.bool_] | None = None) -> list[XY] | None:
+        """A path ``[start, ..., goal]`` on the free grid, shortened by line of sight, or None.
+
+        Args:
+            start: From [m].
+            goal: To [m] (the nearest free cell within 0.6 m of it).
+            free: Plan on these free cells instead of the current ones (no shortcuts then).
+        """
+        cells_free = self._free if free is None else free
+        s = self.grid.nearest_free(cells_free, *start)
+        g = self.grid.nearest_free(cells_free, *goal, max_m=0.6)
         if s is None or g is None:
             return None
         cols = self.grid.shape[1]
         si, gi = s[0] * cols + s[1], g[0] * cols + g[1]
-        dist, pred = dijkstra(self._graph, directed=False, indices=si, return_predecessors=True)
+        graph = self._graph if free is None else self.grid.graph(free, cost=self.penalty,
+                                                                 corner_cutting=False)
+        dist, pred = dijkstra(graph, directed=False, indices=si, return_predecessors=True)
         if not math.isfinite(dist[gi]):
             return None
         cells = [gi]
@@ -309,7 +343,8 @@ class Navigator:
             cells.append(p)
         cells.reverse()
         pts = [self.grid.center(c // cols, c % cols) for c in cells]
-        pts = self._shortcut(pts)
+        if free is None:
+            pts = self._shortcut(pts)
         return [start, *pts[1:-1], goal] if len(pts) >= 2 else [start, goal]
 
     def _line_free(self, a: XY, b: XY) -> bool:
@@ -367,9 +402,18 @@ class Navigator:
             replanned = True
             if path is None:
                 self.path = []
-                return NavStatus(Twist(), False, True, True, math.inf)
+                wait = wait_for_gap(self, pose, goal, speed_limit, people)
+                return NavStatus(wait.twist, False, wait.unreachable, True, math.inf,
+                                 waiting=not wait.unreachable)
             self.path = path
             self._path_index = 0
+        return self.follow(pose, speed_limit, people, replanned)
+
+    def follow(self, pose: Pose2D, speed_limit: float, people: Sequence[DynamicObstacle] = (),
+               replanned: bool = False) -> NavStatus:
+        """The pure-pursuit command along the current path (which must not be empty)."""
+        cfg = self.config
+        here = pose.xy
         target, remaining = self._pursuit_point(here)
         dx, dy = pose.to_body(*target)
         heading_err = math.atan2(dy, dx)

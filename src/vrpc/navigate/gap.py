@@ -1,0 +1,118 @@
+"""Waiting for a gap: when only walking people block the way, go as far as is free and wait.
+
+A person pacing in a doorway keeps the way shut most of the time: the keep-outs around where the
+person is and where the walk leads cover the door. Giving the goal up (``unreachable``) would send
+the robot away and back; instead, when a path exists on the cells that only *walking* people's
+discs take away (:meth:`~vrpc.navigate.navigator.Navigator.free_without_walkers`), the robot walks
+that path up to ``hold_back_m`` before its first blocked place and waits there, facing the way on,
+until a regular path opens (every tick plans again). Anything else in the way (a wall, a standing
+person, a depth obstacle) still makes the goal unreachable.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vrpc.robot import Pose2D, Twist
+from vrpc.world.geometry import XY
+
+HOLD_BACK_M = 0.3
+"""How far before the first blocked place on the way the robot waits [m]."""
+
+
+class _Followed(Protocol):
+    @property
+    def twist(self) -> Twist:
+        """The command."""
+        ...
+
+
+class NavigatorLike(Protocol):
+    """What waiting needs of :class:`~vrpc.navigate.navigator.Navigator`."""
+
+    path: list[XY]
+    grid: Any
+    config: Any
+
+    def plan(self, start: XY, goal: XY,
+             free: NDArray[np.bool_] | None = None) -> list[XY] | None:
+        """A path on the free cells (or on ``free``), or ``None``."""
+        ...
+
+    def free_without_walkers(self) -> NDArray[np.bool_]:
+        """The free cells without walking people's discs."""
+        ...
+
+    def is_free(self, x: float, y: float) -> bool:
+        """Whether the centre may be at ``(x, y)`` now."""
+        ...
+
+    def follow(self, pose: Pose2D, speed_limit: float, people: Sequence[Any] = (),
+               replanned: bool = False) -> _Followed:
+        """The pure-pursuit command along the current path."""
+        ...
+
+
+@dataclass(frozen=True)
+class GapCommand:
+    """What to do while the way is shut: the twist, or ``unreachable`` (not only walkers)."""
+
+    twist: Twist
+    unreachable: bool
+
+
+def hold_point(nav: NavigatorLike, start: XY, goal: XY,
+               hold_back_m: float = HOLD_BACK_M) -> tuple[XY, XY] | None:
+    """Where to wait for walkers to clear the way to ``goal``, and the way on from there.
+
+    Returns ``None`` when the goal stays unreachable without the walkers too.
+    """
+    way = nav.plan(start, goal, free=nav.free_without_walkers())
+    if way is None:
+        return None
+    step = 0.5 * nav.grid.res
+    samples: list[XY] = []
+    for a, b in itertools.pairwise(way):
+        n = max(1, math.ceil(math.dist(a, b) / step))
+        samples += [(a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n)
+                    for k in range(n)]
+    samples.append(way[-1])
+    back = max(1, math.ceil(hold_back_m / step))
+    for k, p in enumerate(samples):
+        if not nav.is_free(*p):
+            return samples[max(0, k - back)], samples[k]
+    return samples[-1], samples[-1]
+
+
+def wait_for_gap(nav: NavigatorLike, pose: Pose2D, goal: XY, speed_limit: float,
+                 people: Sequence[Any] = ()) -> GapCommand:
+    """The command while the way to ``goal`` is shut: to the hold point, then wait there."""
+    here = pose.xy
+    found = hold_point(nav, here, goal)
+    if found is None:
+        return GapCommand(Twist(), True)
+    hold, ahead = found
+    if math.dist(here, hold) > nav.config.goal_tolerance_m:
+        path = nav.plan(here, hold)
+        if path is not None and len(path) >= 2:
+            nav.path = path
+            twist = nav.follow(pose, speed_limit, people, True).twist
+            nav.path = []  # the next tick plans for the goal again
+            return GapCommand(twist, False)
+    # at the hold point (or no way to it): stand, facing the way on
+    dx, dy = pose.to_body(*ahead)
+    wz = 0.0
+    if math.hypot(dx, dy) > 1e-6:
+        wz = float(np.clip(2.0 * math.atan2(dy, dx), -nav.config.max_yaw_rate,
+                           nav.config.max_yaw_rate))
+    return GapCommand(Twist(0.0, 0.0, wz), False)
+
+
+__all__ = ["HOLD_BACK_M", "GapCommand", "NavigatorLike", "hold_point", "wait_for_gap"]
