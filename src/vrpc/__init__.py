@@ -8,7 +8,7 @@ executives), :mod:`vrpc.sim`, :mod:`vrpc.mission` and :mod:`vrpc.bench`; :mod:`v
 the one event type and :mod:`vrpc.errors` the exception root.
 """
 
+from vrpc._version import __version__
 from vrpc.errors import VrpcError
 
-__version__ = "0.1.0"
 __all__ = ["VrpcError", "__version__"]

@@ -1,4 +1,7 @@
-"""Load-time validation: strict files, ranges, shapes, motions, names, the task's words."""
+"""Load-time validation: strict files, ranges, shapes, motions, the task's words.
+
+(LTL words refused as names: ``tests/world/test_scenarios.py``.)
+"""
 
 from __future__ import annotations
 
@@ -11,7 +14,7 @@ import yaml
 
 from vrpc.errors import ScenarioError
 from vrpc.world import load_scenario, scenario_from_dict, scenario_path
-from vrpc.world.yamlread import MAX_NODES, is_ltl_word, read_yaml
+from vrpc.world.yamlread import MAX_NODES, read_yaml
 
 HOSPITAL = yaml.safe_load(scenario_path("hospital").read_text())
 
@@ -87,31 +90,6 @@ def test_aliases_and_merge_keys_still_work(tmp_path: Path):
 
 
 # ------------------------------------------------------------------------------- names
-
-
-@pytest.mark.parametrize("word", ["F", "G", "X", "GF", "FG", "XXG", "U", "R", "V", "W", "M", "xor",
-                                  "true", "false", "TRUE"])
-def test_ltl_words(word: str):
-    assert is_ltl_word(word)
-
-
-@pytest.mark.parametrize("word", ["Fire", "F0", "Hall", "RoomA", "Under", "xray", "truth", "GFx"])
-def test_names_that_are_not_ltl_words(word: str):
-    assert not is_ltl_word(word)
-
-
-@pytest.mark.parametrize("word", ["F", "GF", "U", "true", "xor"])
-def test_ltl_words_are_refused_as_region_names(word: str):
-    doc = copy.deepcopy(HOSPITAL)
-    doc["map"]["regions"][word] = doc["map"]["regions"].pop("Storage")
-    err = _error(doc)
-    assert err.path == f"map.regions.{word}" and "LTL operator or constant" in err.reason
-
-
-@pytest.mark.parametrize("word", ["xor", "true", "false"])
-def test_ltl_words_are_refused_as_class_names(word: str):
-    err = _error(_set(HOSPITAL, ["objects", 3, "class"], word))
-    assert err.path == "objects[3].class" and "LTL operator or constant" in err.reason
 
 
 def test_every_word_of_the_task_names_a_region_or_a_class():

@@ -22,6 +22,7 @@ from typing import Any, cast
 from shapely.geometry import LineString, Polygon
 
 from vrpc.errors import ScenarioError, SpecError
+from vrpc.ltl.lexer import is_reserved_word
 from vrpc.world.faults import FAULT_KEYS, FaultKey, Faults, read_faults
 from vrpc.world.geometry import XY, Furniture, Wall
 from vrpc.world.objects import (
@@ -49,7 +50,7 @@ from vrpc.world.scenario import (
 )
 from vrpc.world.terrain import Stairs
 from vrpc.world.worldmap import WorldMap
-from vrpc.world.yamlread import YamlReader, is_identifier, is_ltl_word, read_yaml, value_kind
+from vrpc.world.yamlread import YamlReader, is_identifier, read_yaml, value_kind
 
 MAX_MAP_SIDE_M = 500.0
 """The largest map side [m] (the navigator's grid is 0.15 m: 11 million cells)."""
@@ -173,9 +174,8 @@ class _Loader(YamlReader):
             rp = f"{path}.regions.{rn}"
             if not isinstance(rn, str) or not is_identifier(rn):
                 raise self.fail(rp, "region names must be identifiers ([A-Za-z_][A-Za-z0-9_]*)")
-            if is_ltl_word(rn):
-                raise self.fail(rp, f"{rn!r} is an LTL operator or constant, never a proposition "
-                                    "in a task; rename the region")
+            if is_reserved_word(rn):
+                raise self.fail(rp, f"{rn!r} is an LTL operator or constant; rename the region")
             regions[rn] = self.polygon(rv, rp)
             self.within_map(regions[rn], rp, size)
         terrain = tuple(self.stairs(t, f"{path}.terrain[{i}]", size)
@@ -315,9 +315,9 @@ class _Loader(YamlReader):
         cls = self.string(d["class"], f"{path}.class")
         if not is_identifier(cls) or (not cls[0].islower() and cls[0] != "_"):
             raise self.fail(f"{path}.class", "class names must match [a-z_][a-zA-Z0-9_]*")
-        if is_ltl_word(cls):
-            raise self.fail(f"{path}.class", f"{cls!r} is an LTL operator or constant, never a "
-                                             "proposition in a task; rename the class")
+        if is_reserved_word(cls):
+            raise self.fail(f"{path}.class", f"{cls!r} is an LTL operator or constant; rename "
+                                             "the class")
         if cls in world.regions:
             raise self.fail(f"{path}.class", f"class {cls!r} has the name of a region")
         shape = self.shape(d.get("shape", "person"), f"{path}.shape")
@@ -369,7 +369,7 @@ class _Loader(YamlReader):
     def task(self, d: Any, path: str, world: WorldMap, classes: frozenset[str]) -> TaskSpec:
         d = self.mapping(d, path, ["formula", "reach_m", "cycles", "weights"], ["formula"])
         formula = self.string(d["formula"], f"{path}.formula")
-        from vrpc.ltl import ConstrainedTask, atoms
+        from vrpc.ltl import ConstrainedTask, atoms, unsplit
 
         try:
             ct = ConstrainedTask.parse(formula)
@@ -383,10 +383,12 @@ class _Loader(YamlReader):
                                     f"(regions: {', '.join(sorted(world.regions)) or 'none'})")
         for prop in sorted(atoms(ct.formula)):
             if prop not in ct.bindings and prop not in world.regions and prop not in classes:
+                word = unsplit(formula, prop)
+                hint = f'; did you mean "{word}" (quoted)?' if word else ""
                 raise self.fail(f"{path}.formula",
-                                f"{prop!r} is neither a region of the map "
+                                f"proposition {prop!r} is neither a region of the map "
                                 f"({', '.join(sorted(world.regions)) or 'none'}) nor an object "
-                                f"class ({', '.join(sorted(classes)) or 'none'})")
+                                f"class ({', '.join(sorted(classes)) or 'none'}){hint}")
         reach = self.number(d.get("reach_m", 1.0), f"{path}.reach_m", lo=0, lo_open=True,
                             hi=math.hypot(*world.size))
         cycles = self.integer(d.get("cycles", 1), f"{path}.cycles", lo=0, hi=1000)

@@ -239,17 +239,6 @@ def is_identifier(s: str) -> bool:
     return bool(s) and (s[0].isalpha() or s[0] == "_") and all(c.isalnum() or c == "_" for c in s)
 
 
-def is_ltl_word(name: str) -> bool:
-    """Whether ``name`` is an LTL operator or constant, which a formula never reads as a name.
-
-    Spot's lexer (``shared/DESIGN.md``, "Task syntax") reads a word made only of the letters
-    ``F``, ``G`` and ``X`` as prefix operators (``F``, ``GF``, ``XXG``), the words ``U R V W M``
-    and ``xor`` as binary operators, and ``true`` and ``false`` (any case) as constants.
-    """
-    return (name in ("U", "R", "V", "W", "M", "xor") or name.lower() in ("true", "false")
-            or (bool(name) and set(name) <= set("FGX")))
-
-
 def _closest(key: str, allowed: Sequence[str]) -> str | None:
     import difflib
 
