@@ -109,3 +109,48 @@ def test_cli_bench_on_ray_without_the_extra_says_how_to_install(capsys):
         assert "vrpc[ray]" in capsys.readouterr().err
     else:
         pytest.skip("ray is installed")
+
+
+def test_cli_faults_are_validated_in_one_line(capsys):
+    assert main(["run", "office", "--faults", "mis=0.3"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("vrpc: error: --faults: unknown key 'mis' (did you mean 'miss'?)")
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert main(["bench", "office", "--episodes", "1", "--faults", "drop=1"]) == 2
+    assert "--faults: drop must be >= 0 and < 1" in capsys.readouterr().err
+
+
+def test_cli_faults_reach_the_run_and_are_recorded(tmp_path, capsys):
+    import json
+
+    scn = tmp_path / "office.yaml"
+    import yaml
+
+    from vrpc.world import scenario_path
+
+    doc = yaml.safe_load(scenario_path("office").read_text())
+    doc["faults"] = {"miss": 0.3, "drop": 0.2}
+    scn.write_text(yaml.safe_dump(doc))
+    out = tmp_path / "run"
+    code = main(["run", str(scn), "--faults", "drop=0.5,depth=0.02", "--max-time", "4",
+                 "--out", str(out)])
+    assert code in (0, 1)
+    faults = json.loads((out / "summary.json").read_text())["faults"]
+    assert faults["miss"] == 0.3 and faults["drop"] == 0.5 and faults["depth"] == 0.02
+    assert "faults: miss=0.3, depth=0.02, drop=0.5" in capsys.readouterr().out
+
+
+def test_a_person_pacing_through_the_doorway_is_passed_in_a_gap():
+    # a visitor walks to and fro through the doorway (x 4.4 to 7.6 at 0.5 m/s, 1 s pauses):
+    # the doorway is open only while the visitor is near an end; the robot waits near the door
+    # and goes through then, instead of giving the doctor up (before waiting for gaps: 112 s
+    # and 5 contacts with the visitor for seed 0, no success in 200 s for seed 1)
+    pacer = {"id": "visitor_1", "class": "visitor", "shape": "person",
+             "motion": {"type": "patrol", "waypoints": [[4.4, 5.0], [7.6, 5.0]], "speed": 0.5,
+                        "pause": 1.0}}
+    scn = two_rooms([pacer], doctor_at=(9.5, 1.5))
+    r = run_scenario(scn, seed=1, camera=CAMERA, max_time_s=120)
+    s = r.summary
+    assert s["success"], s["reason"]
+    assert s["collisions"] == 0
+    assert s["subtasks"][0]["done_at_s"] < 80.0

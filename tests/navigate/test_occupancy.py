@@ -1,0 +1,105 @@
+"""Depth evidence fused over frames: noisy outliers never close a corridor, real boxes do."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from vrpc.navigate import Navigator
+from vrpc.navigate.occupancy import OccupancyGrid
+from vrpc.perceive.camera import intrinsics_from_fov, look_at_pose
+from vrpc.perceive.obstacles import DepthObstacles
+from vrpc.perceive.synthetic import Box, SyntheticScene, render_frame
+from vrpc.world.geometry import Wall
+from vrpc.world.worldmap import WorldMap
+
+K = intrinsics_from_fov(320, 240, 70)
+WORLD = WorldMap((10.0, 4.0), (Wall(((0.0, 1.0), (10.0, 1.0))), Wall(((0.0, 3.0), (10.0, 3.0))),
+                               Wall(((4.6, 1.0), (4.6, 3.0)))))
+"""A corridor 2 m wide (walls at y = 1 and y = 3) that ends in a wall at x = 4.6."""
+
+
+def _frames(box: Box | None, noise: float, n: int):
+    scene = SyntheticScene()
+    scene.add_wall((0.0, 1.0), (10.0, 1.0)).add_wall((0.0, 3.0), (10.0, 3.0))
+    scene.add_wall((4.6, 1.0), (4.6, 3.0))
+    if box is not None:
+        scene.add(box)
+    pose = look_at_pose((0.8, 2.0, 0.33), (6.0, 2.0, 0.33))
+    rng = np.random.default_rng(7)
+    for k in range(n):
+        fr = render_frame(scene, K, pose, t=0.1 * k)
+        d = fr.depth * (1.0 + noise * rng.standard_normal(fr.depth.shape)).astype(np.float32)
+        yield fr.__class__(**{**fr.__dict__, "depth": d.astype(np.float32)})
+
+
+def _corridor_open(nav: Navigator) -> bool:
+    return nav.plan((0.8, 2.0), (3.9, 2.0)) is not None
+
+
+def test_noisy_depth_outliers_never_close_the_corridor():
+    obstacles, nav = DepthObstacles(WORLD), Navigator(WORLD, 0.3)
+    outliers = 0
+    for k, fr in enumerate(_frames(None, 0.05, 12)):
+        raw = obstacles.evidence(fr, 0.0)  # ignoring the noise: outliers in the corridor
+        assert raw is not None
+        inside = (raw.hit_xy[:, 1] > 1.3) & (raw.hit_xy[:, 1] < 2.7) & (raw.hit_xy[:, 0] < 4.2)
+        outliers += int(inside.sum())
+        nav.set_depth_evidence(obstacles.evidence(fr, 0.05), 0.1 * k)
+        assert _corridor_open(nav), k
+        assert not nav.occupancy.occupied(0.1 * k)[9:18, 8:28].any()  # y 1.35-2.7, x 1.2-4.2
+    assert outliers > 20  # the test has teeth: each frame shows outliers off the walls
+
+
+def test_a_box_is_an_obstacle_from_its_second_frame():
+    box = Box((3.0, 2.0, 0.25), (0.5, 0.5, 0.5))
+    obstacles, nav = DepthObstacles(WORLD), Navigator(WORLD, 0.3)
+    frames = list(_frames(box, 0.02, 3))
+    cell = (int(2.0 / nav.grid.res), int(2.76 / nav.grid.res))  # the box's face, x = 2.75
+    nav.set_depth_evidence(obstacles.evidence(frames[0], 0.02), 0.0)
+    assert not nav.occupancy.occupied(0.0)[cell]  # one frame never decides
+    nav.set_depth_evidence(obstacles.evidence(frames[1], 0.02), 0.1)
+    assert nav.occupancy.occupied(0.1)[cell]
+    assert not nav.is_free(2.8, 2.0)
+
+
+def test_rays_over_a_low_box_do_not_clear_it():
+    # a 0.3 m box: the rays above it reach the far wall, at other heights than the rays it stops
+    box = Box((3.0, 2.0, 0.15), (0.4, 1.0, 0.3))
+    obstacles, nav = DepthObstacles(WORLD), Navigator(WORLD, 0.3)
+    for k, fr in enumerate(_frames(box, 0.0, 3)):
+        nav.set_depth_evidence(obstacles.evidence(fr, 0.0), 0.1 * k)
+    occ = nav.occupancy.occupied(0.2)
+    row = int(2.0 / nav.grid.res)
+    assert occ[row, int(2.7 / nav.grid.res):int(3.0 / nav.grid.res)].any()
+    assert not nav.is_free(2.6, 2.0)
+
+
+def test_an_obstacle_not_seen_again_is_dropped_after_the_memory():
+    grid = OccupancyGrid((10, 10), 0.1)
+    hit = SimpleNamespace(hit_xy=np.array([[0.55, 0.55]] * 3), hit_z=np.full(3, 0.5),
+                          free_xy=np.zeros((0, 2)), free_z=np.zeros(0))
+    grid.update(hit, 0.0)
+    grid.update(hit, 0.1)
+    assert grid.occupied(0.1)[5, 5]
+    assert grid.occupied(1.5)[5, 5] and not grid.occupied(1.7)[5, 5]
+    # seen through afterwards: free again without waiting for the memory
+    grid.update(hit, 2.0)
+    grid.update(hit, 2.1)
+    free = SimpleNamespace(hit_xy=np.zeros((0, 2)), hit_z=np.zeros(0),
+                           free_xy=np.array([[0.55, 0.55]] * 5), free_z=np.full(5, 0.5))
+    for k in range(4):
+        grid.update(free, 2.2 + 0.1 * k)
+    assert not grid.occupied(2.5)[5, 5]
+
+
+@pytest.mark.parametrize("hits", [1, 2])
+def test_few_hits_among_many_passes_vote_free(hits: int):
+    grid = OccupancyGrid((10, 10), 0.1)
+    ev = SimpleNamespace(hit_xy=np.array([[0.55, 0.55]] * hits), hit_z=np.full(hits, 0.5),
+                         free_xy=np.array([[0.55, 0.55]] * 20), free_z=np.full(20, 0.5))
+    for k in range(5):
+        grid.update(ev, 0.1 * k)
+    assert not grid.occupied(0.4).any() and grid.log_odds[5, 5] < 0
