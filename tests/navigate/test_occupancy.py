@@ -53,6 +53,15 @@ def test_noisy_depth_outliers_never_close_the_corridor():
     assert outliers > 20  # the test has teeth: each frame shows outliers off the walls
 
 
+def test_in_clean_depth_any_hit_is_an_obstacle_at_once():
+    grid = OccupancyGrid((10, 10), 0.1)
+    ev = SimpleNamespace(hit_xy=np.array([[0.55, 0.55]]), hit_z=np.full(1, 0.5),
+                         free_xy=np.array([[0.55, 0.55]] * 20), free_z=np.full(20, 0.5),
+                         noise_rel=0.0)
+    grid.update(ev, 0.0)
+    assert grid.occupied(0.0)[5, 5]  # a surface at a cell's edge beside rays passing the cell
+
+
 def test_a_box_is_an_obstacle_from_its_second_frame():
     box = Box((3.0, 2.0, 0.25), (0.5, 0.5, 0.5))
     obstacles, nav = DepthObstacles(WORLD), Navigator(WORLD, 0.3)
@@ -99,7 +108,8 @@ def test_an_obstacle_not_seen_again_is_dropped_after_the_memory():
 def test_few_hits_among_many_passes_vote_free(hits: int):
     grid = OccupancyGrid((10, 10), 0.1)
     ev = SimpleNamespace(hit_xy=np.array([[0.55, 0.55]] * hits), hit_z=np.full(hits, 0.5),
-                         free_xy=np.array([[0.55, 0.55]] * 20), free_z=np.full(20, 0.5))
+                         free_xy=np.array([[0.55, 0.55]] * 20), free_z=np.full(20, 0.5),
+                         noise_rel=0.02)
     for k in range(5):
         grid.update(ev, 0.1 * k)
     assert not grid.occupied(0.4).any() and grid.log_odds[5, 5] < 0

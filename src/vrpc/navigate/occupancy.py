@@ -8,7 +8,10 @@ that reach it; a noisy outlier is one short ray among many that pass the same pl
 height), else *free* when any ray passed. The votes update a log-odds value per cell, clamped; a
 cell is an obstacle while its value is at least ``occupied_log_odds`` (two occupied frames in a
 row by default: one frame never closes a corridor) and its last occupied vote is at most
-``memory_s`` old (a place not seen again is given up, as before).
+``memory_s`` old (a place not seen again is given up, as before). The update is noise-aware:
+depth whose noise is at most ``clean_noise_rel`` has no outliers, so there any hit is an obstacle
+at once (a box seen at a cell's edge, beside rays that pass the rest of the cell, is not missed),
+and the votes and the two frames guard only noisy depth.
 
 Height bins matter: rays passing *over* a low box (towards the wall behind it) do not clear the
 box's cell, because they pass at other heights than the rays the box stopped. A thin pole much
@@ -50,6 +53,11 @@ class EvidenceLike(Protocol):
         """Their heights above the floor [m]."""
         ...
 
+    @property
+    def noise_rel(self) -> float:
+        """The depth's relative noise (standard deviation over depth)."""
+        ...
+
 
 @dataclass(frozen=True)
 class OccupancyConfig:
@@ -63,6 +71,8 @@ class OccupancyConfig:
         occupied_log_odds: Value from which a cell is an obstacle.
         clamp_log_odds: Least and largest value.
         memory_s: An obstacle cell whose last occupied vote is older is dropped [s].
+        clean_noise_rel: Depth this quiet has no outliers to outvote: any hit makes its cell an
+            obstacle at once (as without fusion), so nothing real is seen late.
     """
 
     height_bins_m: Sequence[float] = (0.12, 0.35, 0.7, 1.1, 1.6)
@@ -72,6 +82,7 @@ class OccupancyConfig:
     occupied_log_odds: float = 1.2
     clamp_log_odds: tuple[float, float] = (-1.2, 3.0)
     memory_s: float = 1.5
+    clean_noise_rel: float = 0.003
 
 
 class OccupancyGrid:
@@ -117,12 +128,17 @@ class OccupancyGrid:
             pos = np.clip(np.searchsorted(free_k, hit_k), 0, len(free_k) - 1)
             match = free_k[pos] == hit_k
             passes[match] = free_n[pos[match]]
-        occupied_cells = np.unique(hit_k[hit_n >= cfg.hit_fraction * (hit_n + passes)] // nb)
+        clean = float(getattr(evidence, "noise_rel", 0.0)) <= cfg.clean_noise_rel
+        votes = hit_k if clean else hit_k[hit_n >= cfg.hit_fraction * (hit_n + passes)]
+        occupied_cells = np.unique(votes // nb)
         free_cells = np.setdiff1d(np.unique(free_k // nb), occupied_cells, assume_unique=True)
         lo, hi = cfg.clamp_log_odds
         flat = self.log_odds.reshape(-1)
         last = self.last_hit_s.reshape(-1)
-        flat[occupied_cells] = np.minimum(flat[occupied_cells] + cfg.hit_log_odds, hi)
+        raised = np.minimum(flat[occupied_cells] + cfg.hit_log_odds, hi)
+        if clean:
+            raised = np.maximum(raised, cfg.occupied_log_odds)
+        flat[occupied_cells] = raised
         last[occupied_cells] = t
         flat[free_cells] = np.maximum(flat[free_cells] - cfg.miss_log_odds, lo)
 
