@@ -37,7 +37,6 @@ class _Followed(Protocol):
 class NavigatorLike(Protocol):
     """What waiting needs of :class:`~vrpc.navigate.navigator.Navigator`."""
 
-    path: list[XY]
     grid: Any
     config: Any
 
@@ -48,6 +47,10 @@ class NavigatorLike(Protocol):
 
     def free_without_walkers(self) -> NDArray[np.bool_]:
         """The free cells without walking people's discs."""
+        ...
+
+    def set_path(self, path: list[XY]) -> None:
+        """Follow ``path`` from its start."""
         ...
 
     def is_free(self, x: float, y: float) -> bool:
@@ -102,9 +105,9 @@ def wait_for_gap(nav: NavigatorLike, pose: Pose2D, goal: XY, speed_limit: float,
     if math.dist(here, hold) > nav.config.goal_tolerance_m:
         path = nav.plan(here, hold)
         if path is not None and len(path) >= 2:
-            nav.path = path
+            nav.set_path(path)
             twist = nav.follow(pose, speed_limit, people, True).twist
-            nav.path = []  # the next tick plans for the goal again
+            nav.set_path([])  # the next tick plans for the goal again
             return GapCommand(twist, False)
     # at the hold point (or no way to it): stand, facing the way on
     dx, dy = pose.to_body(*ahead)

@@ -370,6 +370,11 @@ class Navigator:
             i = j
         return out
 
+    def set_path(self, path: list[XY]) -> None:
+        """Follow ``path`` from its start (the next :meth:`follow` uses it)."""
+        self.path = list(path)
+        self._path_index = 0
+
     def reset_path(self) -> None:
         """Forget the current path (the next command replans)."""
         self.path = []
