@@ -48,14 +48,16 @@ class Episode:
     seed: int
     faults: dict[str, float]
     max_time_s: float | None
+    camera: tuple[int, int, float] | None = None
 
 
-def draw_episode(index: int, base_seed: int, worlds: str, max_time_s: float | None) -> Episode:
+def draw_episode(index: int, base_seed: int, worlds: str, max_time_s: float | None,
+                 camera: tuple[int, int, float] | None = None) -> Episode:
     """The episode ``index``: its seed and faults drawn from ``(base_seed, index)``."""
     rng = np.random.default_rng(np.random.SeedSequence([base_seed, index]))
     faults = {k: round(float(rng.uniform(0.0, hi)), 4) for k, hi in MAX_FAULTS.items()
               if rng.random() < 0.8}
-    return Episode(index, worlds, int(rng.integers(0, 2**31 - 1)), faults, max_time_s)
+    return Episode(index, worlds, int(rng.integers(0, 2**31 - 1)), faults, max_time_s, camera)
 
 
 def world_label(ep: Episode) -> str:
@@ -95,7 +97,7 @@ def run_episode(ep: Episode) -> dict[str, Any]:
             scn = BUNDLED[ep.seed % len(BUNDLED)]
         row["world"] = scn if isinstance(scn, str) else scn.name
         s = run_scenario(scn, seed=ep.seed, faults=Faults(**ep.faults),
-                         max_time_s=ep.max_time_s).summary
+                         max_time_s=ep.max_time_s, camera=ep.camera).summary
         failure = s.get("failure")
         kind = (failure.get("kind") if isinstance(failure, dict) else None) or (
             None if s["success"] else ("timeout" if "time limit" in s["reason"] else "other"))
@@ -276,6 +278,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="simulated time limit per episode [s] (default: the world's)")
     ap.add_argument("--bound-s", type=float, default=600.0,
                     help="wall-clock bound per episode [s]: past it, a hang")
+    ap.add_argument("--camera", default=None, metavar="WxH@HZ",
+                    help="camera of every episode, e.g. 160x120@5 (default: the world's)")
     ap.add_argument("--warmup", type=int, default=100)
     ap.add_argument("--json", dest="json_out")
     args = ap.parse_args(argv)
@@ -286,7 +290,13 @@ def main(argv: list[str] | None = None) -> int:
         print("soak: vrpc.world.procedural is not installed; use --worlds bundled",
               file=sys.stderr)
         return 2
-    episodes = [draw_episode(i, args.seed, worlds, args.max_time) for i in range(args.episodes)]
+    camera = None
+    if args.camera:
+        size, _, hz = args.camera.partition("@")
+        w, _, h = size.partition("x")
+        camera = (int(w), int(h), float(hz or 10))
+    episodes = [draw_episode(i, args.seed, worlds, args.max_time, camera)
+                for i in range(args.episodes)]
     print(f"soak: {len(episodes)} episodes, worlds: {worlds}, "
           f"{'ray ' + args.ray_address if args.ray_address else f'{args.workers} worker(s)'}, "
           f"bound {args.bound_s:g} s per episode", flush=True)
