@@ -8,8 +8,8 @@ depth 5 %, half the frames lost), and no run that stops without a verdict.
 Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/faults.py --seeds 20 [--workers 2] [--json OUT]``.
 Each row: scenario, level, the faults (``--faults`` syntax), episodes, success rate, failures by
 kind (the summary's ``failure.kind`` where the run gives one, else ``timeout`` for a run that hit
-its time limit and ``error`` for one that could not start), and the median, min and max of the
-simulated and wall time per episode.
+its time limit and ``error`` for one that could not start), contacts (collisions, and the episodes
+with any), and the median, min and max of the simulated and wall time per episode.
 """
 
 from __future__ import annotations
@@ -70,6 +70,8 @@ def row(scenario: str, level: str, faults: Faults,
         "episodes": len(summaries), "success_rate": round(ok / max(1, len(summaries)), 4),
         "failures": dict(sorted(kinds.items())),
         "failed_seeds": [s["seed"] for s in summaries if not s.get("success")],
+        "collisions": int(sum(int(s.get("collisions", 0)) for s in summaries)),
+        "episodes_with_collisions": sum(1 for s in summaries if s.get("collisions")),
         "sim_time_s": _stats([float(s["sim_time_s"]) for s in summaries]),
         "wall_time_s": _stats([float(s["wall_time_s"]) for s in summaries]),
     }
@@ -86,8 +88,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", dest="json_out")
     args = ap.parse_args(argv)
     rows = []
+    episodes: list[dict[str, Any]] = []
     print(f"{'scenario':<10} {'level':<10} {'episodes':>8} {'success':>8}  failures (kind: n)"
-          f"{'':<12} sim s median [min, max]   wall s median")
+          f"{'':<12} contacts (episodes)  sim s median [min, max]   wall s median")
     for scn in args.scenarios:
         for level in args.levels:
             faults, _ = parse_faults(LEVELS[level])
@@ -95,17 +98,22 @@ def main(argv: list[str] | None = None) -> int:
                      for seed in range(args.first_seed, args.first_seed + args.seeds)]
             summaries = run_episodes(specs, workers=args.workers)
             r = row(scn, level, faults, summaries)
+            episodes += [{"scenario": scn, "level": level, "seed": s["seed"],
+                          "success": s["success"], "reason": s["reason"],
+                          "kind": failure_kind(s), "collisions": s.get("collisions", 0),
+                          "sim_time_s": s["sim_time_s"]} for s in summaries]
             rows.append(r)
             fails = ", ".join(f"{k}: {n}" for k, n in r["failures"].items()) or "-"
             st, wt = r["sim_time_s"], r["wall_time_s"]
+            contacts = f"{r['collisions']} ({r['episodes_with_collisions']})"
             print(f"{scn:<10} {level:<10} {r['episodes']:>8} {r['success_rate'] * 100:7.1f}%  "
-                  f"{fails:<30} {st['median']:>7} [{st['min']}, {st['max']}]   {wt['median']}",
-                  flush=True)
+                  f"{fails:<30} {contacts:>19}  {st['median']:>7} [{st['min']}, {st['max']}]   "
+                  f"{wt['median']}", flush=True)
             if r["failed_seeds"]:
                 print(f"{'':<21} failed seeds: {r['failed_seeds']}", flush=True)
     if args.json_out:
         with open(args.json_out, "w") as f:
-            json.dump({"rows": rows}, f, indent=2)
+            json.dump({"rows": rows, "episodes": episodes}, f, indent=2)
     return 0
 
 
