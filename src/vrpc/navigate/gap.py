@@ -23,8 +23,10 @@ from numpy.typing import NDArray
 from vrpc.robot import Pose2D, Twist
 from vrpc.world.geometry import XY
 
-HOLD_BACK_M = 0.3
-"""How far before the first blocked place on the way the robot waits [m]."""
+HOLD_BACK_M = 0.8
+"""How far before the first blocked place on the way the robot waits [m]: a body length (0.6 m)
+and the trot's stopping distance (0.8 m/s at 1.5 m/s², about 0.2 m), so that a walker coming on
+meets a robot that has room to step aside, not one pressed against the keep-out."""
 
 
 class _Followed(Protocol):
