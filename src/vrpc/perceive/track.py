@@ -20,8 +20,10 @@ detection that survived clustering) and:
    *static* again when it drops below ``still_speed_mps`` (hysteresis). Default threshold 0.25 m/s:
    the camera of a bumping quadruped (±5 cm of pose jitter) at 10 Hz gives a 1 s slope with a
    standard deviation of about 0.03–0.05 m/s, well under it, while people walk at 0.5–1.5 m/s. The
-   position of a static track is the mean of its last ``static_window_s`` of measurements (the
-   jitter averages out); a moving track's is the line fit at the current time;
+   position of a static track is the median of its last ``static_window_s`` of measurements (the
+   jitter averages out, a stray detection taken for it does not drag it); a moving track's is
+   the line fit at the current time. A person's posture is the majority of its last
+   ``posture_votes`` hits' postures;
 5. **creates** tentative tracks for unmatched observations (not on top of a live confirmed
    track of another class: that is class confusion, not a second object); a new track within
    ``prior_gate_m`` of a belief of its class that no track owns (a prior-map entry, say) adopts
@@ -78,6 +80,8 @@ class _Track:
     centroid_xy: tuple[float, float] | None = None
     recent: deque[bool] = field(default_factory=deque)
     """Hit or not in each of the last frames that showed the place (tentative tracks)."""
+    postures: deque[str] = field(default_factory=deque)
+    """The postures of the last hits (the track's posture is their majority)."""
 
     def snapshot(self) -> TrackState:
         return TrackState(
@@ -165,7 +169,7 @@ class Tracker:
                 return
             tr.velocity = np.zeros(2)
         static = hist[hist[:, 0] >= t - cfg.static_window_s - 1e-9]
-        tr.position = static[:, 1:].mean(axis=0)
+        tr.position = np.median(static[:, 1:], axis=0)  # a stray detection does not drag it
 
     def _heights(
         self, cls: str, size: tuple[float, float, float] | None, posture: str | None = None
@@ -284,7 +288,10 @@ class Tracker:
                     )
                 )
             if o.posture is not None:
-                tr.posture = o.posture
+                tr.postures.append(o.posture)
+                while len(tr.postures) > cfg.posture_votes:
+                    tr.postures.popleft()
+                tr.posture = _majority(tr.postures, tr.posture)
             if o.centroid is not None:
                 tr.centroid_xy = (o.centroid[0], o.centroid[1])
             self._refit(tr, t)
@@ -324,6 +331,7 @@ class Tracker:
                 last_seen_s=t,
                 size=o.size,
                 posture=o.posture,
+                postures=deque([o.posture] if o.posture is not None else []),
                 centroid_xy=None if o.centroid is None else (o.centroid[0], o.centroid[1]),
             )
             self._next_id += 1
@@ -409,3 +417,15 @@ class Tracker:
             if n >= cfg.forget_frames:
                 knowledge.forget(b.id, t, "seen empty")
                 self._unowned_empty.pop(b.id, None)
+
+
+def _majority(votes: Iterable[str], current: str | None) -> str | None:
+    """The most frequent vote; a tie keeps ``current`` when it is among the most frequent."""
+    counts: dict[str, int] = {}
+    for v in votes:
+        counts[v] = counts.get(v, 0) + 1
+    if not counts:
+        return current
+    top = max(counts.values())
+    best = [v for v, n in counts.items() if n == top]
+    return current if current in best else best[-1]

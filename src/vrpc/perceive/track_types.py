@@ -89,7 +89,7 @@ class TrackerConfig:
         revive_gate_growth_mps: Growth of that radius with the unseen gap [m/s].
         window_s: History used for the velocity fit [s].
         min_window_s: Shortest history that gives a velocity [s].
-        static_window_s: History averaged for a static track's position [s].
+        static_window_s: History whose median is a static track's position [s].
         moving_speed_mps: Speed above which a track becomes moving [m/s].
         still_speed_mps: Speed below which a moving track becomes static [m/s].
         forget_frames: Consecutive "seen empty" frames that forget a belief.
@@ -100,6 +100,9 @@ class TrackerConfig:
             known height ``h`` they become ``min(low, h/2)`` and ``max(h/2, min(high, 0.8 h))``.
         person_reference_height_m: Upper probe height for standing people [m] (lying people are
             probed at ``low`` and ``2 · low``).
+        posture_votes: A person's posture is the majority of the postures of this many last
+            hits (one odd fit, or a false detection taken for the person, does not make a
+            standing person lie down).
     """
 
     gate_m: float = 1.0
@@ -124,6 +127,7 @@ class TrackerConfig:
     image_margin_px: int = 4
     reference_heights_m: tuple[float, float] = (0.15, 0.5)
     person_reference_height_m: float = 1.0
+    posture_votes: int = 7
 
 
 @dataclass(frozen=True)
