@@ -6,7 +6,7 @@ import argparse
 import math
 import sys
 
-from vrpc.cli.common import Parser
+from vrpc.cli.common import Parser, examples
 
 
 def _positive_int(text: str) -> int:
@@ -36,9 +36,10 @@ def _read_lines(path: str) -> list[str]:
         with open(path, encoding="utf-8") as fh:
             return fh.read().splitlines()
     except OSError as exc:
-        raise SpecError(f"cannot read {path}: {exc.strerror}") from exc
-    except UnicodeDecodeError:
-        raise SpecError(f"{path}: not UTF-8 text") from None
+        raise SpecError(f"{path}: cannot read: {exc.strerror}") from exc
+    except UnicodeDecodeError as exc:
+        raise SpecError(f"{path}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at offset "
+                        f"{exc.start})") from None
 
 
 def _emit(aut: object, fmt: str, name: str, label: str | None) -> None:
@@ -98,17 +99,30 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add ``vrpc ltl`` and its sub-commands."""
     from vrpc.ltl.budget import DEFAULT_MAX_SECONDS, DEFAULT_MAX_STATES
 
-    ltl = sub.add_parser("ltl", help="LTL tools")
+    ltl = sub.add_parser("ltl", help="LTL tools (translate a formula to a Büchi automaton)",
+                         description="LTL tools.",
+                         epilog=examples("vrpc ltl translate 'GF a & GF b'"))
     ltl_sub = ltl.add_subparsers(dest="ltl_command", required=True, parser_class=Parser)
-    tr = ltl_sub.add_parser("translate", help="translate LTL to a Büchi automaton")
+    tr = ltl_sub.add_parser(
+        "translate", help="translate LTL to a state-based Büchi automaton",
+        description="Translate an LTL formula (Spot's syntax, with class@Region propositions) to "
+                    "a state-based Büchi automaton and print it.",
+        epilog=examples(
+            "vrpc ltl translate 'GF nurse@RoomA & GF doctor@(RoomB | RoomC) & GF can'",
+            "vrpc ltl translate --format stats 'F(a & X F b)'",
+            "vrpc ltl translate --format dot 'a U b' | dot -Tpng > aut.png",
+            "vrpc ltl translate -F formulas.ltl --format stats   # one formula per line",
+            "vrpc ltl translate --from-hoa aut.hoa --format stats"))
     tr.add_argument("formula", nargs="?", help="an LTL formula in Spot's syntax")
-    tr.add_argument("-F", "--file", help="read one formula per line from FILE")
+    tr.add_argument("-F", "--file", metavar="FILE",
+                    help="read one formula per line from FILE (UTF-8; # starts a comment line)")
     tr.add_argument(
         "--from-hoa",
         metavar="FILE",
         help="read state-based Büchi automata from a HOA file instead of translating",
     )
-    tr.add_argument("--format", choices=["hoa", "never", "dot", "stats"], default="hoa")
+    tr.add_argument("--format", choices=["hoa", "never", "dot", "stats"], default="hoa",
+                    help="hoa: HOA v1; never: Spin never claim; dot: Graphviz; stats: sizes")
     tr.add_argument(
         "--max-states",
         type=_positive_int,

@@ -1,10 +1,8 @@
-"""Outputs of a run: summary, events, trajectory and timeline pictures, the MCAP log, video.
+"""Outputs of a run written when it is over: summary, events, trajectory and timeline pictures.
 
-The files are ``summary.json``, ``events.jsonl``, ``trajectory.png``, ``nba_timeline.png``,
-``log.mcap`` and, on request, ``video.mp4``.
-
-:class:`Recorder` writes the streaming outputs (MCAP log, video) tick by tick; :func:`write_reports`
-writes the rest when the run is over. Pictures use matplotlib's Agg backend (no screen needed).
+The files are ``summary.json``, ``events.jsonl``, ``trajectory.png`` and ``nba_timeline.png``;
+the streaming outputs (``log.mcap``, ``video.mp4``) are :mod:`vrpc.mission.recorder`'s. Pictures
+use matplotlib's Agg backend (no screen needed).
 """
 
 from __future__ import annotations
@@ -16,10 +14,8 @@ from typing import Any
 import numpy as np
 
 from vrpc.errors import DependencyNotInstalled
-from vrpc.mission.mcaplog import McapLog
 from vrpc.mission.record import RunRecord
-from vrpc.mission.runner import MissionRunner
-from vrpc.robot import SensorFrame
+from vrpc.world.draw import place_labels
 from vrpc.world.scenario import Episode, Scenario
 
 GAIT_COLOURS = {"trot": "#1f77b4", "walk": "#ff7f0e"}
@@ -28,72 +24,6 @@ EVENT_MARKERS = {"gate": ("X", "#d62728"), "greedy": ("*", "#2ca02c"),
                  "search": ("d", "#8c564b"), "replan": ("P", "#e377c2"),
                  "gait_switch": ("^", "#7f7f7f"), "collision": ("x", "#000000"),
                  "unreachable": ("s", "#bcbd22")}
-
-
-class Recorder:
-    """Streams the MCAP log (and the video frames) while the mission runs.
-
-    Args:
-        out: Output folder.
-        scenario: The scenario (for the video's top view).
-        robot: The simulated body (for the video's views), or ``None``.
-        video: Also record ``video.mp4`` (needs ``vrpc[video]``).
-    """
-
-    def __init__(self, out: Path, scenario: Scenario, robot: Any, video: bool = False) -> None:
-        self.out = out
-        self.files: dict[str, Path] = {"log": out / "log.mcap"}
-        self.log = McapLog(self.files["log"])
-        self._n_events = 0
-        self.video = None
-        if video:
-            from vrpc.mission.video import VideoWriter
-
-            self.files["video"] = out / "video.mp4"
-            self.video = VideoWriter(self.files["video"], scenario, robot)
-
-    def on_tick(self, runner: MissionRunner, frame: SensorFrame, decision: Any,
-                perception: Any) -> None:
-        """Log one tick."""
-        t = frame.t
-        self.log.write("/robot/pose", t, {"x": frame.pose.x, "y": frame.pose.y,
-                                          "yaw": frame.pose.yaw, "gait": frame.gait})
-        goal = list(decision.goal) if decision.goal else None
-        self.log.write("/mission/state", t, {"nba_state": decision.nba_state,
-                                             "mode": decision.mode, "prop": decision.prop,
-                                             "goal": goal})
-        if perception is not None:
-            dets = [{"cls": d.cls, "score": float(d.score),
-                     "box": [float(v) for v in d.box_xyxy]} for d in perception.detections]
-            self.log.write("/perception/detections", t, {"detections": dets})
-            tracks = [_track_json(tr) for tr in perception.tracks]
-            self.log.write("/perception/tracks", t, {"tracks": tracks})
-        events = runner.events.events
-        for e in events[self._n_events:]:
-            self.log.write("/mission/events", e.t,
-                           {"kind": e.kind, "detail": e.to_json()["detail"]})
-        self._n_events = len(events)
-        if self.video is not None and frame.rgb is not None:
-            self.video.add(frame, decision, perception)
-
-    def close(self) -> None:
-        """Finish the log and the video."""
-        self.log.close()
-        if self.video is not None:
-            self.video.close()
-
-
-def _track_json(tr: Any) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for name in ("id", "cls", "position", "velocity", "moving", "confirmed", "hits"):
-        if hasattr(tr, name):
-            v = getattr(tr, name)
-            if isinstance(v, tuple | list | np.ndarray):
-                v = [float(x) for x in v]
-            elif isinstance(v, np.generic):
-                v = v.item()
-            out[name] = v
-    return out
 
 
 def write_reports(out: Path, scenario: Scenario, episode: Episode, planned: Any,
@@ -108,6 +38,40 @@ def write_reports(out: Path, scenario: Scenario, episode: Episode, planned: Any,
     return files
 
 
+def write_interrupted(out: Path, runner: Any, header: dict[str, Any], why: str) -> Path:
+    """Write the partial ``summary.json`` (and ``events.jsonl``) of a run stopped by a signal.
+
+    The summary has ``"interrupted": true``, ``"signal"``, the time reached, the subtasks done
+    and every event so far; ``success`` is false.
+
+    Args:
+        out: The output folder.
+        runner: The :class:`~vrpc.mission.MissionRunner` that was running, or ``None`` when
+            the signal came before the loop started (while planning).
+        header: ``scenario``, ``seed``, ``robot`` and ``executive`` of the run.
+        why: The signal's name (``SIGINT``, ``SIGTERM``).
+    """
+    t = 0.0 if runner is None else float(runner.robot.time_s)
+    summary: dict[str, Any] = {**header, "interrupted": True, "signal": why, "success": False,
+                               "reason": f"interrupted by {why} at {t:.1f} s"
+                               + (" (while planning)" if runner is None else ""),
+                               "sim_time_s": round(t, 2), "subtasks": [], "nba_trace": [],
+                               "events": []}
+    if runner is not None:
+        ex = runner.executive
+        summary["subtasks"] = [{"prop": r.prop, "object_id": r.object_id,
+                                "done_at_s": round(r.done_at_s, 2),
+                                "position": [round(r.position[0], 2), round(r.position[1], 2)]}
+                               for r in ex.records]
+        summary["nba_trace"] = [{"t": round(tt, 2), "state": str(q)} for tt, q in ex.nba_trace]
+        summary["events"] = [e.to_json() for e in runner.events.events
+                             if e.kind != "camera_dropped"]
+        runner.events.write_jsonl(out / "events.jsonl")
+    path = out / "summary.json"
+    path.write_text(json.dumps(summary, indent=2) + "\n")
+    return path
+
+
 def draw_trajectory(path: Path, scenario: Scenario, episode: Episode, planned: Any,
                     record: RunRecord, summary: dict[str, Any]) -> None:
     """Map, regions, true and believed objects, the path coloured by gait, event markers."""
@@ -119,7 +83,7 @@ def draw_trajectory(path: Path, scenario: Scenario, episode: Episode, planned: A
 
     w, h = scenario.map.size
     fig, ax = plt.subplots(figsize=(min(14.0, 2.0 + 0.5 * w), min(10.0, 1.5 + 0.5 * h)), dpi=110)
-    _draw_map(ax, scenario, episode)
+    labels = _draw_map(ax, scenario, episode)
     if planned is not None:
         pre = np.asarray(planned.plan.prefix_points)
         suf = np.asarray(planned.plan.suffix_points)
@@ -138,30 +102,79 @@ def draw_trajectory(path: Path, scenario: Scenario, episode: Episode, planned: A
     for b in record.knowledge.beliefs():
         ax.plot(*b.position, marker="+", ms=12, mew=2,
                 color="#2ca02c" if b.confirmed else "#aaaaaa")
-    seen_kinds = set()
-    for e in record.events.events:
-        if e.kind not in EVENT_MARKERS:
-            continue
-        k = int(np.searchsorted([s.t for s in record.samples], e.t))
-        k = min(k, len(pts) - 1)
-        if k < 0:
-            continue
-        m, c = EVENT_MARKERS[e.kind]
-        ax.plot(pts[k, 0], pts[k, 1], marker=m, color=c, ms=10, mec="k", mew=0.5, ls="none")
-        seen_kinds.add(e.kind)
+    moving = _draw_moving_truth(ax, episode, record.samples[-1].t if record.samples else 0.0)
+    seen_kinds = _draw_events(ax, fig, record, pts)
     handles = [Line2D([], [], color=c, lw=2, label=g) for g, c in GAIT_COLOURS.items()]
     handles += [Line2D([], [], marker=EVENT_MARKERS[k][0], color=EVENT_MARKERS[k][1], ls="none",
                        mec="k", mew=0.5, label=k) for k in sorted(seen_kinds)]
     handles.append(Line2D([], [], marker="+", color="#2ca02c", ls="none", ms=10, mew=2,
                           label="believed (confirmed)"))
+    if moving:
+        handles.append(Line2D([], [], ls="--", color="#555555", lw=0.8,
+                              label="walking people (truth)"))
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     status = "success" if summary["success"] else "failed"
     ax.set_title(f"{scenario.name} · {summary['executive']} · seed {summary['seed']} · {status}"
                  f" · {summary['sim_time_s']:.0f} s · {summary['path_length_m']:.1f} m",
                  fontsize=10)
     fig.tight_layout()
+    place_labels(ax, *labels)
     fig.savefig(path)
     plt.close(fig)
+
+
+MARKER_ORDER = ("unreachable", "explore", "search", "replan", "gait_switch", "collision", "gate",
+                "greedy", "subtask_done")
+"""Event markers from the bottom up: a subtask done is never hidden under another marker."""
+
+
+def _draw_events(ax: Any, fig: Any, record: RunRecord, pts: np.ndarray) -> set[str]:
+    """One marker per event kind and place; markers that share a place sit side by side."""
+    from matplotlib.transforms import offset_copy
+
+    if len(pts) == 0:
+        return set()
+    times = [s.t for s in record.samples]
+    spots: dict[tuple[str, int, int], tuple[float, float]] = {}
+    for e in record.events.events:
+        if e.kind not in EVENT_MARKERS:
+            continue
+        k = min(int(np.searchsorted(times, e.t)), len(pts) - 1)
+        x, y = float(pts[k, 0]), float(pts[k, 1])
+        spots.setdefault((e.kind, round(x / 0.3), round(y / 0.3)), (x, y))
+    placed: list[tuple[float, float]] = []
+    kinds = set()
+    for kind in MARKER_ORDER:
+        for (kk, _, _), (x, y) in spots.items():
+            if kk != kind:
+                continue
+            n = sum(1 for px, py in placed if abs(px - x) < 0.3 and abs(py - y) < 0.3)
+            placed.append((x, y))
+            m, c = EVENT_MARKERS[kind]
+            tr = offset_copy(ax.transData, fig=fig, x=9.0 * n, y=0.0, units="points")
+            ax.plot(x, y, marker=m, color=c, ms=10 if kind != "unreachable" else 7, mec="k",
+                    mew=0.5, ls="none", transform=tr, zorder=30 + MARKER_ORDER.index(kind))
+            kinds.add(kind)
+    return kinds
+
+
+def _draw_moving_truth(ax: Any, episode: Episode, t_end: float) -> int:
+    """The true paths of moving objects (people walking) over the run, thin and dashed.
+
+    Returns:
+        How many objects moved.
+    """
+    from vrpc.world.objects import StaticMotion
+
+    ts = np.linspace(0.0, max(t_end, 0.0), max(2, int(t_end * 2) + 1))
+    n = 0
+    for o in episode.objects:
+        if isinstance(o.motion, StaticMotion):
+            continue
+        xy = np.array([o.position_at(float(t)) for t in ts])
+        ax.plot(xy[:, 0], xy[:, 1], "--", color="#555555", lw=0.8, alpha=0.8, zorder=9)
+        n += 1
+    return n
 
 
 def draw_timeline(path: Path, record: RunRecord, summary: dict[str, Any]) -> None:
@@ -180,15 +193,18 @@ def draw_timeline(path: Path, record: RunRecord, summary: dict[str, Any]) -> Non
     for q in sorted(set(qs.tolist())):
         if q in acc:
             a1.axhline(q, color="#2ca02c", lw=0.5, ls="--")
-    for r in record.executive.records:
+    for r in record.executive.records:  # labels inside the axes, clear of the title
         a1.axvline(r.done_at_s, color="#9467bd", lw=0.8)
-        a1.text(r.done_at_s, float(qs.max()) + 0.2 if len(qs) else 0.0, r.prop, rotation=90,
-                fontsize=7, va="bottom")
+        a1.text(r.done_at_s, 0.97, f" {r.prop}", rotation=90, fontsize=7, va="top", ha="right",
+                transform=a1.get_xaxis_transform(),
+                bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.7, "pad": 0.5})
     for e in record.events.of("gate"):
         a1.axvline(e.t, color="#d62728", lw=0.8, ls=":")
     a1.set_ylabel("NBA state")
     a1.set_title("automaton state (green dashed: accepting; purple: subtask done; red: gate)",
-                 fontsize=9, pad=62)
+                 fontsize=9)
+    if len(qs):
+        a1.set_ylim(float(qs.min()) - 0.3, float(qs.max()) + 0.3 + 0.45 * max(1, int(qs.max())))
     walk = np.array([s.gait == "walk" for s in record.samples], dtype=float)
     a2.fill_between(ts, 0, walk, step="post", color="#ff7f0e", alpha=0.6)
     a2.set_yticks([0, 1], ["trot", "walk"])
@@ -207,8 +223,8 @@ def require_video() -> None:
         raise DependencyNotInstalled("--video", "video") from exc
 
 
-def _draw_map(ax: Any, scenario: Scenario, episode: Episode) -> None:
+def _draw_map(ax: Any, scenario: Scenario, episode: Episode) -> tuple[list[Any], list[Any]]:
     from vrpc.world.draw import draw_map
 
-    draw_map(ax, scenario.map, objects=episode.objects, prior=episode.prior,
+    return draw_map(ax, scenario.map, objects=episode.objects, prior=episode.prior,
              start=scenario.robot.start, reach_m=scenario.task.reach_m)

@@ -16,17 +16,25 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from vrpc.errors import VrpcError
 from vrpc.execute import ExecutiveName
 from vrpc.mission.assemble import MissionResult, run_mission
+from vrpc.mission.recorder import LogConfig
 from vrpc.mission.referee import SimReferee
 from vrpc.mission.runner import RunConfig
+from vrpc.perceive.choice import DetectorChoice, make_detector
+from vrpc.perceive.detect import Detector
+from vrpc.robot import Channel
+from vrpc.sim.odometry import OdometryConfig
 from vrpc.world.faults import Faults
 from vrpc.world.geometry import XY
 from vrpc.world.scenario import RobotSpec, Scenario
 from vrpc.world.scenario_yaml import load_scenario
+
+if TYPE_CHECKING:
+    from vrpc.sim.a1.stack import StackConfig
 
 RobotName = Literal["kinematic", "a1"]
 
@@ -75,6 +83,10 @@ def run_scenario(
     faults: Faults | None = None,
     progress: Callable[[float, float], None] | None = None,
     config: RunConfig | None = None,
+    log_config: LogConfig | None = None,
+    detector: str | DetectorChoice | Detector = "sim",
+    odometry: OdometryConfig | None = None,
+    stack: StackConfig | None = None,
 ) -> MissionResult:
     """Plan and run one mission in simulation.
 
@@ -94,9 +106,16 @@ def run_scenario(
         progress: Called with ``(t, max_t)`` as the run goes.
         config: Run parameters (executive, navigation, policy); ``executive`` and ``max_time_s``
             above override it.
+        log_config: What the Foxglove log records (picture rate, a live view).
+        detector: ``sim`` (the simulated detector, reading the segmentation image), ``hog``,
+            ``yolo:MODEL.onnx``, a :class:`~vrpc.perceive.choice.DetectorChoice` (with its class
+            map), or any :class:`~vrpc.perceive.Detector` (then every channel is rendered).
+        odometry: The kinematic base's odometry drift (default: its small default drift, seeded
+            from ``seed``); the A1 estimates its own pose.
+        stack: The A1's controller parts (planner, whole-body control, state source); default
+            :class:`~vrpc.sim.a1.stack.StackConfig`'s. The summary then names them and gives the
+            estimator's drift (``drift_m_per_10m``, the referee's measure).
     """
-    from vrpc.perceive import SimDetector
-
     scn = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     scn = _with_camera(scn, camera)
     if faults is not None:
@@ -109,44 +128,120 @@ def run_scenario(
     cfg = dataclasses.replace(cfg, executive=executive,
                               max_time_s=max_time_s if max_time_s is not None
                               else scn.limits.max_time_s)
-    body = _make_robot(scn, seed, model, video)
-    detector = SimDetector(sim_noise(scn.faults), classes=sorted(scn.classes), seed=seed)
+    if isinstance(detector, str):
+        detector = DetectorChoice.parse(detector)
+    if isinstance(detector, DetectorChoice):
+        channels = detector.channels
+        det: Detector = make_detector(detector, scn.classes, seed=seed,
+                                      noise=sim_noise(scn.faults))
+    else:
+        channels, det = ("rgb", "segmentation"), detector
+    if odometry is None:
+        odometry = dataclasses.replace(OdometryConfig(), seed=seed + 104_729)
+    body = make_body(scn, seed, model, video=video, channels=channels, odometry=odometry,
+                     stack=stack)
     recorder = None
-    if out_dir is not None:
-        from vrpc.mission.report import Recorder
+    if out_dir is not None or (log_config is not None and log_config.live_port is not None):
+        from vrpc.mission.recorder import Recorder
 
-        Path(out_dir).mkdir(parents=True, exist_ok=True)
-        recorder = Recorder(Path(out_dir), scn, body, video=video)
+        if out_dir is not None:
+            Path(out_dir).mkdir(parents=True, exist_ok=True)
+        try:
+            recorder = Recorder(Path(out_dir) if out_dir is not None else None, scn, body,
+                                video=video, config=log_config,
+                                metadata={"seed": seed, "executive": executive})
+        except BaseException:
+            _close(body)
+            raise
     try:
-        result = run_mission(scn, body, detector, seed=seed, prior=episode.prior, config=cfg,
+        result = run_mission(scn, body, det, seed=seed, prior=episode.prior, config=cfg,
                              referee=SimReferee(body), truth=episode, out_dir=out_dir,
                              recorder=recorder, progress=progress)
+    except KeyboardInterrupt as exc:  # before the loop (planning): a partial summary all the same
+        if out_dir is not None and not hasattr(exc, "partial_summary"):
+            from vrpc.mission.report import write_interrupted
+
+            exc.partial_summary = write_interrupted(  # type: ignore[attr-defined]
+                Path(out_dir), None, {"scenario": scn.name, "seed": int(seed), "robot": model,
+                                      "executive": executive},
+                str(getattr(exc, "signal_name", "SIGINT")))
+        raise
     finally:
-        close = getattr(body, "close", None)
-        if close is not None:
-            close()
+        if recorder is not None:
+            recorder.close()
+        _close(body)
+    extra: dict[str, Any] = {}
     if omniscient:
-        result.summary["omniscient_path_m"] = _omniscient_length(scn, seed)
-        if out_dir is not None:
+        extra["omniscient_path_m"] = _omniscient_length(scn, seed)
+    legged = getattr(body, "sim", None)
+    if model == "a1" and legged is not None:  # the A1's stack, and the referee's drift
+        st = legged.stack
+        _, per10, yaw = legged.drift(since_s=body.t0_s)
+        extra.update(planner=st.planner, wbc="on" if st.wbc else "off", state=st.state,
+                     drift_m_per_10m=round(per10, 4) if per10 == per10 else None,
+                     yaw_drift_deg_per_min=round(yaw, 3) if yaw == yaw else None)
+    if extra:
+        result.summary.update(extra)
+        if out_dir is not None and "summary" in result.files:
             import json
 
             result.files["summary"].write_text(json.dumps(result.summary, indent=2) + "\n")
     return result
 
 
-def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool) -> Any:
-    faults = fault_config(scn.faults, seed)
+def _close(body: Any) -> None:
+    close = getattr(body, "close", None)
+    if close is not None:
+        close()
+
+
+def sim_channels(detector: tuple[Channel, ...], video: bool) -> tuple[Channel, ...]:
+    """The channels a simulated body renders: depth, the detector's, and RGB for a video."""
+    wanted = {"depth", *detector} | ({"rgb"} if video else set())
+    return tuple(c for c in ("rgb", "depth", "segmentation") if c in wanted)
+
+
+def make_body(scn: Scenario, seed: int, model: RobotName, *, video: bool = False,
+              faults: Faults | None = None,
+              channels: tuple[Channel, ...] = ("segmentation",),
+              odometry: OdometryConfig | None = None,
+              stack: StackConfig | None = None) -> Any:
+    """The simulated body of a scenario: the kinematic base or the A1.
+
+    Args:
+        scn: The scenario.
+        seed: Episode seed.
+        model: ``kinematic`` or ``a1``.
+        video: Also render RGB (the video needs it).
+        faults: The body's sensor faults (lost frames, depth and pose noise; default: the
+            scenario's ``faults:`` block), from a stream seeded by ``seed``.
+        channels: The channels the detector reads (depth is always rendered).
+        odometry: The kinematic base's odometry drift (default: its default, unseeded).
+        stack: The A1's controller parts (default: :class:`~vrpc.sim.a1.stack.StackConfig`'s).
+    """
+    fcfg = fault_config(scn.faults if faults is None else faults, seed)
     if model == "kinematic":
         from vrpc.sim.kinematic import KinematicBase, KinematicConfig
 
-        channels: tuple[Any, ...] = ("rgb", "depth", "segmentation") if video else (
-            "depth", "segmentation")
-        return KinematicBase(scn, seed, config=KinematicConfig(channels=channels, faults=faults))
+        kcfg = KinematicConfig(channels=sim_channels(channels, video), faults=fcfg,
+                               odometry=odometry or OdometryConfig())
+        return KinematicBase(scn, seed, config=kcfg)
     try:
         from vrpc.sim.a1 import A1Robot
     except ImportError as exc:  # pragma: no cover - depends on the legged stack
         raise VrpcError("the legged A1 robot is not available in this build") from exc
-    return A1Robot(scn, seed, video=video, faults=faults)
+    from vrpc.sim.a1 import A1RobotConfig
+
+    cfg = A1RobotConfig(stack=stack) if stack is not None else A1RobotConfig()
+    return A1Robot(scn, seed, video=video or "rgb" in channels, faults=fcfg, config=cfg)
+
+
+def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool,
+                channels: tuple[Channel, ...] = ("segmentation",),
+                odometry: OdometryConfig | None = None,
+                stack: StackConfig | None = None) -> Any:
+    return make_body(scn, seed, model, video=video, channels=channels, odometry=odometry,
+                     stack=stack)
 
 
 def _omniscient_length(scn: Scenario, seed: int) -> float:

@@ -25,6 +25,7 @@ from vrpc.control.scheduler import GaitMeasurement, measure_gait
 from vrpc.errors import ControlError
 from vrpc.robot import GaitName, Twist
 from vrpc.sim.a1.body import A1Body, TerrainName, WalkLog
+from vrpc.sim.a1.stack import StackConfig
 
 FArray = NDArray[np.float64]
 
@@ -44,6 +45,9 @@ class WalkConfig:
         backend: QP backend of the MPC.
         timestep_s: Physics step [s].
         locomotion: Controller settings (default :class:`LocomotionConfig`).
+        stack: Planner, whole-body control and state source; on the estimate the robot first
+            stands still for the estimator's calibration, which the walk's time excludes.
+        start: Start ``(x, y, yaw)`` [m, m, rad].
     """
 
     gait: GaitName = "trot"
@@ -56,6 +60,8 @@ class WalkConfig:
     backend: str = "proxsuite"
     timestep_s: float = 0.002
     locomotion: LocomotionConfig | None = None
+    stack: StackConfig = field(default_factory=StackConfig)
+    start: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         get_gait(self.gait)
@@ -77,6 +83,7 @@ class WalkResult:
         log: Per-physics-step records.
         wall_s: Wall time spent stepping [s].
         warnings: Warning messages raised during the walk (command clamping).
+        t_walk_s: Simulation time at which the walk began (after the calibration) [s].
     """
 
     config: WalkConfig
@@ -84,6 +91,7 @@ class WalkResult:
     log: WalkLog
     wall_s: float
     warnings: list[str] = field(default_factory=list)
+    t_walk_s: float = 0.0
 
     def arrays(self) -> dict[str, Any]:
         """The log as numpy arrays."""
@@ -117,7 +125,7 @@ class WalkResult:
         w = max(1, round(get_gait(self.config.gait).period_s / dt))
         kern = np.ones(w) / w
         vs = np.stack([np.convolve(v[:, i], kern, mode="same") for i in range(3)], axis=1)
-        keep = (t >= self.config.settle_s) & (t <= t[-1] - w * dt / 2)
+        keep = (t >= t[0] + self.config.settle_s) & (t <= t[-1] - w * dt / 2)
         if not keep.any():
             keep = np.ones_like(t, dtype=bool)
         e = vs[keep] - c[keep]
@@ -127,7 +135,7 @@ class WalkResult:
         """Duty factors and phases over the longest settled stretch in the starting gait."""
         a = self.arrays()
         t, c, g = a["t"], a["contact"], a["gait"]
-        ok = (g == self.config.gait) & (t >= self.config.settle_s)
+        ok = (g == self.config.gait) & (t >= (t[0] if len(t) else 0.0) + self.config.settle_s)
         best, cur, best_rng, start = 0, 0, (0, 0), 0
         for i, o in enumerate(ok):
             if o:
@@ -152,12 +160,31 @@ class WalkResult:
             return math.nan, math.nan
         return float(np.median(ms)), float(np.percentile(ms, 99))
 
+    def wbc_ms(self) -> tuple[float, float] | None:
+        """Median and 99th percentile of the whole-body QP time [ms], ``None`` without one."""
+        ms = np.asarray(self.sim.wbc_times_ms)
+        if not self.config.stack.wbc or not len(ms):
+            return None
+        return float(np.median(ms)), float(np.percentile(ms, 99))
+
+    def drift(self) -> tuple[float, float, float]:
+        """The estimator against the truth over the walk.
+
+        Returns:
+            ``(distance [m], drift [m per 10 m], yaw drift [deg/min])``, see
+            :meth:`~vrpc.sim.a1.stack.Proprioception.drift`.
+        """
+        return self.sim.proprio.drift(since_s=self.t_walk_s)
+
     def summary(self) -> dict[str, Any]:
         """The ``summary.json`` of ``vrpc walk`` (shared/DESIGN.md, "Walk")."""
         err, _ = self.velocity_error()
         duty, phase = self.gait_measurement().as_dicts()
         med, p99 = self.mpc_ms()
         cmd = self.config.command
+        stack = self.config.stack
+        wbc = self.wbc_ms()
+        _, drift, _ = self.drift()
         return {
             "gait": self.config.gait,
             "command": [float(cmd[0]), float(cmd[1]), float(cmd[2])],
@@ -168,6 +195,12 @@ class WalkResult:
             "phase_offsets": phase,
             "mpc_solve_ms": {"median": round(med, 3), "p99": round(p99, 3)},
             "real_time_factor": round(self.config.duration_s / max(self.wall_s, 1e-9), 3),
+            "planner": stack.planner,
+            "wbc": "on" if stack.wbc else "off",
+            "state": stack.state,
+            "wbc_solve_ms": None if wbc is None else {"median": round(wbc[0], 3),
+                                                      "p99": round(wbc[1], 3)},
+            "drift_m_per_10m": None if not math.isfinite(drift) else round(drift, 4),
         }
 
     def details(self) -> dict[str, Any]:
@@ -181,6 +214,7 @@ class WalkResult:
             "qp_failures": self.sim.controller.qp_failures,
             "mpc_solves": len(self.sim.controller.mpc_times_ms),
             "mean_yaw_rate_error_radps": round(werr, 4),
+            "yaw_drift_deg_per_min": _finite(self.drift()[2]),
             "start": [round(float(v), 4) for v in pos[0]] if len(pos) else None,
             "end": [round(float(v), 4) for v in pos[-1]] if len(pos) else None,
             "min_height_m": round(float(pos[:, 2].min()), 4) if len(pos) else None,
@@ -211,10 +245,16 @@ def run_walk(config: WalkConfig, control_period_s: float = 0.05) -> WalkResult:
     sim = A1Body(
         terrain=config.terrain,
         gait=config.gait,
+        start=config.start,
         backend=config.backend,
         timestep_s=config.timestep_s,
         config=config.locomotion,
+        stack=config.stack,
     )
+    if config.stack.calibration_s > 0.0:
+        sim.begin_calibration(config.stack.calibration_s)
+        sim.step(config.stack.calibration_s)
+    t_walk = sim.time_s
     sim.recording = True
     hold = config.hold_line if config.hold_line is not None else config.terrain == "stairs"
     gait: GaitName = config.gait
@@ -239,7 +279,11 @@ def run_walk(config: WalkConfig, control_period_s: float = 0.05) -> WalkResult:
     for msg in caught:
         if msg not in seen:
             seen.append(msg)
-    return WalkResult(config, sim, sim.log, wall, seen)
+    return WalkResult(config, sim, sim.log, wall, seen, t_walk)
+
+
+def _finite(v: float) -> float | None:
+    return round(v, 4) if math.isfinite(v) else None
 
 
 def follow_path(

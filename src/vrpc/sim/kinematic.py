@@ -17,7 +17,11 @@ frame per tick, at the time of the call); between ticks frames carry no images (
 ``rgb``, ``depth``, ``segmentation`` are ``None``, ``dropped=False``). With fault injection
 (:mod:`vrpc.sim.faults`, its own seeded stream) a due frame is dropped with probability
 ``drop_probability`` (``dropped=True``, no images), depth gets noise, and the reported pose (and the
-camera pose it implies) gets noise.
+camera pose it implies) gets noise on top of the odometry.
+
+Pose: a frame's ``pose`` (and its ``camera_pose``) is the base's odometry, integrated from its
+motion with a small drift (:mod:`vrpc.sim.odometry`, ``KinematicConfig.odometry``); the true pose
+is :attr:`KinematicBase.pose`, for the referee only.
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ from vrpc.robot import CameraIntrinsics, Channel, GaitName, Pose2D, SensorFrame,
 from vrpc.sim.camera import CameraMount, camera_pose
 from vrpc.sim.compile import CompiledWorld, compile_world
 from vrpc.sim.faults import FaultConfig, SensorFaults, moved_camera
+from vrpc.sim.odometry import Odometry, OdometryConfig
 from vrpc.sim.render import ALL_CHANNELS, Renderer
 from vrpc.sim.world import SimWorld
 from vrpc.world.geometry import XY
@@ -75,6 +80,8 @@ class KinematicConfig:
         faults: Fault injection.
         standing_height_m: Height of the trunk's centre above the floor (reported as
             ``base_height_m`` on top of the terrain height) [m].
+        odometry: How the reported pose drifts from the truth
+            (:meth:`OdometryConfig.exact` for none).
     """
 
     accelerations: Mapping[str, Accelerations] = field(
@@ -84,6 +91,7 @@ class KinematicConfig:
     channels: tuple[Channel, ...] = ALL_CHANNELS
     faults: FaultConfig = field(default_factory=FaultConfig)
     standing_height_m: float = 0.30
+    odometry: OdometryConfig = field(default_factory=OdometryConfig)
 
 
 @dataclass(frozen=True)
@@ -108,6 +116,7 @@ class KinematicBase:
     Attributes:
         compiled: The compiled world; ``world``: its state and clock (truth: reports, tests).
         renderer: The camera's renderer, or ``None``.
+        odometry: The base's drifting pose estimate (what its frames report as ``pose``).
         collisions: Contact onsets so far (truth).
         contacts: Each contact onset (truth).
         min_person_distance_m: Smallest centre-to-centre distance to a person at any substep
@@ -155,6 +164,7 @@ class KinematicBase:
         self._obj_xy = np.array([o.start for o in objs], dtype=float).reshape(-1, 2)
         self._obj_person = np.array([isinstance(o.shape, PersonShape) for o in objs], dtype=bool)
         self._obj_heading = np.array([o.heading_at(0.0) for o in objs], dtype=float)
+        self.odometry = Odometry(self.pose, self.config.odometry)
         self._place()
 
     # -- Robot protocol
@@ -205,7 +215,9 @@ class KinematicBase:
             t = t0 + (k + 1) * dt
             self._update_objects(t)
             self._v += np.clip(cmd - self._v, -acc, acc)
+            before = self.pose
             touched = self._move(dt)
+            self.odometry.integrate(before, self.pose)
             self._contact(touched, t)
             if self._obj_person.any():
                 d = self._obj_xy[self._obj_person] - (self._x, self._y)
@@ -219,6 +231,7 @@ class KinematicBase:
         """The frame now; images only at camera ticks (see the module docstring)."""
         t = self._t
         floor = self.scenario.map.height_at(self._x, self._y)
+        est = self.odometry.pose
         rgb = depth = seg = None
         pose_cv = None
         dropped = False
@@ -227,16 +240,17 @@ class KinematicBase:
             if self._faults.drop():
                 dropped = True
             elif self.renderer is not None:
-                pose_cv = camera_pose(self._x, self._y, floor, self._yaw, self.config.mount)
+                true_cv = camera_pose(self._x, self._y, floor, self._yaw, self.config.mount)
+                pose_cv = camera_pose(est.x, est.y, floor, est.yaw, self.config.mount)
                 cam = self.scenario.robot.camera
-                im = self.renderer.render(pose_cv, cam.width, cam.height, fovy_deg=cam.fov_deg,
+                im = self.renderer.render(true_cv, cam.width, cam.height, fovy_deg=cam.fov_deg,
                                           channels=self.config.channels, range_m=cam.range_m,
                                           camera="robot")
                 rgb, depth, seg = im.rgb, im.depth, im.segmentation
                 depth = self._faults.depth(depth)
         bumped, self._bumped = self._bumped, False
-        pose = self._faults.pose(self.pose)
-        pose_cv = moved_camera(pose_cv, self.pose, pose)
+        pose = self._faults.pose(est)
+        pose_cv = moved_camera(pose_cv, est, pose)
         return SensorFrame(
             t=t, pose=pose, intrinsics=self.intrinsics,
             base_height_m=floor + self.config.standing_height_m, velocity=self.velocity,
@@ -250,9 +264,13 @@ class KinematicBase:
         return self.world.truth_positions(t)
 
     def set_pose(self, x: float, y: float, yaw: float) -> None:
-        """Teleport the base (tests, scripted starts); the velocity drops to zero."""
+        """Teleport the base (tests, scripted starts); the velocity drops to zero.
+
+        The odometry restarts from the new pose (the body is told where it is).
+        """
         self._x, self._y, self._yaw = float(x), float(y), float(yaw)
         self._v[:] = 0.0
+        self.odometry.reset(self.pose)
         self._place()
 
     def close(self) -> None:
