@@ -136,8 +136,13 @@ def test_video_is_written(tmp_path):
 
 
 def test_hospital_large_gait_follows_the_scene():
-    # long enough for both stairs crossings and the ward (84 s at the gaits' own speed limits)
-    r = run_scenario("hospital_large", seed=0, camera=FAST_CAMERA, max_time_s=100)
+    # the robot starts in ward A looking at the sleeping patient (whether a route happens to
+    # turn the camera toward the patient is not what this test is about), then crosses the
+    # stairs on its way to the lab: 100 s are enough for both
+    scn = load_scenario("hospital_large")
+    robot = dataclasses.replace(scn.robot, start=(6.0, 19.0, math.pi))
+    r = run_scenario(dataclasses.replace(scn, robot=robot), seed=0, camera=FAST_CAMERA,
+                     max_time_s=100)
     switches = [(e["t"], e["detail"]["gait"], e["detail"]["reason"])
                 for e in kinds(r.summary, "gait_switch")]
     walks = [(t, why) for t, g, why in switches if g == "walk"]

@@ -20,6 +20,7 @@ from vrpc.execute import Decision, ExecConfig, Executive, ExecutiveName
 from vrpc.mission.record import RunRecord, Sample
 from vrpc.mission.referee import Referee
 from vrpc.navigate import Avoidance, AvoidConfig, NavConfig, Navigator
+from vrpc.navigate.occupancy import standing_bodies
 from vrpc.perceive.denoise import DepthFilter
 from vrpc.perceive.detect import Detection
 from vrpc.perceive.elevation import ElevationMap
@@ -125,7 +126,9 @@ class MissionRunner:
         self.policy = GaitPolicy(world_map, self.config.policy_config, ground=self.elevation)
         targets = frozenset(t.cls for t in self.executive.labeling.targets.values())
         self.avoid = Avoidance(world_map, radius_m, self.nav.config.margin_m, targets,
-                               self.config.avoid_config)
+                               self.config.avoid_config,
+                               reach_m=self.executive.labeling.reach_m,
+                               hard_margin_m=self.nav.config.hard_margin_m)
         self.obstacles = DepthObstacles(world_map)
         self.depth_filter = DepthFilter()
         """Estimates each frame's depth noise and filters noisy depth before the mind reads it."""
@@ -136,6 +139,7 @@ class MissionRunner:
         self.last_perception: Any = None
         self._objects_seen: frozenset[tuple[int, int, float]] = frozenset()
         self._backoff_until = -math.inf
+        self._last_twist = Twist()
 
     # ------------------------------------------------------------------ stages
     def _perceive(self, frame: SensorFrame) -> PerceptionOutput | None:
@@ -167,7 +171,7 @@ class MissionRunner:
             self.nav.reset_path()
         evidence = self.obstacles.evidence(frame, self.depth_filter.residual_rel)
         if evidence is not None:
-            self.nav.set_depth_evidence(evidence, t)
+            self.nav.set_depth_evidence(evidence, t, standing_bodies(beliefs, t))
         return people
 
     def _command(self, frame: SensorFrame, decision: Decision, gait: GaitDecision,
@@ -178,7 +182,14 @@ class MissionRunner:
         speed = gait.speed_limit_mps
         if frame.bumped:
             self._backoff_until = t + cfg.bump_backoff_s
-            self.nav.reset_path()
+            # the bumper: the touch is ahead in the direction the robot was moving
+            vx, vy = self._last_twist.vx, self._last_twist.vy
+            norm = math.hypot(vx, vy)
+            ux, uy = (vx / norm, vy / norm) if norm > 1e-6 else (1.0, 0.0)
+            c, s = math.cos(frame.pose.yaw), math.sin(frame.pose.yaw)
+            reach = self.nav.radius + 0.05
+            self.nav.add_contact((frame.pose.x + reach * (c * ux - s * uy),
+                                  frame.pose.y + reach * (s * ux + c * uy)), t)
         evade = self.avoid.evasion(t, frame.pose, self.knowledge.beliefs(), speed, gait.limits)
         if t < self._backoff_until:
             return Twist(-cfg.bump_backoff_mps, 0.0, 0.0)  # back away, then replan
@@ -254,6 +265,7 @@ class MissionRunner:
                 self.events.add(t, "gait_switch", gait=gait.gait, reason=gait.reason)
             people = self._update_obstacles(frame, t)
             twist = gait.limits.fit(self._command(frame, decision, gait, people))
+            self._last_twist = twist
             c4 = time.perf_counter()
             self.robot.act(twist, gait.gait)
             gait_time[gait.gait] = gait_time.get(gait.gait, 0.0) + dt

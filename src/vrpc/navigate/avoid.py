@@ -29,6 +29,11 @@ from vrpc.world.geometry import XY
 from vrpc.world.knowledge import ObjectBelief
 from vrpc.world.worldmap import WorldMap
 
+BODY_LENGTH_M = 1.9
+"""Longest footprint of a lying person [m] (a tall adult)."""
+BODY_THICKNESS_M = 0.5
+"""Widest footprint across a lying person [m]."""
+
 
 @dataclass(frozen=True)
 class AvoidConfig:
@@ -47,6 +52,12 @@ class AvoidConfig:
         object_radius_m: Radius of an object of unknown size [m].
         object_radius_range_m: Least and largest radius of an object's disc [m].
         object_memory_s: How long an object's disc is kept [s] (objects stay where they are).
+        reach_slack_m: A target's own keep-out (person or object) is at most the task's reach
+            less this, so that free places within reach remain; never less than its footprint
+            plus the robot's radius and the navigator's hard margin [m].
+        pass_m: Robot centre to person centre distance the robot never comes closer than; a
+            bystander's wider keep-out is a cost, not a wall, so a corridor a person stands
+            or walks in stays passable where there is room [m].
         evade_horizon_s: A walking person predicted to come closer than the keep-out within
             this time makes the robot side-step [s]; the horizon grows (up to
             ``evade_max_horizon_s``) to the time the gait's side-step needs to reach
@@ -84,6 +95,8 @@ class AvoidConfig:
     object_radius_m: float = 0.25
     object_radius_range_m: tuple[float, float] = (0.1, 1.0)
     object_memory_s: float = 1e6
+    reach_slack_m: float = 0.3
+    pass_m: float = 0.7
     evade_horizon_s: float = 2.5
     evade_max_horizon_s: float = 6.0
     evade_clearance_m: float = 0.8
@@ -113,21 +126,42 @@ class Avoidance:
         margin_m: The navigator's extra inflation [m] (a disc's radius excludes it).
         target_classes: Classes the task targets (their people get the shorter keep-out).
         config: Parameters.
+        reach_m: The task's reach [m]: a target's keep-out gives way to it (``None``: no cap).
+        hard_margin_m: The navigator's hard margin [m] (the least a keep-out leaves).
     """
 
     def __init__(self, world_map: WorldMap, radius_m: float, margin_m: float,
-                 target_classes: Iterable[str] = (), config: AvoidConfig | None = None) -> None:
+                 target_classes: Iterable[str] = (), config: AvoidConfig | None = None,
+                 reach_m: float | None = None, hard_margin_m: float = 0.02) -> None:
         self.map = world_map
         self.radius = float(radius_m)
         self.margin = float(margin_m)
         self.target_classes = frozenset(target_classes)
         self.config = config or AvoidConfig()
+        self.reach_m = reach_m
+        self.hard_margin = float(hard_margin_m)
         self._side: dict[str, NDArray[np.float64]] = {}
         """Belief id of a person being evaded → the side (map-frame unit vector) chosen."""
 
     # ------------------------------------------------------------------ keep-outs
+    def _target_keep(self, keep_m: float, body_m: float) -> float:
+        """A target's keep-out [m, centre to centre]: it gives way to the task's reach.
+
+        At most ``reach - reach_slack_m``, never less than the body's radius plus the robot's
+        and the hard margin (so a target no free point can reach stays unreachable).
+        """
+        if self.reach_m is None:
+            return keep_m
+        least = body_m + self.radius + self.hard_margin
+        return min(keep_m, max(self.reach_m - self.config.reach_slack_m, least))
+
     def people(self, beliefs: Sequence[ObjectBelief], t: float) -> list[DynamicObstacle]:
-        """Discs around the people seen, now and along a walker's predicted way."""
+        """Discs around the people seen, now and along a walker's predicted way.
+
+        A person the task targets keeps a shorter keep-out (it gives way to reach), but the
+        robot slows down by the full one (``keep_m``). A lying person whose size is known is
+        a row of discs along the longer side of its footprint.
+        """
         cfg = self.config
         out = []
         for b in beliefs:
@@ -137,30 +171,70 @@ class Avoidance:
             if age > cfg.obstacle_memory_s and b.moving:
                 continue
             lying = b.posture == "lying"
+            target = b.cls in self.target_classes
             keep = cfg.lying_keepout_m if lying else (
-                cfg.person_keepout_m if b.cls in self.target_classes else cfg.bystander_keepout_m)
-            r = max(cfg.min_disc_m, keep - self.radius - self.margin)
+                cfg.person_keepout_m if target else cfg.bystander_keepout_m)
+            full = keep
+            centres = [b.position]
+            if lying and b.size is not None:
+                # a person's footprint, whatever the hull also caught (a bed beside them)
+                long = min(max(b.size[0], b.size[1]), BODY_LENGTH_M)
+                short = min(b.size[0], b.size[1], BODY_THICKNESS_M)
+                half = max(0.0, 0.5 * (long - short))
+                ax = (1.0, 0.0) if b.size[0] >= b.size[1] else (0.0, 1.0)
+                centres = [(b.position[0] + u * half * ax[0], b.position[1] + u * half * ax[1])
+                           for u in (-1.0, 0.0, 1.0)]
+                if target:
+                    keep = self._target_keep(keep, 0.5 * short)
+            elif target:
+                keep = self._target_keep(keep, 0.22)
+            # the hard disc: the keep-out itself for a target (it gives way to reach), else
+            # the passing distance; the rest of the keep-out is a cost and slows the robot
+            hard = keep if target else min(keep, cfg.pass_m)
+            r = max(cfg.min_disc_m, hard - self.radius - self.margin)
             kind = "lying_person" if lying else "person"
             vx, vy = b.velocity if b.moving else (0.0, 0.0)
             for tau in cfg.predict_s if b.moving else (0.0,):
                 dt = max(0.0, t - b.last_seen_s) + tau
-                p = (b.position[0] + vx * dt, b.position[1] + vy * dt)
                 grow = cfg.prediction_growth_mps * tau
-                out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, kind,
-                                           moving=b.moving))
+                for c in centres:
+                    p = (c[0] + vx * dt, c[1] + vy * dt)
+                    out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, kind,
+                                               keep_m=full - self.radius - self.margin,
+                                               moving=b.moving))
         return out
 
     def objects(self, beliefs: Sequence[ObjectBelief], t: float) -> list[DynamicObstacle]:
-        """Objects believed to stand on the floor (not people): discs of their size."""
+        """Objects believed to stand on the floor (not people): discs that cover them.
+
+        A footprint about as long as wide is one disc of half its diagonal (its corners
+        included); an elongated one is three discs along its longer side, each covering a
+        third (so the robot may stand closer beside it than at its ends). A target's discs
+        give way to the task's reach (see :meth:`_target_keep`).
+        """
         cfg = self.config
         lo, hi = cfg.object_radius_range_m
         out = []
         for b in beliefs:
             if b.cls in PERSON_CLASSES:
                 continue
-            r = 0.5 * max(b.size[0], b.size[1]) if b.size else cfg.object_radius_m
-            out.append(DynamicObstacle(b.position, min(max(r, lo), hi),
-                                       t + cfg.object_memory_s, "object"))
+            centres = [b.position]
+            if b.size is None:
+                r = cfg.object_radius_m
+            else:
+                long, short = max(b.size[0], b.size[1]), min(b.size[0], b.size[1])
+                r = 0.5 * math.hypot(long, short)
+                if long > 1.3 * short:
+                    step = 0.5 * (long - short)
+                    ax = (1.0, 0.0) if b.size[0] >= b.size[1] else (0.0, 1.0)
+                    centres = [(b.position[0] + u * step * ax[0],
+                                b.position[1] + u * step * ax[1]) for u in (-1.0, 0.0, 1.0)]
+                    r = math.hypot(0.5 * short, 0.5 * step)
+            r = min(max(r, lo), hi)
+            if b.cls in self.target_classes:
+                keep = self._target_keep(r + self.radius + self.margin, r)
+                r = max(cfg.min_disc_m, keep - self.radius - self.margin)
+            out += [DynamicObstacle(c, r, t + cfg.object_memory_s, "object") for c in centres]
         return out
 
     @staticmethod

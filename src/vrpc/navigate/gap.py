@@ -19,6 +19,8 @@ from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
 
 from vrpc.robot import Pose2D, Twist
 from vrpc.world.geometry import XY
@@ -63,6 +65,47 @@ class NavigatorLike(Protocol):
                replanned: bool = False) -> _Followed:
         """The pure-pursuit command along the current path."""
         ...
+
+
+class WalkerPaths:
+    """A navigator's free cells, graph and path lengths as if walking people's discs were gone.
+
+    The cells and the graph are rebuilt when the navigator's obstacles change (its ``version``).
+    """
+
+    def __init__(self) -> None:
+        self._version = -1
+        self._free: NDArray[np.bool_] | None = None
+        self._graph: csr_matrix | None = None
+
+    def free(self, nav: Any) -> NDArray[np.bool_]:
+        """The free cells of ``nav`` without walking people's discs (all else as now).
+
+        Depth obstacles inside a walker's disc go with it: they are the walker's own body.
+        """
+        if self._free is None or nav.version != self._version:
+            grow = nav.radius + nav.config.margin_m
+            walkers = np.zeros(nav.grid.shape, dtype=bool)
+            free = nav.grid.free & ~nav.forbidden
+            for o in nav.obstacles:
+                if o.moving:  # the depth points on a walker's body are the walker
+                    walkers |= nav.grid.disc(o.position, o.radius + grow)
+                else:
+                    free &= ~nav.grid.disc(o.position, o.radius + grow)
+            free &= ~(nav.depth_mask & ~walkers)
+            self._free, self._graph, self._version = free, None, nav.version
+        return self._free
+
+    def field(self, nav: Any, x: float, y: float) -> NDArray[np.float64]:
+        """Path length [m, clearance-weighted] from ``(x, y)`` to every cell on :meth:`free`."""
+        free = self.free(nav)
+        if self._graph is None:
+            self._graph = nav.grid.graph(free, cost=nav.penalty, corner_cutting=False)
+        start = nav.grid.nearest_free(free, x, y)
+        if start is None:
+            return np.full(nav.grid.shape, np.inf)
+        d = dijkstra(self._graph, directed=False, indices=start[0] * nav.grid.shape[1] + start[1])
+        return np.asarray(d).reshape(nav.grid.shape)
 
 
 @dataclass(frozen=True)
@@ -120,4 +163,5 @@ def wait_for_gap(nav: NavigatorLike, pose: Pose2D, goal: XY, speed_limit: float,
     return GapCommand(Twist(0.0, 0.0, wz), False)
 
 
-__all__ = ["HOLD_BACK_M", "GapCommand", "NavigatorLike", "hold_point", "wait_for_gap"]
+__all__ = ["HOLD_BACK_M", "GapCommand", "NavigatorLike", "WalkerPaths", "hold_point",
+           "wait_for_gap"]

@@ -20,14 +20,21 @@ narrower than a cell is a known limit: the rays passing beside it in the same ce
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
+from vrpc.world.classes import PERSON_CLASSES
+from vrpc.world.geometry import XY
+from vrpc.world.knowledge import ObjectBelief
+
 FloatArray = NDArray[np.float64]
+BODY_RADIUS_M = 0.45
+"""Radius around a tracked standing person's centre whose depth points are the person's body:
+a body's half-width (about 0.25 m) and the track's error (0.2 m) [m]."""
 
 
 class EvidenceLike(Protocol):
@@ -113,13 +120,30 @@ class OccupancyGrid:
         ok = (i >= 0) & (i < h) & (j >= 0) & (j < w) & (b >= 0) & (b < nb)
         return np.asarray((i[ok] * w + j[ok]) * nb + b[ok], dtype=np.int64)
 
-    def update(self, evidence: EvidenceLike, t: float) -> None:
-        """Fold one frame's evidence in at time ``t`` [s]."""
+    def update(self, evidence: EvidenceLike, t: float,
+               bodies: Sequence[tuple[XY, float]] = ()) -> None:
+        """Fold one frame's evidence in at time ``t`` [s].
+
+        ``bodies`` are discs (centre [m], radius [m]) where tracked people stand now: the hits
+        inside one are that person's body, which the person's own keep-out covers; they are
+        dropped, and the cells under it forget earlier hits, so a walker leaves no trail of
+        obstacles behind it (:func:`standing_bodies`).
+        """
         cfg = self.config
         nb = len(self._edges) - 1
-        hit_k, hit_n = np.unique(self._keys(np.asarray(evidence.hit_xy).reshape(-1, 2),
-                                            np.asarray(evidence.hit_z).ravel()),
-                                 return_counts=True)
+        hit_xy = np.asarray(evidence.hit_xy, dtype=float).reshape(-1, 2)
+        hit_z = np.asarray(evidence.hit_z, dtype=float).ravel()
+        under = np.zeros(self.shape, dtype=bool)
+        if len(bodies):
+            keep = np.ones(len(hit_xy), dtype=bool)
+            ys = (np.arange(self.shape[0]) + 0.5) * self.res
+            xs = (np.arange(self.shape[1]) + 0.5) * self.res
+            for (cx, cy), r in bodies:
+                keep &= np.hypot(hit_xy[:, 0] - cx, hit_xy[:, 1] - cy) > r
+                under |= (xs[None, :] - cx) ** 2 + (ys[:, None] - cy) ** 2 <= r * r
+            hit_xy, hit_z = hit_xy[keep], hit_z[keep]
+            self.log_odds[under] = np.minimum(self.log_odds[under], 0.0)
+        hit_k, hit_n = np.unique(self._keys(hit_xy, hit_z), return_counts=True)
         free_k, free_n = np.unique(self._keys(np.asarray(evidence.free_xy).reshape(-1, 2),
                                               np.asarray(evidence.free_z).ravel()),
                                    return_counts=True)
@@ -149,4 +173,24 @@ class OccupancyGrid:
         return np.asarray((self.log_odds >= self.config.occupied_log_odds) & ~stale)
 
 
-__all__ = ["EvidenceLike", "OccupancyConfig", "OccupancyGrid"]
+def standing_bodies(beliefs: Iterable[ObjectBelief], t: float,
+                    radius_m: float = BODY_RADIUS_M,
+                    max_age_s: float = 1.0) -> list[tuple[XY, float]]:
+    """Discs where the standing people seen in the last ``max_age_s`` [s] are at ``t`` [s].
+
+    A walker's disc is moved along its velocity. Lying people are left out: their depth points
+    spread along the body and beside it, where the map's furniture (a bed) may be.
+    """
+    out = []
+    for b in beliefs:
+        if b.cls not in PERSON_CLASSES or b.source != "seen" or b.last_seen_s is None \
+                or b.posture == "lying" or t - b.last_seen_s > max_age_s:
+            continue
+        dt = t - b.last_seen_s
+        vx, vy = b.velocity if b.moving else (0.0, 0.0)
+        out.append(((b.position[0] + vx * dt, b.position[1] + vy * dt), radius_m))
+    return out
+
+
+__all__ = ["BODY_RADIUS_M", "EvidenceLike", "OccupancyConfig", "OccupancyGrid",
+           "standing_bodies"]

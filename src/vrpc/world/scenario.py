@@ -130,6 +130,8 @@ class Scenario:
         limits: Limits block.
         source: The file it was read from, if any.
         faults: The ``faults:`` block: how imperfect the simulated robot's senses are.
+        infeasible: Generated worlds only: why the task cannot be done (``"<subtask>:
+            <why>"``), or ``None``.
     """
 
     name: str
@@ -140,6 +142,7 @@ class Scenario:
     limits: Limits = field(default_factory=Limits)
     source: str | None = None
     faults: Faults = field(default_factory=Faults)
+    infeasible: str | None = None
 
     @property
     def classes(self) -> frozenset[str]:

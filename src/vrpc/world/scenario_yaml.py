@@ -109,8 +109,8 @@ class _Loader(YamlReader):
     """The sections of a scenario document, each read with the typed readers of its base."""
 
     def scenario(self, d: Any) -> Scenario:
-        d = self.mapping(d, "", ["name", "map", "objects", "robot", "task", "limits", "faults"],
-                         ["name", "map", "task"])
+        d = self.mapping(d, "", ["name", "map", "objects", "robot", "task", "limits", "faults",
+                                 "infeasible"], ["name", "map", "task"])
         name = self.string(d["name"], "name")
         world = self.world_map(d["map"], "map")
         raw_objects = d.get("objects", []) or []
@@ -127,7 +127,10 @@ class _Loader(YamlReader):
         task = self.task(d["task"], "task", world, frozenset(o.cls for o in objects))
         limits = self.limits(d.get("limits", {}) or {}, "limits")
         faults = self.faults(d.get("faults", {}) or {}, "faults")
-        return Scenario(name, world, objects, robot, task, limits, self.source, faults)
+        infeasible = (self.string(d["infeasible"], "infeasible")
+                      if d.get("infeasible") is not None else None)
+        return Scenario(name, world, objects, robot, task, limits, self.source, faults,
+                        infeasible)
 
     def faults(self, d: Any, path: str) -> Faults:
         d = self.mapping(d, path, list(FAULT_KEYS))
