@@ -113,3 +113,33 @@ def test_few_hits_among_many_passes_vote_free(hits: int):
     for k in range(5):
         grid.update(ev, 0.1 * k)
     assert not grid.occupied(0.4).any() and grid.log_odds[5, 5] < 0
+
+
+def test_depth_points_on_a_tracked_person_are_the_person_not_an_obstacle():
+    # a person's body (a box 0.5 m wide) stands in the corridor; once the person is tracked,
+    # the depth points inside the body's disc are left out and the cells under it forget
+    # earlier hits, so the corridor behind a walker does not stay shut
+    from vrpc.navigate.occupancy import BODY_RADIUS_M, standing_bodies
+    from vrpc.world.knowledge import ObjectBelief
+
+    body = Box((3.0, 2.0, 0.85), (0.5, 0.5, 1.7))
+    frames = list(_frames(body, 0.0, 3))
+    obstacles = DepthObstacles(WORLD)
+    nav = Navigator(WORLD, 0.3)
+    nav.set_depth_evidence(obstacles.evidence(frames[0], 0.0), 0.0)
+    assert nav.depth_mask[nav.grid.cell(3.0, 2.0)]  # untracked: an obstacle like any other
+    person = ObjectBelief("seen:person:1", "person", (3.05, 2.0), "seen", True, last_seen_s=0.1)
+    lying = ObjectBelief("seen:person:2", "person", (1.5, 2.0), "seen", True, last_seen_s=0.1,
+                         posture="lying")
+    old = ObjectBelief("seen:person:3", "person", (2.0, 2.0), "seen", True, last_seen_s=-5.0)
+    bodies = standing_bodies([person, lying, old], 0.1)
+    assert bodies == [((3.05, 2.0), BODY_RADIUS_M)]  # not the lying one, not one long unseen
+    nav.set_depth_evidence(obstacles.evidence(frames[1], 0.0), 0.1, bodies)
+    assert not nav.depth_mask[nav.grid.cell(3.0, 2.0)]
+    assert _corridor_open(nav)
+    grid = OccupancyGrid(nav.grid.shape, nav.grid.res)
+    ev = obstacles.evidence(frames[2], 0.0)
+    grid.update(ev, 0.2, bodies)
+    assert not grid.occupied(0.2).any()  # every hit was on the body
+    grid.update(ev, 0.3)
+    assert grid.occupied(0.3).any()  # the same frame without the track: the body is seen
