@@ -20,7 +20,7 @@ from typing import Literal
 import mujoco
 import numpy as np
 
-from vrpc.control.estimate import EstimatorConfig, StateEstimator
+from vrpc.control.estimate import EstimatorConfig, StateEstimator, quat_to_matrix
 from vrpc.control.legs import RobotParams
 from vrpc.control.mpc.qp import MpcConfig
 from vrpc.control.planner import ContactForcePlanner, RobotState
@@ -38,12 +38,15 @@ StateSource = Literal["true", "estimated"]
 class StackConfig:
     """Which controller parts the A1 runs.
 
-    The defaults are issue 7's controller (convex MPC, direct torque mapping, MuJoCo's state):
-    no combination on the estimated state has yet passed all of the A1's behaviour tests
-    (measured for issue 16: the convex MPC on the estimate fell to the hospital's 90 N shove;
-    with the whole-body QP the trot's feet land early, duty 0.56 against 0.5; NMPC + WBC fell on
-    hospital_large's narrow stairs), so the choice is made per run (``--planner``, ``--wbc``,
-    ``--state``).
+    The defaults are the best combination measured (``benchmarks/locomotion.py``, issue 16)
+    that passes every A1 behaviour test: the controller and the sensor frames read only the
+    estimate; the convex MPC with the direct torque mapping tracks the walks as well on the
+    estimate as on the truth (trot error 0.002 m/s, drift 0.06 m per 10 m), walks the stairs,
+    recovers the hospital's shove and keeps the legged loop fastest. With the whole-body QP the
+    trot's feet touch down a little early (duty up to 0.55 against 0.5: it tracks the swing path
+    a millimetre or two low, and the path lands with zero speed); NMPC + WBC recovers the
+    largest pushes but its solves take about ten times the convex MPC's. Each part is chosen
+    per run (``--planner``, ``--wbc``, ``--state``).
 
     Attributes:
         planner: ``"convex"`` (single-rigid-body convex MPC) or ``"nmpc"`` (the paper's centroidal
@@ -61,7 +64,7 @@ class StackConfig:
 
     planner: PlannerName = "convex"
     wbc: bool = False
-    state: StateSource = "true"
+    state: StateSource = "estimated"
     noise: SensorNoise = field(default_factory=SensorNoise)
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
     wbc_config: WbcConfig = field(default_factory=WbcConfig)
@@ -141,9 +144,18 @@ class Proprioception:
         self.wall_s = 0.0
 
     def reset(self, data: mujoco.MjData, t: float, start: RobotState) -> None:
-        """Start the estimate at the known start position, the IMU's orientation."""
+        """Start the estimate at the known start pose: its position and heading, the IMU's tilt.
+
+        The robot is told where it starts (a mission's start pose); roll and pitch come from
+        the IMU's orientation reading, the heading from the start pose (a real IMU's yaw is
+        not absolute).
+        """
         imu, legs = self.sensors.read(data)
-        self.estimator.reset(t, start.base_pos, imu, legs)
+        r_imu = quat_to_matrix(imu.quat)
+        dyaw = _yaw(start.base_rot) - _yaw(r_imu)
+        c, s = math.cos(dyaw), math.sin(dyaw)
+        rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        self.estimator.reset(t, start.base_pos, imu, legs, base_rot=rz @ r_imu)
         self.estimate = self.estimator.state()
         self.log.clear()
 
