@@ -84,7 +84,7 @@ TABLE = [
     ("walk --duration inf", "argument --duration: expected a finite number, got 'inf'"),
     ("walk --vx nan", "argument --vx: expected a finite number, got 'nan'"),
     ("ltl translate -F nonutf8.ltl", "nonutf8.ltl: not UTF-8 text (byte 0xff at offset 5)"),
-    ("run nonutf8.yaml", "nonutf8.yaml: <document>: not UTF-8 text (byte 0xff at offset 8)"),
+    ("run nonutf8.yaml", "nonutf8.yaml: <document>: not UTF-8 text (byte 0xff at line 2)"),
     ("run hospital --out existing_file", "--out existing_file: exists and is not a folder"),
     ("run hospital --out existing_file/sub",
      "--out existing_file/sub: cannot create the folder: Not a directory"),

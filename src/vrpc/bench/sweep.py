@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from vrpc.errors import DependencyNotInstalled, VrpcError
+from vrpc.world.faults import Faults
 
 
 @dataclass(frozen=True)
@@ -32,6 +33,7 @@ class EpisodeSpec:
         max_time_s: Simulated time limit [s] (``None``: the scenario's).
         camera: Override of the camera as ``(width, height, hz)``, or ``None``.
         omniscient: Also plan on the true object positions (for the path ratio).
+        faults: Sensor faults (:class:`vrpc.world.faults.Faults`; ``None``: the scenario's).
         keep_path: Keep the true path (every 0.5 s) in the summary as ``trajectory``.
     """
 
@@ -42,6 +44,7 @@ class EpisodeSpec:
     max_time_s: float | None = None
     camera: tuple[int, int, float] | None = None
     omniscient: bool = False
+    faults: Faults | None = None
     keep_path: bool = False
 
 
@@ -75,7 +78,7 @@ def run_one(spec: EpisodeSpec,
                               executive=spec.executive,  # type: ignore[arg-type]
                               max_time_s=spec.max_time_s, camera=spec.camera, out_dir=None,
                               omniscient=spec.omniscient and not extra,
-                              progress=progress)
+                              progress=progress, faults=spec.faults)
     except VrpcError as exc:  # an episode that cannot even start is a failed episode
         kind = "infeasible_task" if isinstance(exc, PlanningError) else "error"
         return {"scenario": spec.scenario, "seed": spec.seed, "executive": spec.executive,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import functools
 import json
 import sys
@@ -10,6 +11,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from vrpc.cli import faults as fault_option
 from vrpc.cli.common import examples, output_file
 from vrpc.errors import VrpcError
 
@@ -116,6 +118,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     _validate(args)
     if args.ray_address is not None:
         ray_connect(args.ray_address)  # one line now if it does not answer
+    faults = _faults(args)
     executives = args.executive or ["vrpc"]
     workers = args.workers or 1
     rows: list[dict[str, Any]] = []
@@ -134,6 +137,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
             specs = [EpisodeSpec(args.scenario, seed, ex, args.robot, args.max_time,
                                  omniscient=True, keep_path=bool(args.gallery))
                      for seed in range(args.seed_start, args.seed_start + n)]
+        if args.faults is not None:
+            specs = [dataclasses.replace(s, faults=faults) for s in specs]
         bar = _Progress(len(specs), ex)
         t0 = time.perf_counter()
 
@@ -152,10 +157,11 @@ def _cmd_bench(args: argparse.Namespace) -> int:
             row = suite_row(ex, summaries)
             row["bench_wall_s"] = round(time.perf_counter() - t0, 1)
             row["taxonomy"] = taxonomy(summaries)
+            row["faults"] = faults.to_json()
             rows.append(row)
         else:
             agg = aggregate(summaries)
-            rows.append({"executive": ex, **agg})
+            rows.append({"executive": ex, **agg, "faults": faults.to_json()})
             pr = agg["path_ratio"]["median"]
             print(f"{ex:>7}: success {agg['success_rate'] * 100:5.1f}% over {agg['episodes']} "
                   f"episodes; path ratio median {pr if pr is None else round(pr, 3)}; decision "
@@ -209,9 +215,19 @@ def _write_json(path: str, rows: list[dict[str, Any]], episodes: list[dict[str, 
         raise VrpcError(f"cannot write {path}: {exc.strerror}") from None
 
 
-def _keep(spec: Any) -> Any:
-    import dataclasses
+def _faults(args: argparse.Namespace) -> Any:
+    """The episodes' faults: the scenario's (none for generated worlds) with ``--faults`` on top."""
+    from vrpc.world.faults import Faults
 
+    base = Faults()
+    if args.scenario is not None:
+        from vrpc.world import load_scenario
+
+        base = load_scenario(args.scenario).faults
+    return fault_option.resolve(args.faults, base)
+
+
+def _keep(spec: Any) -> Any:
     return dataclasses.replace(spec, keep_path=True)
 
 
@@ -254,4 +270,5 @@ def register(sub: argparse._SubParsersAction) -> None:
                     help='write {"rows": [...]} with one row per executive')
     bn.add_argument("--gallery", default=None,
                     help="draw every failure's path, and a sheet of them all, in this folder")
+    fault_option.add_option(bn)
     bn.set_defaults(func=_cmd_bench)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from vrpc.cli import faults as fault_option
 from vrpc.cli.common import (
     examples,
     interrupted_exit,
@@ -33,6 +34,8 @@ def _print_run(result: Any, out: str, scenario: Any) -> None:
     status = "success" if summary["success"] else "FAILED"
     print(f"{summary['scenario']} · {summary['robot']} · {summary['executive']} · seed "
           f"{summary['seed']}: {status} ({summary['reason']})")
+    if any(summary.get("faults", {}).values()):
+        print("  faults: " + ", ".join(f"{k}={v:g}" for k, v in summary["faults"].items() if v))
     print(f"  simulated {summary['sim_time_s']:.1f} s in {summary['wall_time_s']:.1f} s wall; "
           f"path {summary['path_length_m']:.1f} m; collisions {summary['collisions']}; "
           f"decision median {summary['decision_ms']['median']:.3f} ms")
@@ -60,6 +63,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from vrpc.world import load_scenario
 
     scn = load_scenario(args.scenario)
+    faults = fault_option.resolve(args.faults, scn.faults)
     choice = detector_choice(args)
     if args.video:
         from vrpc.mission.report import require_video
@@ -76,7 +80,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
                                   executive=args.executive, out_dir=args.out, video=args.video,
                                   max_time_s=args.max_time, progress=update,  # type: ignore[arg-type]
                                   detector=choice, log_config=_log_config(args),
-                                  stack=stack_from_args(args))
+                                  stack=stack_from_args(args), faults=faults)
     except KeyboardInterrupt as exc:
         return interrupted_exit(exc, args.out)
     finally:
@@ -156,6 +160,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                     help="camera pictures per simulated second in log.mcap (0: none)")
     add_detector_options(rn)
     add_stack_arguments(rn)
+    fault_option.add_option(rn)
     rn.set_defaults(func=_cmd_run)
 
     dm = sub.add_parser(

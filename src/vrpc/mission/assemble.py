@@ -183,7 +183,7 @@ def run_mission(
     knowledge = Knowledge.from_prior(scn.map, [(p.id, p.cls, p.position) for p in prior])
     targets = sorted({t.cls for t in planned.labeling.targets.values()})
     perception = Perception(detector, classes=classes, config=PerceptionConfig(
-        coverage_target_m=smallest_target(scn, targets)))
+        coverage_target_m=smallest_target(scn, targets)), world_map=scn.map)
 
     def replan(state: int, here: XY, view: Knowledge) -> Sequence[SubtaskLike] | None:
         try:
@@ -239,6 +239,7 @@ def run_mission(
             recorder.close()
     summary = summary_dict(record, scn.name, seed, scn.robot.model, cfg.executive)
     summary["planned_cost"] = round(planned.plan.cost, 3)
+    summary["faults"] = scn.faults.to_json()
     files: dict[str, Path] = {}
     if out is not None:
         from vrpc.mission.report import write_reports

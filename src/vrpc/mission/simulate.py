@@ -4,6 +4,11 @@ It plans offline (TL-RRT* on the prior map), builds the simulated robot and its 
 perception pipeline with the simulated detector, the executive, navigator and gait policy, runs the
 loop, and writes the outputs (``summary.json``, ``trajectory.png``, ``nba_timeline.png``,
 ``events.jsonl``, ``log.mcap``, and with ``video`` an MP4).
+
+Faults (:class:`~vrpc.world.faults.Faults`, the scenario's ``faults:`` block or the caller's) reach
+the simulated detector (misses, false positives, class confusion, box jitter: :func:`sim_noise`)
+and the body (lost frames, depth noise, pose noise: :func:`fault_config` for the kinematic base,
+the same values for the A1), each from its own stream seeded by the episode's seed.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ from vrpc.perceive.choice import DetectorChoice, make_detector
 from vrpc.perceive.detect import Detector
 from vrpc.robot import Channel
 from vrpc.sim.odometry import OdometryConfig
+from vrpc.world.faults import Faults
 from vrpc.world.geometry import XY
 from vrpc.world.scenario import RobotSpec, Scenario
 from vrpc.world.scenario_yaml import load_scenario
@@ -31,6 +37,27 @@ if TYPE_CHECKING:
     from vrpc.sim.a1.stack import StackConfig
 
 RobotName = Literal["kinematic", "a1"]
+
+FAULT_SEED_OFFSET = 7919
+"""The bodies' fault streams are seeded with the episode's seed plus this (independent of the
+detector's stream, which the episode's seed seeds)."""
+
+
+def sim_noise(faults: Faults) -> Any:
+    """The simulated detector's noise model (:class:`vrpc.perceive.SimNoise`) for ``faults``."""
+    from vrpc.perceive import SimNoise
+
+    return SimNoise(miss_rate=faults.miss, false_positives_per_frame=faults.fp,
+                    class_confusion=faults.confuse, box_jitter_px=faults.jitter)
+
+
+def fault_config(faults: Faults, seed: int) -> Any:
+    """The kinematic base's fault injection (:class:`vrpc.sim.kinematic.FaultConfig`)."""
+    from vrpc.sim.kinematic import FaultConfig
+
+    return FaultConfig(drop_probability=faults.drop, pose_noise_m=faults.pose,
+                       yaw_noise_rad=faults.yaw, depth_noise_rel=faults.depth,
+                       seed=seed + FAULT_SEED_OFFSET)
 
 
 def _with_camera(scn: Scenario, camera: tuple[int, int, float] | None) -> Scenario:
@@ -53,9 +80,7 @@ def run_scenario(
     max_time_s: float | None = None,
     camera: tuple[int, int, float] | None = None,
     omniscient: bool = False,
-    detector_noise: Any = None,
-    camera_drop: float = 0.0,
-    depth_noise: float = 0.0,
+    faults: Faults | None = None,
     progress: Callable[[float, float], None] | None = None,
     config: RunConfig | None = None,
     log_config: LogConfig | None = None,
@@ -76,9 +101,8 @@ def run_scenario(
         camera: Override ``(width, height, hz)`` of the camera.
         omniscient: Also plan on the true object positions and report that path's length as
             ``omniscient_path_m`` (benchmarks' path ratio).
-        detector_noise: A :class:`vrpc.perceive.SimNoise` (default: perfect detector).
-        camera_drop: Probability that a camera frame is dropped.
-        depth_noise: Relative standard deviation of the depth noise (0.01: 1 % of the range).
+        faults: How imperfect the senses are (default: the scenario's ``faults:`` block);
+            recorded in the summary.
         progress: Called with ``(t, max_t)`` as the run goes.
         config: Run parameters (executive, navigation, policy); ``executive`` and ``max_time_s``
             above override it.
@@ -94,6 +118,8 @@ def run_scenario(
     """
     scn = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     scn = _with_camera(scn, camera)
+    if faults is not None:
+        scn = dataclasses.replace(scn, faults=faults)
     model: RobotName = robot or scn.robot.model
     if model != scn.robot.model:
         scn = scn.with_robot(model)
@@ -106,13 +132,14 @@ def run_scenario(
         detector = DetectorChoice.parse(detector)
     if isinstance(detector, DetectorChoice):
         channels = detector.channels
-        det: Detector = make_detector(detector, scn.classes, seed=seed, noise=detector_noise)
+        det: Detector = make_detector(detector, scn.classes, seed=seed,
+                                      noise=sim_noise(scn.faults))
     else:
         channels, det = ("rgb", "segmentation"), detector
     if odometry is None:
         odometry = dataclasses.replace(OdometryConfig(), seed=seed + 104_729)
-    body = _make_robot(scn, seed, model, video, camera_drop, depth_noise, channels, odometry,
-                       stack)
+    body = make_body(scn, seed, model, video=video, channels=channels, odometry=odometry,
+                     stack=stack)
     recorder = None
     if out_dir is not None or (log_config is not None and log_config.live_port is not None):
         from vrpc.mission.recorder import Recorder
@@ -175,7 +202,7 @@ def sim_channels(detector: tuple[Channel, ...], video: bool) -> tuple[Channel, .
 
 
 def make_body(scn: Scenario, seed: int, model: RobotName, *, video: bool = False,
-              camera_drop: float = 0.0, depth_noise: float = 0.0,
+              faults: Faults | None = None,
               channels: tuple[Channel, ...] = ("segmentation",),
               odometry: OdometryConfig | None = None,
               stack: StackConfig | None = None) -> Any:
@@ -186,18 +213,17 @@ def make_body(scn: Scenario, seed: int, model: RobotName, *, video: bool = False
         seed: Episode seed.
         model: ``kinematic`` or ``a1``.
         video: Also render RGB (the video needs it).
-        camera_drop: Probability that a camera frame is dropped.
-        depth_noise: Relative standard deviation of the depth noise.
+        faults: The body's sensor faults (lost frames, depth and pose noise; default: the
+            scenario's ``faults:`` block), from a stream seeded by ``seed``.
         channels: The channels the detector reads (depth is always rendered).
         odometry: The kinematic base's odometry drift (default: its default, unseeded).
         stack: The A1's controller parts (default: :class:`~vrpc.sim.a1.stack.StackConfig`'s).
     """
+    fcfg = fault_config(scn.faults if faults is None else faults, seed)
     if model == "kinematic":
-        from vrpc.sim.kinematic import FaultConfig, KinematicBase, KinematicConfig
+        from vrpc.sim.kinematic import KinematicBase, KinematicConfig
 
-        kcfg = KinematicConfig(channels=sim_channels(channels, video),
-                               faults=FaultConfig(drop_probability=camera_drop,
-                                                  depth_noise_rel=depth_noise, seed=seed + 7919),
+        kcfg = KinematicConfig(channels=sim_channels(channels, video), faults=fcfg,
                                odometry=odometry or OdometryConfig())
         return KinematicBase(scn, seed, config=kcfg)
     try:
@@ -207,17 +233,15 @@ def make_body(scn: Scenario, seed: int, model: RobotName, *, video: bool = False
     from vrpc.sim.a1 import A1RobotConfig
 
     cfg = A1RobotConfig(stack=stack) if stack is not None else A1RobotConfig()
-    return A1Robot(scn, seed, video=video or "rgb" in channels, camera_drop=camera_drop,
-                   config=cfg)
+    return A1Robot(scn, seed, video=video or "rgb" in channels, faults=fcfg, config=cfg)
 
 
 def _make_robot(scn: Scenario, seed: int, model: RobotName, video: bool,
-                camera_drop: float, depth_noise: float = 0.0,
                 channels: tuple[Channel, ...] = ("segmentation",),
                 odometry: OdometryConfig | None = None,
                 stack: StackConfig | None = None) -> Any:
-    return make_body(scn, seed, model, video=video, camera_drop=camera_drop,
-                     depth_noise=depth_noise, channels=channels, odometry=odometry, stack=stack)
+    return make_body(scn, seed, model, video=video, channels=channels, odometry=odometry,
+                     stack=stack)
 
 
 def _omniscient_length(scn: Scenario, seed: int) -> float:

@@ -200,7 +200,8 @@ class Avoidance:
                 for c in centres:
                     p = (c[0] + vx * dt, c[1] + vy * dt)
                     out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, kind,
-                                               keep_m=full - self.radius - self.margin))
+                                               keep_m=full - self.radius - self.margin,
+                                               moving=b.moving))
         return out
 
     def objects(self, beliefs: Sequence[ObjectBelief], t: float) -> list[DynamicObstacle]:

@@ -8,10 +8,11 @@ goals with a single call (:meth:`Navigator.distances_from`).
 
 Obstacles the camera sees but the map lacks (people, unknown furniture) are added as
 :class:`DynamicObstacle` discs that expire (:mod:`vrpc.navigate.avoid` makes them), and depth
-points as short-lived occupied cells; a path they block is replanned. Path following is pure
-pursuit with a look-ahead, slowing near people and turning in place when the heading error is
-large, which also serves a drifting legged body: the pursuit point is recomputed from the measured
-pose every tick, and the path is replanned when the robot strays from it.
+evidence fused over frames into short-lived occupied cells (:mod:`vrpc.navigate.occupancy`); a path
+they block is replanned. Path following is pure pursuit with a look-ahead, slowing near people and
+turning in place when the heading error is large, which also serves a drifting legged body: the
+pursuit point is recomputed from the measured pose every tick, and the path is replanned when the
+robot strays from it.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from scipy import ndimage
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from vrpc.navigate.approach import nearest_within_reach
 from vrpc.navigate.follow import (
     closest_segment,
     disk,
@@ -33,10 +35,10 @@ from vrpc.navigate.follow import (
     remaining_along,
     samples_ahead,
 )
+from vrpc.navigate.gap import WalkerPaths, wait_for_gap
 from vrpc.navigate.grid import FreeGrid
+from vrpc.navigate.occupancy import EvidenceLike, OccupancyConfig, OccupancyGrid
 from vrpc.navigate.types import (  # the values live there; re-exported here
-    APPROACH_MIN_SLACK_M,
-    APPROACH_SLACK_M,
     PEOPLE_KINDS,
     DynamicObstacle,
     NavConfig,
@@ -80,10 +82,13 @@ class Navigator:
         self._cost: NDArray[np.float64] = self.penalty
         self._graph_cache: csr_matrix | None = self.static_graph
         self._graph_key: tuple[object, ...] = ()
+        self.walkers = WalkerPaths()  # paths as if walking people were gone
         self.version = 0
-        self._occupied_t = np.full(self.grid.shape, -np.inf)
         self._contact_t = np.full(self.grid.shape, -np.inf)
-        self._depth_mask = np.zeros(self.grid.shape, dtype=bool)
+        self.depth_mask = np.zeros(self.grid.shape, dtype=bool)
+        """Cells the inflated depth obstacles and recent bumps take."""
+        self.occupancy = OccupancyGrid(self.grid.shape, self.grid.res,
+                                       OccupancyConfig(memory_s=cfg.depth_memory_s))
         self._disk = disk(math.ceil((radius + self.config.margin_m) / self.grid.res))
         self.goal: XY | None = None
         self.path: list[XY] = []
@@ -97,22 +102,25 @@ class Navigator:
         self._rebuild()
         return self._path_blocked()
 
-    def set_seen_points(self, points_xy: NDArray[np.float64], t: float) -> bool:
-        """Obstacle points the camera saw (above the floor, not on the map) at time ``t`` [s].
+    def set_depth_evidence(self, evidence: EvidenceLike, t: float,
+                           bodies: Sequence[tuple[XY, float]] = ()) -> bool:
+        """Fold one frame's depth evidence (hits and see-through samples) in at ``t`` [s].
 
-        Cells holding a point stay obstacles for ``depth_memory_s``; they are inflated by the
-        robot's footprint like the map. Returns whether the current path became blocked.
+        The occupancy grid's obstacle cells (:mod:`vrpc.navigate.occupancy`; ``bodies``: where
+        people stand) are inflated by the footprint like the map. Whether the path is blocked.
         """
-        pts = np.asarray(points_xy, dtype=float).reshape(-1, 2)
-        if len(pts):
-            j = np.clip((pts[:, 0] / self.grid.res).astype(int), 0, self.grid.shape[1] - 1)
-            i = np.clip((pts[:, 1] / self.grid.res).astype(int), 0, self.grid.shape[0] - 1)
-            self._occupied_t[i, j] = t
-        occ = ((t - self._occupied_t) <= self.config.depth_memory_s) | (
-            (t - self._contact_t) <= self.config.contact_memory_s)
+        self.occupancy.update(evidence, t, bodies)
+        return self.refresh_depth(t)
+
+    def refresh_depth(self, t: float) -> bool:
+        """Forget depth obstacles (and bumps) not seen lately; whether the path is blocked."""
+        occ = self.occupancy.occupied(t) | ((t - self._contact_t) <= self.config.contact_memory_s)
+        return self._set_depth_cells(occ)
+
+    def _set_depth_cells(self, occ: NDArray[np.bool_]) -> bool:
         mask = ndimage.binary_dilation(occ, structure=self._disk) if occ.any() else occ
-        if not np.array_equal(mask, self._depth_mask):
-            self._depth_mask = mask
+        if not np.array_equal(mask, self.depth_mask):
+            self.depth_mask = mask
             self._graph_key = ()
             self._rebuild()
         return self._path_blocked()
@@ -126,6 +134,7 @@ class Navigator:
         """
         i, j = self.grid.cell(*point)
         self._contact_t[i, j] = t
+        self.refresh_depth(t)
         self.reset_path()
 
     def set_forbidden(self, mask: NDArray[np.bool_]) -> None:
@@ -138,8 +147,8 @@ class Navigator:
 
     def _rebuild(self) -> None:
         key = (tuple((round(o.position[0], 1), round(o.position[1], 1), round(o.radius, 2),
-                      o.keep_m) for o in self.obstacles), self.forbidden.tobytes(),
-               self._depth_mask.tobytes())
+                      o.keep_m, o.moving) for o in self.obstacles), self.forbidden.tobytes(),
+               self.depth_mask.tobytes())
         if key == self._graph_key:
             return
         self._graph_key = key
@@ -154,7 +163,7 @@ class Navigator:
         # the map, the objects believed in and the forbidden cells; not the depth points of
         # the last second, which are mostly people
         self._free_static = free.copy()
-        free = free & ~self._depth_mask
+        free = free & ~self.depth_mask
         cost = self.penalty
         if people:
             cost = self.penalty.copy()
@@ -225,13 +234,22 @@ class Navigator:
                 the people had stepped aside; the objects believed in and forbidden cells
                 still count).
         """
-        free = self._mask(static, people)
+        if static:
+            return self._field(self.grid.free, self.static_graph, x, y)
+        if not people:
+            return self._field(self._free_static, self._graph_no_people, x, y)
+        field = self._field(self._free, self._graph, x, y)
+        if any(o.moving for o in self.obstacles):  # shut by walkers only: reachable, later
+            alt = self.walkers.field(self, x, y)
+            field = np.where(np.isfinite(field), field, alt + self.config.wait_penalty_m)
+        return field
+
+    def _field(self, free: NDArray[np.bool_], graph: csr_matrix, x: float,
+               y: float) -> NDArray[np.float64]:
         start = self.grid.nearest_free(free, x, y)
         if start is None:
             return np.full(self.grid.shape, np.inf)
         i, j = start
-        graph = self.static_graph if static else (self._graph if people
-                                                   else self._graph_no_people)
         d = dijkstra(graph, directed=False, indices=i * self.grid.shape[1] + j)
         return np.asarray(d).reshape(self.grid.shape)
 
@@ -239,7 +257,9 @@ class Navigator:
                     tolerance_m: float = 1.0, static: bool = False,
                     people: bool = True) -> float:
         """Value of a distance field at the free cell nearest ``(x, y)`` (within tolerance)."""
-        c = self.grid.nearest_free(self._mask(static, people), x, y, tolerance_m)
+        free = self.free_without_walkers() if people and not static and any(
+            o.moving for o in self.obstacles) else self._mask(static, people)
+        c = self.grid.nearest_free(free, x, y, tolerance_m)
         if c is None:
             return math.inf
         return float(field[c])
@@ -272,36 +292,33 @@ class Navigator:
         :func:`~vrpc.navigate.types.approach_tolerance`).
         """
         field = self.distances_from(*origin, people=people)
-        rows, cols = self.grid.shape
-        r = math.ceil(reach_m / self.grid.res)
-        i, j = self.grid.cell(*target)
-        i0, i1 = max(0, i - r), min(rows, i + r + 1)
-        j0, j1 = max(0, j - r), min(cols, j + r + 1)
-        sub_free = self._mask(False, people)[i0:i1, j0:j1]
-        gy = self.grid.ys[i0:i1, None]
-        gx = self.grid.xs[None, j0:j1]
-        d2 = (gx - target[0]) ** 2 + (gy - target[1]) ** 2
-        open_ = sub_free & np.isfinite(field[i0:i1, j0:j1])
-        for inner in (max(0.5 * reach_m, reach_m - APPROACH_SLACK_M),
-                      reach_m - APPROACH_MIN_SLACK_M):
-            cand = open_ & (d2 <= inner**2)
-            if cand.any():
-                break
-        else:
-            return None
-        sub = np.where(cand, field[i0:i1, j0:j1], np.inf)
-        k = np.unravel_index(int(np.argmin(sub)), sub.shape)
-        return self.grid.center(int(k[0]) + i0, int(k[1]) + j0)
+        beyond = self.free_without_walkers() if any(o.moving for o in self.obstacles) else None
+        return nearest_within_reach(self.grid, field, self._mask(False, people), target, reach_m,
+                                    beyond)
 
-    def plan(self, start: XY, goal: XY) -> list[XY] | None:
-        """A path ``[start, ..., goal]`` on the free grid, shortened by line of sight, or None."""
-        s = self.grid.nearest_free(self._free, *start)
-        g = self.grid.nearest_free(self._free, *goal, max_m=0.6)
+    def free_without_walkers(self) -> NDArray[np.bool_]:
+        """The free cells if walking people's discs were gone (all else as now)."""
+        return self.walkers.free(self)
+
+    def plan(self, start: XY, goal: XY,
+             free: NDArray[np.bool_] | None = None) -> list[XY] | None:
+        """A path ``[start, ..., goal]`` on the free grid, shortened by line of sight, or None.
+
+        Args:
+            start: From [m].
+            goal: To [m] (the nearest free cell within 0.6 m of it).
+            free: Plan on these free cells instead of the current ones (no shortcuts then).
+        """
+        cells_free = self._free if free is None else free
+        s = self.grid.nearest_free(cells_free, *start)
+        g = self.grid.nearest_free(cells_free, *goal, max_m=0.6)
         if s is None or g is None:
             return None
         cols = self.grid.shape[1]
         si, gi = s[0] * cols + s[1], g[0] * cols + g[1]
-        dist, pred = dijkstra(self._graph, directed=False, indices=si, return_predecessors=True)
+        graph = self._graph if free is None else self.grid.graph(free, cost=self.penalty,
+                                                                 corner_cutting=False)
+        dist, pred = dijkstra(graph, directed=False, indices=si, return_predecessors=True)
         if not math.isfinite(dist[gi]):
             return None
         cells = [gi]
@@ -312,7 +329,8 @@ class Navigator:
             cells.append(p)
         cells.reverse()
         pts = [self.grid.center(c // cols, c % cols) for c in cells]
-        pts = self._shortcut(pts)
+        if free is None:
+            pts = self._shortcut(pts)
         return [start, *pts[1:-1], goal] if len(pts) >= 2 else [start, goal]
 
     def _line_free(self, a: XY, b: XY) -> bool:
@@ -337,6 +355,11 @@ class Navigator:
             out.append(pts[j])
             i = j
         return out
+
+    def set_path(self, path: list[XY]) -> None:
+        """Follow ``path`` from its start (the next :meth:`follow` uses it)."""
+        self.path = list(path)
+        self._path_index = 0
 
     def reset_path(self) -> None:
         """Forget the current path (the next command replans)."""
@@ -375,9 +398,18 @@ class Navigator:
             replanned = True
             if path is None:
                 self.path = []
-                return NavStatus(Twist(), False, True, True, math.inf)
+                wait = wait_for_gap(self, pose, goal, speed_limit, people)
+                return NavStatus(wait.twist, False, wait.unreachable, True, math.inf,
+                                 waiting=not wait.unreachable)
             self.path = path
             self._path_index = 0
+        return self.follow(pose, speed_limit, people, replanned)
+
+    def follow(self, pose: Pose2D, speed_limit: float, people: Sequence[DynamicObstacle] = (),
+               replanned: bool = False) -> NavStatus:
+        """The pure-pursuit command along the current path (which must not be empty)."""
+        cfg = self.config
+        here = pose.xy
         target, remaining = self._pursuit_point(here)
         # in a tight place (a doorway) follow the path closely: the footprint's clearance to
         # the map's obstacles is measured along the way ahead, not assumed from the margin

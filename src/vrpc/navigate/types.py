@@ -29,6 +29,7 @@ class DynamicObstacle:
         kind: ``person``, ``lying_person``, ``object`` or ``unknown``.
         keep_m: For a person whose disc gives way to the robot's reach (a target): the
             radius the robot slows down by, as for any person [m] (``None``: ``radius``).
+        moving: A walking person's disc (now or along the walk): the way may open again soon.
     """
 
     position: XY
@@ -36,6 +37,7 @@ class DynamicObstacle:
     expires_s: float
     kind: str = "person"
     keep_m: float | None = None
+    moving: bool = False
 
 
 @dataclass(frozen=True)
@@ -74,6 +76,8 @@ class NavConfig:
             robot passes closer than it (but not closer than the person's hard disc).
         depth_memory_s: How long a cell seen occupied in depth stays an obstacle [s].
         contact_memory_s: How long the place of a bump stays an obstacle [s].
+        wait_penalty_m: Extra cost [m] of a place that only walking people shut off now (the
+            robot would wait for a gap on the way).
     """
 
     resolution_m: float = 0.15
@@ -98,6 +102,7 @@ class NavConfig:
     person_weight: float = 4.0
     depth_memory_s: float = 1.5
     contact_memory_s: float = 30.0
+    wait_penalty_m: float = 5.0
 
 
 @dataclass(frozen=True)
@@ -110,6 +115,8 @@ class NavStatus:
         unreachable: No path to the goal exists on the known map with current obstacles.
         replanned: A new path was computed this tick.
         path_length_m: Remaining path length [m] (``inf`` when unreachable).
+        waiting: Only walking people block the way: the robot goes as far as is free and
+            waits there for a gap (:mod:`vrpc.navigate.gap`); not unreachable.
     """
 
     twist: Twist
@@ -117,6 +124,7 @@ class NavStatus:
     unreachable: bool
     replanned: bool
     path_length_m: float
+    waiting: bool = False
 
 
 def approach_tolerance(target: XY, point: XY, reach_m: float) -> float | None:

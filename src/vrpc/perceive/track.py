@@ -20,15 +20,21 @@ detection that survived clustering) and:
    *static* again when it drops below ``still_speed_mps`` (hysteresis). Default threshold 0.25 m/s:
    the camera of a bumping quadruped (±5 cm of pose jitter) at 10 Hz gives a 1 s slope with a
    standard deviation of about 0.03–0.05 m/s, well under it, while people walk at 0.5–1.5 m/s. The
-   position of a static track is the mean of its last ``static_window_s`` of measurements (the
-   jitter averages out); a moving track's is the line fit at the current time;
+   position of a static track is the median of its last ``static_window_s`` of measurements (the
+   jitter averages out, a stray detection taken for it does not drag it); a moving track's is
+   the line fit at the current time. A person's posture is the majority of its last
+   ``posture_votes`` hits' postures;
 5. **creates** tentative tracks for unmatched observations (not on top of a live confirmed
    track of another class: that is class confusion, not a second object); a new track within
    ``prior_gate_m`` of a belief of its class that no track owns (a prior-map entry, say) adopts
    that belief's id.
-   A track is **confirmed** after ``confirm_hits`` hits and is then written to :class:`Knowledge`
-   (``source="seen"``, ``confirmed=True``; new objects get ids ``seen:<class>:<n>``). Tentative
-   tracks not hit for ``tentative_timeout_s`` are dropped (false positives);
+   A track is **confirmed** after ``confirm_hits`` hits among its last ``confirm_window`` frames
+   in view (an M-of-N rule: a frame whose depth shows the track's place, inside the image and
+   unoccluded, counts, hit or not; a false detection seldom repeats at one place, a real object is
+   hit in most frames that show it) and is then written to :class:`Knowledge` (``source="seen"``,
+   ``confirmed=True``; new objects get ids ``seen:<class>:<n>``). Tentative tracks not hit for
+   ``tentative_timeout_s``, or whose place is seen empty in ``tentative_empty_frames`` frames, are
+   dropped (false positives);
 6. **forgets**: for every confirmed track and every belief no track owns, when the belief's place is
    in view (inside the image, within ``forget_range_m``), unoccluded and empty — the depth at its
    projected pixel lies more than ``forget_margin_m`` *beyond* it, at both of two reference
@@ -72,6 +78,10 @@ class _Track:
     posture: str | None = None
     empty_frames: int = 0
     centroid_xy: tuple[float, float] | None = None
+    recent: deque[bool] = field(default_factory=deque)
+    """Hit or not in each of the last frames that showed the place (tentative tracks)."""
+    postures: deque[str] = field(default_factory=deque)
+    """The postures of the last hits (the track's posture is their majority)."""
 
     def snapshot(self) -> TrackState:
         return TrackState(
@@ -159,7 +169,7 @@ class Tracker:
                 return
             tr.velocity = np.zeros(2)
         static = hist[hist[:, 0] >= t - cfg.static_window_s - 1e-9]
-        tr.position = static[:, 1:].mean(axis=0)
+        tr.position = np.median(static[:, 1:], axis=0)  # a stray detection does not drag it
 
     def _heights(
         self, cls: str, size: tuple[float, float, float] | None, posture: str | None = None
@@ -278,7 +288,10 @@ class Tracker:
                     )
                 )
             if o.posture is not None:
-                tr.posture = o.posture
+                tr.postures.append(o.posture)
+                while len(tr.postures) > cfg.posture_votes:
+                    tr.postures.popleft()
+                tr.posture = _majority(tr.postures, tr.posture)
             if o.centroid is not None:
                 tr.centroid_xy = (o.centroid[0], o.centroid[1])
             self._refit(tr, t)
@@ -318,6 +331,7 @@ class Tracker:
                 last_seen_s=t,
                 size=o.size,
                 posture=o.posture,
+                postures=deque([o.posture] if o.posture is not None else []),
                 centroid_xy=None if o.centroid is None else (o.centroid[0], o.centroid[1]),
             )
             self._next_id += 1
@@ -335,21 +349,40 @@ class Tracker:
             self._tracks[tr.id] = tr
             hit_ids.add(tr.id)
             self.last_assignment[oi] = tr.id
-        # confirmation and publication
+        # confirmation (M of the last N frames in view) and publication
+        for k, tr in list(self._tracks.items()):
+            if tr.confirmed:
+                continue
+            if k in hit_ids:
+                self._record_view(tr, True)
+            elif view is not None:
+                state = place_state((float(tr.position[0]), float(tr.position[1])),
+                                    self._heights(tr.cls, tr.size, tr.posture), view, cfg)
+                if state in ("empty", "occupied", "unknown"):
+                    self._record_view(tr, False)
+                tr.empty_frames = tr.empty_frames + 1 if state == "empty" else 0
         for k in hit_ids:
             tr = self._tracks[k]
-            if not tr.confirmed and tr.hits >= cfg.confirm_hits:
+            if not tr.confirmed and tr.hits >= cfg.confirm_hits and \
+                    sum(tr.recent) >= cfg.confirm_hits:
                 tr.confirmed = True
             if tr.confirmed:
                 self._publish(tr, knowledge, t)
         # tentative timeouts
         for k in [k for k, tr in self._tracks.items() if not tr.confirmed]:
-            if t - self._tracks[k].last_seen_s > cfg.tentative_timeout_s:
+            tr = self._tracks[k]
+            if (t - tr.last_seen_s > cfg.tentative_timeout_s
+                    or tr.empty_frames >= cfg.tentative_empty_frames):
                 del self._tracks[k]
         # forgetting
         if view is not None:
             self._forget(t, hit_ids, knowledge, view)
         return self.tracks
+
+    def _record_view(self, tr: _Track, hit: bool) -> None:
+        tr.recent.append(hit)
+        while len(tr.recent) > max(self.config.confirm_window, self.config.confirm_hits):
+            tr.recent.popleft()
 
     def _forget(self, t: float, hit_ids: set[int], knowledge: KnowledgeStore, view: View) -> None:
         cfg = self.config
@@ -384,3 +417,15 @@ class Tracker:
             if n >= cfg.forget_frames:
                 knowledge.forget(b.id, t, "seen empty")
                 self._unowned_empty.pop(b.id, None)
+
+
+def _majority(votes: Iterable[str], current: str | None) -> str | None:
+    """The most frequent vote; a tie keeps ``current`` when it is among the most frequent."""
+    counts: dict[str, int] = {}
+    for v in votes:
+        counts[v] = counts.get(v, 0) + 1
+    if not counts:
+        return current
+    top = max(counts.values())
+    best = [v for v, n in counts.items() if n == top]
+    return current if current in best else best[-1]

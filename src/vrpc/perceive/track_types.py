@@ -76,8 +76,11 @@ class TrackerConfig:
         min_separation_m: No new track within this of a track of its class hit this frame, or
             (comparing visible-point centroids) of a confirmed track of another class seen within
             ``coast_s`` (a confused class) [m].
-        confirm_hits: Hits that confirm a track.
+        confirm_hits: Hits that confirm a track (M) ...
+        confirm_window: ... among its last N frames in view (hit or not).
         tentative_timeout_s: A tentative track not hit for this long is dropped [s].
+        tentative_empty_frames: A tentative track whose place is seen empty in this many frames
+            in a row is dropped.
         coast_s: Longest constant-velocity prediction after the last hit [s].
         revive_s: A moving track re-seen within this long after its last hit, near where its
             walk leads (within ``revive_gate_m + revive_gate_growth_mps`` · gap), keeps its
@@ -86,7 +89,7 @@ class TrackerConfig:
         revive_gate_growth_mps: Growth of that radius with the unseen gap [m/s].
         window_s: History used for the velocity fit [s].
         min_window_s: Shortest history that gives a velocity [s].
-        static_window_s: History averaged for a static track's position [s].
+        static_window_s: History whose median is a static track's position [s].
         moving_speed_mps: Speed above which a track becomes moving [m/s].
         still_speed_mps: Speed below which a moving track becomes static [m/s].
         forget_frames: Consecutive "seen empty" frames that forget a belief.
@@ -97,13 +100,18 @@ class TrackerConfig:
             known height ``h`` they become ``min(low, h/2)`` and ``max(h/2, min(high, 0.8 h))``.
         person_reference_height_m: Upper probe height for standing people [m] (lying people are
             probed at ``low`` and ``2 · low``).
+        posture_votes: A person's posture is the majority of the postures of this many last
+            hits (one odd fit, or a false detection taken for the person, does not make a
+            standing person lie down).
     """
 
     gate_m: float = 1.0
     prior_gate_m: float = 2.0
     min_separation_m: float = 0.3
     confirm_hits: int = 3
+    confirm_window: int = 8
     tentative_timeout_s: float = 1.0
+    tentative_empty_frames: int = 2
     coast_s: float = 1.0
     revive_s: float = 5.0
     revive_gate_m: float = 0.5
@@ -119,6 +127,7 @@ class TrackerConfig:
     image_margin_px: int = 4
     reference_heights_m: tuple[float, float] = (0.15, 0.5)
     person_reference_height_m: float = 1.0
+    posture_votes: int = 7
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,167 @@
+"""Waiting for a gap: when only walking people block the way, go as far as is free and wait.
+
+A person pacing in a doorway keeps the way shut most of the time: the keep-outs around where the
+person is and where the walk leads cover the door. Giving the goal up (``unreachable``) would send
+the robot away and back; instead, when a path exists on the cells that only *walking* people's
+discs take away (:meth:`~vrpc.navigate.navigator.Navigator.free_without_walkers`), the robot walks
+that path up to ``hold_back_m`` before its first blocked place and waits there, facing the way on,
+until a regular path opens (every tick plans again). Anything else in the way (a wall, a standing
+person, a depth obstacle) still makes the goal unreachable.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from vrpc.robot import Pose2D, Twist
+from vrpc.world.geometry import XY
+
+HOLD_BACK_M = 0.8
+"""How far before the first blocked place on the way the robot waits [m]: a body length (0.6 m)
+and the trot's stopping distance (0.8 m/s at 1.5 m/s², about 0.2 m), so that a walker coming on
+meets a robot that has room to step aside, not one pressed against the keep-out."""
+
+
+class _Followed(Protocol):
+    @property
+    def twist(self) -> Twist:
+        """The command."""
+        ...
+
+
+class NavigatorLike(Protocol):
+    """What waiting needs of :class:`~vrpc.navigate.navigator.Navigator`."""
+
+    grid: Any
+    config: Any
+
+    def plan(self, start: XY, goal: XY,
+             free: NDArray[np.bool_] | None = None) -> list[XY] | None:
+        """A path on the free cells (or on ``free``), or ``None``."""
+        ...
+
+    def free_without_walkers(self) -> NDArray[np.bool_]:
+        """The free cells without walking people's discs."""
+        ...
+
+    def set_path(self, path: list[XY]) -> None:
+        """Follow ``path`` from its start."""
+        ...
+
+    def is_free(self, x: float, y: float) -> bool:
+        """Whether the centre may be at ``(x, y)`` now."""
+        ...
+
+    def follow(self, pose: Pose2D, speed_limit: float, people: Sequence[Any] = (),
+               replanned: bool = False) -> _Followed:
+        """The pure-pursuit command along the current path."""
+        ...
+
+
+class WalkerPaths:
+    """A navigator's free cells, graph and path lengths as if walking people's discs were gone.
+
+    The cells and the graph are rebuilt when the navigator's obstacles change (its ``version``).
+    """
+
+    def __init__(self) -> None:
+        self._version = -1
+        self._free: NDArray[np.bool_] | None = None
+        self._graph: csr_matrix | None = None
+
+    def free(self, nav: Any) -> NDArray[np.bool_]:
+        """The free cells of ``nav`` without walking people's discs (all else as now).
+
+        Depth obstacles inside a walker's disc go with it: they are the walker's own body.
+        """
+        if self._free is None or nav.version != self._version:
+            grow = nav.radius + nav.config.margin_m
+            walkers = np.zeros(nav.grid.shape, dtype=bool)
+            free = nav.grid.free & ~nav.forbidden
+            for o in nav.obstacles:
+                if o.moving:  # the depth points on a walker's body are the walker
+                    walkers |= nav.grid.disc(o.position, o.radius + grow)
+                else:
+                    free &= ~nav.grid.disc(o.position, o.radius + grow)
+            free &= ~(nav.depth_mask & ~walkers)
+            self._free, self._graph, self._version = free, None, nav.version
+        return self._free
+
+    def field(self, nav: Any, x: float, y: float) -> NDArray[np.float64]:
+        """Path length [m, clearance-weighted] from ``(x, y)`` to every cell on :meth:`free`."""
+        free = self.free(nav)
+        if self._graph is None:
+            self._graph = nav.grid.graph(free, cost=nav.penalty, corner_cutting=False)
+        start = nav.grid.nearest_free(free, x, y)
+        if start is None:
+            return np.full(nav.grid.shape, np.inf)
+        d = dijkstra(self._graph, directed=False, indices=start[0] * nav.grid.shape[1] + start[1])
+        return np.asarray(d).reshape(nav.grid.shape)
+
+
+@dataclass(frozen=True)
+class GapCommand:
+    """What to do while the way is shut: the twist, or ``unreachable`` (not only walkers)."""
+
+    twist: Twist
+    unreachable: bool
+
+
+def hold_point(nav: NavigatorLike, start: XY, goal: XY,
+               hold_back_m: float = HOLD_BACK_M) -> tuple[XY, XY] | None:
+    """Where to wait for walkers to clear the way to ``goal``, and the way on from there.
+
+    Returns ``None`` when the goal stays unreachable without the walkers too.
+    """
+    way = nav.plan(start, goal, free=nav.free_without_walkers())
+    if way is None:
+        return None
+    step = 0.5 * nav.grid.res
+    samples: list[XY] = []
+    for a, b in itertools.pairwise(way):
+        n = max(1, math.ceil(math.dist(a, b) / step))
+        samples += [(a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n)
+                    for k in range(n)]
+    samples.append(way[-1])
+    back = max(1, math.ceil(hold_back_m / step))
+    for k, p in enumerate(samples):
+        if not nav.is_free(*p):
+            return samples[max(0, k - back)], samples[k]
+    return samples[-1], samples[-1]
+
+
+def wait_for_gap(nav: NavigatorLike, pose: Pose2D, goal: XY, speed_limit: float,
+                 people: Sequence[Any] = ()) -> GapCommand:
+    """The command while the way to ``goal`` is shut: to the hold point, then wait there."""
+    here = pose.xy
+    found = hold_point(nav, here, goal)
+    if found is None:
+        return GapCommand(Twist(), True)
+    hold, ahead = found
+    if math.dist(here, hold) > nav.config.goal_tolerance_m:
+        path = nav.plan(here, hold)
+        if path is not None and len(path) >= 2:
+            nav.set_path(path)
+            twist = nav.follow(pose, speed_limit, people, True).twist
+            nav.set_path([])  # the next tick plans for the goal again
+            return GapCommand(twist, False)
+    # at the hold point (or no way to it): stand, facing the way on
+    dx, dy = pose.to_body(*ahead)
+    wz = 0.0
+    if math.hypot(dx, dy) > 1e-6:
+        wz = float(np.clip(2.0 * math.atan2(dy, dx), -nav.config.max_yaw_rate,
+                           nav.config.max_yaw_rate))
+    return GapCommand(Twist(0.0, 0.0, wz), False)
+
+
+__all__ = ["HOLD_BACK_M", "GapCommand", "NavigatorLike", "WalkerPaths", "hold_point",
+           "wait_for_gap"]
