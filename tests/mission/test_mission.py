@@ -60,8 +60,13 @@ def test_hospital_gate_then_greedy_story():
     assert scn.map.in_regions(*doctor["position"], ("RoomC",))  # the doctor was found in C
     greedy_can = [e for e in kinds(s, "greedy") if e["detail"]["prop"] == "can"]
     assert greedy_can, "the unknown trash can a should be taken by the greedy mechanism"
+    # can a (16.5, 7.0), not can b (21.0, 2.0): the can the first loop's subtask was done with
+    # is believed at can a (within the visible-surface centroid's bias and the odometry drift)
+    done = next(e for e in kinds(s, "subtask_done") if e["detail"]["prop"] == "can")
+    seen_at = done["detail"]["object_position"]
+    assert math.dist(seen_at, (16.5, 7.0)) <= 0.5 < math.dist(seen_at, (21.0, 2.0))
     can = next(st for st in s["subtasks"] if st["prop"] == "can")
-    assert math.dist(can["position"], (16.5, 7.0)) <= scn.task.reach_m + 0.05  # can a, not b
+    assert math.dist(can["position"], seen_at) <= scn.task.reach_m + 0.05  # within reach of it
     assert s["collisions"] == 0
     assert s["min_person_distance_m"] >= 0.5
 
