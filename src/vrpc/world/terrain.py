@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+import shapely
 from numpy.typing import NDArray
 from shapely.geometry import Point, Polygon
 
@@ -100,5 +101,15 @@ class Stairs:
         return heights[min(max(i, 0), len(heights) - 1)]
 
     def heights_at(self, xy: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Vectorised :meth:`height_at` over an N×2 array [m]."""
-        return np.array([self.height_at(float(p[0]), float(p[1])) for p in np.atleast_2d(xy)])
+        """Vectorised :meth:`height_at` over an N×2 array [m] (the same numbers)."""
+        pts = np.atleast_2d(np.asarray(xy, dtype=np.float64))
+        out = np.zeros(len(pts))
+        if len(pts) == 0:
+            return out
+        inside = np.asarray(shapely.intersects_xy(self.shape, pts[:, 0], pts[:, 1]), dtype=bool)
+        if inside.any():
+            s0, _ = self._extent()
+            s = pts[inside, 0] * self.direction[0] + pts[inside, 1] * self.direction[1]
+            i = np.clip(((s - s0) / self.run).astype(int), 0, self.treads - 1)
+            out[inside] = np.asarray(self.tread_heights(), dtype=np.float64)[i]
+        return out
