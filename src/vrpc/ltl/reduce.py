@@ -198,7 +198,8 @@ def prune(aut: LetterAut) -> LetterAut:
     return LetterAut(aut.k, [aut.acc[v] for v in order], trans)
 
 
-def _bits(m: int) -> list[int]:
+def set_bits(m: int) -> list[int]:
+    """The indices of the set bits of ``m``, lowest first."""
     out = []
     while m:
         low = m & -m
@@ -207,8 +208,8 @@ def _bits(m: int) -> list[int]:
     return out
 
 
-def letter_classes(aut: LetterAut) -> list[int]:
-    """One representative letter per class of letters that no edge tells apart."""
+def letter_class_sets(aut: LetterAut) -> list[int]:
+    """The classes (as letter bit sets) of letters that no edge of ``aut`` tells apart."""
     full = 0
     distinct: set[int] = set()
     for t in aut.trans:
@@ -217,15 +218,13 @@ def letter_classes(aut: LetterAut) -> list[int]:
             distinct.add(bits)
     classes = [full] if full else []
     for d in distinct:
-        nxt = []
-        for c in classes:
-            inside, outside = c & d, c & ~d
-            if inside:
-                nxt.append(inside)
-            if outside:
-                nxt.append(outside)
-        classes = nxt
-    return [(c & -c).bit_length() - 1 for c in classes]
+        classes = [x for c in classes for x in (c & d, c & ~d) if x]
+    return classes
+
+
+def letter_classes(aut: LetterAut) -> list[int]:
+    """One representative letter per class of letters that no edge tells apart."""
+    return [(c & -c).bit_length() - 1 for c in letter_class_sets(aut)]
 
 
 _MAX_BITSET_CLASSES = 256
@@ -273,11 +272,12 @@ def simulation(aut: LetterAut) -> list[set[int]]:
     accm = sum(1 << q for q in range(n) if aut.acc[q])
     allm = (1 << n) - 1
     simm = [accm if aut.acc[p] else allm for p in range(n)]
-    moves = [[(ci, _bits(succ[ci][p])) for ci in range(len(reps)) if succ[ci][p]] for p in range(n)]
+    moves = [[(ci, set_bits(succ[ci][p])) for ci in range(len(reps)) if succ[ci][p]]
+             for p in range(n)]
     changed = True
     while changed:
         changed = False
-        ups = [_bits(m) for m in simm]
+        ups = [set_bits(m) for m in simm]
         cache: dict[tuple[int, int], int] = {}
         for p in range(n):
             new = simm[p]
@@ -298,7 +298,7 @@ def simulation(aut: LetterAut) -> list[set[int]]:
             if new != simm[p]:
                 simm[p] = new
                 changed = True
-    return [set(_bits(m)) for m in simm]
+    return [set(set_bits(m)) for m in simm]
 
 
 def quotient(aut: LetterAut, sim: Sequence[set[int]]) -> LetterAut:

@@ -88,17 +88,7 @@ def reduce_tableau(tab: Tableau, L: Letters) -> Tableau:
     n = len(tab.edges)
     if n <= 1:
         return tab
-    pindex: dict[Node, int] = {}
-    for lst in tab.relevant.values():
-        for pr in lst:
-            pindex.setdefault(pr, len(pindex))
-    trans: list[dict[tuple[int, int], int]] = []
-    for es in tab.edges:
-        t: dict[tuple[int, int], int] = {}
-        for cp, cn, dst, post in es:
-            key = (dst, sum(1 << pindex[pr] for pr in post if pr in pindex))
-            t[key] = t.get(key, 0) | L.cube(cp, cn)
-        trans.append(t)
+    trans, promises = _edge_masks(tab, L)
     sim = _tgba_simulation(trans)
     rep = list(range(n))
     for p in range(n):
@@ -135,7 +125,6 @@ def reduce_tableau(tab: Tableau, L: Letters) -> Tableau:
         k += 1
     if len(order) == n and all(len(merged_all[r]) == len(trans[r]) for r in order):
         return tab
-    promises = sorted(pindex, key=pindex.__getitem__)
     tedges = []
     for r in order:
         out = []

@@ -22,31 +22,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from vrpc.ltl.reduce import LetterAut, sccs
+from vrpc.ltl.reduce import LetterAut, letter_class_sets, sccs, set_bits
 from vrpc.ltl.rewrite import Node
-
-
-def _bits(m: int) -> list[int]:
-    out = []
-    while m:
-        low = m & -m
-        out.append(low.bit_length() - 1)
-        m ^= low
-    return out
-
-
-def _classes(aut: LetterAut) -> list[int]:
-    """The letter classes (bit sets) that no edge of ``aut`` tells apart."""
-    full = 0
-    distinct: set[int] = set()
-    for t in aut.trans:
-        for bits in t.values():
-            full |= bits
-            distinct.add(bits)
-    classes = [full] if full else []
-    for d in distinct:
-        classes = [x for c in classes for x in (c & d, c & ~d) if x]
-    return classes
 
 
 def _product_has_accepting_cycle(
@@ -69,7 +46,7 @@ def minimize_wdba(aut: LetterAut, max_states: int) -> LetterAut | None:
         A deterministic automaton (state 0 initial), or ``None``. It accepts the language of
         ``aut`` when that language is an obligation; see :func:`equivalent` otherwise.
     """
-    classes = _classes(aut)
+    classes = letter_class_sets(aut)
     reps = [(c & -c).bit_length() - 1 for c in classes]
     nc = len(classes)
     step = [[0] * nc for _ in range(aut.n)]
@@ -85,7 +62,7 @@ def minimize_wdba(aut: LetterAut, max_states: int) -> LetterAut | None:
     k = 0
     while k < len(masks):
         row = []
-        qs = _bits(masks[k])
+        qs = set_bits(masks[k])
         for ci in range(nc):
             m = 0
             for q in qs:
@@ -114,14 +91,14 @@ def minimize_wdba(aut: LetterAut, max_states: int) -> LetterAut | None:
         nodes: list[tuple[int, int]] = []
         index: dict[tuple[int, int], int] = {}
         for i in members[m]:
-            for q in _bits(masks[i]):
+            for q in set_bits(masks[i]):
                 index[(i, q)] = len(nodes)
                 nodes.append((i, q))
         succ: list[list[int]] = [[] for _ in nodes]
         for v, (i, q) in enumerate(nodes):
             for ci, j in enumerate(nxt[i]):
                 if j >= 0 and comp[j] == m:
-                    succ[v].extend(index[(j, t)] for t in _bits(step[q][ci]))
+                    succ[v].extend(index[(j, t)] for t in set_bits(step[q][ci]))
         return _product_has_accepting_cycle(nodes, succ, [aut.acc[q] for _i, q in nodes])
 
     # 2-3. Accepting components and Löding's colours, bottom components first (Tarjan numbers
