@@ -301,14 +301,19 @@ def simulation(aut: LetterAut) -> list[set[int]]:
     return [set(set_bits(m)) for m in simm]
 
 
-def quotient(aut: LetterAut, sim: Sequence[set[int]]) -> LetterAut:
-    """Merge mutually simulating states and prune edges to strictly simulated successors."""
-    n = aut.n
-    rep = list(range(n))
-    for p in range(n):
+def mutual_representatives(sim: Sequence[set[int]]) -> list[int]:
+    """For each state, the smallest state it simulates and is simulated by (itself at least)."""
+    rep = list(range(len(sim)))
+    for p in range(len(sim)):
         for q in sim[p]:
             if q < rep[p] and p in sim[q]:
                 rep[p] = q
+    return rep
+
+
+def quotient(aut: LetterAut, sim: Sequence[set[int]]) -> LetterAut:
+    """Merge mutually simulating states and prune edges to strictly simulated successors."""
+    rep = mutual_representatives(sim)
     reps = sorted(set(rep))
     new = {r: i for i, r in enumerate(reps)}
     trans: list[dict[int, int]] = []
@@ -398,11 +403,7 @@ def cosimulation(aut: LetterAut) -> list[set[int]]:
 def co_quotient(aut: LetterAut, sim: Sequence[set[int]]) -> LetterAut:
     """Merge mutually co-simulating states (their edges are united)."""
     n = aut.n
-    rep = list(range(n))
-    for p in range(n):
-        for q in sim[p]:
-            if q < rep[p] and p in sim[q]:
-                rep[p] = q
+    rep = mutual_representatives(sim)
     reps = sorted(set(rep))
     if len(reps) == n:
         return aut

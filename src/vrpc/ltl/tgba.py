@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from vrpc.ltl.reduce import Letters
+from vrpc.ltl.reduce import Letters, mutual_representatives
 from vrpc.ltl.rewrite import Node
 from vrpc.ltl.simrel import refine
 from vrpc.ltl.tableau import Tableau, finish
@@ -90,11 +90,7 @@ def reduce_tableau(tab: Tableau, L: Letters) -> Tableau:
         return tab
     trans, promises = _edge_masks(tab, L)
     sim = _tgba_simulation(trans)
-    rep = list(range(n))
-    for p in range(n):
-        for q in sim[p]:
-            if q < rep[p] and p in sim[q]:
-                rep[p] = q
+    rep = mutual_representatives(sim)
     merged_all: dict[int, dict[tuple[int, int], int]] = {}
     for r in sorted(set(rep)):
         merged: dict[tuple[int, int], int] = {}
@@ -166,11 +162,7 @@ def cosimulate_tableau(tab: Tableau, L: Letters) -> Tableau:
         for (w, pp), bits in trans[v].items():
             rev[w].append((v, pp, bits))
     sim = refine(rev, [{q for q in range(n) if p != 0 or q == 0} for p in range(n)])
-    rep = list(range(n))
-    for p in range(n):
-        for q in sim[p]:
-            if q < rep[p] and p in sim[q]:
-                rep[p] = q
+    rep = mutual_representatives(sim)
     reps = sorted(set(rep))
     if len(reps) == n:
         return tab
