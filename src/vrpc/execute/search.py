@@ -163,14 +163,7 @@ class PathCosts:
 
     def between_within(self, a: XY, b: XY, radius_m: float) -> float:
         """Path length between a site and within ``radius_m`` of another, on the map [m]."""
-        key = (round(a[0] * 2), round(a[1] * 2))
-        f = self._field_cache.get(key)
-        if f is None:
-            if len(self._field_cache) > 128:
-                self._field_cache.clear()
-            f = self.nav.distances_from(*a, static=True)
-            self._field_cache[key] = f
-        return self.nav.distance_within(f, *b, radius_m, static=True)
+        return self.nav.distance_within(self._static_field(a), *b, radius_m, static=True)
 
     def robot_to(self, here: XY, point: XY) -> float:
         """Path length from the robot at ``here`` to ``point`` [m]."""
@@ -178,6 +171,10 @@ class PathCosts:
 
     def between(self, a: XY, b: XY) -> float:
         """Path length between two sites on the static map [m]."""
+        return self.nav.distance_at(self._static_field(a), *b, static=True)
+
+    def _static_field(self, a: XY) -> NDArray[np.float64]:
+        """Path lengths on the map from ``a`` (cached per half-metre cell, at most 129 fields)."""
         key = (round(a[0] * 2), round(a[1] * 2))
         f = self._field_cache.get(key)
         if f is None:
@@ -185,7 +182,7 @@ class PathCosts:
                 self._field_cache.clear()
             f = self.nav.distances_from(*a, static=True)
             self._field_cache[key] = f
-        return self.nav.distance_at(f, *b, static=True)
+        return f
 
 
 __all__ = ["PathCosts", "SearchMap"]
