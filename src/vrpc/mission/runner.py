@@ -27,8 +27,31 @@ from vrpc.perceive.elevation import ElevationMap
 from vrpc.perceive.obstacles import DepthObstacles
 from vrpc.perceive.scene import SceneFacts
 from vrpc.robot import Robot, SensorFrame, Twist
-from vrpc.world.knowledge import Knowledge
+from vrpc.world.classes import PERSON_CLASSES
+from vrpc.world.geometry import XY
+from vrpc.world.knowledge import Knowledge, ObjectBelief
 from vrpc.world.worldmap import WorldMap
+
+RECENT_PERSON_S = 5.0
+"""People seen this recently may be what the bumper touched, though out of view now [s]."""
+
+
+def recent_people(beliefs: Sequence[ObjectBelief], t: float,
+                  within_s: float = RECENT_PERSON_S) -> list[tuple[XY, float]]:
+    """People seen in the last ``within_s`` [s]: where each was last seen, and how far since.
+
+    How far they may have walked at their believed speed [m]: a pacer out of view may have
+    turned round, so a touch anywhere that far from where one was seen may be theirs.
+    """
+    out = []
+    for b in beliefs:
+        if b.cls not in PERSON_CLASSES or b.source != "seen" or b.last_seen_s is None:
+            continue
+        age = t - b.last_seen_s
+        if age <= within_s:
+            speed = math.hypot(*b.velocity) if b.moving else 0.0
+            out.append((b.position, speed * age))
+    return out
 
 
 class PerceptionOutput(Protocol):
@@ -189,8 +212,10 @@ class MissionRunner:
             c, s = math.cos(frame.pose.yaw), math.sin(frame.pose.yaw)
             reach = self.nav.radius + 0.05
             self.nav.add_contact((frame.pose.x + reach * (c * ux - s * uy),
-                                  frame.pose.y + reach * (s * ux + c * uy)), t)
-        evade = self.avoid.evasion(t, frame.pose, self.knowledge.beliefs(), speed, gait.limits)
+                                  frame.pose.y + reach * (s * ux + c * uy)), t,
+                                 recent_people(self.knowledge.beliefs(), t), frame.pose.xy)
+        evade = self.avoid.evasion(t, frame.pose, self.knowledge.beliefs(), speed, gait.limits,
+                                   decision.goal)
         if t < self._backoff_until:
             return Twist(-cfg.bump_backoff_mps, 0.0, 0.0)  # back away, then replan
         if evade is not None:

@@ -77,6 +77,9 @@ class AvoidConfig:
             moved this far past the robot to that side [m].
         evade_side_commit_m: Off the line by more than this, the robot keeps the side it is on;
             closer, it takes the side with more free room [m].
+        evade_goal_side_m: Off the line by at most this (a body's half-width and the line's
+            error), the robot takes the side its goal is on, where there is room: it has to
+            end up there, and a pacer's line estimate wavers by that much [m].
         evade_probe_m: How far ahead in a direction free room is checked before moving [m].
         evade_min_room_m: Free room needed in that direction to move there [m].
         evade_back_probe_m: The back-off is refused when stairs lie this far back [m].
@@ -109,6 +112,7 @@ class AvoidConfig:
     evade_lead_s: float = 1.0
     evade_side_switch_m: float = 0.45
     evade_side_commit_m: float = 0.2
+    evade_goal_side_m: float = 0.45
     evade_probe_m: float = 0.4
     evade_min_room_m: float = 0.3
     evade_back_probe_m: float = 0.5
@@ -201,7 +205,7 @@ class Avoidance:
                     p = (c[0] + vx * dt, c[1] + vy * dt)
                     out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, kind,
                                                keep_m=full - self.radius - self.margin,
-                                               moving=b.moving))
+                                               moving=b.moving, velocity=(vx, vy)))
         return out
 
     def objects(self, beliefs: Sequence[ObjectBelief], t: float) -> list[DynamicObstacle]:
@@ -259,7 +263,7 @@ class Avoidance:
         return d
 
     def evasion(self, t: float, pose: Pose2D, beliefs: Sequence[ObjectBelief], speed: float,
-                limits: VelocityLimits) -> Twist | None:
+                limits: VelocityLimits, goal: XY | None = None) -> Twist | None:
         """A side-step away from a walking person on a collision course, or ``None``.
 
         For each walking person (constant-velocity prediction from the last sighting, kept
@@ -283,6 +287,8 @@ class Avoidance:
             beliefs: What the robot believes in now.
             speed: Largest speed allowed now [m/s].
             limits: The gait's velocity limits.
+            goal: Where the robot is going [m], if anywhere: near the person's line, the
+                side-step takes its side (``evade_goal_side_m``).
         """
         cfg = self.config
         here = np.array(pose.xy)
@@ -325,7 +331,16 @@ class Avoidance:
             side = n if float(side @ n) >= 0 else -n  # the same side of the (re-estimated) line
             if abs(off) > cfg.evade_side_switch_m and float(side @ n) * off < 0:
                 side = None  # not jitter of the line estimate: the person really is elsewhere
-        if side is None:
+        toward: NDArray[np.float64] | None = None
+        if goal is not None and side is None and abs(off) <= cfg.evade_goal_side_m:
+            g = float((np.array(goal) - (here - closest)) @ n)
+            toward = n if g >= 0 else -n
+            if abs(g) < cfg.evade_goal_side_m or self.room(
+                    here, toward, cfg.evade_probe_m) < cfg.evade_min_room_m:
+                toward = None  # the goal on the line itself, or no room its way
+        if side is None and toward is not None:
+            side = toward
+        elif side is None:
             if abs(off) > cfg.evade_side_commit_m:
                 side = n if off > 0 else -n
             else:

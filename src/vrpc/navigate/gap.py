@@ -25,6 +25,12 @@ from scipy.sparse.csgraph import dijkstra
 from vrpc.robot import Pose2D, Twist
 from vrpc.world.geometry import XY
 
+WALK_EXTENT_M = 3.0
+"""How far along a walker's line, either way, the walker may soon be [m]: a person pacing turns
+back, so the line behind a walker is no place to wait either (two strides of a 3 m pace)."""
+ESCAPE_REACH_M = 3.0
+"""How far (by path) the robot looks for a place off the walkers' lines when it stands on one
+while the way is shut [m]."""
 HOLD_BACK_M = 0.8
 """How far before the first blocked place on the way the robot waits [m]: a body length (0.6 m)
 and the trot's stopping distance (0.8 m/s at 1.5 m/s², about 0.2 m), so that a walker coming on
@@ -59,6 +65,10 @@ class NavigatorLike(Protocol):
 
     def is_free(self, x: float, y: float) -> bool:
         """Whether the centre may be at ``(x, y)`` now."""
+        ...
+
+    def free_now(self) -> NDArray[np.bool_]:
+        """The free cells now (every obstacle and keep-out counted)."""
         ...
 
     def follow(self, pose: Pose2D, speed_limit: float, people: Sequence[Any] = (),
@@ -116,11 +126,38 @@ class GapCommand:
     unreachable: bool
 
 
+def walkways(nav: Any, extent_m: float = WALK_EXTENT_M) -> NDArray[np.bool_]:
+    """Cells a walker may soon take: its disc swept ``extent_m`` [m] both ways along its line.
+
+    The constant-velocity prediction covers the next seconds ahead of a walker; a pacer turns
+    round, so where it came from is soon taken again too.
+    """
+    grid = nav.grid
+    grow = nav.radius + nav.config.margin_m
+    out = np.zeros(grid.shape, dtype=bool)
+    xs, ys = np.meshgrid(grid.xs, grid.ys)
+    for o in nav.obstacles:
+        if not o.moving:
+            continue
+        r = o.radius + grow
+        vx, vy = o.velocity
+        sp = math.hypot(vx, vy)
+        ux, uy = (vx / sp, vy / sp) if sp > 1e-6 else (0.0, 0.0)
+        # distance of each cell centre to the segment p ± u·extent
+        dx, dy = xs - o.position[0], ys - o.position[1]
+        along = np.clip(dx * ux + dy * uy, -extent_m, extent_m)
+        out |= (dx - along * ux) ** 2 + (dy - along * uy) ** 2 <= r * r
+    return out
+
+
 def hold_point(nav: NavigatorLike, start: XY, goal: XY,
                hold_back_m: float = HOLD_BACK_M) -> tuple[XY, XY] | None:
     """Where to wait for walkers to clear the way to ``goal``, and the way on from there.
 
-    Returns ``None`` when the goal stays unreachable without the walkers too.
+    ``hold_back_m`` before the first place the walkers shut on the way, and farther back
+    while that is on a walker's line (:func:`walkways`), so that a walker coming on or
+    pacing back does not walk into the waiting robot. Returns ``None`` when the goal stays
+    unreachable without the walkers too.
     """
     way = nav.plan(start, goal, free=nav.free_without_walkers())
     if way is None:
@@ -133,10 +170,35 @@ def hold_point(nav: NavigatorLike, start: XY, goal: XY,
                     for k in range(n)]
     samples.append(way[-1])
     back = max(1, math.ceil(hold_back_m / step))
+    lanes: NDArray[np.bool_] | None = None
     for k, p in enumerate(samples):
         if not nav.is_free(*p):
-            return samples[max(0, k - back)], samples[k]
+            j = max(0, k - back)
+            lanes = walkways(nav) if lanes is None else lanes
+            while j > 0 and lanes[nav.grid.cell(*samples[j])]:
+                j -= 1
+            return samples[j], samples[k]
     return samples[-1], samples[-1]
+
+
+def escape_point(nav: Any, here: XY, goal: XY,
+                 reach_m: float = ESCAPE_REACH_M) -> XY | None:
+    """A place off the walkers' lines and free now, on the way to ``goal``, within ``reach_m``.
+
+    For a robot that stands where a walker is about to be (in a doorway the walker paces
+    through) while the way on is shut: of the cells free now and off every walker's line
+    that can be reached within ``reach_m`` [m] as if the walkers were gone, the one on the
+    shortest way to the goal (least path length from here plus on to the goal), nearest
+    first. ``None`` when there is none.
+    """
+    near = nav.walkers.field(nav, *here)
+    on = nav.walkers.field(nav, *goal)
+    ok = nav.free_now() & ~walkways(nav) & (near <= reach_m) & np.isfinite(on)
+    if not ok.any():
+        return None
+    score = np.where(ok, near + on + 1e-3 * near, np.inf)
+    i, j = np.unravel_index(int(np.argmin(score)), score.shape)
+    return nav.grid.center(int(i), int(j))
 
 
 def wait_for_gap(nav: NavigatorLike, pose: Pose2D, goal: XY, speed_limit: float,
@@ -147,8 +209,16 @@ def wait_for_gap(nav: NavigatorLike, pose: Pose2D, goal: XY, speed_limit: float,
     if found is None:
         return GapCommand(Twist(), True)
     hold, ahead = found
+    if math.dist(here, hold) <= nav.config.goal_tolerance_m and walkways(nav)[
+            nav.grid.cell(*here)]:
+        # standing where a walker is about to be: step off its line, on the way if there is room
+        off = escape_point(nav, here, goal)
+        if off is not None:
+            hold = off
     if math.dist(here, hold) > nav.config.goal_tolerance_m:
         path = nav.plan(here, hold)
+        if path is None:  # from inside a walker's keep-out: as if the walkers were gone
+            path = nav.plan(here, hold, free=nav.free_without_walkers())
         if path is not None and len(path) >= 2:
             nav.set_path(path)
             twist = nav.follow(pose, speed_limit, people, True).twist
@@ -163,5 +233,5 @@ def wait_for_gap(nav: NavigatorLike, pose: Pose2D, goal: XY, speed_limit: float,
     return GapCommand(Twist(0.0, 0.0, wz), False)
 
 
-__all__ = ["HOLD_BACK_M", "GapCommand", "NavigatorLike", "WalkerPaths", "hold_point",
-           "wait_for_gap"]
+__all__ = ["ESCAPE_REACH_M", "HOLD_BACK_M", "WALK_EXTENT_M", "GapCommand", "NavigatorLike",
+           "WalkerPaths", "escape_point", "hold_point", "wait_for_gap", "walkways"]

@@ -28,6 +28,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from vrpc.navigate.approach import nearest_within_reach
+from vrpc.navigate.evidence import blockers, contact_explained, static_free
 from vrpc.navigate.follow import (
     closest_segment,
     disk,
@@ -74,10 +75,13 @@ class Navigator:
         self.static_graph = self.grid.graph(cost=self.penalty, corner_cutting=False)
         """The map's graph without dynamic obstacles (clearance-weighted, no corner cutting)."""
         self.radius = radius
+        self.map = world_map
         self.obstacles: list[DynamicObstacle] = []
         self.forbidden: NDArray[np.bool_] = np.zeros(self.grid.shape, dtype=bool)
         self._free = self.grid.free.copy()
-        self._free_static = self.grid.free.copy()
+        self._free_base = self.grid.free.copy()
+        self._free_static_cache: tuple[int, NDArray[np.bool_]] | None = None
+        self._depth_occ = np.zeros(self.grid.shape, dtype=bool)
         self._static_graph: csr_matrix | None = self.static_graph
         self._cost: NDArray[np.float64] = self.penalty
         self._graph_cache: csr_matrix | None = self.static_graph
@@ -114,7 +118,13 @@ class Navigator:
 
     def refresh_depth(self, t: float) -> bool:
         """Forget depth obstacles (and bumps) not seen lately; whether the path is blocked."""
-        occ = self.occupancy.occupied(t) | ((t - self._contact_t) <= self.config.contact_memory_s)
+        touched = (t - self._contact_t) <= self.config.contact_memory_s
+        occ = self.occupancy.occupied(t) | touched
+        steady = self.occupancy.steady(t) | touched
+        if not np.array_equal(steady, self._depth_occ):
+            self._depth_occ = steady
+            self._graph_key = ()  # the static map changed: a new version
+            self._rebuild()
         return self._set_depth_cells(occ)
 
     def _set_depth_cells(self, occ: NDArray[np.bool_]) -> bool:
@@ -125,17 +135,33 @@ class Navigator:
             self._rebuild()
         return self._path_blocked()
 
-    def add_contact(self, point: XY, t: float) -> None:
+    def add_contact(self, point: XY, t: float, people: Sequence[tuple[XY, float]] = (),
+                    origin: XY | None = None) -> bool:
         """The footprint touched something at ``point`` [m] at ``t`` [s] (the bumper).
 
         Whatever it was (an object the camera placed wrong, or did not see), the place stays
         an obstacle for ``contact_memory_s``, inflated like the depth points, so the next path
-        goes round it instead of into it again.
+        goes round it; unless a person or the map's walls explain the touch
+        (:func:`~vrpc.navigate.evidence.contact_explained`: a walker moves on, and a door frame
+        is on the map already; either disc would seal a doorway). ``people``: where people seen
+        lately were and how far they may have walked since [m]; ``origin``: the robot's centre
+        [m]. Returns whether the place was kept.
         """
+        if contact_explained(self, point, people, origin) is not None:
+            return False
         i, j = self.grid.cell(*point)
         self._contact_t[i, j] = t
         self.refresh_depth(t)
         self.reset_path()
+        return True
+
+    @property
+    def _free_static(self) -> NDArray[np.bool_]:
+        """The free cells if the people stepped aside (:func:`.evidence.static_free`)."""
+        cached = self._free_static_cache
+        if cached is None or cached[0] != self.version:
+            cached = self._free_static_cache = (self.version, static_free(self))
+        return cached[1]
 
     def set_forbidden(self, mask: NDArray[np.bool_]) -> None:
         """Cells the task forbids entering (e.g. regions under ``G !r``)."""
@@ -159,10 +185,8 @@ class Navigator:
         for o in self.obstacles:
             if o.kind not in PEOPLE_KINDS:
                 free &= ~self.grid.disc(o.position, o.radius + grow)
-        # without the people (the verdicts' "could it be reached if they stepped aside"):
-        # the map, the objects believed in and the forbidden cells; not the depth points of
-        # the last second, which are mostly people
-        self._free_static = free.copy()
+        # without the people (the verdicts' map; _free_static adds steady depth cells)
+        self._free_base = free.copy()
         free = free & ~self.depth_mask
         cost = self.penalty
         if people:
@@ -275,6 +299,10 @@ class Navigator:
         if not mask.any():
             return math.inf
         return float(np.min(np.where(mask, field, np.inf)))
+
+    def free_now(self) -> NDArray[np.bool_]:
+        """The free cells now: every obstacle, keep-out and forbidden cell counted."""
+        return self._free
 
     def is_free(self, x: float, y: float) -> bool:
         """Whether the robot's centre may be at ``(x, y)`` given current obstacles."""
@@ -457,28 +485,8 @@ class Navigator:
         return d + remaining_along(self.path, k, here)
 
     def blockers(self, here: XY, goal: XY, within_m: float = 1.0) -> list[DynamicObstacle]:
-        """The people whose keep-outs cut the shortest way to ``goal`` without them.
-
-        Empty when there is no such way, or when it is clear.
-        """
-        s = self.grid.nearest_free(self._free_static, *here)
-        g = self.grid.nearest_free(self._free_static, *goal, max_m=within_m)
-        if s is None or g is None:
-            return []
-        cols = self.grid.shape[1]
-        si, gi = s[0] * cols + s[1], g[0] * cols + g[1]
-        dist, pred = dijkstra(self._graph_no_people, directed=False, indices=si,
-                              return_predecessors=True)
-        if not math.isfinite(dist[gi]):
-            return []
-        cells = [gi]
-        while cells[-1] != si and pred[cells[-1]] >= 0:
-            cells.append(int(pred[cells[-1]]))
-        on_way = np.zeros(self.grid.size, dtype=bool)
-        on_way[cells] = True
-        on_way = on_way.reshape(self.grid.shape)
-        return [o for o in self.obstacles if o.kind in PEOPLE_KINDS and (self.grid.disc(
-            o.position, o.radius + self.radius + self.config.margin_m) & on_way).any()]
+        """The people whose keep-outs cut the shortest way to ``goal`` without them."""
+        return blockers(self, here, goal, within_m)
 
     def _pursuit_point(self, here: XY, lookahead_m: float | None = None) -> tuple[XY, float]:
         """The look-ahead point on the path and the remaining length [m].

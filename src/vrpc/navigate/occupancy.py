@@ -80,6 +80,12 @@ class OccupancyConfig:
         memory_s: An obstacle cell whose last occupied vote is older is dropped [s].
         clean_noise_rel: Depth this quiet has no outliers to outvote: any hit makes its cell an
             obstacle at once (as without fusion), so nothing real is seen late.
+        steady_s: A cell seen occupied without a break (no gap over ``memory_s``) for this long
+            is *steady*: a thing that stays (a crate in a doorway), not a passer-by nor an
+            outlier [s].
+        steady_memory_s: A steady cell is kept this long after its last occupied vote, unless
+            the rays see through it (a thing that stays is still there when the robot looks
+            away) [s].
     """
 
     height_bins_m: Sequence[float] = (0.12, 0.35, 0.7, 1.1, 1.6)
@@ -90,6 +96,8 @@ class OccupancyConfig:
     clamp_log_odds: tuple[float, float] = (-1.2, 3.0)
     memory_s: float = 1.5
     clean_noise_rel: float = 0.003
+    steady_s: float = 2.0
+    steady_memory_s: float = 30.0
 
 
 class OccupancyGrid:
@@ -108,6 +116,8 @@ class OccupancyGrid:
         self.config = config or OccupancyConfig()
         self.log_odds = np.zeros(shape)
         self.last_hit_s = np.full(shape, -np.inf)
+        self.first_hit_s = np.full(shape, np.inf)
+        """Start of each cell's current run of occupied votes [s] (``inf``: none)."""
         self._edges = np.asarray(self.config.height_bins_m, dtype=float)
 
     def _keys(self, xy: FloatArray, z: FloatArray) -> NDArray[np.int64]:
@@ -162,15 +172,37 @@ class OccupancyGrid:
         raised = np.minimum(flat[occupied_cells] + cfg.hit_log_odds, hi)
         if clean:
             raised = np.maximum(raised, cfg.occupied_log_odds)
+        first = self.first_hit_s.reshape(-1)
+        broken = (t - last[occupied_cells]) > cfg.memory_s  # a new run of occupied votes
+        first[occupied_cells[broken]] = t
         flat[occupied_cells] = raised
         last[occupied_cells] = t
         flat[free_cells] = np.maximum(flat[free_cells] - cfg.miss_log_odds, lo)
+        cleared = free_cells[flat[free_cells] < cfg.occupied_log_odds]
+        first[cleared] = np.inf  # seen through: whatever stood there has gone
+
+    def _steady_run(self) -> NDArray[np.bool_]:
+        return np.asarray(self.last_hit_s - self.first_hit_s >= self.config.steady_s)
 
     def occupied(self, t: float) -> NDArray[np.bool_]:
-        """The obstacle cells at time ``t`` [s] (forgetting those not voted occupied lately)."""
-        stale = (t - self.last_hit_s) > self.config.memory_s
+        """The obstacle cells at time ``t`` [s] (forgetting those not voted occupied lately).
+
+        A steady cell (:meth:`steady`) is forgotten only after ``steady_memory_s``.
+        """
+        cfg = self.config
+        age = t - self.last_hit_s
+        stale = (age > cfg.memory_s) & ~(self._steady_run() & (age <= cfg.steady_memory_s))
         self.log_odds[stale & (self.log_odds > 0)] = 0.0
-        return np.asarray((self.log_odds >= self.config.occupied_log_odds) & ~stale)
+        self.first_hit_s[stale] = np.inf
+        return np.asarray((self.log_odds >= cfg.occupied_log_odds) & ~stale)
+
+    def steady(self, t: float) -> NDArray[np.bool_]:
+        """The obstacle cells at ``t`` [s] seen occupied without a break for ``steady_s``.
+
+        Things that stay where they are: not a person walking by (their cells are occupied
+        for a moment), nor one frame's outliers.
+        """
+        return self.occupied(t) & self._steady_run()
 
 
 def standing_bodies(beliefs: Iterable[ObjectBelief], t: float,

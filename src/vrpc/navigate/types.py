@@ -30,6 +30,7 @@ class DynamicObstacle:
         keep_m: For a person whose disc gives way to the robot's reach (a target): the
             radius the robot slows down by, as for any person [m] (``None``: ``radius``).
         moving: A walking person's disc (now or along the walk): the way may open again soon.
+        velocity: A walking person's believed velocity [m/s] (the line the walk keeps to).
     """
 
     position: XY
@@ -38,6 +39,7 @@ class DynamicObstacle:
     kind: str = "person"
     keep_m: float | None = None
     moving: bool = False
+    velocity: XY = (0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -78,6 +80,12 @@ class NavConfig:
         contact_memory_s: How long the place of a bump stays an obstacle [s].
         wait_penalty_m: Extra cost [m] of a place that only walking people shut off now (the
             robot would wait for a gap on the way).
+        explain_person_m: Depth points and touches this far beyond a tracked person's disc
+            (now or predicted) are that person's body: a body's half-width (0.25 m) and the
+            track's error (0.2 m) [m].
+        explain_map_m: A touch this close to the map's walls and furniture is theirs [m]:
+            the bumper's estimate of the touch point (the footprint's rim plus 5 cm along
+            the last motion) lies about that far into what was touched.
     """
 
     resolution_m: float = 0.15
@@ -103,6 +111,8 @@ class NavConfig:
     depth_memory_s: float = 1.5
     contact_memory_s: float = 30.0
     wait_penalty_m: float = 5.0
+    explain_person_m: float = 0.45
+    explain_map_m: float = 0.1
 
 
 @dataclass(frozen=True)

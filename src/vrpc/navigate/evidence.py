@@ -1,0 +1,118 @@
+"""What the depth obstacles and the bumper's touches are: a person's body, or a thing that stays.
+
+The navigator keeps clear of every depth obstacle and recent touch, but the executive's verdicts
+need to know which of them waiting would move. A depth cell or touch near a tracked person (within
+``explain_person_m`` of one of the person's discs, now or along the predicted walk) is that
+person's body: it goes when the person goes, so it justifies waiting. A *steady* depth cell (seen
+occupied without a break for a while, :meth:`~vrpc.navigate.occupancy.OccupancyGrid.steady`) or a
+touch that no person explains is a thing in the way (a crate in a doorway): it belongs to the
+static map, so a path it blocks is re-routed or the goal is unreachable. A touch next to the map's
+own walls and furniture is theirs (the footprint clipped a door frame): the map holds it already.
+
+The functions take the :class:`~vrpc.navigate.navigator.Navigator` whose cells they read.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import ndimage
+from scipy.sparse.csgraph import dijkstra
+
+from vrpc.navigate.types import PEOPLE_KINDS
+from vrpc.world.geometry import XY
+
+
+def contact_explained(nav: Any, point: XY, people: Sequence[tuple[XY, float]] = (),
+                      origin: XY | None = None) -> str | None:
+    """What a touch at ``point`` [m] was, if the robot knows already.
+
+    Args:
+        nav: The navigator (its people's discs, radius, map and configuration).
+        point: The bumper's guess of the touch [m].
+        people: People seen lately: where each was last seen, and how far they may have
+            walked since [m].
+        origin: The robot's centre when it touched [m].
+
+    Returns:
+        ``person``: ``point`` within ``explain_person_m`` of a person (the centres of the
+        people's discs, now or predicted, or a person seen lately, by as far as they may have
+        walked since), or ``origin`` within the robot's radius more; ``map``: ``point`` within
+        ``explain_map_m`` of the map's walls and furniture; ``None``: something the robot did
+        not know of.
+    """
+    cfg = nav.config
+    near = cfg.explain_person_m
+    spots = [(o.position, 0.0) for o in nav.obstacles if o.kind in PEOPLE_KINDS]
+    for c, went in [*spots, *people]:
+        if math.dist(point, c) <= went + near or (
+                origin is not None and math.dist(origin, c) <= went + near + nav.radius):
+            return "person"
+    if not nav.map.checker(cfg.explain_map_m).point_free(*point):
+        return "map"
+    return None
+
+
+def person_zone(nav: Any) -> NDArray[np.bool_]:
+    """Cells a tracked person's presence explains: within ``explain_person_m`` of a disc.
+
+    Depth points and touches there are the person's body (now or on the predicted walk);
+    elsewhere they are things that stay where they are.
+    """
+    zone = np.zeros(nav.grid.shape, dtype=bool)
+    for o in nav.obstacles:
+        if o.kind in PEOPLE_KINDS:
+            zone |= nav.grid.disc(o.position, o.radius + nav.config.explain_person_m)
+    return zone
+
+
+def static_free(nav: Any) -> NDArray[np.bool_]:
+    """The free cells as if the people stepped aside (the verdicts' static map).
+
+    The map, the objects believed in, the forbidden cells (``nav._free_base``), less the steady
+    depth obstacles and touches (``nav._depth_occ``) that no tracked person explains
+    (:func:`person_zone`), inflated like the depth points: things in the way, which waiting
+    does not move.
+    """
+    free: NDArray[np.bool_] = nav._free_base
+    occ = nav._depth_occ
+    if occ.any():
+        occ = occ & ~person_zone(nav)
+    if occ.any():
+        free = free & ~ndimage.binary_dilation(occ, structure=nav._disk)
+    return free
+
+
+def blockers(nav: Any, here: XY, goal: XY, within_m: float = 1.0) -> list[Any]:
+    """The people whose keep-outs cut the shortest way to ``goal`` [m] without them.
+
+    Empty when there is no such way (``goal``'s free cell within ``within_m`` [m]), or when
+    it is clear.
+    """
+    free = nav._free_static
+    s = nav.grid.nearest_free(free, *here)
+    g = nav.grid.nearest_free(free, *goal, max_m=within_m)
+    if s is None or g is None:
+        return []
+    cols = nav.grid.shape[1]
+    si, gi = s[0] * cols + s[1], g[0] * cols + g[1]
+    dist, pred = dijkstra(nav._graph_no_people, directed=False, indices=si,
+                          return_predecessors=True)
+    if not math.isfinite(dist[gi]):
+        return []
+    cells = [gi]
+    while cells[-1] != si and pred[cells[-1]] >= 0:
+        cells.append(int(pred[cells[-1]]))
+    on_way = np.zeros(nav.grid.size, dtype=bool)
+    on_way[cells] = True
+    on_way = on_way.reshape(nav.grid.shape)
+    grow = nav.radius + nav.config.margin_m
+    return [o for o in nav.obstacles if o.kind in PEOPLE_KINDS
+            and (nav.grid.disc(o.position, o.radius + grow) & on_way).any()]
+
+
+__all__ = ["blockers", "contact_explained", "person_zone", "static_free"]
