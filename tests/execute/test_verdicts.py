@@ -154,6 +154,31 @@ def test_progress_monitor_strikes_after_the_window_and_measures_the_longest_gap(
     assert m.strikes == 0 and m.idle_s(100.0) == 0.0
 
 
+def _follow(m, robot_speed, target_speed, ticks=1200, dt=0.1):
+    """A target walks along +x at ``target_speed``; the robot heads for it; strikes."""
+    strikes = []
+    for k in range(ticks):
+        t = dt * k
+        at = (5.0 + target_speed * t, 0.0)
+        here = (robot_speed * t, 0.0)
+        goal = (at[0] - 0.8, 0.0)  # the approach point moves with the target
+        if m.update(t, 0, goal, math.dist(here, goal), 100, here, ("doc", at)):
+            strikes.append(round(t, 1))
+    return strikes
+
+
+def test_following_a_walking_target_is_progress_standing_while_it_walks_is_not():
+    # the goal (an approach point) moves with a walking target, so the distance record to
+    # the goal is reset every tick; before, following the doctor ended stuck after 90 s
+    assert _follow(ProgressMonitor(StuckConfig(window_s=30.0)), 0.5, 0.5) == []
+    assert _follow(ProgressMonitor(StuckConfig(window_s=30.0)), 0.6, 0.5) == []  # closing in
+    # the robot stands while the target walks about: strikes as before
+    m = ProgressMonitor(StuckConfig(window_s=30.0))
+    assert _follow(m, 0.0, 0.5) == [30.0, 60.0, 90.0] and m.exhausted
+    # the robot moves but loses ground (a detour that never ends): strikes too
+    assert _follow(ProgressMonitor(StuckConfig(window_s=30.0)), 0.2, 0.5)[:1] == [30.0]
+
+
 def test_a_stuck_robot_re_selects_then_ends_stuck(rooms):
     scn, lab, nba, nav = rooms("F can")
     kn = Knowledge(scn.map, [seen("c", "can", (10.0, 1.0))])

@@ -301,9 +301,12 @@ class Executive:
     def _watch(self, t: float, here: XY, goal: XY | None, knowledge: Knowledge) -> list[Event]:
         """The stuck detector: a strike re-selects (the goal is held); enough of them fail."""
         dist = self.nav.remaining_m(here, goal) if goal is not None else math.inf
-        if not self.monitor.update(t, self.state, goal, dist, int(knowledge.coverage.sum())):
-            return []
         site = self.goal_site
+        target = (site.belief_id, site.anchor) if goal is not None and site is not None and \
+            site.belief_id is not None and site.anchor is not None else None
+        if not self.monitor.update(t, self.state, goal, dist, int(knowledge.coverage.sum()),
+                                   here, target):
+            return []
         what = self.display(site.prop) if site is not None and site.prop else None
         idle = self.monitor.idle_s(t)
         ev = Event(t, "stuck", {"for_s": round(idle, 1), "prop": what, "mode": self.mode,

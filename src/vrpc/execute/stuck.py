@@ -6,6 +6,13 @@ goal than it ever was (the distance is the navigator's remaining path, so a deto
 counts). A new goal starts a new distance record but does not count as progress, so a robot
 dithering between two goals is not making any.
 
+A target that walks (a doctor on a round) moves the goal with it, so two more kinds count while
+the goal is an object: the robot came ``min_gain_m`` closer to the object's *current* believed
+place than it ever was to that object; or it is *following* it: since the last progress, the
+object and the robot have both moved ``min_gain_m`` and the robot is no farther behind (within
+``min_gain_m``). A robot that stands while its target walks about, or loses ground, is not
+making progress, so it cannot wait forever.
+
 :class:`ProgressMonitor` keeps the time of the last progress and the longest interval without
 any (``longest_s``, what benchmarks report). After ``window_s`` without progress it *strikes*:
 the executive raises a ``stuck`` event and re-selects (the goal it was after is held for a
@@ -56,15 +63,48 @@ class ProgressMonitor:
         self._goal: XY | None = None
         self._best = math.inf
         self._strike_t = 0.0
+        self._target: str | None = None
+        self._target_best = math.inf
+        self._here: XY | None = None
+        self._at: XY | None = None
+        self._ref: tuple[XY, XY, float] | None = None  # robot, target, distance at progress
 
     def progress(self, t: float) -> None:
         """Record progress at ``t`` [s]."""
         self.last_progress_t = t
         self._strike_t = t
         self.strikes = 0
+        if self._here is not None and self._at is not None:
+            self._ref = (self._here, self._at, math.dist(self._here, self._at))
+        else:
+            self._ref = None
+
+    def _on_target(self, here: XY | None, target: tuple[str, XY] | None) -> bool:
+        """Whether the robot closed on, or kept up with, a (walking) target object."""
+        self._here = here
+        if target is None or here is None:
+            self._target, self._at, self._ref = None, None, None
+            return False
+        tid, at = target
+        self._at = at
+        d = math.dist(here, at)
+        gain = self.config.min_gain_m
+        if tid != self._target:
+            self._target, self._target_best = tid, d
+            self._ref = (here, at, d)
+            return False
+        if d < self._target_best - gain:
+            self._target_best = d
+            return True
+        if self._ref is None:
+            self._ref = (here, at, d)
+            return False
+        r0, a0, d0 = self._ref
+        return math.dist(r0, here) >= gain and math.dist(a0, at) >= gain and d <= d0 + gain
 
     def update(self, t: float, state: int, goal: XY | None, distance_m: float,
-               seen_cells: int) -> bool:
+               seen_cells: int, here: XY | None = None,
+               target: tuple[str, XY] | None = None) -> bool:
         """Fold in one tick; returns whether this tick strikes.
 
         Args:
@@ -73,9 +113,11 @@ class ProgressMonitor:
             goal: The current goal point [m] (``None``: none).
             distance_m: Remaining distance to ``goal`` [m] (``inf`` unknown).
             seen_cells: Coverage cells seen so far.
+            here: The robot's position [m] (for a target object's progress).
+            target: The object the goal is for: its belief id and current believed place [m].
         """
         cfg = self.config
-        moved = False
+        moved = self._on_target(here, target)
         if state != self._state:
             moved = self._state is not None
             self._state = state
