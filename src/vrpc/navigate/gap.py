@@ -29,8 +29,9 @@ WALK_EXTENT_M = 3.0
 """How far along a walker's line, either way, the walker may soon be [m]: a person pacing turns
 back, so the line behind a walker is no place to wait either (two strides of a 3 m pace)."""
 ESCAPE_REACH_M = 3.0
-"""How far (by path) the robot looks for a place off the walkers' lines when it stands on one
-while the way is shut [m]."""
+"""How far (by path, clearance-weighted as the navigator's costs: a doorway's frame counts
+extra) the robot looks for a place off the walkers' lines when it stands on one while the way is
+shut [m]."""
 HOLD_BACK_M = 0.8
 """How far before the first blocked place on the way the robot waits [m]: a body length (0.6 m)
 and the trot's stopping distance (0.8 m/s at 1.5 m/s², about 0.2 m), so that a walker coming on
