@@ -43,8 +43,9 @@ def test_a_thing_seen_steadily_in_a_doorway_is_static_and_stays_when_the_robot_l
     # doorway made the verdict "people in the way" and the robot waited until it was stuck
     nav = Navigator(WORLD, 0.3)
     t = _seen_in_door(nav, 0.4)
-    assert not _reachable(nav, people=True)
-    assert _reachable(nav, people=False)  # a moment's sight: maybe a passer-by, not static
+    assert nav.plan(WEST, EAST) is None  # the path followed keeps clear of it
+    # a moment's sight (maybe a passer-by): neither the costs nor the static map are shut
+    assert _reachable(nav, people=True) and _reachable(nav, people=False)
     t = _seen_in_door(nav, 3.0, t + 0.2)
     assert not _reachable(nav, people=False)  # seen for seconds: a thing in the way
     nav.refresh_depth(t + 10.0)  # the robot looked away: a thing that stays is still there
@@ -87,9 +88,10 @@ def test_touches_of_a_person_or_of_the_door_frame_are_not_kept_others_are():
     assert not nav.add_contact((3.3, 3.0), 3.0, origin=(3.6, 3.0))
     nav.set_obstacles([], 3.1)
     assert _reachable(nav, people=True)
-    # something unknown in the doorway's middle: kept, and static
+    # something unknown in the doorway's middle: kept for the way, but no verdict on its own
     assert nav.add_contact((6.0, 3.0), 4.0)
-    assert not _reachable(nav, people=True) and not _reachable(nav, people=False)
+    assert nav.plan(WEST, EAST) is None and not _reachable(nav, people=True)
+    assert _reachable(nav, people=False)
 
 
 def _pacer(x: float, vx: float) -> list[DynamicObstacle]:

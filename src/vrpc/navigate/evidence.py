@@ -4,10 +4,12 @@ The navigator keeps clear of every depth obstacle and recent touch, but the exec
 need to know which of them waiting would move. A depth cell or touch near a tracked person (within
 ``explain_person_m`` of one of the person's discs, now or along the predicted walk) is that
 person's body: it goes when the person goes, so it justifies waiting. A *steady* depth cell (seen
-occupied without a break for a while, :meth:`~vrpc.navigate.occupancy.OccupancyGrid.steady`) or a
-touch that no person explains is a thing in the way (a crate in a doorway): it belongs to the
-static map, so a path it blocks is re-routed or the goal is unreachable. A touch next to the map's
-own walls and furniture is theirs (the footprint clipped a door frame): the map holds it already.
+occupied without a break for a while, :meth:`~vrpc.navigate.occupancy.OccupancyGrid.steady`) that
+no person explains is a thing in the way (a crate in a doorway): it belongs to the static map, so a
+path it blocks is re-routed or the goal is unreachable. A touch is kept only when nothing the robot
+knows explains it, and only for the way (a bumper's guess of where is no ground for a verdict): one
+next to the map's own walls and furniture is theirs (the footprint clipped a door frame), and one
+next to a person is the person's.
 
 The functions take the :class:`~vrpc.navigate.navigator.Navigator` whose cells they read.
 """
@@ -41,9 +43,10 @@ def contact_explained(nav: Any, point: XY, people: Sequence[tuple[XY, float]] = 
     Returns:
         ``person``: ``point`` within ``explain_person_m`` of a person (the centres of the
         people's discs, now or predicted, or a person seen lately, by as far as they may have
-        walked since), or ``origin`` within the robot's radius more; ``map``: ``point`` within
-        ``explain_map_m`` of the map's walls and furniture; ``None``: something the robot did
-        not know of.
+        walked since), or ``origin`` within the robot's radius more; ``map``: ``point``, or
+        the footprint at ``origin``, within ``explain_map_m`` of the map's walls and furniture
+        (the bumper's guess of the side is the last motion's, which a turn in a doorway
+        makes wrong); ``None``: something the robot did not know of.
     """
     cfg = nav.config
     near = cfg.explain_person_m
@@ -52,20 +55,35 @@ def contact_explained(nav: Any, point: XY, people: Sequence[tuple[XY, float]] = 
         if math.dist(point, c) <= went + near or (
                 origin is not None and math.dist(origin, c) <= went + near + nav.radius):
             return "person"
-    if not nav.map.checker(cfg.explain_map_m).point_free(*point):
+    if not nav.map.checker(cfg.explain_map_m).point_free(*point) or (
+            origin is not None
+            and not nav.map.checker(nav.radius + cfg.explain_map_m).point_free(*origin)):
         return "map"
     return None
 
 
-def person_zone(nav: Any) -> NDArray[np.bool_]:
+def map_own_cells(grid: Any, world_map: Any, margin_m: float) -> NDArray[np.bool_]:
+    """Cells whose centre is within ``margin_m`` [m] of the map's walls and furniture.
+
+    Depth evidence there is the map's own surfaces, seen with the pose's error.
+    """
+    xs, ys = np.meshgrid(grid.xs, grid.ys)
+    pts = np.column_stack([xs.ravel(), ys.ravel()])
+    own = ~world_map.checker(margin_m).points_free(pts)
+    return np.asarray(own.reshape(grid.shape), dtype=bool)
+
+
+def person_zone(nav: Any, objects: bool = False) -> NDArray[np.bool_]:
     """Cells a tracked person's presence explains: within ``explain_person_m`` of a disc.
 
     Depth points and touches there are the person's body (now or on the predicted walk);
-    elsewhere they are things that stay where they are.
+    elsewhere they are things that stay where they are. ``objects``: also the cells within
+    as much of the objects believed in (a target's disc gives way to reach, but the depth
+    points on its body are the object's, not another thing beside it).
     """
     zone = np.zeros(nav.grid.shape, dtype=bool)
     for o in nav.obstacles:
-        if o.kind in PEOPLE_KINDS:
+        if objects or o.kind in PEOPLE_KINDS:
             zone |= nav.grid.disc(o.position, o.radius + nav.config.explain_person_m)
     return zone
 
@@ -74,14 +92,14 @@ def static_free(nav: Any) -> NDArray[np.bool_]:
     """The free cells as if the people stepped aside (the verdicts' static map).
 
     The map, the objects believed in, the forbidden cells (``nav._free_base``), less the steady
-    depth obstacles and touches (``nav._depth_occ``) that no tracked person explains
-    (:func:`person_zone`), inflated like the depth points: things in the way, which waiting
-    does not move.
+    depth obstacles (``nav._depth_occ``) that no tracked person explains
+    (:func:`person_zone`, with the objects believed in: their own discs stand for them),
+    inflated like the depth points: things in the way, which waiting does not move.
     """
     free: NDArray[np.bool_] = nav._free_base
     occ = nav._depth_occ
     if occ.any():
-        occ = occ & ~person_zone(nav)
+        occ = occ & ~person_zone(nav, objects=True)
     if occ.any():
         free = free & ~ndimage.binary_dilation(occ, structure=nav._disk)
     return free
@@ -115,4 +133,4 @@ def blockers(nav: Any, here: XY, goal: XY, within_m: float = 1.0) -> list[Any]:
             and (nav.grid.disc(o.position, o.radius + grow) & on_way).any()]
 
 
-__all__ = ["blockers", "contact_explained", "person_zone", "static_free"]
+__all__ = ["blockers", "contact_explained", "map_own_cells", "person_zone", "static_free"]

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -102,6 +103,34 @@ def samples_ahead(path: Sequence[XY], k: int, here: XY, length_m: float,
     return out
 
 
+def shortcut(grid: Any, free: NDArray[np.bool_], penalty: NDArray[np.float64],
+             pts: list[XY], max_penalty: float) -> list[XY]:
+    """A grid path shortened by line of sight over ``free`` cells costing at most ``max_penalty``.
+
+    Each point is joined to the farthest later one whose straight line (sampled every half
+    cell) stays on such cells.
+    """
+    def line_free(a: XY, b: XY) -> bool:
+        n = max(2, int(math.dist(a, b) / (grid.res * 0.5)) + 1)
+        for u in np.linspace(0.0, 1.0, n):
+            i, j = grid.cell(a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1]))
+            if not free[i, j] or penalty[i, j] > max_penalty:
+                return False
+        return True
+
+    if len(pts) <= 2:
+        return pts
+    out = [pts[0]]
+    i = 0
+    while i < len(pts) - 1:
+        j = len(pts) - 1
+        while j > i + 1 and not line_free(pts[i], pts[j]):
+            j = max(i + 1, (i + j) // 2) if j - i > 8 else j - 1
+        out.append(pts[j])
+        i = j
+    return out
+
+
 __all__ = [
     "closest_segment",
     "disk",
@@ -110,4 +139,5 @@ __all__ = [
     "pursuit_point",
     "remaining_along",
     "samples_ahead",
+    "shortcut",
 ]

@@ -28,13 +28,14 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from vrpc.navigate.approach import nearest_within_reach
-from vrpc.navigate.evidence import blockers, contact_explained, static_free
+from vrpc.navigate.evidence import blockers, contact_explained, map_own_cells, static_free
 from vrpc.navigate.follow import (
     closest_segment,
     disk,
     pursuit_point,
     remaining_along,
     samples_ahead,
+    shortcut,
 )
 from vrpc.navigate.gap import WalkerPaths, wait_for_gap
 from vrpc.navigate.grid import FreeGrid
@@ -82,6 +83,10 @@ class Navigator:
         self._free_base = self.grid.free.copy()
         self._free_static_cache: tuple[int, NDArray[np.bool_]] | None = None
         self._depth_occ = np.zeros(self.grid.shape, dtype=bool)
+        self._trusted_occ = self._trusted_mask = self._depth_occ  # steady cells and touches
+        self._free_trusted = self._free
+        self._trusted_graph: csr_matrix | None = self.static_graph
+        self._map_own = map_own_cells(self.grid, world_map, cfg.depth_map_margin_m)
         self._static_graph: csr_matrix | None = self.static_graph
         self._cost: NDArray[np.float64] = self.penalty
         self._graph_cache: csr_matrix | None = self.static_graph
@@ -119,10 +124,14 @@ class Navigator:
     def refresh_depth(self, t: float) -> bool:
         """Forget depth obstacles (and bumps) not seen lately; whether the path is blocked."""
         touched = (t - self._contact_t) <= self.config.contact_memory_s
-        occ = self.occupancy.occupied(t) | touched
-        steady = self.occupancy.steady(t) | touched
-        if not np.array_equal(steady, self._depth_occ):
-            self._depth_occ = steady
+        occ = (self.occupancy.occupied(t) & ~self._map_own) | touched
+        steady = self.occupancy.steady(t) & ~self._map_own  # a touch alone is no verdict
+        trusted = steady | touched
+        if not (np.array_equal(trusted, self._trusted_occ)
+                and np.array_equal(steady, self._depth_occ)):
+            self._depth_occ, self._trusted_occ = steady, trusted
+            self._trusted_mask = ndimage.binary_dilation(
+                trusted, structure=self._disk) if trusted.any() else trusted
             self._graph_key = ()  # the static map changed: a new version
             self._rebuild()
         return self._set_depth_cells(occ)
@@ -187,7 +196,6 @@ class Navigator:
                 free &= ~self.grid.disc(o.position, o.radius + grow)
         # without the people (the verdicts' map; _free_static adds steady depth cells)
         self._free_base = free.copy()
-        free = free & ~self.depth_mask
         cost = self.penalty
         if people:
             cost = self.penalty.copy()
@@ -198,10 +206,13 @@ class Navigator:
                 # way (a corridor), at a cost
                 cost = cost + self.config.person_weight * self.grid.disc(
                     o.position, o.keep_m + grow)
-        self._free = free
+        # the costs' cells: depth cells seen for a moment (a passer-by, noise) do not shut a
+        # way there; the path followed keeps clear of every one
+        self._free_trusted = free & ~self._trusted_mask
+        self._free = free & ~self.depth_mask
         self._cost = cost
         self._graph_cache = None  # built on the next search, not on every obstacle update
-        self._static_graph = None
+        self._static_graph = self._trusted_graph = None
 
     @property
     def _graph(self) -> csr_matrix:
@@ -217,10 +228,17 @@ class Navigator:
                                                  corner_cutting=False)
         return self._static_graph
 
+    @property
+    def _graph_trusted(self) -> csr_matrix:
+        if self._trusted_graph is None:
+            self._trusted_graph = self.grid.graph(self._free_trusted, cost=self._cost,
+                                                  corner_cutting=False)
+        return self._trusted_graph
+
     def _mask(self, static: bool, people: bool) -> NDArray[np.bool_]:
         if static:
             return self.grid.free
-        return self._free if people else self._free_static
+        return self._free_trusted if people else self._free_static
 
     def _path_blocked(self) -> bool:
         """Whether a cell on the rest of the path is no longer free.
@@ -262,7 +280,7 @@ class Navigator:
             return self._field(self.grid.free, self.static_graph, x, y)
         if not people:
             return self._field(self._free_static, self._graph_no_people, x, y)
-        field = self._field(self._free, self._graph, x, y)
+        field = self._field(self._free_trusted, self._graph_trusted, x, y)
         if any(o.moving for o in self.obstacles):  # shut by walkers only: reachable, later
             alt = self.walkers.field(self, x, y)
             field = np.where(np.isfinite(field), field, alt + self.config.wait_penalty_m)
@@ -358,31 +376,9 @@ class Navigator:
         cells.reverse()
         pts = [self.grid.center(c // cols, c % cols) for c in cells]
         if free is None:
-            pts = self._shortcut(pts)
+            pts = shortcut(self.grid, self._free, self.penalty, pts,
+                           1.0 + 0.6 * self.config.clearance_weight)
         return [start, *pts[1:-1], goal] if len(pts) >= 2 else [start, goal]
-
-    def _line_free(self, a: XY, b: XY) -> bool:
-        n = max(2, int(math.dist(a, b) / (self.grid.res * 0.5)) + 1)
-        for u in np.linspace(0.0, 1.0, n):
-            i, j = self.grid.cell(a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1]))
-            if not self._free[i, j] or self.penalty[i, j] > 1.0 + 0.6 * (
-                self.config.clearance_weight
-            ):
-                return False
-        return True
-
-    def _shortcut(self, pts: list[XY]) -> list[XY]:
-        if len(pts) <= 2:
-            return pts
-        out = [pts[0]]
-        i = 0
-        while i < len(pts) - 1:
-            j = len(pts) - 1
-            while j > i + 1 and not self._line_free(pts[i], pts[j]):
-                j = max(i + 1, (i + j) // 2) if j - i > 8 else j - 1
-            out.append(pts[j])
-            i = j
-        return out
 
     def set_path(self, path: list[XY]) -> None:
         """Follow ``path`` from its start (the next :meth:`follow` uses it)."""
@@ -424,6 +420,10 @@ class Navigator:
             self.goal = goal
             self.replans += 1
             replanned = True
+            if path is None and not np.array_equal(self._free_trusted, self._free):
+                # shut only by depth cells seen for a moment: on, slowly (the bumper guards)
+                path = self.plan(here, goal, free=self._free_trusted)
+                speed_limit = min(speed_limit, cfg.tight_speed_mps)
             if path is None:
                 self.path = []
                 wait = wait_for_gap(self, pose, goal, speed_limit, people)

@@ -83,6 +83,11 @@ class NavConfig:
         explain_person_m: Depth points and touches this far beyond a tracked person's disc
             (now or predicted) are that person's body: a body's half-width (0.25 m) and the
             track's error (0.2 m) [m].
+        depth_map_margin_m: A depth cell whose centre is this close to the map's walls and
+            furniture is theirs, seen with the pose's error [m]: the camera drops points
+            within 0.15 m of them (``vrpc.perceive.obstacles``), and a point just beyond
+            lands in a cell whose centre is up to one cell (0.15 m) farther; inflated by the
+            footprint, one such cell beside a door frame would close a 0.95 m doorway.
         explain_map_m: A touch this close to the map's walls and furniture is theirs [m]:
             the bumper's estimate of the touch point (the footprint's rim plus 5 cm along
             the last motion) lies about that far into what was touched.
@@ -112,6 +117,7 @@ class NavConfig:
     contact_memory_s: float = 30.0
     wait_penalty_m: float = 5.0
     explain_person_m: float = 0.45
+    depth_map_margin_m: float = 0.25
     explain_map_m: float = 0.1
 
 
