@@ -62,6 +62,31 @@ def contact_explained(nav: Any, point: XY, people: Sequence[tuple[XY, float]] = 
     return None
 
 
+REPEAT_TOUCH_M = 0.3
+"""A touch the map explains is kept when the robot touched within this of the same place before
+(another contact, over a second earlier, within the contact memory) [m]: the map, or the pose,
+is wrong about that place, and the robot would bump there again and again."""
+
+
+def contact_kept(nav: Any, point: XY, t: float, people: Sequence[tuple[XY, float]] = (),
+                 origin: XY | None = None) -> bool:
+    """Whether a touch at ``point`` [m] at ``t`` [s] is kept as an obstacle.
+
+    Not when a person explains it (:func:`contact_explained`); not the first time the map's
+    walls and furniture explain it, but a repeated touch there (``REPEAT_TOUCH_M``) is kept.
+    The map's touches are remembered in ``nav._map_touches``.
+    """
+    what = contact_explained(nav, point, people, origin)
+    if what == "map":
+        at = origin if origin is not None else point
+        again = any(math.dist(at, p) < REPEAT_TOUCH_M and t - s > 1.0
+                    for p, s in nav._map_touches)
+        nav._map_touches = [(p, s) for p, s in nav._map_touches
+                            if t - s <= nav.config.contact_memory_s] + [(at, t)]
+        return again
+    return what is None
+
+
 def map_own_cells(grid: Any, world_map: Any, margin_m: float) -> NDArray[np.bool_]:
     """Cells whose centre is within ``margin_m`` [m] of the map's walls and furniture.
 
@@ -133,4 +158,5 @@ def blockers(nav: Any, here: XY, goal: XY, within_m: float = 1.0) -> list[Any]:
             and (nav.grid.disc(o.position, o.radius + grow) & on_way).any()]
 
 
-__all__ = ["blockers", "contact_explained", "map_own_cells", "person_zone", "static_free"]
+__all__ = ["REPEAT_TOUCH_M", "blockers", "contact_explained", "contact_kept", "map_own_cells",
+           "person_zone", "static_free"]

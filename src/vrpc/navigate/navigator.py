@@ -28,7 +28,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from vrpc.navigate.approach import nearest_within_reach
-from vrpc.navigate.evidence import blockers, contact_explained, map_own_cells, static_free
+from vrpc.navigate.evidence import blockers, contact_kept, map_own_cells, static_free
 from vrpc.navigate.follow import (
     closest_segment,
     disk,
@@ -94,6 +94,7 @@ class Navigator:
         self.walkers = WalkerPaths()  # paths as if walking people were gone
         self.version = 0
         self._contact_t = np.full(self.grid.shape, -np.inf)
+        self._map_touches: list[tuple[XY, float]] = []
         self.depth_mask = np.zeros(self.grid.shape, dtype=bool)
         """Cells the inflated depth obstacles and recent bumps take."""
         self.occupancy = OccupancyGrid(self.grid.shape, self.grid.res,
@@ -156,7 +157,7 @@ class Navigator:
         lately were and how far they may have walked since [m]; ``origin``: the robot's centre
         [m]. Returns whether the place was kept.
         """
-        if contact_explained(self, point, people, origin) is not None:
+        if not contact_kept(self, point, t, people, origin):
             return False
         i, j = self.grid.cell(*point)
         self._contact_t[i, j] = t
