@@ -76,11 +76,24 @@ def test_depth_cells_on_a_tracked_person_in_the_doorway_justify_waiting():
     assert _reachable(nav, people=False)  # the person explains them: they go when it goes
 
 
-def test_touches_of_a_person_or_of_the_door_frame_are_not_kept_others_are():
+def test_a_touch_of_the_door_frame_is_not_kept():
     nav = Navigator(WORLD, 0.3)
     # the door frame's end at (6, 2.5): the footprint clipped it; the map holds it already
     assert not nav.add_contact((6.0, 2.45), 1.0)
     assert _reachable(nav, people=True)
+
+
+def test_touching_the_same_place_of_the_map_again_is_kept():
+    # the map (or the pose) is wrong there: before, the robot bumped there every 1.4 s
+    nav = Navigator(WORLD, 0.3)
+    assert not nav.add_contact((6.0, 2.45), 1.0)
+    assert not nav.add_contact((6.0, 2.45), 1.1)  # the same contact, the next tick
+    assert nav.add_contact((6.02, 2.45), 2.5)  # a new contact at the same place
+    assert not nav.is_free(6.0, 2.8)
+
+
+def test_touches_of_people_are_not_kept_unknown_ones_are():
+    nav = Navigator(WORLD, 0.3)
     # a walker out of view, seen 2 s ago 1 m away walking at 0.5 m/s, walked into the robot
     assert not nav.add_contact((4.0, 3.0), 2.0, people=[((5.0, 3.2), 1.0)], origin=(3.7, 3.0))
     # a person tracked now beside the robot, whatever side the bumper guesses
