@@ -140,9 +140,9 @@ def test_cli_faults_reach_the_run_and_are_recorded(tmp_path, capsys):
     assert "faults: miss=0.3, depth=0.02, drop=0.5" in capsys.readouterr().out
 
 
-@pytest.mark.xfail(strict=True, reason="open (#17): with #13's executive the target is 'people "
-                   "in the way' and the robot waits without a goal, so the navigator's "
-                   "wait-for-a-gap never runs (passed on #17's branch before #13 was merged)")
+@pytest.mark.xfail(strict=True, reason="open (#17): the robot now waits off the pacer's line and "
+                   "passes (task done at 53 s), but the pacer, out of view behind it, walks into "
+                   "it once in the doorway (1 contact); seed 2 still fails")
 def test_a_person_pacing_through_the_doorway_is_passed_in_a_gap():
     # a visitor walks to and fro through the doorway (x 4.4 to 7.6 at 0.5 m/s, 1 s pauses):
     # the doorway is open only while the visitor is near an end; the robot waits near the door
