@@ -98,3 +98,21 @@ def _classes(formula):
     task = ConstrainedTask.parse(formula)
     out = {b.cls for b in task.bindings.values()}
     return out | {a for a in atoms(task.formula) if a not in task.bindings and a[0].islower()}
+
+
+@pytest.mark.parametrize("seed", [128, 196])
+def test_a_visitor_crossing_between_doors_far_apart_walks_through_them_square(seed):
+    # in these hospital worlds the two doors a visitor crosses between lie far apart along the
+    # corridor: the straight line between them clipped the door jambs, and the world failed to
+    # load ("would walk through a wall"); the walk now goes square through each door
+    from shapely.geometry import LineString
+
+    w = generate_world(seed, "hospital")
+    walls = shapely.union_all(list(w.scenario.map.obstacles))
+    crossers = [o for o in w.scenario.objects if o.motion is not None
+                and hasattr(o.motion, "waypoints") and len(o.motion.waypoints) > 6]
+    assert crossers
+    for o in crossers:
+        pts = list(o.motion.waypoints)
+        for a, b in zip(pts, pts[1:] + pts[:1], strict=True):
+            assert a == b or not walls.intersects(LineString([a, b]))

@@ -410,7 +410,24 @@ def crossing(site: Site, corridor: Cell) -> list[XY] | None:
     if obst.distance(Point(pa)) < 0.5 or obst.distance(Point(pb)) < 0.5:
         return None
     walk = [pa, ds.center, dn.center, pb, dn.center, ds.center]
+    solids = site.obstacles(False)  # the walls and furniture the scenario's loader checks
+    if not _walk_clear(solids, walk):
+        # doors far apart along the corridor: the straight line from door to door clips the
+        # jambs, so go through each door square to the wall and cross inside the corridor
+        inset = min(0.6, 0.5 * (corridor.y1 - corridor.y0))
+        sa, sn = (ds.center[0], corridor.y0 + inset), (dn.center[0], corridor.y1 - inset)
+        walk = [pa, ds.center, sa, sn, dn.center, pb, dn.center, sn, sa, ds.center]
+        if not _walk_clear(solids, walk):
+            return None
     return [(round(x, 2), round(y, 2)) for x, y in walk]
+
+
+def _walk_clear(obstacles: BaseGeometry, walk: Sequence[XY]) -> bool:
+    """Whether a closed walk (the last point back to the first) keeps off every obstacle."""
+    from shapely.geometry import LineString
+
+    legs = zip(walk, [*walk[1:], walk[0]], strict=True)
+    return not any(a != b and obstacles.intersects(LineString([a, b])) for a, b in legs)
 
 
 def in_cell(cell: Cell, margin_m: float) -> Polygon:
