@@ -38,10 +38,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg.lapack import dposv as _dposv  # LAPACK's Cholesky solve, called directly
 
 from vrpc.control.legs import RobotParams
 from vrpc.control.planner import RobotState
-from vrpc.control.rotation import skew
+from vrpc.control.rotation import exp_so3, exp_so3_xyz, orthonormal, quat_to_matrix
 from vrpc.control.swing import HeightMap, flat_ground
 
 FArray = NDArray[np.float64]
@@ -146,32 +147,6 @@ class EstimatorConfig:
     foot_sink_max_m: float = 0.006
 
 
-def quat_to_matrix(q: FArray) -> FArray:
-    """Rotation matrix of a unit quaternion ``(w, x, y, z)``."""
-    w, x, y, z = (float(v) for v in q / np.linalg.norm(q))
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
-def exp_so3(w: FArray) -> FArray:
-    """Rotation ``exp([w]×)`` of a rotation vector ``w`` [rad] (Rodrigues)."""
-    th = math.sqrt(float(w @ w))
-    k = skew(w)
-    if th < 1e-9:
-        return np.eye(3) + k
-    return np.eye(3) + (math.sin(th) / th) * k + ((1.0 - math.cos(th)) / (th * th)) * (k @ k)
-
-
-def _orthonormal(r: FArray) -> FArray:
-    u, _, vt = np.linalg.svd(r)
-    return np.asarray(u @ vt)
-
-
 def _measurement_matrix() -> FArray:
     """``H`` (28 × 18): four foot-relative positions, four trunk velocities, four foot heights."""
     h = np.zeros((28, NS))
@@ -219,6 +194,18 @@ class StateEstimator:
         self._t_reset = 0.0
         self._touchdown = np.full(4, -np.inf)
         self._still_n = 0
+        cfg = self.config
+        # the process noise's diagonal per pattern of fixed feet (bit i: foot i)
+        self._q_feet = np.zeros((16, NS))
+        for k in range(16):
+            self._q_feet[k, 0:3] = cfg.position_noise**2
+            self._q_feet[k, 3:6] = cfg.accel_noise**2
+            for i in range(4):
+                n = cfg.foot_noise_stance if k >> i & 1 else cfg.foot_noise_swing
+                self._q_feet[k, 6 + 3 * i : 9 + 3 * i] = n**2
+        rad = params.legs.foot_radius_m
+        self._roll = np.array([[0.0, -rad, 0.0], [rad, 0.0, 0.0], [0.0, 0.0, 0.0]])
+        self._row_cache: dict[int, tuple[NDArray[np.intp], FArray, FArray]] = {}
 
     # ------------------------------------------------------------------ set-up
     def reset(
@@ -242,7 +229,7 @@ class StateEstimator:
         """
         self.t = t
         self._t_reset = t
-        self.rot = _orthonormal(quat_to_matrix(imu.quat) if base_rot is None else base_rot)
+        self.rot = orthonormal(quat_to_matrix(imu.quat) if base_rot is None else base_rot)
         self.x[:] = 0.0
         self.x[0:3] = base_pos
         if base_vel is not None:
@@ -262,139 +249,164 @@ class StateEstimator:
     def _attitude(self, imu: ImuSample, legs: LegSample, dt: float) -> None:
         cfg = self.config
         w = imu.gyro - self.gyro_bias
-        still = (
-            bool(np.all(legs.contact))
-            and float(np.linalg.norm(imu.gyro - self.gyro_bias)) < cfg.still_gyro_radps
-            and float(np.sqrt(np.mean(legs.qd**2))) < cfg.still_joint_radps
-        )
+        wx, wy, wz = w.tolist()
+        still = False
+        if bool(legs.contact.all()) and math.sqrt(wx * wx + wy * wy + wz * wz) < (
+            cfg.still_gyro_radps
+        ):
+            qd = legs.qd
+            still = math.sqrt(float(qd @ qd) / qd.size) < cfg.still_joint_radps
         if still:  # zero-velocity update: the gyro reads its bias (a running mean)
             self._still_n = min(self._still_n + 1, max(1, round(cfg.bias_window_s / dt)))
             self.gyro_bias += (imu.gyro - self.gyro_bias) / self._still_n
             w = imu.gyro - self.gyro_bias
+            wx, wy, wz = w.tolist()
         # gravity seen by the accelerometer: its reading less the trunk's own acceleration,
         # both low-passed alike (world axes), turned into the body frame
-        grav = self.rot.T @ (self._f_lin - self._acc_lin)
-        na = float(np.linalg.norm(grav))
-        corr = np.zeros(3)
+        rot = self.rot
+        gx, gy, gz = ((self._f_lin - self._acc_lin) @ rot).tolist()
+        na = math.sqrt(gx * gx + gy * gy + gz * gz)
+        cx = cy = cz = 0.0
         if na > 1e-6 and abs(na - GRAVITY) < cfg.tilt_band * GRAVITY:
-            up_body = self.rot.T[:, 2]
+            ux, uy, uz = rot[2].tolist()  # the world's up in the body frame
             since = (self.t or 0.0) - self._t_reset
             blend = min(1.0, max(0.0, since / max(cfg.tilt_settle_s, 1e-9)))
             gain = cfg.tilt_gain_initial + blend * (cfg.tilt_gain - cfg.tilt_gain_initial)
-            a = grav / na
-            corr = gain * np.array(
-                [
-                    a[1] * up_body[2] - a[2] * up_body[1],
-                    a[2] * up_body[0] - a[0] * up_body[2],
-                    a[0] * up_body[1] - a[1] * up_body[0],
-                ]
-            )
-        self.rot = self.rot @ exp_so3((w + corr) * dt)
+            ax, ay, az = gx / na, gy / na, gz / na
+            cx = gain * (ay * uz - az * uy)
+            cy = gain * (az * ux - ax * uz)
+            cz = gain * (ax * uy - ay * ux)
+        self.rot = rot @ exp_so3_xyz((wx + cx) * dt, (wy + cy) * dt, (wz + cz) * dt)
         self._steps += 1
         if self._steps % 200 == 0:
-            self.rot = _orthonormal(self.rot)
+            self.rot = orthonormal(self.rot)
         self._omega = self.rot @ w
 
-    def _predict(
-        self, fixed: NDArray[np.bool_], rolling: FArray, imu: ImuSample, dt: float
-    ) -> None:
-        cfg = self.config
-        acc = self.rot @ imu.accel - np.array([0.0, 0.0, GRAVITY])
+    def _predict(self, fixed: list[bool], rolling: list[float], imu: ImuSample, dt: float) -> None:
+        acc = self.rot @ imu.accel
+        acc[2] -= GRAVITY
         x = self.x
         x[0:3] += x[3:6] * dt + 0.5 * acc * dt * dt
         x[3:6] += acc * dt
         # a stance foot's centre rolls with the calf; a swinging foot is released
-        x[6:] += (rolling * fixed[:, None]).reshape(12) * dt
+        if any(fixed):
+            x[6:] += np.array([rolling[j] * dt if fixed[j // 3] else 0.0 for j in range(12)])
         # P ← F P Fᵀ + Q with F = I + [0 I dt; 0 0] on the trunk block
         p = self.p
         p[0:3, :] += dt * p[3:6, :]
         p[:, 0:3] += dt * p[:, 3:6]
-        q = np.empty(NS)
-        q[0:3] = cfg.position_noise**2 * dt
-        q[3:6] = cfg.accel_noise**2 * dt
-        foot = np.where(fixed, cfg.foot_noise_stance, cfg.foot_noise_swing) ** 2 * dt
-        q[6:] = np.repeat(foot, 3)
-        p[self._diag] += q
+        q = self._q_feet[sum(1 << i for i in range(4) if fixed[i])]
+        p.reshape(-1)[:: NS + 1] += q * dt  # the diagonal (a view: p is contiguous)
 
-    def _legs(self, legs: LegSample) -> tuple[FArray, FArray, FArray]:
-        """Feet relative to the trunk (world axes), their velocity, and the rolling velocity."""
-        lg = self.params.legs
-        r = self.rot
-        pos, jac = lg.all_feet(legs.q)
-        rel = pos @ r.T
-        qd = legs.qd.reshape(4, 3)
-        v_leg = np.einsum("lij,lj->li", jac, qd) @ r.T
-        # rolling: ω_foot × (r_foot e_z), ω_foot = ω + R (e_x q̇₁ + Rx(q₁) e_y (q̇₂ + q̇₃))
-        c, s = np.cos(legs.q[0::3]), np.sin(legs.q[0::3])
-        pitch = qd[:, 1] + qd[:, 2]
-        w_rel = np.stack([qd[:, 0], c * pitch, s * pitch], axis=1) @ r.T
-        w = self._omega[None, :] + w_rel
-        rad = lg.foot_radius_m
-        roll = np.stack([w[:, 1] * rad, -w[:, 0] * rad, np.zeros(4)], axis=1)
-        return rel, v_leg, roll
+    def _legs(self, legs: LegSample) -> tuple[FArray, list[float], list[float]]:
+        """The feet's odometry: positions, the trunk velocities they give, their rolling.
+
+        Returns the feet relative to the trunk (world axes, (4, 3)), and per foot (12 numbers)
+        the trunk velocity its odometry gives if it does not move and its centre's rolling.
+
+        A stance foot does not move: ``v = −ω × (R fk) − R J q̇ + ω_foot × (r_foot e_z)``, where
+        the foot rolls with the calf, ``ω_foot = ω + R (e_x q̇₁ + Rx(q₁) e_y (q̇₂ + q̇₃))``.
+        """
+        pos, vel = self.params.legs.feet_motion(legs.q, legs.qd)
+        q, qd = legs.q.tolist(), legs.qd.tolist()
+        w_rel = []
+        for i in range(4):
+            pitch = qd[3 * i + 1] + qd[3 * i + 2]
+            w_rel.append([qd[3 * i], math.cos(q[3 * i]) * pitch, math.sin(q[3 * i]) * pitch])
+        world = np.concatenate([pos, vel, w_rel]) @ self.rot.T  # (12, 3): all in world axes
+        rel = world[0:4]
+        wl = world.tolist()
+        ox, oy, oz = self._omega.tolist()
+        rad = self.params.legs.foot_radius_m
+        v_meas: list[float] = []
+        roll: list[float] = []
+        for i in range(4):
+            rx, ry, rz = wl[i]
+            lx, ly, lz = wl[4 + i]
+            wx, wy = ox + wl[8 + i][0], oy + wl[8 + i][1]
+            roll += [wy * rad, -wx * rad, 0.0]
+            v_meas += [wy * rad - lx - (oy * rz - oz * ry), -wx * rad - ly - (oz * rx - ox * rz),
+                       0.0 - lz - (ox * ry - oy * rx)]
+        return rel, v_meas, roll
 
     def _correct(
-        self, legs: LegSample, fixed: NDArray[np.bool_], rel: FArray, v_leg: FArray, roll: FArray
+        self, legs: LegSample, fixed: list[bool], rel: FArray, v_meas: list[float]
     ) -> None:
         cfg = self.config
-        lg = self.params.legs
-        z = np.empty(28)
-        om = self._omega
-        cross = np.stack(
-            [
-                om[1] * rel[:, 2] - om[2] * rel[:, 1],
-                om[2] * rel[:, 0] - om[0] * rel[:, 2],
-                om[0] * rel[:, 1] - om[1] * rel[:, 0],
-            ],
-            axis=1,
-        )
-        z[0:12] = rel.reshape(12)
-        z[12:24] = (-cross - v_leg + roll).reshape(12)
-        feet = self.x[6:].reshape(4, 3)
-        level = np.ones(4, dtype=bool)  # the ground is level around the foot (not at an edge)
-        m = cfg.edge_margin_m
-        sink = np.zeros(4)
-        if legs.force is not None:  # a loaded foot sinks into the ground
-            sink = np.clip(cfg.foot_compliance_m_per_n * np.asarray(legs.force), 0.0,
-                           cfg.foot_sink_max_m)
-        for i in range(4):
-            fx, fy = float(feet[i, 0]), float(feet[i, 1])
-            h0 = self.terrain(fx, fy)
-            z[24 + i] = h0 + lg.foot_radius_m - float(sink[i])
-            if m > 0.0:
-                around = (self.terrain(fx + m, fy), self.terrain(fx - m, fy),
-                          self.terrain(fx, fy + m), self.terrain(fx, fy - m))
-                level[i] = max(abs(h - h0) for h in around) < 0.01
+        x = self.x
         # a stance foot whose velocity disagrees with the prediction by more than the gate is
         # slipping (a shove, a slide): not a fixed point this step
-        v_err = np.linalg.norm(z[12:24].reshape(4, 3) - self.x[3:6][None, :], axis=1)
-        fixed = fixed & (v_err < cfg.slip_gate_mps)
-        noise = np.empty(28)
-        noise[0:12] = cfg.kinematics_noise
-        noise[12:24] = np.repeat(np.where(fixed, cfg.velocity_noise, cfg.swing_noise), 3)
-        noise[24:28] = np.where(fixed & level, cfg.height_noise, cfg.swing_noise)
-        # rows with the "swing" noise carry no information: leave them out
-        use = noise < cfg.swing_noise
-        h = self._h[use]
-        y = z[use] - h @ self.x
+        vx, vy, vz = x[3:6].tolist()
+        gate2 = cfg.slip_gate_mps**2
+        heights = [0.0, 0.0, 0.0, 0.0]
+        key = 0
+        for i in range(4):
+            if not fixed[i]:
+                continue
+            dx, dy, dz = v_meas[3 * i] - vx, v_meas[3 * i + 1] - vy, v_meas[3 * i + 2] - vz
+            if dx * dx + dy * dy + dz * dz >= gate2:
+                continue
+            key |= 1 << i
+            sink = 0.0
+            if legs.force is not None:  # a loaded foot sinks into the ground
+                f = float(legs.force[i])
+                sink = min(max(cfg.foot_compliance_m_per_n * f, 0.0), cfg.foot_sink_max_m)
+            fx, fy = float(x[6 + 3 * i]), float(x[7 + 3 * i])
+            h0 = self.terrain(fx, fy)
+            heights[i] = h0 + self.params.legs.foot_radius_m - sink
+            # the ground is level around the foot (not at a step's edge)
+            m = cfg.edge_margin_m
+            if m <= 0.0 or max(
+                abs(self.terrain(fx + m, fy) - h0), abs(self.terrain(fx - m, fy) - h0),
+                abs(self.terrain(fx, fy + m) - h0), abs(self.terrain(fx, fy - m) - h0),
+            ) < 0.01:
+                key |= 16 << i
+        rows, h, r_noise = self._rows(key)
+        # the rows used: every foot's kinematics, a fixed foot's velocity, a fixed foot's
+        # height where the ground around it is level (the others would carry no information)
+        z = np.concatenate([rel.reshape(12), v_meas, heights])[rows]
+        y = z - h @ x
         hp = h @ self.p
-        s = hp @ h.T
-        s[np.diag_indices(len(y))] += noise[use] ** 2
-        k = np.linalg.solve(s, hp).T
-        self.x += k @ y
-        self.p = self.p - k @ hp
-        self.p = 0.5 * (self.p + self.p.T)
+        s = hp @ h.T + r_noise
+        _, kt, info = _dposv(s, hp)
+        if info != 0:  # not positive definite (never seen): the general solver
+            kt = np.linalg.solve(s, hp)
+        x += y @ kt
+        p = self.p - kt.T @ hp
+        p += p.T
+        p *= 0.5
+        self.p = p
+
+    def _rows(self, key: int) -> tuple[NDArray[np.intp], FArray, FArray]:
+        """The measurement rows, their ``H`` and their noise covariance for a fixed/level key.
+
+        Bit ``i`` of ``key``: foot ``i`` is a fixed point; bit ``4 + i``: its height is
+        measured. Cached (16 × 16 patterns at most).
+        """
+        got = self._row_cache.get(key)
+        if got is None:
+            cfg = self.config
+            use = np.zeros(28, dtype=bool)
+            use[0:12] = True
+            noise = np.full(28, cfg.kinematics_noise)
+            noise[12:24] = cfg.velocity_noise
+            noise[24:28] = cfg.height_noise
+            for i in range(4):
+                use[12 + 3 * i : 15 + 3 * i] = bool(key >> i & 1)
+                use[24 + i] = bool(key >> (4 + i) & 1)
+            rows = np.flatnonzero(use)
+            got = (rows, np.ascontiguousarray(self._h[rows]), np.diag(noise[rows] ** 2))
+            self._row_cache[key] = got
+        return got
 
     # ------------------------------------------------------------------ public
     def _fixed(self, legs: LegSample) -> NDArray[np.bool_]:
         """Feet that are fixed points now: in contact for at least ``contact_settle_s``."""
         t = self.t if self.t is not None else 0.0
-        for i in range(4):
-            if not legs.contact[i]:
-                self._touchdown[i] = np.inf
-            elif self._touchdown[i] == np.inf:
-                self._touchdown[i] = t
-        return np.asarray(t - self._touchdown >= self.config.contact_settle_s - 1e-12)
+        td = self._touchdown
+        td[~legs.contact] = np.inf
+        td[legs.contact & (td == np.inf)] = t
+        return np.asarray(t - td >= self.config.contact_settle_s - 1e-12)
 
     def update(self, t: float, imu: ImuSample, legs: LegSample) -> RobotState:
         """Fold in one reading taken at time ``t`` [s] and return the estimate.
@@ -405,21 +417,21 @@ class StateEstimator:
             self.reset(t, np.zeros(3), imu, legs)
         dt = max(0.0, t - (self.t if self.t is not None else t))
         self.t = t
-        fixed = self._fixed(legs)
+        fixed = self._fixed(legs).tolist()
         if dt > 0.0:
             self._attitude(imu, legs, dt)
         else:
             self._omega = self.rot @ (imu.gyro - self.gyro_bias)
-        rel, v_leg, roll = self._legs(legs)
+        rel, v_meas, roll = self._legs(legs)
         if dt > 0.0:
             self._predict(fixed, roll, imu, dt)
-        self._correct(legs, fixed, rel, v_leg, roll)
+        self._correct(legs, fixed, rel, v_meas)
+        v = self.x[3:6]
         if dt > 0.0:  # the trunk's acceleration, from the corrected velocity (low-passed)
             a = min(1.0, dt / self.config.accel_filter_s)
-            acc = (self.x[3:6] - self._v_prev) / dt
-            self._acc_lin += a * (acc - self._acc_lin)
+            self._acc_lin += a * ((v - self._v_prev) / dt - self._acc_lin)
             self._f_lin += a * (self.rot @ imu.accel - self._f_lin)
-        self._v_prev = self.x[3:6].copy()
+        self._v_prev = v.copy()
         self._q, self._qd, self._contact = legs.q, legs.qd, legs.contact
         return self.state()
 

@@ -122,6 +122,34 @@ class LegGeometry:
         jac[:, 2, 0], jac[:, 2, 1], jac[:, 2, 2] = lo * c - z * s, dz2 * c, dz3 * c
         return pos, jac
 
+    def feet_motion(
+        self, q: NDArray[np.float64], qd: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """All four feet's body-frame positions (4, 3) [m] and velocities ``J q̇`` (4, 3) [m/s].
+
+        The formulas of :meth:`all_feet` on plain floats (a state estimator calls this every
+        physics step; for 4 legs that is several times faster than numpy on 4-vectors).
+        """
+        l1, l2, lo0 = self.thigh_m, self.calf_m, self.abad_offset_m
+        qs, qds = np.asarray(q, dtype=float).tolist(), np.asarray(qd, dtype=float).tolist()
+        pos: list[list[float]] = []
+        vel: list[list[float]] = []
+        sin, cos = math.sin, math.cos
+        for i in range(4):
+            hx, hy, hz = self.hip_offsets[i]
+            lo = lo0 if hy > 0.0 else -lo0
+            q1, q2, q3 = qs[3 * i : 3 * i + 3]
+            w1, w2, w3 = qds[3 * i : 3 * i + 3]
+            s2, c2, s23, c23 = sin(q2), cos(q2), sin(q2 + q3), cos(q2 + q3)
+            x = -l1 * s2 - l2 * s23
+            z = -l1 * c2 - l2 * c23
+            c, s = cos(q1), sin(q1)
+            pos.append([x + hx, lo * c - z * s + hy, lo * s + z * c + hz])
+            u = (l1 * s2 + l2 * s23) * w2 + l2 * s23 * w3  # d(−z)/dt in the leg's plane
+            vel.append([z * w2 - l2 * c23 * w3, (-lo * s - z * c) * w1 - s * u,
+                        (lo * c - z * s) * w1 + c * u])
+        return np.array(pos), np.array(vel)
+
     def inverse_kinematics(self, p_body: NDArray[np.float64], leg: int) -> NDArray[np.float64]:
         """Joint angles (knee bent backwards, ``q3 < 0``) that put the foot at ``p_body`` [rad].
 

@@ -1,6 +1,7 @@
 """Rotations and ZYX Euler angles (roll φ, pitch θ, yaw ψ; ``R = Rz(ψ) Ry(θ) Rx(φ)``).
 
-Also the 3-vector cross product (:func:`cross`) next to its matrix (:func:`skew`).
+Also quaternions to matrices, the SO(3) exponential (Rodrigues), and the 3-vector cross
+product (:func:`cross`) next to its matrix (:func:`skew`).
 """
 
 from __future__ import annotations
@@ -63,11 +64,58 @@ def euler_rate_matrix(rpy: FArray) -> FArray:
     return np.array([[cp * ct, -sp, 0.0], [sp * ct, cp, 0.0], [-st, 0.0, 1.0]])
 
 
+def quat_to_matrix(q: FArray) -> FArray:
+    """Rotation matrix of a unit quaternion ``(w, x, y, z)``."""
+    w, x, y, z = (float(v) for v in q / np.linalg.norm(q))
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def exp_so3(w: FArray) -> FArray:
+    """Rotation ``exp([w]×)`` of a rotation vector ``w`` [rad] (Rodrigues)."""
+    x, y, z = (float(v) for v in w)
+    return exp_so3_xyz(x, y, z)
+
+
+def exp_so3_xyz(x: float, y: float, z: float) -> FArray:
+    """:func:`exp_so3` of ``w = (x, y, z)`` [rad]: ``I + a [w]× + b [w]×²`` written out."""
+    xx, yy, zz = x * x, y * y, z * z
+    th2 = xx + yy + zz
+    if th2 < 1e-18:
+        a, b = 1.0, 0.0
+    else:
+        th = math.sqrt(th2)
+        a, b = math.sin(th) / th, (1.0 - math.cos(th)) / th2
+    bxy, bxz, byz = b * x * y, b * x * z, b * y * z
+    return np.array(
+        [
+            [1.0 - b * (yy + zz), bxy - a * z, bxz + a * y],
+            [bxy + a * z, 1.0 - b * (xx + zz), byz - a * x],
+            [bxz - a * y, byz + a * x, 1.0 - b * (xx + yy)],
+        ]
+    )
+
+
+def orthonormal(r: FArray) -> FArray:
+    """The rotation nearest ``r`` (its polar factor, by SVD)."""
+    u, _, vt = np.linalg.svd(r)
+    return np.asarray(u @ vt)
+
+
 __all__ = [
     "cross",
     "euler_rate_matrix",
     "euler_zyx_to_matrix",
+    "exp_so3",
+    "exp_so3_xyz",
     "matrix_to_euler_zyx",
+    "orthonormal",
+    "quat_to_matrix",
     "rot_x",
     "rot_y",
     "rot_z",

@@ -262,10 +262,14 @@ class A1Body:
                 jid = int(m.actuator_trnid[a, 0])
                 if jid in ids:
                     self._act[ids.index(jid)] = a
+        self._motor = self._act >= 0
         self._foot_geoms: list[set[int]] = []
         for leg in UNITREE_LEGS:
             body = m.body(f"{px}{leg}_foot").id
             self._foot_geoms.append({g for g in range(m.ngeom) if m.geom_bodyid[g] == body})
+        self._foot_of_geom = np.full(m.ngeom, -1)  # the leg a geom belongs to, or -1
+        for i, geoms in enumerate(self._foot_geoms):
+            self._foot_of_geom[list(geoms)] = i
         self._feet_site = [m.site(px + s).id for s in FOOT_SITES]
         self._cam = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, px + CAMERA))
 
@@ -402,11 +406,9 @@ class A1Body:
         """Whether each foot (``LF, LH, RH, RF``) touches anything."""
         out = np.zeros(4, dtype=bool)
         d = self.data
-        for k in range(d.ncon):
-            c = d.contact[k]
-            for i, geoms in enumerate(self._foot_geoms):
-                if c.geom1 in geoms or c.geom2 in geoms:
-                    out[i] = True
+        if d.ncon:
+            legs = self._foot_of_geom[d.contact.geom[: d.ncon]]
+            out[legs[legs >= 0]] = True
         return out
 
     def push(self, force_n: tuple[float, float, float], duration_s: float) -> None:
@@ -435,9 +437,12 @@ class A1Body:
         estimated = self.stack.state == "estimated"
         if estimated:  # on the true state nothing reads the estimate: it is not run
             self.proprio.update(d, self.time_s)
-        true_st = self.state()
-        est = self.proprio.estimate
-        st = est if estimated and est is not None else true_st
+        est = self.proprio.estimate if estimated else None
+        # the truth only where it is read (the controller on state="true", the log, the drift)
+        record_drift = estimated and self.steps_taken % 10 == 0
+        need = est is None or self.recording or record_drift
+        true_st = self.state() if need else None
+        st = est if est is not None else self.state() if true_st is None else true_st
         planned = np.ones(4, dtype=bool)
         if self.time_s < self._calibrate_until:  # hold still: the estimator learns its biases
             cfg = self.controller.config
@@ -450,18 +455,14 @@ class A1Body:
             if out.wbc_ms is not None:
                 self.wbc_times_ms.append(out.wbc_ms)
         d.qfrc_applied[self._jv] = 0.0
-        for i in range(12):
-            a = self._act[i]
-            if a >= 0:
-                d.ctrl[a] = tau[i]
-            else:
-                d.qfrc_applied[self._jv[i]] = tau[i]
+        d.ctrl[self._act[self._motor]] = tau[self._motor]  # joints without a motor: applied
+        d.qfrc_applied[self._jv[~self._motor]] = tau[~self._motor]
         self._sync_events()
         if self.controller.needs_righting:
-            self._right(true_st)
-        if self.recording:
+            self._right(self.state())
+        if true_st is not None and self.recording:
             self._record(true_st, planned)
-        if estimated and self.steps_taken % 10 == 0:
+        if true_st is not None and record_drift:
             self.proprio.record(true_st)
         t0 = time.perf_counter()
         mujoco.mj_step2(self.model, d)

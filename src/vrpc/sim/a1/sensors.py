@@ -89,26 +89,41 @@ class A1Sensors:
         self._pos = np.array([adr(f"{j}_pos").start for j in joints])
         self._vel = np.array([adr(f"{j}_vel").start for j in joints])
         self._touch = np.array([adr(f"{leg}_foot_touch").start for leg in UNITREE_LEGS])
+        # one gather and one noise draw per reading: gyro, accelerometer, encoders (angles,
+        # velocities), in the order the noise stream is drawn in (the quaternion's three
+        # numbers come between the accelerometer's and the encoders')
+        self._idx = np.concatenate([np.arange(self._gyro.start, self._gyro.stop),
+                                    np.arange(self._acc.start, self._acc.stop),
+                                    self._pos, self._vel])
+        self._bias = np.concatenate([self.gyro_bias, self.accel_bias, np.zeros(24)])
+        self._scale_dt = math.nan
+        self._scale = np.zeros(30)
 
     def read(self, data: mujoco.MjData) -> tuple[ImuSample, LegSample]:
         """The IMU and leg readings in ``data`` (as of its last sensor evaluation)."""
         n, rng = self.noise, self._rng
         s = data.sensordata
-        fs = 1.0 / float(self.model.opt.timestep)
-        sg = n.gyro_density * math.sqrt(fs / 2.0)
-        sa = n.accel_density * math.sqrt(fs / 2.0)
-        gyro = np.array(s[self._gyro]) + self.gyro_bias + sg * rng.standard_normal(3)
-        acc = np.array(s[self._acc]) + self.accel_bias + sa * rng.standard_normal(3)
+        dt = float(self.model.opt.timestep)
+        if dt != self._scale_dt:  # white noise of the sample rate's bandwidth
+            fs = 1.0 / dt
+            sg = n.gyro_density * math.sqrt(fs / 2.0)
+            sa = n.accel_density * math.sqrt(fs / 2.0)
+            self._scale = np.repeat([sg, sa, n.encoder_noise, n.encoder_velocity_noise],
+                                    [3, 3, 12, 12])
+            self._scale_dt = dt
+        scale = self._scale
+        quat_noise = n.quat_noise > 0.0
+        z = rng.standard_normal(33 if quat_noise else 30)
+        white = np.concatenate([z[0:6], z[9:33]]) if quat_noise else z
+        v = s[self._idx] + self._bias + scale * white
         quat = np.array(s[self._quat])
-        if n.quat_noise > 0.0:
-            dq = 0.5 * n.quat_noise * rng.standard_normal(3)
+        if quat_noise:
+            dq = 0.5 * n.quat_noise * z[6:9]
             quat = _quat_mul(quat, np.array([1.0, dq[0], dq[1], dq[2]]))
             quat /= np.linalg.norm(quat)
-        q = np.array(s[self._pos]) + n.encoder_noise * rng.standard_normal(12)
-        qd = np.array(s[self._vel]) + n.encoder_velocity_noise * rng.standard_normal(12)
-        force = np.array(s[self._touch])
+        force = s[self._touch]
         contact = force > n.touch_threshold_n
-        return ImuSample(gyro, acc, quat), LegSample(q, qd, contact, force)
+        return ImuSample(v[0:3], v[3:6], quat), LegSample(v[6:18], v[18:30], contact, force)
 
 
 def _quat_mul(a: FArray, b: FArray) -> FArray:
