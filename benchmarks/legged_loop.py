@@ -6,8 +6,9 @@
 
 Table 1 (timing): the mission loop (sense → perception → executive → navigation → gait policy →
 act → step) on ``hospital`` with the legged A1 and a 320×240 camera at 10 Hz, for ``--sim-s``
-simulated seconds, repeated; the real-time factor (simulated / wall time of the loop; and
-simulated / CPU time of the process, set-up and offline plan included, for a shared machine) and
+simulated seconds, repeated; the real-time factor (simulated / wall time of the loop; for a
+shared machine, simulated / CPU time of the process, set-up and offline plan included, and
+simulated / CPU time from the loop's first step on) and
 each stage's share of the wall time per simulated second: rendering (depth + segmentation of the
 head camera), the depth elevation grid of the footholds, perception, planning (executive, navigator,
 gait policy), MPC (the planner's build + solve), WBC (the whole-body QP), estimate (sensors and
@@ -51,25 +52,35 @@ STACK: Any = None
 def _run_capturing(scn: Scenario | str, **kw: Any) -> tuple[api.MissionResult, Any]:
     """``run_scenario`` that also hands back the robot body it built (for its stage timers)."""
     made: list[Any] = []
-    orig = api._make_robot
+    orig = api.make_body
 
-    def make(*a: Any) -> Any:
-        body = orig(*a)
+    def make(*a: Any, **k: Any) -> Any:
+        body = orig(*a, **k)
         made.append(body)
+        step = body.step
+
+        def timed(*sa: Any, **sk: Any) -> Any:  # the CPU clock at the loop's first step
+            if not hasattr(body, "cpu_loop_start_s"):
+                body.cpu_loop_start_s = time.process_time()
+            return step(*sa, **sk)
+
+        body.step = timed
         return body
 
-    api._make_robot = make
+    api.make_body = make  # type: ignore[assignment]
     try:
         res = api.run_scenario(scn, robot="a1", stack=STACK, **kw)
     finally:
-        api._make_robot = orig
+        api.make_body = orig  # type: ignore[assignment]
     return res, made[0]
 
 
 def timing_once(sim_s: float) -> dict[str, float]:
     t0, c0 = time.perf_counter(), time.process_time()
     res, body = _run_capturing("hospital", camera=(320, 240, 10.0), max_time_s=sim_s)
-    cpu = time.process_time() - c0
+    c1 = time.process_time()
+    cpu = c1 - c0
+    cpu_loop = c1 - getattr(body, "cpu_loop_start_s", c0)
     rec = res.record
     wall = rec.wall_time_s
     sim = rec.sim_time_s
@@ -89,7 +100,8 @@ def timing_once(sim_s: float) -> dict[str, float]:
     parts["other"] = max(0.0, wall - sum(parts.values()))
     # on a shared machine the wall time counts other processes' turns: the CPU time of this
     # process (the offline plan and set-up included, so a lower bound of the loop's) does not
-    row = {"rtf": sim / wall, "cpu_rtf_with_setup": sim / max(cpu, 1e-9), "wall_s": wall,
+    row = {"rtf": sim / wall, "cpu_rtf_with_setup": sim / max(cpu, 1e-9),
+           "cpu_rtf_loop": sim / max(cpu_loop, 1e-9), "wall_s": wall,
            "sim_s": sim,
            "setup_s": time.perf_counter() - t0 - wall}
     for k, v in parts.items():
@@ -101,7 +113,7 @@ def timing_once(sim_s: float) -> dict[str, float]:
 def timing_rows(repeats: int, sim_s: float) -> list[dict[str, Any]]:
     runs = [timing_once(sim_s) for _ in range(repeats)]
     rows = []
-    keys = ["rtf", "cpu_rtf_with_setup"] + [f"{k}_ms_per_sim_s" for k in STAGES]
+    keys = ["rtf", "cpu_rtf_with_setup", "cpu_rtf_loop"] + [f"{k}_ms_per_sim_s" for k in STAGES]
     for k in keys:
         vals = [r[k] for r in runs]
         rows.append({"quantity": k, "median": round(statistics.median(vals), 3),

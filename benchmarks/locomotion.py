@@ -5,14 +5,15 @@
 
 Table 1 (walks): one run per case, the acceptance numbers of issue 7 (issue 7's controller:
 convex MPC, direct torque mapping, true state).
-Table 2 (timing): MPC build+solve time per backend over the solves of a recorded trot and walk,
-the NMPC's and the WBC's over the same, and the real-time factor of physics + control (no
-camera) over repeated 10 s trots; median, min, max over repeats.
+Table 2 (timing): MPC build+solve time per backend over the solves of a recorded trot and walk
+(wall; and ``cpu_median_ms``, this process's CPU time per solve, which other processes on a
+shared machine do not inflate), the NMPC's over the same, and the real-time factor of physics +
+control (no camera) over repeated 10 s trots; median, min, max over repeats.
 Table 3 (stack, issue 16): {convex, convex+WBC, NMPC+WBC} × {true, estimated state}: velocity
 tracking error of a trot at 0.5 m/s and a walk at 0.2 m/s (10 s each), yaw-rate error of a trot
 turning at 0.8 rad/s (8 s), planner and WBC solve times (median, p99, over the trot's solves),
-real-time factor of the trot (physics + control, no camera), the estimator's drift in the trot
-(m per 10 m walked, yaw deg per minute; against the truth), falls over the three walks.
+real-time factor of the trot (physics + control, no camera; wall and CPU time), the estimator's
+drift in the trot (m per 10 m walked, yaw deg per minute; against the truth), falls over the three walks.
 Table 4 (stairs): success over ``--stairs-trials`` walks up and down the stairs (walk gait,
 0.25 m/s, start drawn per trial: x in [0.3, 0.6] m, y in ±0.15 m, yaw in ±0.15 rad, sensor
 noise seed = trial); success = no fall and past the stairs' end. The other stacks get
@@ -132,17 +133,20 @@ def timing_rows(repeats: int) -> list[dict[str, object]]:
     for gait, v in (("trot", 0.5), ("walk", 0.2)):
         reqs = record_requests(gait, v, 4.0)
         for backend in ("proxsuite", "osqp"):
-            med, p99s, build = [], [], []
+            med, p99s, build, cpu = [], [], [], []
             for _ in range(repeats):
                 mpc = ConvexMpc(_a1_params(), backend=backend)
-                tot, b = [], []
+                tot, b, c = [], [], []
                 for r in reqs:
+                    c0 = time.process_time()
                     sol = mpc.plan(r)
+                    c.append(1e3 * (time.process_time() - c0))
                     tot.append(sol.total_ms)
                     b.append(sol.build_ms)
                 med.append(float(np.median(tot)))
                 p99s.append(float(np.percentile(tot, 99)))
                 build.append(float(np.median(b)))
+                cpu.append(float(np.median(c)))
             rows.append(
                 {
                     "case": f"MPC {gait} ({backend}), {len(reqs)} solves",
@@ -150,17 +154,23 @@ def timing_rows(repeats: int) -> list[dict[str, object]]:
                     "min_ms": round(float(np.min(med)), 3),
                     "max_ms": round(float(np.max(med)), 3),
                     "p99_ms": round(float(np.median(p99s)), 3),
+                    "cpu_median_ms": round(float(np.median(cpu)), 3),
                     "build_median_ms": round(float(np.median(build)), 3),
                 }
             )
             print_row(rows[-1])
         for horizon in (10, 20):
-            med, p99s = [], []
+            med, p99s, cpu = [], [], []
             for _ in range(repeats):
                 nmpc = _nmpc(horizon)
-                tot = [nmpc.plan(r).total_ms for r in reqs]
+                tot, c = [], []
+                for r in reqs:
+                    c0 = time.process_time()
+                    tot.append(nmpc.plan(r).total_ms)
+                    c.append(1e3 * (time.process_time() - c0))
                 med.append(float(np.median(tot[3:])))
                 p99s.append(float(np.percentile(tot[3:], 99)))
+                cpu.append(float(np.median(c[3:])))
             rows.append(
                 {
                     "case": f"NMPC {gait} N={horizon} x 0.03 s (proxsuite), {len(reqs)} solves",
@@ -168,6 +178,7 @@ def timing_rows(repeats: int) -> list[dict[str, object]]:
                     "min_ms": round(float(np.min(med)), 3),
                     "max_ms": round(float(np.max(med)), 3),
                     "p99_ms": round(float(np.median(p99s)), 3),
+                    "cpu_median_ms": round(float(np.median(cpu)), 3),
                 }
             )
             print_row(rows[-1])
@@ -231,6 +242,7 @@ def stack_rows(scale: float) -> list[dict[str, object]]:
                 "wbc_median_ms": round(w[0], 3) if w else "-",
                 "wbc_p99_ms": round(w[1], 3) if w else "-",
                 "rtf": st["real_time_factor"],
+                "cpu_rtf": round(trot.config.duration_s / max(trot.cpu_s, 1e-9), 3),
                 "drift_m_per_10m": round(per10, 4) if state == "estimated" else "-",
                 "yaw_deg_per_min": round(yaw, 3) if state == "estimated" else "-",
                 "falls": trot.falls() + walk.falls() + turn.falls(),

@@ -84,6 +84,8 @@ class WalkResult:
         wall_s: Wall time spent stepping [s].
         warnings: Warning messages raised during the walk (command clamping).
         t_walk_s: Simulation time at which the walk began (after the calibration) [s].
+        cpu_s: CPU time of this process spent stepping [s] (what a loaded machine does not
+            inflate, unlike ``wall_s``).
     """
 
     config: WalkConfig
@@ -92,6 +94,7 @@ class WalkResult:
     wall_s: float
     warnings: list[str] = field(default_factory=list)
     t_walk_s: float = 0.0
+    cpu_s: float = 0.0
 
     def arrays(self) -> dict[str, Any]:
         """The log as numpy arrays."""
@@ -261,7 +264,7 @@ def run_walk(config: WalkConfig, control_period_s: float = 0.05) -> WalkResult:
     other: GaitName = "walk" if gait == "trot" else "trot"
     caught: list[str] = []
     n = max(1, round(config.duration_s / control_period_s))
-    wall = 0.0
+    wall = cpu = 0.0
     with warnings.catch_warnings(record=True) as rec:
         warnings.simplefilter("always")
         for k in range(n):
@@ -271,15 +274,16 @@ def run_walk(config: WalkConfig, control_period_s: float = 0.05) -> WalkResult:
                 g = other
             tw = _line_hold(sim, config.command) if hold else Twist(*config.command)
             sim.act(tw, g)
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             sim.step(control_period_s)
             wall += time.perf_counter() - t0
+            cpu += time.process_time() - c0
         caught = [str(w.message) for w in rec]
     seen: list[str] = []
     for msg in caught:
         if msg not in seen:
             seen.append(msg)
-    return WalkResult(config, sim, sim.log, wall, seen, t_walk)
+    return WalkResult(config, sim, sim.log, wall, seen, t_walk, cpu)
 
 
 def _finite(v: float) -> float | None:
