@@ -13,7 +13,8 @@ Table 3 (stack, issue 16): {convex, convex+WBC, NMPC+WBC} × {true, estimated st
 tracking error of a trot at 0.5 m/s and a walk at 0.2 m/s (10 s each), yaw-rate error of a trot
 turning at 0.8 rad/s (8 s), planner and WBC solve times (median, p99, over the trot's solves),
 real-time factor of the trot (physics + control, no camera; wall and CPU time), the estimator's
-drift in the trot (m per 10 m walked, yaw deg per minute; against the truth), falls over the three walks.
+drift in the trot (m per 10 m walked, yaw deg per minute; against the truth), falls over the
+three walks.
 Table 4 (stairs): success over ``--stairs-trials`` walks up and down the stairs (walk gait,
 0.25 m/s, start drawn per trial: x in [0.3, 0.6] m, y in ±0.15 m, yaw in ±0.15 rad, sensor
 noise seed = trial); success = no fall and past the stairs' end. The other stacks get

@@ -44,3 +44,18 @@ def test_standing_pose_height_and_mass():
     assert 0.25 < -z[0] < 0.3
     # A1 URDF: trunk 4.713 + 4 x (hip 0.696 + thigh 1.013 + calf 0.166 + foot 0.06)
     assert A1_PARAMS.mass_kg == pytest.approx(4.713 + 4 * (0.696 + 1.013 + 0.166 + 0.06), abs=1e-3)
+
+
+def test_feet_motion_is_the_per_leg_kinematics():
+    legs = LegGeometry()
+    rng = np.random.default_rng(3)
+    q = rng.uniform(-1.0, 1.0, 12)
+    qd = rng.uniform(-4.0, 4.0, 12)
+    pos, vel, jac = legs.feet_motion(q, qd, jacobians=True)
+    assert jac is not None
+    for i in range(4):
+        qi, qdi = q[3 * i : 3 * i + 3], qd[3 * i : 3 * i + 3]
+        assert np.allclose(pos[i], legs.foot_in_body(qi, i), atol=1e-12)
+        assert np.allclose(jac[i], legs.jacobian(qi, i), atol=1e-12)
+        assert np.allclose(vel[i], legs.jacobian(qi, i) @ qdi, atol=1e-12)
+    assert legs.feet_motion(q, qd)[2] is None

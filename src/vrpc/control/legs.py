@@ -123,17 +123,20 @@ class LegGeometry:
         return pos, jac
 
     def feet_motion(
-        self, q: NDArray[np.float64], qd: NDArray[np.float64]
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """All four feet's body-frame positions (4, 3) [m] and velocities ``J q̇`` (4, 3) [m/s].
+        self, q: NDArray[np.float64], qd: NDArray[np.float64], jacobians: bool = False
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None]:
+        """All four feet at once, on plain floats: positions, velocities, Jacobians.
 
-        The formulas of :meth:`all_feet` on plain floats (a state estimator calls this every
-        physics step; for 4 legs that is several times faster than numpy on 4-vectors).
+        Returns body-frame positions (4, 3) [m], velocities ``J q̇`` (4, 3) [m/s] and, if asked,
+        the Jacobians (4, 3, 3) [m/rad] (else ``None``). The formulas of :meth:`all_feet`; the
+        controller and the state estimator call this every physics step, and for 4 legs plain
+        floats are several times faster than numpy on 4-vectors.
         """
         l1, l2, lo0 = self.thigh_m, self.calf_m, self.abad_offset_m
         qs, qds = np.asarray(q, dtype=float).tolist(), np.asarray(qd, dtype=float).tolist()
         pos: list[list[float]] = []
         vel: list[list[float]] = []
+        jac: list[list[list[float]]] = []
         sin, cos = math.sin, math.cos
         for i in range(4):
             hx, hy, hz = self.hip_offsets[i]
@@ -145,10 +148,14 @@ class LegGeometry:
             z = -l1 * c2 - l2 * c23
             c, s = cos(q1), sin(q1)
             pos.append([x + hx, lo * c - z * s + hy, lo * s + z * c + hz])
-            u = (l1 * s2 + l2 * s23) * w2 + l2 * s23 * w3  # d(−z)/dt in the leg's plane
-            vel.append([z * w2 - l2 * c23 * w3, (-lo * s - z * c) * w1 - s * u,
-                        (lo * c - z * s) * w1 + c * u])
-        return np.array(pos), np.array(vel)
+            dz2, dz3 = l1 * s2 + l2 * s23, l2 * s23  # ∂(−z)/∂q₂, ∂(−z)/∂q₃
+            j10, j20 = -lo * s - z * c, lo * c - z * s
+            u = dz2 * w2 + dz3 * w3
+            vel.append([z * w2 - l2 * c23 * w3, j10 * w1 - s * u, j20 * w1 + c * u])
+            if jacobians:
+                jac.append([[0.0, z, -l2 * c23], [j10, -dz2 * s, -dz3 * s],
+                            [j20, dz2 * c, dz3 * c]])
+        return np.array(pos), np.array(vel), np.array(jac) if jacobians else None
 
     def inverse_kinematics(self, p_body: NDArray[np.float64], leg: int) -> NDArray[np.float64]:
         """Joint angles (knee bent backwards, ``q3 < 0``) that put the foot at ``p_body`` [rad].

@@ -38,7 +38,7 @@ from vrpc.control.planner import (
     RobotState,
     force_at,
 )
-from vrpc.control.rotation import cross
+from vrpc.control.rotation import cross, skew
 from vrpc.control.scheduler import GaitScheduler
 from vrpc.control.swing import (
     HeightMap,
@@ -56,6 +56,10 @@ FArray = NDArray[np.float64]
 def _min_jerk(s: float) -> float:
     s = min(max(s, 0.0), 1.0)
     return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+
+
+_DAMP_1E4 = 1e-4 * np.eye(3)
+"""The damped least squares' regulariser of the swing legs' joint velocity."""
 
 
 class LocomotionController:
@@ -191,22 +195,15 @@ class LocomotionController:
         self._mode_t0 = None
 
     # ------------------------------------------------------------------ helpers
-    def _feet(self, st: RobotState) -> tuple[FArray, FArray, list[FArray]]:
-        """Foot positions and velocities in the world, and the body-frame Jacobians."""
-        legs = self.params.legs
-        pos = np.empty((4, 3))
-        vel = np.empty((4, 3))
-        jac: list[FArray] = []
+    def _feet(self, st: RobotState) -> tuple[FArray, FArray, FArray]:
+        """Foot positions and velocities in the world (4, 3), body-frame Jacobians (4, 3, 3)."""
+        pb, vb, jac = self.params.legs.feet_motion(st.q, st.qd, jacobians=True)
+        assert jac is not None
         r = st.base_rot
-        for i in range(4):
-            qi, qdi = st.q[3 * i : 3 * i + 3], st.qd[3 * i : 3 * i + 3]
-            pb = legs.foot_in_body(qi, i)
-            j = legs.jacobian(qi, i)
-            pw = r @ pb
-            pos[i] = st.base_pos + pw
-            vel[i] = st.base_vel + cross(st.base_omega, pw) + r @ (j @ qdi)
-            jac.append(j)
-        return pos, vel, jac
+        pw = pb @ r.T
+        # v = v_base + ω × (R p_b) + R J q̇
+        vel = st.base_vel + pw @ skew(st.base_omega).T + vb @ r.T
+        return st.base_pos + pw, vel, jac
 
     def _joint_pd(self, st: RobotState, q_des: FArray, qd_des: FArray | None = None) -> FArray:
         cfg = self.config
@@ -442,7 +439,7 @@ class LocomotionController:
                 rel = p_des - st.base_pos
                 v_rel = r.T @ (v_des - st.base_vel - cross(st.base_omega, rel))
                 jj = jac[i]
-                qd_des = np.linalg.solve(jj.T @ jj + 1e-4 * np.eye(3), jj.T @ v_rel)
+                qd_des = np.linalg.solve(jj.T @ jj + _DAMP_1E4, jj.T @ v_rel)
                 tau[sl] = jj.T @ (r.T @ force) + cfg.swing_joint_kd * (qd_des - st.qd[sl])
                 targets[i] = p_des
         z_ref = self._z_ref if self._z_ref is not None else float(st.base_pos[2])
