@@ -36,6 +36,25 @@ def available_backends() -> tuple[str, ...]:
     return tuple(out)
 
 
+def load_backend(backend: DbscanBackend) -> None:
+    """Import the backend's library now, not on the first frame clustered in a loop.
+
+    scikit-learn takes about a second to import.
+
+    Raises:
+        DependencyNotInstalled: ``open3d`` was asked for and is not installed.
+    """
+    if backend == "auto":
+        backend = "open3d" if "open3d" in available_backends() else "sklearn"
+    if backend == "sklearn":
+        import sklearn.cluster  # noqa: F401
+    elif backend == "open3d":
+        try:
+            import open3d  # noqa: F401
+        except ImportError as exc:
+            raise DependencyNotInstalled("DBSCAN backend 'open3d'", "open3d") from exc
+
+
 def dbscan(
     points: FloatArray, eps: float, min_samples: int, backend: DbscanBackend = "sklearn"
 ) -> NDArray[np.intp]:

@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 from vrpc.errors import DetectorError
 from vrpc.perceive.camera import camera_to_map, depth_to_points
 from vrpc.perceive.cluster import ClusterConfig, ClusterDrop, clip_box, cluster_detection
+from vrpc.perceive.dbscan import load_backend
 from vrpc.perceive.detect import Detection, Detector
 from vrpc.perceive.emptiness import View
 from vrpc.perceive.mapsurface import MapSurfaces
@@ -204,6 +205,7 @@ class Perception:
             else frozenset(classes) | cfg.person_classes | cfg.stairs_classes
         )
         self.tracker = Tracker(cfg.tracker, cfg.person_classes)
+        load_backend(cfg.cluster.backend)  # its import is a start-up cost, not the first frame's
         self.dropped_total: Counter[str] = Counter()
         self.last_scene = SceneFacts()
         """The scene facts of the last frame that had an image."""
