@@ -47,7 +47,7 @@ from vrpc.control.swing import (
     safe_foothold,
     swing_path,
 )
-from vrpc.control.wbc import WbcReference, WholeBodyController
+from vrpc.control.wbc import WbcReference, WholeBodyController, consistent_contacts
 from vrpc.events import Event
 
 FArray = NDArray[np.float64]
@@ -444,7 +444,17 @@ class LocomotionController:
                 targets[i] = p_des
         z_ref = self._z_ref if self._z_ref is not None else float(st.base_pos[2])
         wz = float(self._cmd[2])
-        ref = WbcReference(contact.copy(), forces, targets.copy(), foot_vel, foot_acc,
+        held = contact.copy()
+        wbc_pos, wbc_vel = targets.copy(), foot_vel
+        if self.wbc is not None:  # push only with the feet that touch (wbc.consistent_contacts)
+            wcfg = self.wbc.config
+            held = consistent_contacts(contact, st.contact, progress, wcfg.early_contact_progress)
+            wbc_vel = foot_vel.copy()
+            for i in np.flatnonzero(contact & ~held):  # late: move down to find the ground
+                wbc_pos[i] = pos[i]
+                wbc_vel[i] = (0.0, 0.0, -wcfg.late_contact_speed_mps)
+                foot_acc[i] = 0.0
+        ref = WbcReference(held, forces, wbc_pos, wbc_vel, foot_acc,
                            z_ref - float(self._com[2]), 0.0, self._pitch_ref, np.array([0, 0, wz]))
         wbc_ms = None
         if self.wbc is not None:

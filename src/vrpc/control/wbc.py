@@ -77,6 +77,10 @@ class WbcConfig:
         kd_stance: Joint damping of stance legs [N·m·s/rad].
         kp_swing_joint: Joint stiffness of swing legs about the target's inverse kinematics.
         kd_swing_joint: Joint damping of swing legs [N·m·s/rad].
+        early_contact_progress: Swing progress after which a swing foot that touches is held
+            as a stance foot (:func:`consistent_contacts`).
+        late_contact_speed_mps: Speed at which a planned-stance foot that does not touch yet is
+            moved down to find the ground [m/s].
     """
 
     w_trunk_lin: float = 20.0
@@ -100,6 +104,32 @@ class WbcConfig:
     kd_stance: float = 1.0
     kp_swing_joint: float = 30.0
     kd_swing_joint: float = 1.0
+    early_contact_progress: float = 0.5
+    late_contact_speed_mps: float = 0.2
+
+
+def consistent_contacts(
+    planned: NDArray[np.bool_],
+    measured: NDArray[np.bool_],
+    progress: FArray,
+    early_progress: float = 0.5,
+) -> NDArray[np.bool_]:
+    """The feet the whole-body QP may push with: planned stance that touches, or an early touch.
+
+    A foot planned in stance that does not touch yet (a late touchdown, or one that bounced off
+    a step) cannot carry a force, so it is not held as a stance foot; a swing foot that touches
+    after ``early_progress`` of its swing (an early touchdown) is taken as stance.
+
+    Args:
+        planned: Scheduled stance of each leg (4,).
+        measured: Measured foot contact (4,).
+        progress: Each leg's progress through its current segment, in [0, 1] (4,).
+        early_progress: Swing progress after which a touching swing foot counts as stance.
+    """
+    planned = np.asarray(planned, dtype=bool)
+    measured = np.asarray(measured, dtype=bool)
+    early = ~planned & measured & (np.asarray(progress, dtype=float) >= early_progress)
+    return (planned & measured) | early
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,8 +137,10 @@ class WbcReference:
     """What the whole-body QP tracks at one instant.
 
     Attributes:
-        contact: Scheduled stance legs (4,).
-        forces: The planner's forces on the robot at each foot, world (4, 3) [N].
+        contact: Stance legs the QP holds and pushes with (4,): the scheduled ones, or those of
+            :func:`consistent_contacts`.
+        forces: The planner's forces on the robot at each foot, world (4, 3) [N]; the trunk
+            tasks track their sum and moment, also where a foot is not held in stance.
         foot_pos: Desired foot-centre positions, world (4, 3) [m] (used for swing legs).
         foot_vel: Desired foot-centre velocities (4, 3) [m/s].
         foot_acc: Desired foot-centre accelerations (4, 3) [m/s²].
@@ -309,9 +341,6 @@ class WholeBodyController:
                 hi[cone] = self._hi_stance
                 hess[fcols, fcols] += 2.0 * cfg.w_force * np.eye(3)
                 grad[fcols] -= 2.0 * cfg.w_force * ref.forces[i]
-                f = ref.forces[i]
-                f_sum += f
-                torque += _cross(self.foot_point(i, True) - com, f)
             else:
                 a_eq[rows, fcols] = np.eye(3)
                 lo[cone] = -1e9
@@ -325,6 +354,13 @@ class WholeBodyController:
                 )
                 hess[:NV, :NV] += 2.0 * cfg.w_swing * (js.T @ js)
                 grad[:NV] -= 2.0 * cfg.w_swing * (js.T @ (acc - jsd @ qv))
+        # the plan's net force and moment, over every foot it gave a force to: a planned foot
+        # that does not touch (not held above) leaves its share to the feet that do
+        for i in range(4):
+            f = ref.forces[i]
+            if np.any(f != 0.0):
+                f_sum += f
+                torque += _cross(self.foot_point(i, True) - com, f)
         # trunk linear acceleration: the plan's, plus height feedback
         a_lin = f_sum / self._mass
         a_lin[2] += (
@@ -420,4 +456,10 @@ class WholeBodyController:
         return tau
 
 
-__all__ = ["WbcConfig", "WbcReference", "WbcSolution", "WholeBodyController"]
+__all__ = [
+    "WbcConfig",
+    "WbcReference",
+    "WbcSolution",
+    "WholeBodyController",
+    "consistent_contacts",
+]
