@@ -484,6 +484,9 @@ class LocomotionController:
                 if not sched[k, i]:
                     swung = True
                 feet[k, i] = footholds[i] if swung else pos[i]
+        if self.wbc is not None:  # a planned foot that does not touch yet carries nothing now
+            sched = sched.copy()
+            sched[0] &= ~(now & ~np.asarray(st.contact, dtype=bool))
         req = PlannerRequest(
             state=st,
             command=(float(self._cmd[0]), float(self._cmd[1]), float(self._cmd[2])),

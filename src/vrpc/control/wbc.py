@@ -105,7 +105,7 @@ class WbcConfig:
     kp_swing_joint: float = 30.0
     kd_swing_joint: float = 1.0
     early_contact_progress: float = 0.5
-    late_contact_speed_mps: float = 0.2
+    late_contact_speed_mps: float = 0.5
 
 
 def consistent_contacts(
