@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from vrpc.control.planner import RobotState
-from vrpc.control.wbc import NV, WbcReference
+from vrpc.control.wbc import NV, WbcReference, consistent_contacts
 from vrpc.sim.a1 import A1Body
 from vrpc.sim.a1.stack import StackConfig, make_wbc
 
@@ -121,3 +121,44 @@ def test_a1_trots_with_the_whole_body_controller():
     assert st.base_pos[2] > 0.22
     assert 0.7 < st.base_pos[0] < 1.5
     assert sim.controller.wbc.failures <= 1
+
+
+@pytest.mark.parametrize(
+    ("planned", "measured", "progress", "held"),
+    [
+        ((1, 1, 1, 1), (1, 1, 1, 1), (0.3, 0.3, 0.3, 0.3), (1, 1, 1, 1)),
+        # planned stance that does not touch (late, or bounced off an edge): not held
+        ((1, 1, 1, 0), (1, 0, 1, 0), (0.1, 0.1, 0.9, 0.5), (1, 0, 1, 0)),
+        # a swing foot that touches just after lift-off stays a swing foot; late in swing it is
+        # an early touchdown and is held
+        ((1, 0, 1, 0), (1, 1, 1, 1), (0.5, 0.1, 0.5, 0.8), (1, 0, 1, 1)),
+    ],
+)
+def test_consistent_contacts_holds_only_feet_that_touch(planned, measured, progress, held):
+    out = consistent_contacts(
+        np.array(planned, dtype=bool), np.array(measured, dtype=bool), np.array(progress), 0.5
+    )
+    assert out.dtype == bool
+    assert tuple(int(x) for x in out) == held
+
+
+def test_a_planned_foot_that_does_not_touch_leaves_its_share_to_the_others(wbc):
+    # the plan gives all four feet a force, but the LF foot does not touch: the QP pushes
+    # nothing there, and the three held feet carry (about) the plan's whole net force, not only
+    # their own planned shares
+    rng = np.random.default_rng(11)
+    st = _state(rng)
+    st = RobotState(**{**st.__dict__, "base_vel": np.zeros(3), "base_omega": np.zeros(3),
+                       "qd": np.zeros(12)})
+    ref = _reference(st, (1, 1, 1, 1), rng)
+    held = np.array([False, True, True, True])
+    late = WbcReference(**{**ref.__dict__, "contact": held})
+    sol = wbc.solve(st, late)
+    assert sol.found
+    assert np.abs(sol.forces[0]).max() < 1e-6
+    planned_fz = float(ref.forces[:, 2].sum())
+    assert abs(float(sol.forces[:, 2].sum()) - planned_fz) < 0.1 * planned_fz
+    # against a plan that simply lost that foot's force: the held feet then push less
+    lost = WbcReference(**{**late.__dict__, "forces": ref.forces * held[:, None]})
+    sol_lost = wbc.solve(st, lost)
+    assert float(sol_lost.forces[:, 2].sum()) < float(sol.forces[:, 2].sum()) - 0.15 * planned_fz

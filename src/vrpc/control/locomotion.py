@@ -450,10 +450,10 @@ class LocomotionController:
             wcfg = self.wbc.config
             held = consistent_contacts(contact, st.contact, progress, wcfg.early_contact_progress)
             wbc_vel = foot_vel.copy()
-            for i in np.flatnonzero(contact & ~held):  # late: move down to find the ground
-                wbc_pos[i] = pos[i]
-                wbc_vel[i] = (0.0, 0.0, -wcfg.late_contact_speed_mps)
-                foot_acc[i] = 0.0
+            late = contact & ~held  # late: move down to find the ground
+            wbc_pos[late] = pos[late]
+            wbc_vel[late] = (0.0, 0.0, -wcfg.late_contact_speed_mps)
+            foot_acc[late] = 0.0
         ref = WbcReference(held, forces, wbc_pos, wbc_vel, foot_acc,
                            z_ref - float(self._com[2]), 0.0, self._pitch_ref, np.array([0, 0, wz]))
         wbc_ms = None
