@@ -127,14 +127,18 @@ def test_a1_trots_with_the_whole_body_controller():
     ("planned", "measured", "progress", "held"),
     [
         ((1, 1, 1, 1), (1, 1, 1, 1), (0.3, 0.3, 0.3, 0.3), (1, 1, 1, 1)),
-        # planned stance that does not touch (late, or bounced off an edge): not held
-        ((1, 1, 1, 0), (1, 0, 1, 0), (0.1, 0.1, 0.9, 0.5), (1, 0, 1, 0)),
+        # planned stance that does not touch yet (late): still held, its torques seek ground
+        ((1, 1, 1, 0), (1, 0, 1, 0), (0.1, 0.1, 0.9, 0.5), (1, 1, 1, 0)),
+        # a swing foot that does not touch is a swing foot at any progress
+        ((1, 1, 1, 0), (1, 1, 1, 0), (0.1, 0.1, 0.9, 0.9), (1, 1, 1, 0)),
         # a swing foot that touches just after lift-off stays a swing foot; late in swing it is
         # an early touchdown and is held
         ((1, 0, 1, 0), (1, 1, 1, 1), (0.5, 0.1, 0.5, 0.8), (1, 0, 1, 1)),
     ],
 )
-def test_consistent_contacts_holds_only_feet_that_touch(planned, measured, progress, held):
+def test_consistent_contacts_holds_planned_feet_and_early_touchdowns(
+    planned, measured, progress, held
+):
     out = consistent_contacts(
         np.array(planned, dtype=bool), np.array(measured, dtype=bool), np.array(progress), 0.5
     )

@@ -445,16 +445,11 @@ class LocomotionController:
         z_ref = self._z_ref if self._z_ref is not None else float(st.base_pos[2])
         wz = float(self._cmd[2])
         held = contact.copy()
-        wbc_pos, wbc_vel = targets.copy(), foot_vel
-        if self.wbc is not None:  # push only with the feet that touch (wbc.consistent_contacts)
-            wcfg = self.wbc.config
-            held = consistent_contacts(contact, st.contact, progress, wcfg.early_contact_progress)
-            wbc_vel = foot_vel.copy()
-            late = contact & ~held  # late: move down to find the ground
-            wbc_pos[late] = pos[late]
-            wbc_vel[late] = (0.0, 0.0, -wcfg.late_contact_speed_mps)
-            foot_acc[late] = 0.0
-        ref = WbcReference(held, forces, wbc_pos, wbc_vel, foot_acc,
+        if self.wbc is not None:  # an early touchdown is a stance foot (wbc.consistent_contacts)
+            held = consistent_contacts(
+                contact, st.contact, progress, self.wbc.config.early_contact_progress
+            )
+        ref = WbcReference(held, forces, targets.copy(), foot_vel, foot_acc,
                            z_ref - float(self._com[2]), 0.0, self._pitch_ref, np.array([0, 0, wz]))
         wbc_ms = None
         if self.wbc is not None:
@@ -484,9 +479,6 @@ class LocomotionController:
                 if not sched[k, i]:
                     swung = True
                 feet[k, i] = footholds[i] if swung else pos[i]
-        if self.wbc is not None:  # a planned foot that does not touch yet carries nothing now
-            sched = sched.copy()
-            sched[0] &= ~(now & ~np.asarray(st.contact, dtype=bool))
         req = PlannerRequest(
             state=st,
             command=(float(self._cmd[0]), float(self._cmd[1]), float(self._cmd[2])),

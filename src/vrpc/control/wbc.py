@@ -79,8 +79,6 @@ class WbcConfig:
         kd_swing_joint: Joint damping of swing legs [N·m·s/rad].
         early_contact_progress: Swing progress after which a swing foot that touches is held
             as a stance foot (:func:`consistent_contacts`).
-        late_contact_speed_mps: Speed at which a planned-stance foot that does not touch yet is
-            moved down to find the ground [m/s].
     """
 
     w_trunk_lin: float = 20.0
@@ -105,7 +103,6 @@ class WbcConfig:
     kp_swing_joint: float = 30.0
     kd_swing_joint: float = 1.0
     early_contact_progress: float = 0.5
-    late_contact_speed_mps: float = 0.5
 
 
 def consistent_contacts(
@@ -114,11 +111,14 @@ def consistent_contacts(
     progress: FArray,
     early_progress: float = 0.5,
 ) -> NDArray[np.bool_]:
-    """The feet the whole-body QP may push with: planned stance that touches, or an early touch.
+    """The feet the whole-body QP holds in stance: the planned ones and the early touchdowns.
 
-    A foot planned in stance that does not touch yet (a late touchdown, or one that bounced off
-    a step) cannot carry a force, so it is not held as a stance foot; a swing foot that touches
-    after ``early_progress`` of its swing (an early touchdown) is taken as stance.
+    A swing foot that touches after ``early_progress`` of its swing (a step higher than
+    planned, a riser's edge) is held as a stance foot, so that the swing task does not drag it
+    on and bounce it off (pulling it up is what unloaded the hind feet on the stairs). A foot
+    planned in stance that does not touch yet stays held: its stance torques push it toward the
+    ground faster than a swing task moving it down (measured on the stairs: moving it down at
+    0.2 or 0.5 m/s, with no force planned there, fell more often).
 
     Args:
         planned: Scheduled stance of each leg (4,).
@@ -129,7 +129,7 @@ def consistent_contacts(
     planned = np.asarray(planned, dtype=bool)
     measured = np.asarray(measured, dtype=bool)
     early = ~planned & measured & (np.asarray(progress, dtype=float) >= early_progress)
-    return (planned & measured) | early
+    return planned | early
 
 
 @dataclass(frozen=True, eq=False)
@@ -354,8 +354,8 @@ class WholeBodyController:
                 )
                 hess[:NV, :NV] += 2.0 * cfg.w_swing * (js.T @ js)
                 grad[:NV] -= 2.0 * cfg.w_swing * (js.T @ (acc - jsd @ qv))
-        # the plan's net force and moment, over every foot it gave a force to: a planned foot
-        # that does not touch (not held above) leaves its share to the feet that do
+        # the plan's net force and moment, over every foot it gave a force to: a foot the
+        # caller does not hold in stance leaves its planned share to the feet that are held
         for i in range(4):
             f = ref.forces[i]
             if np.any(f != 0.0):
