@@ -47,7 +47,7 @@ from vrpc.control.swing import (
     safe_foothold,
     swing_path,
 )
-from vrpc.control.wbc import WbcReference, WholeBodyController, consistent_contacts
+from vrpc.control.wbc import WbcReference, WholeBodyController
 from vrpc.events import Event
 
 FArray = NDArray[np.float64]
@@ -444,11 +444,8 @@ class LocomotionController:
                 targets[i] = p_des
         z_ref = self._z_ref if self._z_ref is not None else float(st.base_pos[2])
         wz = float(self._cmd[2])
-        held = contact.copy()
-        if self.wbc is not None:  # an early touchdown is a stance foot (wbc.consistent_contacts)
-            held = consistent_contacts(
-                contact, st.contact, progress, self.wbc.config.early_contact_progress
-            )
+        # the WBC holds the planned stance feet and the early touchdowns (consistent_contacts)
+        held = contact.copy() if self.wbc is None else self.wbc.held(contact, st.contact, progress)
         ref = WbcReference(held, forces, targets.copy(), foot_vel, foot_acc,
                            z_ref - float(self._com[2]), 0.0, self._pitch_ref, np.array([0, 0, wz]))
         wbc_ms = None

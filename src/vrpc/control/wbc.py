@@ -261,6 +261,12 @@ class WholeBodyController:
         self._dq = np.arange(NV)
         self._dt = np.arange(NV + 12, NZ)
 
+    def held(
+        self, planned: NDArray[np.bool_], measured: NDArray[np.bool_], progress: FArray
+    ) -> NDArray[np.bool_]:
+        """The stance feet to hold: :func:`consistent_contacts` with this config's threshold."""
+        return consistent_contacts(planned, measured, progress, self.config.early_contact_progress)
+
     # ------------------------------------------------------------------ model
     def load_state(self, st: RobotState) -> None:
         """Put ``st`` into the controller's own model and evaluate positions and velocities."""
