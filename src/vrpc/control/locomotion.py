@@ -444,7 +444,9 @@ class LocomotionController:
                 targets[i] = p_des
         z_ref = self._z_ref if self._z_ref is not None else float(st.base_pos[2])
         wz = float(self._cmd[2])
-        ref = WbcReference(contact.copy(), forces, targets.copy(), foot_vel, foot_acc,
+        # the WBC holds the planned stance feet and the early touchdowns (consistent_contacts)
+        held = contact.copy() if self.wbc is None else self.wbc.held(contact, st.contact, progress)
+        ref = WbcReference(held, forces, targets.copy(), foot_vel, foot_acc,
                            z_ref - float(self._com[2]), 0.0, self._pitch_ref, np.array([0, 0, wz]))
         wbc_ms = None
         if self.wbc is not None:

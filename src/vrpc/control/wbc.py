@@ -77,6 +77,8 @@ class WbcConfig:
         kd_stance: Joint damping of stance legs [N·m·s/rad].
         kp_swing_joint: Joint stiffness of swing legs about the target's inverse kinematics.
         kd_swing_joint: Joint damping of swing legs [N·m·s/rad].
+        early_contact_progress: Swing progress after which a swing foot that touches is held
+            as a stance foot (:func:`consistent_contacts`).
     """
 
     w_trunk_lin: float = 20.0
@@ -100,6 +102,34 @@ class WbcConfig:
     kd_stance: float = 1.0
     kp_swing_joint: float = 30.0
     kd_swing_joint: float = 1.0
+    early_contact_progress: float = 0.5
+
+
+def consistent_contacts(
+    planned: NDArray[np.bool_],
+    measured: NDArray[np.bool_],
+    progress: FArray,
+    early_progress: float = 0.5,
+) -> NDArray[np.bool_]:
+    """The feet the whole-body QP holds in stance: the planned ones and the early touchdowns.
+
+    A swing foot that touches after ``early_progress`` of its swing (a step higher than
+    planned, a riser's edge) is held as a stance foot, so that the swing task does not drag it
+    on and bounce it off (pulling it up is what unloaded the hind feet on the stairs). A foot
+    planned in stance that does not touch yet stays held: its stance torques push it toward the
+    ground faster than a swing task moving it down (measured on the stairs: moving it down at
+    0.2 or 0.5 m/s, with no force planned there, fell more often).
+
+    Args:
+        planned: Scheduled stance of each leg (4,).
+        measured: Measured foot contact (4,).
+        progress: Each leg's progress through its current segment, in [0, 1] (4,).
+        early_progress: Swing progress after which a touching swing foot counts as stance.
+    """
+    planned = np.asarray(planned, dtype=bool)
+    measured = np.asarray(measured, dtype=bool)
+    early = ~planned & measured & (np.asarray(progress, dtype=float) >= early_progress)
+    return planned | early
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,8 +137,10 @@ class WbcReference:
     """What the whole-body QP tracks at one instant.
 
     Attributes:
-        contact: Scheduled stance legs (4,).
-        forces: The planner's forces on the robot at each foot, world (4, 3) [N].
+        contact: Stance legs the QP holds and pushes with (4,): the scheduled ones, or those of
+            :func:`consistent_contacts`.
+        forces: The planner's forces on the robot at each foot, world (4, 3) [N]; the trunk
+            tasks track their sum and moment, also where a foot is not held in stance.
         foot_pos: Desired foot-centre positions, world (4, 3) [m] (used for swing legs).
         foot_vel: Desired foot-centre velocities (4, 3) [m/s].
         foot_acc: Desired foot-centre accelerations (4, 3) [m/s²].
@@ -229,6 +261,12 @@ class WholeBodyController:
         self._dq = np.arange(NV)
         self._dt = np.arange(NV + 12, NZ)
 
+    def held(
+        self, planned: NDArray[np.bool_], measured: NDArray[np.bool_], progress: FArray
+    ) -> NDArray[np.bool_]:
+        """The stance feet to hold: :func:`consistent_contacts` with this config's threshold."""
+        return consistent_contacts(planned, measured, progress, self.config.early_contact_progress)
+
     # ------------------------------------------------------------------ model
     def load_state(self, st: RobotState) -> None:
         """Put ``st`` into the controller's own model and evaluate positions and velocities."""
@@ -309,9 +347,6 @@ class WholeBodyController:
                 hi[cone] = self._hi_stance
                 hess[fcols, fcols] += 2.0 * cfg.w_force * np.eye(3)
                 grad[fcols] -= 2.0 * cfg.w_force * ref.forces[i]
-                f = ref.forces[i]
-                f_sum += f
-                torque += _cross(self.foot_point(i, True) - com, f)
             else:
                 a_eq[rows, fcols] = np.eye(3)
                 lo[cone] = -1e9
@@ -325,6 +360,13 @@ class WholeBodyController:
                 )
                 hess[:NV, :NV] += 2.0 * cfg.w_swing * (js.T @ js)
                 grad[:NV] -= 2.0 * cfg.w_swing * (js.T @ (acc - jsd @ qv))
+        # the plan's net force and moment, over every foot it gave a force to: a foot the
+        # caller does not hold in stance leaves its planned share to the feet that are held
+        for i in range(4):
+            f = ref.forces[i]
+            if np.any(f != 0.0):
+                f_sum += f
+                torque += _cross(self.foot_point(i, True) - com, f)
         # trunk linear acceleration: the plan's, plus height feedback
         a_lin = f_sum / self._mass
         a_lin[2] += (
@@ -420,4 +462,10 @@ class WholeBodyController:
         return tau
 
 
-__all__ = ["WbcConfig", "WbcReference", "WbcSolution", "WholeBodyController"]
+__all__ = [
+    "WbcConfig",
+    "WbcReference",
+    "WbcSolution",
+    "WholeBodyController",
+    "consistent_contacts",
+]
