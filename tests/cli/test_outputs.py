@@ -45,9 +45,12 @@ def test_map_and_layout_write_and_print_the_path_given(tiny, tmp_path, monkeypat
 def test_a_signal_leaves_a_partial_summary_and_a_finished_log(tmp_path, sig):
     out = tmp_path / "run"
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
+    # a test runner started in the background inherits SIGINT ignored, and Python then keeps
+    # ignoring Ctrl-C (as a background job should): the child gets the default disposition back
     proc = subprocess.Popen([sys.executable, "-m", "vrpc.cli", "run", "hospital", "--out",
                              str(out)], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(sig, signal.SIG_DFL))
     try:
         deadline = time.monotonic() + 120
         while not (out / "log.mcap").exists():  # the run has started
