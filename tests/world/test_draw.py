@@ -30,3 +30,19 @@ def test_object_labels_do_not_cover_region_names_or_each_other():
     assert len(movable) == 3 and len(fixed) == 1
     for a, b in itertools.combinations(boxes, 2):
         assert not a.overlaps(b)
+
+
+def test_contact_sheets_of_generated_worlds_and_of_a_suites_failures(tmp_path):
+    from vrpc.bench.gallery import save_gallery
+    from vrpc.world.procedural import generate_world
+    from vrpc.world.procedural_sheet import save_sheet
+
+    sheet = save_sheet(tmp_path / "sheet.png", [generate_world(s) for s in (0, 1, 2)], cols=2)
+    assert sheet.read_bytes()[:4] == b"\x89PNG"
+    failed = {"success": False, "executive": "vrpc", "seed": 4, "world_seed": 4,
+              "family": None, "infeasible": False, "sim_time_s": 12.0,
+              "failure": {"kind": "stuck", "subtask": "can"},
+              "trajectory": [[1.0, 1.0], [2.0, 1.5]]}
+    files = save_gallery(tmp_path / "gallery", [failed, {**failed, "success": True, "seed": 5}])
+    assert [f.name for f in files] == ["vrpc_4.png", "failures.png"]
+    assert all(f.read_bytes()[:4] == b"\x89PNG" for f in files)

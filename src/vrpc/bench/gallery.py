@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -37,12 +36,7 @@ def save_gallery(folder: str | Path, summaries: Sequence[dict[str, Any]],
     Raises:
         VrpcError: the folder cannot be written.
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    from vrpc.world.draw import draw_map, save_map_png
+    from vrpc.world.draw import draw_map, save_contact_sheet, save_map_png
 
     out = Path(folder)
     try:
@@ -58,31 +52,17 @@ def save_gallery(folder: str | Path, summaries: Sequence[dict[str, Any]],
                                   trajectory=path or None, title=_caption(s)))
     if not failed:
         return files
-    cols = max(1, min(cols, len(failed)))
-    rows = math.ceil(len(failed) / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.6 * rows), squeeze=False)
-    try:
-        for k, ax in enumerate(axes.ravel()):
-            if k >= len(failed):
-                ax.axis("off")
-                continue
-            s = failed[k]
-            scn = _world(s)
-            ep = scn.episode(s["seed"])
-            path = [tuple(p) for p in s.get("trajectory", [])]
-            draw_map(ax, scn.map, objects=ep.objects, prior=ep.prior, start=scn.robot.start,
-                     trajectory=path or None, title=_caption(s))
-            ax.set_xlabel("")
-            ax.set_ylabel("")
-            legend = ax.get_legend()
-            if legend is not None:
-                legend.remove()
-        fig.tight_layout()
-        sheet = out / "failures.png"
-        fig.savefig(sheet, dpi=80)
-        files.append(sheet)
-    finally:
-        plt.close(fig)
+
+    def tile(ax: Any, k: int) -> None:
+        s = failed[k]
+        scn = _world(s)
+        ep = scn.episode(s["seed"])
+        path = [tuple(p) for p in s.get("trajectory", [])]
+        draw_map(ax, scn.map, objects=ep.objects, prior=ep.prior, start=scn.robot.start,
+                 trajectory=path or None, title=_caption(s))
+
+    files.append(save_contact_sheet(out / "failures.png", len(failed), tile, cols=cols,
+                                    tile_in=(4.6, 3.6), dpi=80))
     return files
 
 

@@ -8,7 +8,7 @@ from the planner.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -227,11 +227,61 @@ def save_map_png(
                                          f"{scenario.task.formula}")
         fig.tight_layout()
         place_labels(ax, *labels)
-        out = Path(path)
-        try:
-            fig.savefig(out, dpi=dpi)
-        except OSError as exc:
-            raise VrpcError(f"cannot write {out}: {exc.strerror}") from None
+        return save_figure(fig, path, dpi)
     finally:
         plt.close(fig)
+
+
+def save_figure(fig: Any, path: str | Path, dpi: int) -> Path:
+    """Write a matplotlib figure to ``path``.
+
+    Raises:
+        VrpcError: the file cannot be written.
+    """
+    out = Path(path)
+    try:
+        fig.savefig(out, dpi=dpi)
+    except OSError as exc:
+        raise VrpcError(f"cannot write {out}: {exc.strerror}") from None
     return out
+
+
+def save_contact_sheet(path: str | Path, count: int, draw_tile: Callable[[Any, int], None], *,
+                       cols: int, tile_in: tuple[float, float], dpi: int) -> Path:
+    """Draw ``count`` maps on one PNG sheet, ``cols`` to a row, without axis labels or legends.
+
+    Args:
+        path: The PNG to write.
+        count: How many tiles (at least one).
+        draw_tile: Draws tile ``k`` into the axes it is given (e.g. with :func:`draw_map`).
+        cols: Tiles per row (at most ``count``).
+        tile_in: One tile's width and height [inch].
+        dpi: Resolution [dots per inch].
+
+    Raises:
+        VrpcError: the file cannot be written.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    cols = max(1, min(cols, count))
+    rows = math.ceil(count / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(tile_in[0] * cols, tile_in[1] * rows),
+                             squeeze=False)
+    try:
+        for k, ax in enumerate(axes.ravel()):
+            if k >= count:
+                ax.axis("off")
+                continue
+            draw_tile(ax, k)
+            ax.set_xlabel("")
+            ax.set_ylabel("")
+            legend = ax.get_legend()
+            if legend is not None:
+                legend.remove()
+        fig.tight_layout()
+        return save_figure(fig, path, dpi)
+    finally:
+        plt.close(fig)

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from vrpc.errors import VrpcError
-from vrpc.world.draw import draw_map
+from vrpc.world.draw import draw_map, save_contact_sheet
 from vrpc.world.procedural import GeneratedWorld
 
 
@@ -26,42 +26,19 @@ def save_sheet(path: str | Path, worlds: Sequence[GeneratedWorld], cols: int = 6
     """
     if not worlds:
         raise VrpcError("no worlds to draw")
-    import matplotlib
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    def tile(ax: Any, k: int) -> None:
+        w = worlds[k]
+        scn = w.scenario
+        ep = scn.episode(w.seed)
+        formula = scn.task.formula
+        if len(formula) > 60:
+            formula = formula[:57] + "..."
+        draw_map(ax, scn.map, objects=ep.objects, prior=ep.prior, start=scn.robot.start,
+                 title=f"{sheet_title(w)}\n{formula}")
+        ax.tick_params(labelsize=6)
 
-    cols = max(1, min(cols, len(worlds)))
-    rows = math.ceil(len(worlds) / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.4 * cols, 3.6 * rows), squeeze=False)
-    try:
-        for k, ax in enumerate(axes.ravel()):
-            if k >= len(worlds):
-                ax.axis("off")
-                continue
-            w = worlds[k]
-            scn = w.scenario
-            ep = scn.episode(w.seed)
-            formula = scn.task.formula
-            if len(formula) > 60:
-                formula = formula[:57] + "..."
-            draw_map(ax, scn.map, objects=ep.objects, prior=ep.prior, start=scn.robot.start,
-                     title=f"{sheet_title(w)}\n{formula}")
-            ax.set_xlabel("")
-            ax.set_ylabel("")
-            ax.tick_params(labelsize=6)
-            legend = ax.get_legend()
-            if legend is not None:
-                legend.remove()
-        fig.tight_layout()
-        out = Path(path)
-        try:
-            fig.savefig(out, dpi=dpi)
-        except OSError as exc:
-            raise VrpcError(f"cannot write {out}: {exc.strerror}") from None
-    finally:
-        plt.close(fig)
-    return out
+    return save_contact_sheet(path, len(worlds), tile, cols=cols, tile_in=(4.4, 3.6), dpi=dpi)
 
 
 __all__ = ["save_sheet", "sheet_title"]
