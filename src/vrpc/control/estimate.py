@@ -307,7 +307,8 @@ class StateEstimator:
         A stance foot does not move: ``v = −ω × (R fk) − R J q̇ + ω_foot × (r_foot e_z)``, where
         the foot rolls with the calf, ``ω_foot = ω + R (e_x q̇₁ + Rx(q₁) e_y (q̇₂ + q̇₃))``.
         """
-        pos, vel, _ = self.params.legs.feet_motion(legs.q, legs.qd)
+        # with the Jacobians: the controller asks for them for the same reading (kept)
+        pos, vel, _ = self.params.legs.feet_motion(legs.q, legs.qd, jacobians=True)
         q, qd = legs.q.tolist(), legs.qd.tolist()
         w_rel = []
         for i in range(4):

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -58,6 +59,7 @@ class LegGeometry:
     q_min: Vec3 = (-0.802851, -1.0472, -2.69653)
     q_max: Vec3 = (0.802851, 4.18879, -0.916298)
     torque_limit: Vec3 = (33.5, 33.5, 33.5)
+    _memo: list[Any] = field(default_factory=list, init=False, repr=False, compare=False)
 
     def side(self, leg: int) -> float:
         """+1 for a left leg, −1 for a right leg."""
@@ -130,10 +132,28 @@ class LegGeometry:
         Returns body-frame positions (4, 3) [m], velocities ``J q̇`` (4, 3) [m/s] and, if asked,
         the Jacobians (4, 3, 3) [m/rad] (else ``None``). The formulas of :meth:`all_feet`; the
         controller and the state estimator call this every physics step, and for 4 legs plain
-        floats are several times faster than numpy on 4-vectors.
+        floats are several times faster than numpy on 4-vectors. The last answer is kept: the
+        estimator and the controller ask for the same encoder reading in each tick, and get the
+        same (read-only) arrays.
         """
+        qa, qda = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+        key = qa.tobytes() + qda.tobytes()
+        memo = self._memo
+        if memo and memo[0] == key and (memo[1][2] is not None or not jacobians):
+            got: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None]
+            got = memo[1]
+            return got if jacobians else (got[0], got[1], None)
+        out = self._feet_motion(qa.tolist(), qda.tolist(), jacobians)
+        for a in out:
+            if a is not None:
+                a.flags.writeable = False
+        memo[:] = [key, out]
+        return out
+
+    def _feet_motion(
+        self, qs: list[float], qds: list[float], jacobians: bool
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None]:
         l1, l2, lo0 = self.thigh_m, self.calf_m, self.abad_offset_m
-        qs, qds = np.asarray(q, dtype=float).tolist(), np.asarray(qd, dtype=float).tolist()
         pos: list[list[float]] = []
         vel: list[list[float]] = []
         jac: list[list[list[float]]] = []

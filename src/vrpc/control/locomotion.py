@@ -22,7 +22,9 @@ import warnings
 import numpy as np
 from numpy.typing import NDArray
 
+from vrpc.control.footholds import plan_footholds
 from vrpc.control.gait import Gait, get_gait
+from vrpc.control.leg_torque import stance_torque, swing_torque
 from vrpc.control.legs import RobotParams, stand_feedforward
 from vrpc.control.locomotion_types import (
     CommandClampedWarning,
@@ -36,15 +38,12 @@ from vrpc.control.planner import (
     ForcePlan,
     PlannerRequest,
     RobotState,
-    force_at,
 )
-from vrpc.control.rotation import cross, skew
+from vrpc.control.rotation import skew
 from vrpc.control.scheduler import GaitScheduler
 from vrpc.control.swing import (
     HeightMap,
     flat_ground,
-    raibert_foothold,
-    safe_foothold,
     swing_path,
 )
 from vrpc.control.wbc import WbcReference, WholeBodyController
@@ -58,8 +57,8 @@ def _min_jerk(s: float) -> float:
     return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
 
 
-_DAMP_1E4 = 1e-4 * np.eye(3)
-"""The damped least squares' regulariser of the swing legs' joint velocity."""
+_DAMP = 1e-4
+"""Damping λ of the swing legs' least-squares joint velocity [m²/rad²]."""
 
 
 class LocomotionController:
@@ -115,6 +114,7 @@ class LocomotionController:
         self._com = np.asarray(params.com_offset_m, dtype=float)
         lim = params.legs.torque_limit
         self._tau_max = np.tile(np.asarray(lim, dtype=float), 4)
+        self._hips_body = np.asarray(params.legs.hip_offsets, dtype=float)
 
     # ------------------------------------------------------------------ commands
     @property
@@ -212,12 +212,12 @@ class LocomotionController:
 
     def ground_under_hips(self, st: RobotState) -> float:
         """Mean terrain height under the four hips [m] (the trunk's ground on stairs)."""
-        legs = self.params.legs
-        hs = []
-        for i in range(4):
-            h = st.base_pos + st.base_rot @ legs.hip(i)
-            hs.append(self.terrain(float(h[0]), float(h[1])))
-        return float(np.mean(hs))
+        return sum(self._ground_at_hips(st)) / 4.0
+
+    def _ground_at_hips(self, st: RobotState) -> list[float]:
+        """Terrain height under each hip [m], order ``LF, LH, RH, RF``."""
+        hips = (self._hips_body @ st.base_rot.T + st.base_pos).tolist()
+        return [self.terrain(h[0], h[1]) for h in hips]
 
     def _fallen(self, st: RobotState) -> bool:
         rpy = st.rpy()
@@ -232,12 +232,8 @@ class LocomotionController:
     def _height_ref(self, st: RobotState, dt: float) -> tuple[float, float]:
         """Filtered CoM height reference and pitch reference from the terrain under the hips."""
         legs = self.params.legs
-        r = st.base_rot
-        hs = []
-        for i in range(4):
-            h = st.base_pos + r @ legs.hip(i)
-            hs.append(self.terrain(float(h[0]), float(h[1])))
-        ground = float(np.mean(hs))
+        hs = self._ground_at_hips(st)
+        ground = sum(hs) / 4.0
         front = 0.5 * (hs[0] + hs[3])
         hind = 0.5 * (hs[1] + hs[2])
         length = 2.0 * abs(legs.hip_offsets[0][0])
@@ -337,50 +333,8 @@ class LocomotionController:
         lim = np.array([cfg.accel_limit, cfg.accel_limit, cfg.yaw_accel_limit]) * dt
         self._cmd = self._cmd + np.clip(tgt - self._cmd, -lim, lim)
 
-    def _footholds(
-        self, st: RobotState, pos: FArray, gait: Gait, height: float
-    ) -> tuple[FArray, FArray]:
-        """Footholds for the current swings and for each leg's next touchdown, world (4, 3)."""
-        legs = self.params.legs
-        vx, vy, wz = (float(v) for v in self._cmd)
-        yaw = float(st.rpy()[2])
-        c, s = math.cos(yaw), math.sin(yaw)
-        v_des = np.array([c * vx - s * vy, s * vx + c * vy, 0.0])
-        r = st.base_rot
-        # horizontal velocity of the trunk, measured
-        v = st.base_vel.copy()
-        out = np.empty((4, 3))
-        # while a switch is pending, land the feet where the next gait's stance wants them
-        pending = self.scheduler.pending
-        stance_s = pending.stance_s if pending is not None else gait.stance_s
-        for i in range(4):
-            hip = st.base_pos + r @ (
-                legs.hip(i) + np.array([0.0, legs.side(i) * legs.abad_offset_m, 0.0])
-            )
-            if self.scheduler.contacts()[i]:
-                phase = self.scheduler.leg_phases()[i]
-                t_td = (1.0 - phase) * gait.period_s
-            else:
-                t_td = self.scheduler.time_to_touchdown(i)
-            xy = raibert_foothold(
-                hip,
-                st.base_pos,
-                v,
-                v_des,
-                wz,
-                t_td,
-                stance_s,
-                height,
-                self.config.swing.max_offset_m,
-            )
-            xy = safe_foothold(xy, self.terrain, self.config.swing.edge_margin_m)
-            z = self.terrain(float(xy[0]), float(xy[1])) + legs.foot_radius_m
-            out[i] = (xy[0], xy[1], z)
-        return out, v_des
-
     def _locomotion(self, st: RobotState, dt: float) -> ControlOutput:
         cfg = self.config
-        sw = cfg.swing
         self._ramp_command(dt)
         switch = self.scheduler.advance(dt)
         if switch is not None:
@@ -406,42 +360,16 @@ class LocomotionController:
             since = st.t - self._last_plan_t if self._last_plan_t is not None else 0.0
             z_ref, pitch_ref = self._height_ref(st, since)
             height = z_ref - self.terrain(float(st.base_pos[0]), float(st.base_pos[1]))
-            self._footholds_now, _ = self._footholds(st, pos, gait, height)
+            self._footholds_now = plan_footholds(st, self.scheduler, self.params.legs,
+                                                 self._cmd, height, self.terrain,
+                                                 self.config.swing)
             self._pitch_ref = pitch_ref
             self._replan(st, gait, pos, self._footholds_now, z_ref, pitch_ref)
             self._last_plan_t = st.t
             self._next_plan_t = st.t + cfg.mpc_period_s
-        footholds = self._footholds_now
-        tau = np.zeros(12)
-        targets = pos.copy()
-        r = st.base_rot
         progress = self.scheduler.progress()
-        forces = np.zeros((4, 3))
-        foot_vel = np.zeros((4, 3))
-        foot_acc = np.zeros((4, 3))
-        for i in range(4):
-            sl = slice(3 * i, 3 * i + 3)
-            if contact[i]:
-                f = force_at(self._plan, st.t, i) if self._plan is not None else np.zeros(3)
-                forces[i] = f
-                tau[sl] = -jac[i].T @ (r.T @ f)
-            else:
-                hip_z = float((st.base_pos + r @ self.params.legs.hip(i))[2])
-                traj = swing_path(self._swing_start[i], footholds[i], gait.swing_height_m,
-                                  gait.swing_s, hip_z, sw)
-                t_sw = progress[i] * gait.swing_s
-                p_des, v_des = traj.at(t_sw)
-                foot_vel[i] = v_des
-                if self.wbc is not None:  # the swing path's acceleration, for the WBC's task
-                    foot_acc[i] = traj.accel(t_sw)
-                force = sw.kp * (p_des - pos[i]) + sw.kd * (v_des - vel[i])
-                # joint damping about the joint velocity that moves the foot along the path
-                rel = p_des - st.base_pos
-                v_rel = r.T @ (v_des - st.base_vel - cross(st.base_omega, rel))
-                jj = jac[i]
-                qd_des = np.linalg.solve(jj.T @ jj + _DAMP_1E4, jj.T @ v_rel)
-                tau[sl] = jj.T @ (r.T @ force) + cfg.swing_joint_kd * (qd_des - st.qd[sl])
-                targets[i] = p_des
+        forces, targets, foot_vel, foot_acc, tau = self._leg_torques(
+            st, gait, contact, progress, pos, vel, jac, self._footholds_now)
         z_ref = self._z_ref if self._z_ref is not None else float(st.base_pos[2])
         wz = float(self._cmd[2])
         # the WBC holds the planned stance feet and the early touchdowns (consistent_contacts)
@@ -456,6 +384,53 @@ class LocomotionController:
                 tau = sol.tau
         tau = np.clip(tau, -self._tau_max, self._tau_max)
         return ControlOutput(tau, "locomotion", contact, targets, ref, wbc_ms)
+
+    def _leg_torques(
+        self, st: RobotState, gait: Gait, contact: NDArray[np.bool_], progress_now: FArray,
+        pos: FArray, vel: FArray, jac: FArray, footholds: FArray,
+    ) -> tuple[FArray, FArray, FArray, FArray, FArray]:
+        """The direct mapping (:mod:`vrpc.control.leg_torque`) for this tick.
+
+        Returns the planned stance forces (4, 3) [N], the feet's targets (4, 3) [m], the swing
+        paths' velocities (4, 3) [m/s] and accelerations (4, 3) [m/s²] (for the WBC), and the
+        torques (12,) [N·m].
+        """
+        cfg, sw = self.config, self.config.swing
+        progress = progress_now.tolist()
+        rot = st.base_rot.tolist()
+        base, base_vel = st.base_pos.tolist(), st.base_vel.tolist()
+        omega, qd = st.base_omega.tolist(), st.qd.tolist()
+        pos_l, vel_l, jac_l = pos.tolist(), vel.tolist(), jac.tolist()
+        hip_z = (self._hips_body @ st.base_rot[2] + base[2]).tolist()
+        plan = self._plan
+        if plan is not None:
+            n = plan.forces.shape[0]
+            k = int((st.t - plan.t0) / plan.dt_s) if plan.dt_s > 0 else 0
+            planned = plan.forces[min(max(k, 0), n - 1)].tolist()
+        else:
+            planned = [[0.0, 0.0, 0.0]] * 4
+        zero = [0.0, 0.0, 0.0]
+        forces, targets = [zero] * 4, list(pos_l)
+        foot_vel, foot_acc = [zero] * 4, [zero] * 4
+        tau: list[float] = []
+        gains = (sw.kp, sw.kd, cfg.swing_joint_kd, _DAMP)
+        for i in range(4):
+            if contact[i]:
+                forces[i] = planned[i]
+                tau.extend(stance_torque(planned[i], rot, jac_l[i]))
+                continue
+            traj = swing_path(self._swing_start[i], footholds[i], gait.swing_height_m,
+                              gait.swing_s, hip_z[i], sw)
+            t_sw = progress[i] * gait.swing_s
+            p_des, v_des = traj.at_xyz(t_sw)
+            foot_vel[i] = list(v_des)
+            if self.wbc is not None:  # the swing path's acceleration, for the WBC's task
+                foot_acc[i] = traj.accel(t_sw).tolist()
+            tau.extend(swing_torque(p_des, v_des, pos_l[i], vel_l[i], base, base_vel, omega,
+                                    rot, jac_l[i], qd[3 * i : 3 * i + 3], gains))
+            targets[i] = list(p_des)
+        return (np.array(forces), np.array(targets), np.array(foot_vel), np.array(foot_acc),
+                np.array(tau))
 
     def _replan(
         self,

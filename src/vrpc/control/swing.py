@@ -99,25 +99,27 @@ class SwingTrajectory:
 
     def at(self, t: float) -> tuple[FArray, FArray]:
         """Position [m] and velocity [m/s] at time ``t`` after lift-off (clamped to the swing)."""
-        tau = min(max(t / self.duration_s, 0.0), 1.0)
+        p, v = self.at_xyz(t)
+        return np.array(p), np.array(v)
+
+    def at_xyz(self, t: float) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """:meth:`at` as plain floats ``((x, y, z), (vx, vy, vz))`` (the controller's tick)."""
+        dur = self.duration_s
+        tau = min(max(t / dur, 0.0), 1.0)
         lf = self.lift_fraction
         s_xy, ds_xy = _min_jerk((tau - lf) / (1.0 - lf))
-        ds_xy /= (1.0 - lf) * self.duration_s
-        pos = np.empty(3)
-        vel = np.empty(3)
-        pos[:2] = self.start[:2] + s_xy * (self.end[:2] - self.start[:2])
-        vel[:2] = ds_xy * (self.end[:2] - self.start[:2])
-        z0, z1 = float(self.start[2]), float(self.end[2])
+        ds_xy /= (1.0 - lf) * dur
+        x0, y0, z0 = self.start.tolist()
+        x1, y1, z1 = self.end.tolist()
         apex = max(z0, z1) + self.height_m
         if tau < 0.5:
             b, db = _ease_out(tau / 0.5)
-            pos[2] = z0 + b * (apex - z0)
-            vel[2] = db / (0.5 * self.duration_s) * (apex - z0)
+            z, vz = z0 + b * (apex - z0), db / (0.5 * dur) * (apex - z0)
         else:
             b, db = _min_jerk((tau - 0.5) / 0.5)
-            pos[2] = apex + b * (z1 - apex)
-            vel[2] = db / (0.5 * self.duration_s) * (z1 - apex)
-        return pos, vel
+            z, vz = apex + b * (z1 - apex), db / (0.5 * dur) * (z1 - apex)
+        return ((x0 + s_xy * (x1 - x0), y0 + s_xy * (y1 - y0), z),
+                (ds_xy * (x1 - x0), ds_xy * (y1 - y0), vz))
 
     def accel(self, t: float, eps_s: float = 1e-3) -> FArray:
         """Acceleration at ``t`` [m/s²] (central difference of :meth:`at`'s velocity)."""
@@ -137,14 +139,15 @@ def swing_path(
     The apex gets ``step_clearance_m`` more when the swing goes up or down a step, and stays at
     least ``min_hip_drop_m`` below the hip (``hip_z``, world) so that it is in the leg's reach.
     """
-    end = np.asarray(foothold, dtype=float).copy()
-    end[2] -= config.touchdown_depth_m
+    sx, sy, sz = (float(v) for v in start)
+    ex, ey, ez = (float(v) for v in foothold)
+    ez -= config.touchdown_depth_m
     apex = apex_m
-    if abs(float(end[2] - start[2])) > 0.01:
+    if abs(ez - sz) > 0.01:
         apex += config.step_clearance_m
-    top = max(float(end[2]), float(start[2]))
+    top = max(ez, sz)
     apex = min(apex, max(hip_z - config.min_hip_drop_m - top, config.min_apex_m))
-    return SwingTrajectory(np.asarray(start, dtype=float), end, apex, duration_s,
+    return SwingTrajectory(np.array([sx, sy, sz]), np.array([ex, ey, ez]), apex, duration_s,
                            config.lift_fraction)
 
 

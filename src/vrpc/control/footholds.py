@@ -1,0 +1,73 @@
+"""Where each foot lands next: the footholds of the current swings and of each leg's next one.
+
+Each leg's foothold is :func:`~vrpc.control.swing.raibert_foothold` under the hip's thigh
+(the abduction offset included), at the leg's next touchdown: the remaining stance and the
+coming swing for a stance leg, the rest of the swing for a swinging one. It is moved off step
+edges (:func:`~vrpc.control.swing.safe_foothold`) and put on the believed terrain (the foot
+sphere's centre, ``foot_radius_m`` above it). While a gait switch is pending the feet land where
+the next gait's stance wants them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vrpc.control.legs import LegGeometry
+from vrpc.control.planner import RobotState
+from vrpc.control.scheduler import GaitScheduler
+from vrpc.control.swing import HeightMap, SwingConfig, raibert_foothold, safe_foothold
+
+FArray = NDArray[np.float64]
+
+
+def plan_footholds(
+    st: RobotState,
+    scheduler: GaitScheduler,
+    legs: LegGeometry,
+    command: FArray,
+    height_m: float,
+    terrain: HeightMap,
+    swing: SwingConfig,
+) -> FArray:
+    """Footholds, world frame (4, 3) [m], order ``LF, LH, RH, RF``.
+
+    Args:
+        st: The trunk's state (the estimate, or the truth on ``state="true"``).
+        scheduler: The gait clock (its gait, a pending switch, each leg's phase).
+        legs: The legs' geometry.
+        command: The body-frame command ``(vx [m/s], vy [m/s], wz [rad/s])`` being tracked.
+        height_m: The trunk's height above the ground [m].
+        terrain: The ground the robot believes in.
+        swing: Swing settings (largest offset, edge margin).
+    """
+    gait = scheduler.gait
+    vx, vy, wz = (float(v) for v in command)
+    yaw = float(st.rpy()[2])
+    c, s = math.cos(yaw), math.sin(yaw)
+    v_des = np.array([c * vx - s * vy, s * vx + c * vy, 0.0])
+    r = st.base_rot
+    v = st.base_vel.copy()  # the trunk's measured velocity
+    out = np.empty((4, 3))
+    pending = scheduler.pending
+    stance_s = pending.stance_s if pending is not None else gait.stance_s
+    contacts, phases = scheduler.contacts(), scheduler.leg_phases()
+    for i in range(4):
+        hip = st.base_pos + r @ (
+            legs.hip(i) + np.array([0.0, legs.side(i) * legs.abad_offset_m, 0.0])
+        )
+        if contacts[i]:
+            t_td = (1.0 - phases[i]) * gait.period_s
+        else:
+            t_td = scheduler.time_to_touchdown(i)
+        xy = raibert_foothold(hip, st.base_pos, v, v_des, wz, t_td, stance_s, height_m,
+                              swing.max_offset_m)
+        xy = safe_foothold(xy, terrain, swing.edge_margin_m)
+        z = terrain(float(xy[0]), float(xy[1])) + legs.foot_radius_m
+        out[i] = (xy[0], xy[1], z)
+    return out
+
+
+__all__ = ["plan_footholds"]
