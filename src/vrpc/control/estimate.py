@@ -193,6 +193,8 @@ class StateEstimator:
         self._v_prev = np.zeros(3)
         self._t_reset = 0.0
         self._touchdown = np.full(4, -np.inf)
+        self._ground: list[tuple[float, float, bool] | None] = [None] * 4
+        """Per foot: (its touchdown time [s], the terrain under it [m], level around it)."""
         self._still_n = 0
         cfg = self.config
         # the process noise's diagonal per pattern of fixed feet (bit i: foot i)
@@ -240,6 +242,7 @@ class StateEstimator:
         self.p = np.diag([1e-2] * 3 + [1e-1] * 3 + [1e-2] * 12)
         self._q, self._qd, self._contact = legs.q.copy(), legs.qd.copy(), legs.contact.copy()
         self._touchdown = np.where(legs.contact, -np.inf, np.inf)
+        self._ground = [None] * 4
         self._omega = self.rot @ (imu.gyro - self.gyro_bias)
         self._acc_lin = np.zeros(3)
         self._f_lin = np.array([0.0, 0.0, GRAVITY])
@@ -352,15 +355,9 @@ class StateEstimator:
             if legs.force is not None:  # a loaded foot sinks into the ground
                 f = float(legs.force[i])
                 sink = min(max(cfg.foot_compliance_m_per_n * f, 0.0), cfg.foot_sink_max_m)
-            fx, fy = float(x[6 + 3 * i]), float(x[7 + 3 * i])
-            h0 = self.terrain(fx, fy)
+            h0, level = self._ground_under(i)
             heights[i] = h0 + self.params.legs.foot_radius_m - sink
-            # the ground is level around the foot (not at a step's edge)
-            m = cfg.edge_margin_m
-            if m <= 0.0 or max(
-                abs(self.terrain(fx + m, fy) - h0), abs(self.terrain(fx - m, fy) - h0),
-                abs(self.terrain(fx, fy + m) - h0), abs(self.terrain(fx, fy - m) - h0),
-            ) < 0.01:
+            if level:
                 key |= 16 << i
         rows, h, r_noise = self._rows(key)
         # the rows used: every foot's kinematics, a fixed foot's velocity, a fixed foot's
@@ -377,6 +374,27 @@ class StateEstimator:
         p += p.T
         p *= 0.5
         self.p = p
+
+    def _ground_under(self, i: int) -> tuple[float, bool]:
+        """The believed terrain under fixed foot ``i`` [m], and whether it is level around it.
+
+        Level: within ``edge_margin_m`` the terrain differs by less than 1 cm (the foot is not
+        at a step's edge, where a small error in x, y would put it on the wrong tread). A fixed
+        foot does not move, so both are looked up once per stance, when it becomes fixed.
+        """
+        td = float(self._touchdown[i])
+        got = self._ground[i]
+        if got is not None and got[0] == td:
+            return got[1], got[2]
+        x, m = self.x, self.config.edge_margin_m
+        fx, fy = float(x[6 + 3 * i]), float(x[7 + 3 * i])
+        h0 = self.terrain(fx, fy)
+        level = m <= 0.0 or max(
+            abs(self.terrain(fx + m, fy) - h0), abs(self.terrain(fx - m, fy) - h0),
+            abs(self.terrain(fx, fy + m) - h0), abs(self.terrain(fx, fy - m) - h0),
+        ) < 0.01
+        self._ground[i] = (td, h0, level)
+        return h0, level
 
     def _rows(self, key: int) -> tuple[NDArray[np.intp], FArray, FArray]:
         """The measurement rows, their ``H`` and their noise covariance for a fixed/level key.

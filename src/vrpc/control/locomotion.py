@@ -329,9 +329,9 @@ class LocomotionController:
 
     def _ramp_command(self, dt: float) -> None:
         cfg = self.config
-        tgt = np.asarray(self._cmd_target)
-        lim = np.array([cfg.accel_limit, cfg.accel_limit, cfg.yaw_accel_limit]) * dt
-        self._cmd = self._cmd + np.clip(tgt - self._cmd, -lim, lim)
+        lims = (cfg.accel_limit * dt, cfg.accel_limit * dt, cfg.yaw_accel_limit * dt)
+        self._cmd = np.array([c + min(max(t - c, -m), m) for c, t, m in
+                              zip(self._cmd.tolist(), self._cmd_target, lims, strict=True)])
 
     def _locomotion(self, st: RobotState, dt: float) -> ControlOutput:
         cfg = self.config
@@ -382,7 +382,7 @@ class LocomotionController:
             wbc_ms = sol.solve_ms
             if sol.found:  # else keep the direct mapping for this tick
                 tau = sol.tau
-        tau = np.clip(tau, -self._tau_max, self._tau_max)
+        tau = np.minimum(np.maximum(tau, -self._tau_max), self._tau_max)
         return ControlOutput(tau, "locomotion", contact, targets, ref, wbc_ms)
 
     def _leg_torques(

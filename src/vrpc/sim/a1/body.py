@@ -263,6 +263,9 @@ class A1Body:
                 if jid in ids:
                     self._act[ids.index(jid)] = a
         self._motor = self._act >= 0
+        self._all_motors = bool(self._motor.all())
+        self._ctrl_idx = self._act[self._motor]  # actuators of the joints with a motor
+        self._free_dof = self._jv[~self._motor]  # dofs of the joints without
         self._foot_geoms: list[set[int]] = []
         for leg in UNITREE_LEGS:
             body = m.body(f"{px}{leg}_foot").id
@@ -454,9 +457,12 @@ class A1Body:
             tau, planned = out.tau, out.planned_contact
             if out.wbc_ms is not None:
                 self.wbc_times_ms.append(out.wbc_ms)
-        d.qfrc_applied[self._jv] = 0.0
-        d.ctrl[self._act[self._motor]] = tau[self._motor]  # joints without a motor: applied
-        d.qfrc_applied[self._jv[~self._motor]] = tau[~self._motor]
+        if self._all_motors:
+            d.ctrl[self._ctrl_idx] = tau
+        else:  # joints without a motor: the torque is applied as a generalised force
+            d.qfrc_applied[self._jv] = 0.0
+            d.ctrl[self._ctrl_idx] = tau[self._motor]
+            d.qfrc_applied[self._free_dof] = tau[~self._motor]
         self._sync_events()
         if self.controller.needs_righting:
             self._right(self.state())

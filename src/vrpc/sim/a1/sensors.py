@@ -12,6 +12,7 @@ turn-on gyro bias of 0.1 °/s and an accelerometer bias of 0.02 m/s² per axis, 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -116,26 +117,30 @@ class A1Sensors:
         z = rng.standard_normal(33 if quat_noise else 30)
         white = np.concatenate([z[0:6], z[9:33]]) if quat_noise else z
         v = s[self._idx] + self._bias + scale * white
-        quat = np.array(s[self._quat])
         if quat_noise:
-            dq = 0.5 * n.quat_noise * z[6:9]
-            quat = _quat_mul(quat, np.array([1.0, dq[0], dq[1], dq[2]]))
-            quat /= np.linalg.norm(quat)
+            h = 0.5 * n.quat_noise
+            dx, dy, dz = z[6:9].tolist()
+            w1, x1, y1, z1 = _quat_mul(s[self._quat].tolist(), (1.0, h * dx, h * dy, h * dz))
+            norm = math.sqrt(w1 * w1 + x1 * x1 + y1 * y1 + z1 * z1)
+            quat = np.array([w1 / norm, x1 / norm, y1 / norm, z1 / norm])
+        else:
+            quat = np.array(s[self._quat])
         force = s[self._touch]
         contact = force > n.touch_threshold_n
         return ImuSample(v[0:3], v[3:6], quat), LegSample(v[6:18], v[18:30], contact, force)
 
 
-def _quat_mul(a: FArray, b: FArray) -> FArray:
+def _quat_mul(
+    a: Sequence[float], b: Sequence[float]
+) -> tuple[float, float, float, float]:
+    """The Hamilton product ``a b`` of quaternions ``(w, x, y, z)``."""
     w1, x1, y1, z1 = a
     w2, x2, y2, z2 = b
-    return np.array(
-        [
-            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-        ]
+    return (
+        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+        w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
     )
 
 
