@@ -41,6 +41,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vrpc.control.legs import RobotParams
+from vrpc.control.mpc.polish import polish
 from vrpc.control.planner import RobotState
 from vrpc.errors import ControlError, DependencyNotInstalled
 
@@ -79,6 +80,8 @@ class WbcConfig:
         kd_swing_joint: Joint damping of swing legs [N·m·s/rad].
         early_contact_progress: Swing progress after which a swing foot that touches is held
             as a stance foot (:func:`consistent_contacts`).
+        polish: Polish the QP's answer on its active set (:func:`~vrpc.control.mpc.polish.
+            polish`): exact, and the same in every process.
     """
 
     w_trunk_lin: float = 20.0
@@ -103,6 +106,7 @@ class WbcConfig:
     kp_swing_joint: float = 30.0
     kd_swing_joint: float = 1.0
     early_contact_progress: float = 0.5
+    polish: bool = True
 
 
 def consistent_contacts(
@@ -241,6 +245,8 @@ class WholeBodyController:
         self.solve_times_ms: list[float] = []
         self.failures = 0
         self.softened = 0
+        self.polished = 0
+        """Solves whose answer was polished (:mod:`vrpc.control.mpc.polish`)."""
         mu = self.config.mu
         self._cone = np.array(
             [[1.0, 0.0, -mu], [-1.0, 0.0, -mu], [0.0, 1.0, -mu], [0.0, -1.0, -mu], [0.0, 0.0, 1.0]]
@@ -420,6 +426,10 @@ class WholeBodyController:
             found = qp.results.info.status == px.QPSolverOutput.PROXQP_SOLVED
             self.softened += 1
         z = np.array(qp.results.x, dtype=float)
+        if found and self.config.polish:  # exact, and the same in every process
+            zp = polish(hess, grad, c_in, lo, hi, z, a=a_eq, b=b_eq, active_tol=1e-5)
+            self.polished += zp is not None
+            z = zp if zp is not None else z
         if not found or not np.all(np.isfinite(z)):
             self.failures += 1
             self._warm = None

@@ -14,6 +14,7 @@ from typing import Any, Literal, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from vrpc.control.mpc.polish import polish
 from vrpc.errors import ControlError, DependencyNotInstalled
 
 BackendName = Literal["proxsuite", "osqp"]
@@ -96,11 +97,15 @@ class ProxsuiteBackend:
         eps_abs: Absolute tolerance.
         max_iter: Outer iteration limit.
         max_iter_in: Inner iteration limit (bounds the time an infeasible problem takes).
+        polish: Polish a solved QP's answer on its active set (:func:`~vrpc.control.mpc.
+            polish.polish`): exact, and the same in every process (proxsuite's own last digits
+            depend on where its buffers lie in memory).
     """
 
     name = "proxsuite"
 
-    def __init__(self, eps_abs: float = 1e-5, max_iter: int = 100, max_iter_in: int = 30) -> None:
+    def __init__(self, eps_abs: float = 1e-5, max_iter: int = 100, max_iter_in: int = 30,
+                 polish: bool = True) -> None:
         try:
             import proxsuite
         except ImportError as exc:  # pragma: no cover - proxsuite is a core dependency
@@ -109,6 +114,11 @@ class ProxsuiteBackend:
         self.eps_abs = eps_abs
         self.max_iter = max_iter
         self.max_iter_in = max_iter_in
+        self.polish = polish
+        self.polished = 0
+        """Solves whose answer was polished (:mod:`~vrpc.control.mpc.polish`)."""
+        self.unpolished = 0
+        """Solved QPs whose polishing was refused (their answer is proxsuite's own)."""
         self._cache: dict[tuple[int, int], Any] = {}
 
     def _qp(self, n: int, m: int) -> Any:
@@ -143,10 +153,17 @@ class ProxsuiteBackend:
             solver.solve(np.asarray(warm_start, dtype=float), None, None)
         else:
             solver.solve()
-        ms = 1e3 * (time.perf_counter() - t0)
         info = solver.results.info
         found = info.status == px.QPSolverOutput.PROXQP_SOLVED
         x = np.array(solver.results.x, dtype=float)
+        if found and self.polish:  # exact, and the same in every process
+            xp = polish(qp.H, qp.g, qp.C, qp.l, qp.u, x, active_tol=10.0 * self.eps_abs)
+            if xp is not None:
+                x = xp
+                self.polished += 1
+            else:
+                self.unpolished += 1
+        ms = 1e3 * (time.perf_counter() - t0)
         return QpResult(x, bool(found), str(info.status), int(info.iter), ms)
 
 

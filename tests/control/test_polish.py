@@ -1,0 +1,83 @@
+"""Polishing a QP's answer on its active set: exact, a KKT point, and blind to the last digits."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vrpc.control.mpc.backends import ProxsuiteBackend
+from vrpc.control.mpc.polish import polish
+from vrpc.control.mpc.qp import QP
+
+
+def _qp(seed: int, n: int = 8, m: int = 12) -> tuple[np.ndarray, ...]:
+    """A strictly convex QP whose unconstrained minimum violates some of its box-like rows."""
+    rng = np.random.default_rng(seed)
+    a = rng.normal(size=(n, n))
+    h = a @ a.T + 0.5 * np.eye(n)
+    g = rng.normal(scale=5.0, size=n)
+    c = rng.normal(size=(m, n))
+    lo = np.where(rng.random(m) < 0.3, -np.inf, -rng.random(m))
+    hi = np.where(rng.random(m) < 0.3, np.inf, rng.random(m))
+    return h, g, c, lo, hi
+
+
+def _solve(h: np.ndarray, g: np.ndarray, c: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+           polish_on: bool, eps: float = 1e-5) -> np.ndarray:
+    qp = QP(H=h, g=g, C=c, l=np.where(np.isfinite(lo), lo, -1e20),
+            u=np.where(np.isfinite(hi), hi, 1e20), slots=np.zeros((0, 2), dtype=np.int64),
+            horizon=0, A_qp=np.zeros((0, 0)), B_qp=np.zeros((0, 0)), x0=np.zeros(0))
+    res = ProxsuiteBackend(eps_abs=eps, max_iter=1000, polish=polish_on).solve(qp)
+    assert res.found
+    return res.x
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_polished_answer_is_a_kkt_point_of_the_whole_qp(seed: int) -> None:
+    h, g, c, lo, hi = _qp(seed)
+    x = _solve(h, g, c, lo, hi, polish_on=False)
+    xp = polish(h, g, c, lo, hi, x)
+    assert xp is not None
+    cx = c @ xp
+    assert np.all(cx >= lo - 1e-9) and np.all(cx <= hi + 1e-9)
+    act_lo, act_hi = np.abs(cx - lo) < 1e-7, np.abs(cx - hi) < 1e-7
+    k = np.vstack([c[act_lo], c[act_hi]])
+    lam, *_ = np.linalg.lstsq(k.T, -(h @ xp + g), rcond=None)
+    np.testing.assert_allclose(k.T @ lam, -(h @ xp + g), atol=1e-8)  # stationary
+    assert np.all(lam[: act_lo.sum()] <= 1e-8) and np.all(lam[act_lo.sum() :] >= -1e-8)
+    # the optimum a solver run to a tight tolerance finds, to that tolerance
+    tight = _solve(h, g, c, lo, hi, polish_on=False, eps=1e-11)
+    np.testing.assert_allclose(xp, tight, atol=1e-7)
+    assert np.abs(x - tight).max() > 1e-9  # the loose answer was not already exact
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_polished_answer_does_not_depend_on_the_solvers_last_digits(seed: int) -> None:
+    h, g, c, lo, hi = _qp(seed)
+    x = _solve(h, g, c, lo, hi, polish_on=False)
+    rng = np.random.default_rng(100 + seed)
+    a = polish(h, g, c, lo, hi, x)
+    b = polish(h, g, c, lo, hi, x + rng.normal(scale=1e-11, size=x.shape))
+    assert a is not None and b is not None
+    assert a.tobytes() == b.tobytes()  # bit for bit
+
+
+def test_a_wrong_active_set_is_refused() -> None:
+    # min ½‖x‖² − 2 x₀  s.t.  x₀ ≤ 1: the answer is x₀ = 1, pushing against the bound;
+    # starting from a point on the (inactive) lower bound −1 the guess is wrong and refused
+    h, g = np.eye(2), np.array([-2.0, 0.0])
+    c, lo, hi = np.array([[1.0, 0.0]]), np.array([-1.0]), np.array([1.0])
+    assert polish(h, g, c, lo, hi, np.array([-1.0, 0.0])) is None
+    xp = polish(h, g, c, lo, hi, np.array([1.0 - 1e-7, 0.0]))
+    assert xp is not None
+    np.testing.assert_allclose(xp, [1.0, 0.0], atol=1e-14)
+
+
+def test_equalities_are_held_and_their_multipliers_take_either_sign() -> None:
+    # min ½‖x‖²  s.t.  x₀ + x₁ = 2 (equality), and a row with lo == hi: x₀ − x₁ = −1
+    h, g = np.eye(2), np.zeros(2)
+    a, b = np.array([[1.0, 1.0]]), np.array([2.0])
+    c, lo, hi = np.array([[1.0, -1.0]]), np.array([-1.0]), np.array([-1.0])
+    xp = polish(h, g, c, lo, hi, np.array([0.5, 1.5]), a=a, b=b)
+    assert xp is not None
+    np.testing.assert_allclose(xp, [0.5, 1.5], atol=1e-14)
