@@ -24,6 +24,9 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg.lapack import dposv as _dposv  # LAPACK, called directly (small systems)
+from scipy.linalg.lapack import dpotrf as _dpotrf
+from scipy.linalg.lapack import dpotrs as _dpotrs
 
 FArray = NDArray[np.float64]
 
@@ -62,51 +65,81 @@ def polish(
         sign): the caller then keeps ``x``.
     """
     n = len(g)
-    cx = c @ x if len(c) else np.zeros(0)
+    cx = c @ x
     low = cx - lo < active_tol
-    up = (hi - cx < active_tol) & ~low
-    rows_l, rows_u = np.flatnonzero(low), np.flatnonzero(up)
-    blocks = [c[rows_l], c[rows_u]]
-    rhs = [lo[rows_l], hi[rows_u]]
-    if a is not None and b is not None and len(a):
-        blocks.insert(0, a)
-        rhs.insert(0, b)
-    k = np.vstack(blocks) if blocks else np.zeros((0, n))
-    d = np.concatenate(rhs) if rhs else np.zeros(0)
+    up = hi - cx < active_tol
+    up &= ~low
+    nl, nu = int(np.count_nonzero(low)), int(np.count_nonzero(up))
+    ea, eb = (a, b) if a is not None and b is not None and len(a) else (None, None)
+    parts = ([ea] if ea is not None else []) + ([c[low]] if nl else []) + (
+        [c[up]] if nu else [])
+    k = np.concatenate(parts) if parts else np.zeros((0, n))
     na = len(k)
     if na > n:  # more active rows than unknowns: degenerate, the system would be singular
         return None
+    if na:
+        vals = ([eb] if eb is not None else []) + ([lo[low]] if nl else []) + (
+            [hi[up]] if nu else [])
+        d: FArray = np.concatenate(vals)
+    else:
+        d = np.zeros(0)
+    sol = _kkt_solve(h, g, k, d)
+    if sol is None:
+        return None
+    xp, lam = sol[:n], sol[n:]
+    # a KKT point of the whole problem: each active side's multiplier signed (an equality
+    # row's, lo == hi, has either sign), the system solved accurately (an ill-conditioned
+    # active set), and every constraint held
+    if na:
+        ne = na - nl - nu
+        tol = 1e-9 * (1.0 + float(np.abs(lam).max()))
+        lam_l = lam[ne : ne + nl]
+        if (nl and np.any(lam_l[lo[low] != hi[low]] > tol)) or (nu and lam[ne + nl :].min() < -tol):
+            return None
+    hx = h @ xp
+    resid = hx + g
+    if na:
+        resid += k.T @ lam
+    if not np.isfinite(resid).all() or np.abs(resid).max() > 1e-8 * (
+            1.0 + np.abs(hx).max() + np.abs(g).max()):
+        return None
+    cxp = c @ xp  # (an infinite bound's tolerance is infinite: never violated)
+    if (lo - cxp > feas_tol * (1.0 + np.abs(lo))).any() or (
+            cxp - hi > feas_tol * (1.0 + np.abs(hi))).any():
+        return None
+    return xp
+
+
+def _kkt_solve(h: FArray, g: FArray, k: FArray, d: FArray) -> FArray | None:
+    """``(x, λ)`` with ``H x + Kᵀλ = −g``, ``K x = d``; ``None`` for a singular system.
+
+    By the Schur complement when ``H`` is positive definite (two Cholesky factorisations,
+    ``x = −H⁻¹(g + Kᵀλ)`` and ``(K H⁻¹ Kᵀ) λ = −d − K H⁻¹ g``), else the whole KKT matrix by LU.
+    """
+    n, na = len(g), len(k)
+    fac, info = _dpotrf(h, lower=1, clean=0)
+    if info == 0:
+        rhs = np.empty((n, 1 + na))
+        rhs[:, 0] = g
+        rhs[:, 1:] = k.T
+        y, info = _dpotrs(fac, rhs, lower=1)
+        if info != 0:
+            return None
+        hg, hk = y[:, 0], y[:, 1:]
+        if na == 0:
+            return np.asarray(-hg)
+        _, lam, info = _dposv(k @ hk, -d - k @ hg)
+        if info != 0:
+            return None
+        return np.concatenate([-(hg + hk @ lam), lam])
     kkt = np.zeros((n + na, n + na))
     kkt[:n, :n] = h
     kkt[:n, n:] = k.T
     kkt[n:, :n] = k
     try:
-        sol = np.linalg.solve(kkt, np.concatenate([-g, d]))
+        return np.asarray(np.linalg.solve(kkt, np.concatenate([-g, d])))
     except np.linalg.LinAlgError:
         return None
-    if not np.all(np.isfinite(sol)):
-        return None
-    xp, lam = sol[:n], sol[n:]
-    # a KKT point of the whole problem: feasible, and each active side's multiplier signed
-    ne = na - len(rows_l) - len(rows_u)
-    lam_l, lam_u = lam[ne : ne + len(rows_l)], lam[ne + len(rows_l) :]
-    scale = 1e-9 * (1.0 + float(np.max(np.abs(lam)))) if na else 0.0
-    eq_rows = lo[rows_l] == hi[rows_l]  # an equality row's multiplier has either sign
-    if np.any(lam_l[~eq_rows] > scale) or np.any(lam_u < -scale):
-        return None
-    # the system was solved accurately (guards an ill-conditioned active set)
-    hx = h @ xp
-    resid = hx + g + (k.T @ lam if na else 0.0)
-    if float(np.max(np.abs(resid))) > 1e-8 * (1.0 + float(np.max(np.abs(hx))) + float(
-            np.max(np.abs(g)))):
-        return None
-    cxp = c @ xp if len(c) else np.zeros(0)
-    with np.errstate(invalid="ignore"):
-        bad_lo = np.isfinite(lo) & (cxp < lo - feas_tol * (1.0 + np.abs(lo)))
-        bad_hi = np.isfinite(hi) & (cxp > hi + feas_tol * (1.0 + np.abs(hi)))
-    if np.any(bad_lo) or np.any(bad_hi):
-        return None
-    return np.asarray(xp, dtype=float)
 
 
 __all__ = ["polish"]
