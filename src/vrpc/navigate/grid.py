@@ -93,9 +93,9 @@ class FreeGrid:
 
     def cell(self, x: float, y: float) -> tuple[int, int]:
         """Row and column of the cell holding ``(x, y)`` (clamped to the grid)."""
-        j = int(np.clip(math.floor((x - self.x0) / self.res), 0, self.shape[1] - 1))
-        i = int(np.clip(math.floor((y - self.y0) / self.res), 0, self.shape[0] - 1))
-        return i, j
+        j = min(max(math.floor((x - self.x0) / self.res), 0), self.shape[1] - 1)
+        i = min(max(math.floor((y - self.y0) / self.res), 0), self.shape[0] - 1)
+        return int(i), int(j)
 
     def index(self, x: float, y: float) -> int:
         """Flat index of the cell holding ``(x, y)`` (clamped)."""
