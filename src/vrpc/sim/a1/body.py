@@ -12,7 +12,6 @@ from __future__ import annotations
 import contextlib
 import math
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
@@ -32,34 +31,10 @@ from vrpc.robot import CameraIntrinsics, GaitName, Pose2D, SensorFrame, Twist
 from vrpc.sim.a1.model import CAMERA, FOOT_SITES, JOINT_NAMES, TRUNK, UNITREE_LEGS, robot_params
 from vrpc.sim.a1.stack import Proprioception, StackConfig, make_planner, make_wbc
 from vrpc.sim.a1.terrain import FlatGround, Ground, StairsGround, build_world
+from vrpc.sim.a1.walklog import WalkLog
 
 FArray = NDArray[np.float64]
 TerrainName = Literal["flat", "stairs"]
-
-
-@dataclass
-class WalkLog:
-    """Per-physics-step records kept while :attr:`A1Body.recording` is on.
-
-    Attributes:
-        t: Time [s].
-        contact: Measured foot contacts, ``LF, LH, RH, RF``.
-        planned: Scheduled contacts.
-        velocity: Body-frame ``(vx, vy, wz)`` [m/s, m/s, rad/s].
-        command: Commanded ``(vx, vy, wz)`` after clamping.
-        position: Trunk ``(x, y, z)`` [m].
-        rpy: Trunk roll, pitch, yaw [rad].
-        gait: Gait name in use.
-    """
-
-    t: list[float] = field(default_factory=list)
-    contact: list[NDArray[np.bool_]] = field(default_factory=list)
-    planned: list[NDArray[np.bool_]] = field(default_factory=list)
-    velocity: list[FArray] = field(default_factory=list)
-    command: list[tuple[float, float, float]] = field(default_factory=list)
-    position: list[FArray] = field(default_factory=list)
-    rpy: list[FArray] = field(default_factory=list)
-    gait: list[str] = field(default_factory=list)
 
 
 class A1Body:
@@ -467,25 +442,13 @@ class A1Body:
         if self.controller.needs_righting:
             self._right(self.state())
         if true_st is not None and self.recording:
-            self._record(true_st, planned)
+            self.log.add(true_st, planned, self.controller.command, self.controller.gait.name)
         if true_st is not None and record_drift:
             self.proprio.record(true_st)
         t0 = time.perf_counter()
         mujoco.mj_step2(self.model, d)
         self.physics_s += time.perf_counter() - t0
         self.steps_taken += 1
-
-    def _record(self, st: RobotState, planned: NDArray[np.bool_]) -> None:
-        lg = self.log
-        lg.t.append(st.t)
-        lg.contact.append(st.contact)
-        lg.planned.append(planned)
-        vb = st.base_rot.T @ st.base_vel
-        lg.velocity.append(np.array([vb[0], vb[1], st.base_omega[2]]))
-        lg.command.append(self.controller.command)
-        lg.position.append(st.base_pos)
-        lg.rpy.append(matrix_to_euler_zyx(st.base_rot))
-        lg.gait.append(self.controller.gait.name)
 
     def _sync_events(self) -> None:
         ev = self.controller.events
