@@ -41,8 +41,10 @@ def test_map_and_layout_write_and_print_the_path_given(tiny, tmp_path, monkeypat
     assert json.loads((tmp_path / "layout.json").read_text())["content"]["type"] == "split"
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-def test_a_signal_leaves_a_partial_summary_and_a_finished_log(tmp_path, sig):
+@pytest.mark.parametrize(("sig", "after_s"),
+                         [(signal.SIGINT, 3.0), (signal.SIGTERM, 3.0), (signal.SIGTERM, 0.0)],
+                         ids=["SIGINT", "SIGTERM", "SIGTERM-while-planning"])
+def test_a_signal_leaves_a_partial_summary_and_a_finished_log(tmp_path, sig, after_s):
     out = tmp_path / "run"
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
     # a test runner started in the background inherits SIGINT ignored, and Python then keeps
@@ -56,7 +58,7 @@ def test_a_signal_leaves_a_partial_summary_and_a_finished_log(tmp_path, sig):
         while not (out / "log.mcap").exists():  # the run has started
             assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
             time.sleep(0.2)
-        time.sleep(3.0)  # planning, then a few seconds of the loop
+        time.sleep(after_s)  # 3 s: planning, then a few seconds of the loop; 0: planning
         proc.send_signal(sig)
         _, err = proc.communicate(timeout=60)
     finally:

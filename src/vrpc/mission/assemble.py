@@ -225,6 +225,7 @@ def run_mission(
         record = runner.run()
     except KeyboardInterrupt as exc:  # SIGINT, or SIGTERM turned into one by the CLI
         why = str(getattr(exc, "signal_name", "SIGINT"))
+        exc.handled_in_loop = True  # type: ignore[attr-defined]
         if recorder is not None and hasattr(recorder, "interrupted"):
             recorder.interrupted(robot.time_s, why)
         if out is not None:

@@ -158,13 +158,16 @@ def run_scenario(
                              referee=SimReferee(body), truth=episode, out_dir=out_dir,
                              recorder=recorder, progress=progress)
     except KeyboardInterrupt as exc:  # before the loop (planning): a partial summary all the same
-        if out_dir is not None and not hasattr(exc, "partial_summary"):
-            from vrpc.mission.report import write_interrupted
+        why = str(getattr(exc, "signal_name", "SIGINT"))
+        if not getattr(exc, "handled_in_loop", False):  # the loop's own handler did not run
+            if recorder is not None:  # the log says so too
+                recorder.interrupted(body.time_s, why)
+            if out_dir is not None:
+                from vrpc.mission.report import write_interrupted
 
-            exc.partial_summary = write_interrupted(  # type: ignore[attr-defined]
-                Path(out_dir), None, {"scenario": scn.name, "seed": int(seed), "robot": model,
-                                      "executive": executive},
-                str(getattr(exc, "signal_name", "SIGINT")))
+                exc.partial_summary = write_interrupted(  # type: ignore[attr-defined]
+                    Path(out_dir), None, {"scenario": scn.name, "seed": int(seed),
+                                          "robot": model, "executive": executive}, why)
         raise
     finally:
         if recorder is not None:
