@@ -140,10 +140,8 @@ def test_cli_faults_reach_the_run_and_are_recorded(tmp_path, capsys):
     assert "faults: miss=0.3, depth=0.02, drop=0.5" in capsys.readouterr().out
 
 
-@pytest.mark.xfail(strict=True, reason="open (#17): the robot now waits off the pacer's line and "
-                   "passes (task done at 53 s), but the pacer, out of view behind it, walks into "
-                   "it once in the doorway (1 contact); seed 2 still fails")
-def test_a_person_pacing_through_the_doorway_is_passed_in_a_gap():
+@pytest.mark.parametrize("seed", [1, 2])
+def test_a_person_pacing_through_the_doorway_is_passed_in_a_gap(seed):
     # a visitor walks to and fro through the doorway (x 4.4 to 7.6 at 0.5 m/s, 1 s pauses):
     # the doorway is open only while the visitor is near an end; the robot waits near the door
     # and goes through then, instead of giving the doctor up (before waiting for gaps: 112 s
@@ -152,7 +150,7 @@ def test_a_person_pacing_through_the_doorway_is_passed_in_a_gap():
              "motion": {"type": "patrol", "waypoints": [[4.4, 5.0], [7.6, 5.0]], "speed": 0.5,
                         "pause": 1.0}}
     scn = two_rooms([pacer], doctor_at=(9.5, 1.5))
-    r = run_scenario(scn, seed=1, camera=CAMERA, max_time_s=120)
+    r = run_scenario(scn, seed=seed, camera=CAMERA, max_time_s=120)
     s = r.summary
     assert s["success"], s["reason"]
     assert s["collisions"] == 0

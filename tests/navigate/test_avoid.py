@@ -95,3 +95,35 @@ def test_objects_are_discs_of_their_size_within_bounds():
     for cx in (2.5, 5.5):
         for cy in (1.5, 2.5):
             assert any(math.dist((cx, cy), d.position) <= d.radius + 1e-9 for d in sofa)
+
+
+def test_a_walker_who_just_stopped_may_walk_on_either_way():
+    cfg = AvoidConfig()
+    avoid = Avoidance(_corridor_map(), 0.3, 0.12, config=cfg)
+    paused = ObjectBelief("v", "visitor", (5.0, 2.0), "seen", True, last_seen_s=10.0,
+                          walk_velocity=(0.5, 0.0), walked_s=9.0)
+    discs = avoid.people([paused], 10.0)
+    xs = sorted(d.position[0] for d in discs)
+    reach = 0.5 * cfg.predict_s[-1]
+    assert xs[0] == pytest.approx(5.0 - reach) and xs[-1] == pytest.approx(5.0 + reach)
+    assert all(d.moving for d in discs)  # a walker's discs: the way opens again soon
+    # a person who stands longer than resume_s, or never walked, is one standing disc
+    for b in (paused, ObjectBelief("w", "visitor", (5.0, 2.0), "seen", True, last_seen_s=10.0)):
+        (d,) = avoid.people([b], 9.0 + cfg.resume_s + 0.1 if b is paused else 10.0)
+        assert d.position == (5.0, 2.0) and not d.moving
+
+
+def test_a_pacers_prediction_turns_round_at_the_end_of_its_lane():
+    cfg = AvoidConfig()
+    avoid = Avoidance(_corridor_map(), 0.3, 0.12, config=cfg)
+    lane = ((2.0, 2.0), (6.0, 2.0))
+    pacer = ObjectBelief("v", "visitor", (5.5, 2.0), "seen", True, True, (1.0, 0.0), 1.0,
+                         lane=lane)
+    way = avoid.people([pacer], 1.0)
+    assert max(d.position[0] for d in way) == pytest.approx(6.0)  # never past the turnaround
+    assert way[-1].position[0] == pytest.approx(4.5)  # 2 s: 0.5 m on, then 1.5 m back
+    assert way[-1].velocity == pytest.approx((-1.0, 0.0))
+    # without a lane the walk runs straight on
+    straight = avoid.people([ObjectBelief("v", "visitor", (5.5, 2.0), "seen", True, True,
+                                          (1.0, 0.0), 1.0)], 1.0)
+    assert straight[-1].position[0] == pytest.approx(7.5)

@@ -3,7 +3,9 @@
 * :meth:`Avoidance.people` turns the people the robot believes in into
   :class:`~vrpc.navigate.navigator.DynamicObstacle` discs: where each person is now (extrapolated
   from the last sighting) and, for a walking person, where the walk leads over the next seconds
-  (people do not step aside for the robot), the disc growing with the horizon.
+  (people do not step aside for the robot), the disc growing with the horizon. A walker
+  whose walk has turned round before (a pacer, with a lane) is predicted turning round at
+  the lane's ends, and one who stopped a moment ago may walk on either way.
 * :meth:`Avoidance.objects` gives the objects believed to stand on the floor as discs of their
   size.
 * :meth:`Avoidance.evasion` side-steps (and backs away from) a walking person on a collision
@@ -22,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from vrpc.navigate.lanes import on_lane
 from vrpc.navigate.navigator import DynamicObstacle
 from vrpc.robot import Pose2D, Twist, VelocityLimits
 from vrpc.world.classes import PERSON_CLASSES
@@ -58,6 +61,10 @@ class AvoidConfig:
         pass_m: Robot centre to person centre distance the robot never comes closer than; a
             bystander's wider keep-out is a cost, not a wall, so a corridor a person stands
             or walks in stays passable where there is room [m].
+        resume_s: A person seen walking at most this long ago who now stands (a pacer at
+            its turnaround, someone who stopped for a moment) may walk on, either way along
+            the walk's line: its discs are a walker's, predicted both ways at the speed it
+            walked [s].
         evade_horizon_s: A walking person predicted to come closer than the keep-out within
             this time makes the robot side-step [s]; the horizon grows (up to
             ``evade_max_horizon_s``) to the time the gait's side-step needs to reach
@@ -100,6 +107,7 @@ class AvoidConfig:
     object_memory_s: float = 1e6
     reach_slack_m: float = 0.3
     pass_m: float = 0.7
+    resume_s: float = 5.0
     evade_horizon_s: float = 2.5
     evade_max_horizon_s: float = 6.0
     evade_clearance_m: float = 0.8
@@ -197,15 +205,48 @@ class Avoidance:
             hard = keep if target else min(keep, cfg.pass_m)
             r = max(cfg.min_disc_m, hard - self.radius - self.margin)
             kind = "lying_person" if lying else "person"
+            keep_r = full - self.radius - self.margin
+            if not b.moving and not lying and self._paused_walker(b, t):
+                out += self._resume_discs(b, t, r, keep_r)
+                continue
             vx, vy = b.velocity if b.moving else (0.0, 0.0)
             for tau in cfg.predict_s if b.moving else (0.0,):
                 dt = max(0.0, t - b.last_seen_s) + tau
                 grow = cfg.prediction_growth_mps * tau
                 for c in centres:
-                    p = (c[0] + vx * dt, c[1] + vy * dt)
+                    p, v = (c[0] + vx * dt, c[1] + vy * dt), (vx, vy)
+                    if b.moving and b.lane is not None:
+                        p, v = on_lane(b.lane, c, (vx, vy), dt)
                     out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, kind,
-                                               keep_m=full - self.radius - self.margin,
-                                               moving=b.moving, velocity=(vx, vy)))
+                                               keep_m=keep_r, moving=b.moving, velocity=v))
+        return out
+
+    def _paused_walker(self, b: ObjectBelief, t: float) -> bool:
+        """Whether a standing person walked within ``resume_s`` (and may walk on)."""
+        cfg = self.config
+        return (b.walked_s is not None and t - b.walked_s <= cfg.resume_s
+                and math.hypot(*b.walk_velocity) >= cfg.evade_min_walker_mps)
+
+    def _resume_discs(self, b: ObjectBelief, t: float, r: float,
+                      keep_r: float) -> list[DynamicObstacle]:
+        """A paused walker's discs: where it stands, and where walking on either way leads.
+
+        The walk may resume any moment (the pause's end is unknown), so each horizon of
+        ``predict_s`` gets a disc on both sides along the last walk's line, at its speed.
+        The discs are a walker's (``moving``): the way they shut opens again soon.
+        """
+        cfg = self.config
+        vx, vy = b.walk_velocity
+        out = []
+        for tau in cfg.predict_s:
+            grow = cfg.prediction_growth_mps * tau
+            for sign in ((1.0,) if tau == 0.0 else (1.0, -1.0)):
+                p = (b.position[0] + sign * vx * tau, b.position[1] + sign * vy * tau)
+                v = (sign * vx, sign * vy)
+                if b.lane is not None:
+                    p, v = on_lane(b.lane, b.position, v, tau)
+                out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, "person",
+                                           keep_m=keep_r, moving=True, velocity=v))
         return out
 
     def objects(self, beliefs: Sequence[ObjectBelief], t: float) -> list[DynamicObstacle]:

@@ -23,7 +23,9 @@ detection that survived clustering) and:
    position of a static track is the median of its last ``static_window_s`` of measurements (the
    jitter averages out, a stray detection taken for it does not drag it); a moving track's is
    the line fit at the current time. A person's posture is the majority of its last
-   ``posture_votes`` hits' postures;
+   ``posture_votes`` hits' postures. A track keeps its last walk's velocity and time after it
+   stops (``walk_velocity``, ``walked_s``: it may walk on), and the legs of its walk
+   (:class:`~vrpc.perceive.pacing.LegLog`): after a reversal, the lane it paces;
 5. **creates** tentative tracks for unmatched observations (not on top of a live confirmed
    track of another class: that is class confusion, not a second object); a new track within
    ``prior_gate_m`` of a belief of its class that no track owns (a prior-map entry, say) adopts
@@ -56,6 +58,7 @@ from numpy.typing import NDArray
 from scipy.optimize import linear_sum_assignment
 
 from vrpc.perceive.emptiness import View, place_state
+from vrpc.perceive.pacing import LegLog
 from vrpc.perceive.track_types import KnowledgeStore, Observation, TrackerConfig, TrackState
 from vrpc.world.knowledge import ObjectBelief
 
@@ -82,6 +85,12 @@ class _Track:
     """Hit or not in each of the last frames that showed the place (tentative tracks)."""
     postures: deque[str] = field(default_factory=deque)
     """The postures of the last hits (the track's posture is their majority)."""
+    walk_velocity: FloatArray = field(default_factory=lambda: np.zeros(2))
+    """The velocity of the track's last walk [m/s] (kept after it stops)."""
+    walked_s: float | None = None
+    """When the track was last moving [s]."""
+    legs: LegLog = field(default_factory=LegLog)
+    """The legs of the track's walk (a pacer's lane)."""
 
     def snapshot(self) -> TrackState:
         return TrackState(
@@ -162,14 +171,20 @@ class Tracker:
             tr.velocity = vel if tr.moving else np.zeros(2)
             if tr.moving:
                 tr.position = coef[0]
+                tr.walk_velocity, tr.walked_s = _walk_velocity(tr.walk_velocity, vel), t
+                tr.legs.observe((float(coef[0][0]), float(coef[0][1])),
+                                (float(vel[0]), float(vel[1])))
                 return
         else:
             if tr.moving:  # not enough history to tell: the last measurement, the last velocity
                 tr.position = hist[-1, 1:].copy()
+                tr.walked_s = t
+                tr.legs.observe((float(tr.position[0]), float(tr.position[1])), None)
                 return
             tr.velocity = np.zeros(2)
         static = hist[hist[:, 0] >= t - cfg.static_window_s - 1e-9]
         tr.position = np.median(static[:, 1:], axis=0)  # a stray detection does not drag it
+        tr.legs.observe((float(tr.position[0]), float(tr.position[1])), None)
 
     def _heights(
         self, cls: str, size: tuple[float, float, float] | None, posture: str | None = None
@@ -206,6 +221,9 @@ class Tracker:
                 last_seen_s=tr.last_seen_s,
                 size=tr.size,
                 posture=tr.posture,
+                walk_velocity=(float(tr.walk_velocity[0]), float(tr.walk_velocity[1])),
+                walked_s=tr.walked_s,
+                lane=tr.legs.lane,
             ),
             t,
         )
@@ -417,6 +435,18 @@ class Tracker:
             if n >= cfg.forget_frames:
                 knowledge.forget(b.id, t, "seen empty")
                 self._unowned_empty.pop(b.id, None)
+
+
+def _walk_velocity(last: FloatArray, vel: FloatArray) -> FloatArray:
+    """A walk's velocity: the fit's direction at the fastest speed of the leg so far.
+
+    A walker who slows to a stop is fitted slower and slower; the walk it may resume is the
+    one it walked (a new direction starts a new leg, at its own speed).
+    """
+    sp, last_sp = float(np.linalg.norm(vel)), float(np.linalg.norm(last))
+    if sp <= 1e-9 or last_sp <= 1e-9 or float(vel @ last) < 0.7 * sp * last_sp:
+        return vel.copy()
+    return vel * (max(sp, last_sp) / sp)
 
 
 def _majority(votes: Iterable[str], current: str | None) -> str | None:

@@ -35,6 +35,11 @@ class ObjectBelief:
         last_seen_s: Time it was last observed [s], or ``None``.
         size: Convex-hull dimensions ``(dx, dy, dz)`` [m], or ``None``.
         posture: ``standing`` or ``lying`` for people, else ``None``.
+        walk_velocity: The velocity of its last walk [m/s] (``(0, 0)`` if never seen walking):
+            a person who stopped may walk on along that line, either way.
+        walked_s: Time it was last seen walking [s], or ``None``.
+        lane: For a person seen walking to and fro: the two ends of its last walk between
+            turnarounds [m] (where it paces), else ``None``.
     """
 
     id: str
@@ -47,6 +52,9 @@ class ObjectBelief:
     last_seen_s: float | None = None
     size: tuple[float, float, float] | None = None
     posture: str | None = None
+    walk_velocity: XY = (0.0, 0.0)
+    walked_s: float | None = None
+    lane: tuple[XY, XY] | None = None
 
 
 @dataclass(frozen=True)
