@@ -219,3 +219,29 @@ def test_a_target_person_keep_out_gives_way_to_reach():
     assert math.dist(pt, (6.0 + along, 3.0)) >= 0.22 + 0.3
     # it still slows the robot as a lying person does
     assert all(d.keep_m is not None and d.keep_m > d.radius for d in discs)
+
+
+def test_a_person_seen_where_no_one_can_reach_makes_the_robot_search_on_first():
+    # a "doctor" seen inside a closed cubicle (a false sighting on a bed, or one who will walk
+    # out): no free point within reach of it. Before: unreachable at once, though most of the
+    # hall was unseen and the doctor may stand there; now the robot searches the hall first,
+    # and ends unreachable once every reachable place has been seen
+    walls = [[[4.0, 1.0], [8.0, 1.0], [8.0, 5.0], [4.0, 5.0], [4.0, 1.0]]]
+    scn, lab, nba, nav = world("F doctor", [obj("d", "doctor", (6.0, 3.0), shape="person")],
+                               walls=walls)
+    kn = Knowledge(scn.map, [seen("d", "doctor", (6.0, 3.0))])
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0, config=ExecConfig(look_s=0.5))
+    here = Pose2D(2.0, 3.0, 0.0)
+    d = ex.update(0.0, here, kn)
+    t = 0.5
+    while d.goal is None and not ex.finished and t < 3.0:
+        d = ex.update(t, here, kn)
+        t += 0.5
+    assert not ex.finished and d.goal is not None  # a place to search, not a verdict
+    assert nav.is_free(*d.goal) and math.dist(d.goal, (6.0, 3.0)) > 1.0
+    while not ex.finished and t < 120.0:
+        see_region(kn, (0, 0, 12, 6), t)  # every reachable place seen
+        ex.update(t, here, kn)
+        t += 1.0
+    assert ex.finished and ex.failure is not None and ex.failure.kind == "unreachable"
+    assert ex.failure.subtask == "doctor" and t < 60.0

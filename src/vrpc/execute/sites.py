@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 from vrpc.execute.search import PathCosts, SearchMap
 from vrpc.execute.types import ExecConfig, Site
 from vrpc.navigate import Navigator
+from vrpc.world.classes import PERSON_CLASSES
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge, ObjectBelief
 from vrpc.world.labeling import Labeling
@@ -92,6 +93,21 @@ class SiteModel:
                                            people=False) is not None
         field = self.costs.from_robot_static(here)
         return math.isfinite(self.nav.distance_at(field, *site.point, people=False))
+
+    def cut_off(self, prop: str, knowledge: Knowledge, here: XY) -> bool:
+        """Whether ``prop`` is a person whose believed instances walls and obstacles cut off.
+
+        No free point within reach of any can be reached from ``here``, even if the people
+        stepped aside. Only for people: a person seen where no one can be reached (on a bed,
+        behind a counter) is more likely a false sighting, or one who will walk out, than the
+        only instance there is; an object walled off stays so.
+        """
+        if self.labeling.targets[prop].cls not in PERSON_CLASSES:
+            return False
+        beliefs = self.labeling.instances(prop, self.valid_beliefs(knowledge))
+        return bool(beliefs) and all(
+            self.nav.approach_point(b.position, self.labeling.reach_m, here, people=False) is None
+            for b in beliefs)
 
     def why_missing(self, prop: str, knowledge: Knowledge,
                     here: XY) -> Literal["wait", "static", "searched"]:

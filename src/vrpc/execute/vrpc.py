@@ -109,19 +109,24 @@ class VrpcExecutive(Executive):
     def sites(self, prop: str, knowledge: Knowledge, here: XY) -> list[Site]:
         """Candidate sites for the product search.
 
-        Believed instances; when there is none (or, once the camera has found the prior map
-        wrong about some object, when the instances are only the map's unconfirmed word), also
-        one search site per region the target may be in: the region's nearest unseen reachable
-        place, with the region's seen fraction times its size as extra cost. A search site that
-        several targets share is paid for once in :meth:`_select`, so the robot searches where
-        it has to search anyway (the human's areas) for the targets that may be anywhere.
+        Believed instances; when there is none, when walls and obstacles cut off every
+        believed instance of a person (a false sighting on a bed, say: the person may stand
+        elsewhere; :meth:`~vrpc.execute.sites.SiteModel.cut_off`), or, once the camera has
+        found the prior map wrong about some object, when the instances are only the map's
+        unconfirmed word, also one search site per region the target may be in: the region's
+        nearest unseen reachable place, with the region's seen fraction times its size as
+        extra cost. A search site that several targets share is paid for once in
+        :meth:`_select`, so the robot searches where it has to search anyway (the human's
+        areas) for the targets that may be anywhere.
         """
         model = self.sites_model
         if prop in self.labeling.region_props:
             return super().sites(prop, knowledge, here)
         kept = model.instance_sites(prop, knowledge, self._now)
+        if (kept is None or kept) and model.cut_off(prop, knowledge, here):
+            kept = []  # every instance of a person walled off (a false sighting?): search on
         if kept is None:
-            return []
+            return []  # people in the way, or a hold that ends soon: wait
         doubted = bool(model.disproved) and all(model.map_word(s, knowledge) for s in kept)
         if kept and not doubted:
             return kept
