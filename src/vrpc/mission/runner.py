@@ -24,6 +24,7 @@ from vrpc.navigate.occupancy import standing_bodies
 from vrpc.perceive.denoise import DepthFilter
 from vrpc.perceive.detect import Detection
 from vrpc.perceive.elevation import ElevationMap
+from vrpc.perceive.localize import LocalizerConfig, MapLocalizer
 from vrpc.perceive.obstacles import DepthObstacles
 from vrpc.perceive.scene import SceneFacts
 from vrpc.robot import Robot, SensorFrame, Twist
@@ -90,6 +91,8 @@ class RunConfig:
         nav_config: Navigation parameters.
         avoid_config: Keep-outs around people and objects, and evasion.
         policy_config: Gait policy parameters.
+        localize: Pose correction against the prior map's walls (the frames' poses are
+            odometry that drifts); ``None`` trusts the body's pose as it is.
     """
 
     executive: ExecutiveName = "vrpc"
@@ -101,6 +104,7 @@ class RunConfig:
     nav_config: NavConfig = field(default_factory=NavConfig)
     avoid_config: AvoidConfig = field(default_factory=AvoidConfig)
     policy_config: PolicyConfig = field(default_factory=PolicyConfig)
+    localize: LocalizerConfig | None = field(default_factory=LocalizerConfig)
 
 
 STAGES = ("sense", "perceive", "decide", "navigate", "step")
@@ -155,6 +159,9 @@ class MissionRunner:
         self.obstacles = DepthObstacles(world_map)
         self.depth_filter = DepthFilter()
         """Estimates each frame's depth noise and filters noisy depth before the mind reads it."""
+        self.localizer = (MapLocalizer(world_map, self.config.localize)
+                          if self.config.localize is not None else None)
+        """Corrects each frame's pose against the map before the mind reads it."""
         self.referee = referee
         self.on_tick = on_tick
         self.progress = progress
@@ -249,7 +256,9 @@ class MissionRunner:
         t = self.robot.time_s
         while True:
             c0 = time.perf_counter()
-            frame = self.robot.sense()
+            frame = self.depth_filter.apply(self.robot.sense())
+            if self.localizer is not None:
+                frame = self.localizer.apply(frame)
             c1 = time.perf_counter()
             t = frame.t
             if frame.bumped and not was_bumped:
@@ -262,7 +271,6 @@ class MissionRunner:
             was_fallen = frame.fallen
             if frame.dropped:
                 self.events.add(t, "camera_dropped")
-            frame = self.depth_filter.apply(frame)
             result = self._perceive(frame)
             scene = result.scene if result is not None else None
             dets = result.detections if result is not None else ()
