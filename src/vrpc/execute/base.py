@@ -124,6 +124,8 @@ class Executive:
         self.monitor = ProgressMonitor(self.config.stuck)
         self.safety = SafetyMask(buchi, labeling, navigator.grid, self._dead)
         self._no_approach = False
+        self.wait_goal: XY | None = None
+        """Where to go while waiting (to look at a person believed in the way), or ``None``."""
         self._here: XY = (0.0, 0.0)
         if is_accepting_sink(buchi, self.state):  # a task such as ``true``: nothing to do
             self.finished, self.success, self.reason = True, True, "task accepted"
@@ -281,7 +283,8 @@ class Executive:
         # where the task forbids the robot to go in this state, before anything is chosen
         self.nav.set_forbidden(self.forbidden(knowledge))
         events += self._tick(t, pose, knowledge)
-        goal = self.goal_point(here) if self.mode not in ("look", "wait") else None
+        goal = self.goal_point(here) if self.mode not in ("look", "wait") else (
+            self.wait_goal if self.mode == "wait" else None)
         if goal is None and self._no_approach and self.goal_site is not None:
             static = not self.sites_model.reachable_without_people(self.goal_site, here)
             events += self.mark_unreachable(

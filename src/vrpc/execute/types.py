@@ -137,6 +137,11 @@ class ExecConfig:
         static_hold_s: A site that nothing but the walls and obstacles keep the robot from
             (no free point within reach, or no way there without people) is skipped this long
             [s].
+        recheck_person_s: While waiting for people in the way, a standing person last seen
+            longer ago than this is no known obstacle but a guess: the robot goes to look
+            (people walk off, and the camera forgets a place it sees empty) [s].
+        look_person_m: ... from a free point this close to where the person was seen (the
+            tracker judges places within 5 m as seen empty) [m].
         stuck: The stuck detector's parameters.
     """
 
@@ -152,6 +157,8 @@ class ExecConfig:
     switch_margin_m: float = 1.5
     unreachable_hold_s: float = 5.0
     static_hold_s: float = 120.0
+    recheck_person_s: float = 5.0
+    look_person_m: float = 2.0
     stuck: StuckConfig = field(default_factory=StuckConfig)
 
 

@@ -18,6 +18,7 @@ from typing import Any
 
 from vrpc.events import Event, EventKind
 from vrpc.execute.base import Executive
+from vrpc.execute.recheck import look_point, stale_people
 from vrpc.execute.types import ExecutiveName, Site
 from vrpc.navigate.types import APPROACH_MIN_SLACK_M, APPROACH_SLACK_M
 from vrpc.robot import Pose2D
@@ -42,6 +43,8 @@ class VrpcExecutive(Executive):
         self._last_decide_t = -math.inf
         self._last_version = -1
         self._last_wait_event = -math.inf
+        self._recheck_t = -math.inf
+        self._recheck_turn = False
         self._live_props: set[str] = set()
 
     def _tick(self, t: float, pose: Pose2D, knowledge: Knowledge) -> list[Event]:
@@ -76,6 +79,7 @@ class VrpcExecutive(Executive):
             events += self._maybe_give_up(t, here, knowledge)
         else:
             self.mode = "search" if self.goal_site.kind == "search" else "target"
+            self.wait_goal, self._recheck_turn, self._recheck_t = None, False, -math.inf
         return events
 
     def _explain(self, t: float, here: XY, old: Site | None, new: Site | None) -> list[Event]:
@@ -254,6 +258,7 @@ class VrpcExecutive(Executive):
             self._needed_props() if not why else [])
         if waiting:
             self.mode = "wait"
+            self._recheck(t, here, knowledge, waiting)
             if t - self._last_wait_event < 10.0:
                 return []
             self._last_wait_event = t
@@ -274,6 +279,35 @@ class VrpcExecutive(Executive):
         missing = [self.display(p) for p in why] or [self._needed() or "the next step"]
         return self._new_search_round(t, knowledge, f"state{self.state}",
                                       f"{' | '.join(missing)}: not found", missing[0])
+
+    def _recheck(self, t: float, here: XY, knowledge: Knowledge, waiting: list[str]) -> None:
+        """While waiting: go and look at a person in the way whom the camera no longer sees.
+
+        Sets :attr:`wait_goal` (a place to look from), or turns the robot (``look``) when it
+        is already that close; waiting in place is for people the camera sees in the way.
+        """
+        cfg = self.config
+        if t - self._recheck_t < 1.0:
+            if self._recheck_turn and self.wait_goal is None:
+                self.mode = "look"
+            return
+        self._recheck_t = t
+        self.wait_goal, self._recheck_turn = None, False
+        stale = stale_people(knowledge.beliefs(), t, cfg.recheck_person_s)
+        if not stale:
+            return
+        model = self.sites_model
+        goals = [b.position for p in waiting
+                 for b in self.labeling.instances(p, model.valid_beliefs(knowledge))]
+        found = look_point(self.nav, here, goals, stale, cfg.look_person_m)
+        if found is None:
+            return
+        point, _ = found
+        if math.dist(point, here) < 1e-9:
+            self._recheck_turn = True
+            self.mode = "look"
+        else:
+            self.wait_goal = point
 
     def _missing_props(self) -> list[str]:
         """The targets that keep the easiest way forward from the current state closed.

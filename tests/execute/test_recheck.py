@@ -1,0 +1,35 @@
+"""Waiting for a person in the way only while the camera sees them there (a small world)."""
+
+import math
+
+from vrpc.execute import VrpcExecutive
+from vrpc.navigate import Avoidance
+from vrpc.robot import Pose2D
+from vrpc.world import Knowledge
+
+from .test_units import seen
+
+
+def _wait(rooms, person_seen_s: float, t: float):
+    # a can in room B; a visitor was seen standing in room B's doorway (x = 7, y 2.4-3.6),
+    # the only way there; the robot is in room A
+    scn, lab, nba, nav = rooms("F can")
+    visitor = seen("v", "visitor", (7.0, 3.0), t=person_seen_s)
+    kn = Knowledge(scn.map, [seen("c", "can", (10.0, 1.0)), visitor])
+    avoid = Avoidance(scn.map, 0.3, nav.config.margin_m, frozenset({"can"}))
+    nav.set_obstacles(avoid.people(kn.beliefs(), t), t)
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    return ex.update(t, Pose2D(2.0, 3.0, 0.0), kn)
+
+
+def test_a_person_seen_in_the_doorway_just_now_is_waited_for_in_place(rooms):
+    d = _wait(rooms, person_seen_s=9.0, t=10.0)
+    assert d.mode == "wait" and d.goal is None
+
+
+def test_a_person_not_seen_for_a_while_is_looked_at_not_waited_for(rooms):
+    # seen 10 s ago: maybe gone. The robot goes to look from within 2 m of the place
+    d = _wait(rooms, person_seen_s=0.0, t=10.0)
+    assert d.mode == "wait" and d.goal is not None
+    assert math.dist(d.goal, (7.0, 3.0)) <= 2.0 + 1e-9
+    assert d.goal[0] < 7.0  # on the robot's side of the door
