@@ -275,3 +275,18 @@ def test_noisy_detector_gives_one_belief_per_object():
     assert math.dist(kn.beliefs("can")[0].position, (5.0, 4.5)) < 0.1
     assert math.dist(kn.beliefs("doctor")[0].position, (5.5, 5.8)) < 0.1
     assert not any(b.moving for b in kn.beliefs())
+
+
+def test_a_lying_person_whose_seen_part_slides_is_never_a_walker():
+    # the robot walks along a bed: the visible part of the patient's body, and so its measured
+    # place, slides along the body at 0.4 m/s (above the moving threshold). A standing person
+    # measured the same way walks; a lying one does not (its belief is never moving)
+    for posture, walks in (("lying", False), ("standing", True)):
+        tracker, kn = Tracker(), _knowledge()
+        for i in range(30):
+            t = i / HZ
+            obs = Observation("patient", (4.0 + 0.4 * t, 5.0), t, posture=posture)
+            tracker.update([obs], t, kn)
+        (b,) = kn.beliefs("patient")
+        assert b.moving is walks
+        assert (b.velocity == (0.0, 0.0)) is not walks

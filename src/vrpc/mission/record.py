@@ -99,6 +99,17 @@ def accepted_word(record: RunRecord) -> dict[str, Any] | None:
     return {"prefix": trace[:first + 1], "loop": trace[first:last + 1]}
 
 
+def pose_error(record: RunRecord) -> dict[str, float] | None:
+    """How far the mind's pose was from the truth: largest and last distance [m].
+
+    ``None`` without a referee's truth.
+    """
+    errs = [math.dist(s.pose.xy, s.true_pose.xy) for s in record.samples if s.true_pose]
+    if not errs:
+        return None
+    return {"max": round(max(errs), 3), "final": round(errs[-1], 3)}
+
+
 def summary_dict(record: RunRecord, scenario: str, seed: int, robot: str,
                  executive: str) -> dict[str, Any]:
     """The ``summary.json`` object of ``shared/DESIGN.md``."""
@@ -127,9 +138,10 @@ def summary_dict(record: RunRecord, scenario: str, seed: int, robot: str,
         "decision_ms": {"median": round(float(np.median(dm)), 4),
                         "max": round(float(np.max(dm)), 3)},
         "longest_stuck_s": round(float(ex.monitor.longest_s), 1),
+        "pose_error_m": pose_error(record),
         "failure": verdict(record),
         "accepted": accepted_word(record),
     }
 
 
-__all__ = ["RunRecord", "Sample", "accepted_word", "summary_dict", "verdict"]
+__all__ = ["RunRecord", "Sample", "accepted_word", "pose_error", "summary_dict", "verdict"]

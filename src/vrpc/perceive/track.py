@@ -23,7 +23,8 @@ detection that survived clustering) and:
    position of a static track is the median of its last ``static_window_s`` of measurements (the
    jitter averages out, a stray detection taken for it does not drag it); a moving track's is
    the line fit at the current time. A person's posture is the majority of its last
-   ``posture_votes`` hits' postures;
+   ``posture_votes`` hits' postures; a lying person's belief is never moving (what moves is
+   the part of the body in view, not the person);
 5. **creates** tentative tracks for unmatched observations (not on top of a live confirmed
    track of another class: that is class confusion, not a second object); a new track within
    ``prior_gate_m`` of a belief of its class that no track owns (a prior-map entry, say) adopts
@@ -194,6 +195,9 @@ class Tracker:
     def _publish(self, tr: _Track, knowledge: KnowledgeStore, t: float) -> None:
         if tr.belief_id is None:
             tr.belief_id = self._new_belief_id(tr.cls, knowledge)
+        # a lying person does not walk: what moves is the part of the body in view (the
+        # centroid of a partial view shifts as the robot walks round the bed)
+        walking = tr.moving and tr.posture != "lying"
         knowledge.upsert(
             ObjectBelief(
                 id=tr.belief_id,
@@ -201,8 +205,8 @@ class Tracker:
                 position=(float(tr.position[0]), float(tr.position[1])),
                 source="seen",
                 confirmed=True,
-                moving=tr.moving,
-                velocity=(float(tr.velocity[0]), float(tr.velocity[1])),
+                moving=walking,
+                velocity=(float(tr.velocity[0]), float(tr.velocity[1])) if walking else (0.0, 0.0),
                 last_seen_s=tr.last_seen_s,
                 size=tr.size,
                 posture=tr.posture,
