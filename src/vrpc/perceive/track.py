@@ -148,6 +148,13 @@ class Tracker:
     def _refit(self, tr: _Track, t: float) -> None:
         cfg = self.config
         hist = np.asarray(tr.history, dtype=np.float64)
+        if tr.posture == "lying":
+            # a lying person does not walk: what moves is the part of the body in view (the
+            # centroid of a partial view slides as the robot walks round the bed)
+            tr.moving, tr.velocity = False, np.zeros(2)
+            static = hist[hist[:, 0] >= t - cfg.static_window_s - 1e-9]
+            tr.position = np.median(static[:, 1:], axis=0)
+            return
         recent = hist[hist[:, 0] >= t - cfg.window_s - 1e-9]
         speed = 0.0
         if len(recent) >= 3 and recent[-1, 0] - recent[0, 0] >= cfg.min_window_s - 1e-9:
@@ -195,9 +202,6 @@ class Tracker:
     def _publish(self, tr: _Track, knowledge: KnowledgeStore, t: float) -> None:
         if tr.belief_id is None:
             tr.belief_id = self._new_belief_id(tr.cls, knowledge)
-        # a lying person does not walk: what moves is the part of the body in view (the
-        # centroid of a partial view shifts as the robot walks round the bed)
-        walking = tr.moving and tr.posture != "lying"
         knowledge.upsert(
             ObjectBelief(
                 id=tr.belief_id,
@@ -205,8 +209,8 @@ class Tracker:
                 position=(float(tr.position[0]), float(tr.position[1])),
                 source="seen",
                 confirmed=True,
-                moving=walking,
-                velocity=(float(tr.velocity[0]), float(tr.velocity[1])) if walking else (0.0, 0.0),
+                moving=tr.moving,
+                velocity=(float(tr.velocity[0]), float(tr.velocity[1])),
                 last_seen_s=tr.last_seen_s,
                 size=tr.size,
                 posture=tr.posture,
