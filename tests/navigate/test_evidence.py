@@ -107,6 +107,21 @@ def test_touches_of_people_are_not_kept_unknown_ones_are():
     assert _reachable(nav, people=False)
 
 
+def test_touching_a_standing_person_again_is_kept_a_walker_never():
+    # a person stands beside the doorway; the way between them and the door frame is too
+    # tight for the footprint's tracking error: before, the robot bumped them every 1.4 s
+    nav = Navigator(WORLD, 0.3)
+    nav.set_obstacles([DynamicObstacle((6.5, 3.4), 0.2, 100.0, "person")], 0.0)
+    assert not nav.add_contact((6.3, 3.1), 1.0, origin=(6.1, 2.9))  # the first touch: theirs
+    assert nav.add_contact((6.3, 3.1), 2.5, origin=(6.1, 2.9))  # the same place again: kept
+    # a walker bumping the robot twice at one place is not kept: it walks on
+    nav = Navigator(WORLD, 0.3)
+    walker = DynamicObstacle((6.5, 3.4), 0.2, 100.0, "person", moving=True, velocity=(0.5, 0))
+    nav.set_obstacles([walker], 0.0)
+    assert not nav.add_contact((6.3, 3.1), 1.0, origin=(6.1, 2.9))
+    assert not nav.add_contact((6.3, 3.1), 2.5, origin=(6.1, 2.9))
+
+
 def _pacer(x: float, vx: float) -> list[DynamicObstacle]:
     """A walker on the line y = 3 through the doorway, discs now and 1 s ahead."""
     return [DynamicObstacle((x + vx * tau, 3.0), 0.3 + 0.15 * tau, 100.0, "person",

@@ -9,7 +9,8 @@ no person explains is a thing in the way (a crate in a doorway): it belongs to t
 path it blocks is re-routed or the goal is unreachable. A touch is kept only when nothing the robot
 knows explains it, and only for the way (a bumper's guess of where is no ground for a verdict): one
 next to the map's own walls and furniture is theirs (the footprint clipped a door frame), and one
-next to a person is the person's.
+next to a person is the person's; but a touch repeated at the same place is kept, whoever
+explains it (the robot would bump there again and again).
 
 The functions take the :class:`~vrpc.navigate.navigator.Navigator` whose cells they read.
 """
@@ -41,20 +42,21 @@ def contact_explained(nav: Any, point: XY, people: Sequence[tuple[XY, float]] = 
         origin: The robot's centre when it touched [m].
 
     Returns:
-        ``person``: ``point`` within ``explain_person_m`` of a person (the centres of the
-        people's discs, now or predicted, or a person seen lately, by as far as they may have
-        walked since), or ``origin`` within the robot's radius more; ``map``: ``point``, or
+        ``person`` (``walker`` for one walking): ``point`` within ``explain_person_m`` of a
+        person (the centres of the people's discs, now or predicted, or a person seen lately,
+        by as far as they may have walked since), or ``origin`` within the robot's radius
+        more; ``map``: ``point``, or
         the footprint at ``origin``, within ``explain_map_m`` of the map's walls and furniture
         (the bumper's guess of the side is the last motion's, which a turn in a doorway
         makes wrong); ``None``: something the robot did not know of.
     """
     cfg = nav.config
     near = cfg.explain_person_m
-    spots = [(o.position, 0.0) for o in nav.obstacles if o.kind in PEOPLE_KINDS]
-    for c, went in [*spots, *people]:
+    spots = [(o.position, 0.0, o.moving) for o in nav.obstacles if o.kind in PEOPLE_KINDS]
+    for c, went, moving in [*spots, *((c, w, w > 0.0) for c, w in people)]:
         if math.dist(point, c) <= went + near or (
                 origin is not None and math.dist(origin, c) <= went + near + nav.radius):
-            return "person"
+            return "walker" if moving else "person"
     if not nav.map.checker(cfg.explain_map_m).point_free(*point) or (
             origin is not None
             and not nav.map.checker(nav.radius + cfg.explain_map_m).point_free(*origin)):
@@ -63,28 +65,31 @@ def contact_explained(nav: Any, point: XY, people: Sequence[tuple[XY, float]] = 
 
 
 REPEAT_TOUCH_M = 0.3
-"""A touch the map explains is kept when the robot touched within this of the same place before
-(another contact, over a second earlier, within the contact memory) [m]: the map, or the pose,
-is wrong about that place, and the robot would bump there again and again."""
+"""A touch the map or a person explains is kept when the robot touched within this of the same
+place before (another contact, over a second earlier, within the contact memory) [m]: the map,
+or the pose, or the person's believed place, is wrong about that place (or the person stands
+there), and the robot would bump there again and again."""
 
 
 def contact_kept(nav: Any, point: XY, t: float, people: Sequence[tuple[XY, float]] = (),
                  origin: XY | None = None) -> bool:
     """Whether a touch at ``point`` [m] at ``t`` [s] is kept as an obstacle.
 
-    Not when a person explains it (:func:`contact_explained`); not the first time the map's
-    walls and furniture explain it, but a repeated touch there (``REPEAT_TOUCH_M``) is kept.
-    The map's touches are remembered in ``nav._map_touches``.
+    Never when a walking person explains it (:func:`contact_explained`: a walker moves on);
+    not the first time a standing person or the map's walls and furniture explain it, but a
+    repeated touch there (``REPEAT_TOUCH_M``) is kept.
+    The explained touches are remembered in ``nav._map_touches``.
     """
     what = contact_explained(nav, point, people, origin)
-    if what == "map":
-        at = origin if origin is not None else point
-        again = any(math.dist(at, p) < REPEAT_TOUCH_M and t - s > 1.0
-                    for p, s in nav._map_touches)
-        nav._map_touches = [(p, s) for p, s in nav._map_touches
-                            if t - s <= nav.config.contact_memory_s] + [(at, t)]
-        return again
-    return what is None
+    if what is None:
+        return True
+    if what == "walker":
+        return False
+    at = origin if origin is not None else point
+    again = any(math.dist(at, p) < REPEAT_TOUCH_M and t - s > 1.0 for p, s in nav._map_touches)
+    nav._map_touches = [(p, s) for p, s in nav._map_touches
+                        if t - s <= nav.config.contact_memory_s] + [(at, t)]
+    return again
 
 
 def map_own_cells(grid: Any, world_map: Any, margin_m: float) -> NDArray[np.bool_]:
