@@ -230,3 +230,18 @@ def test_min_person_distance_is_tracked() -> None:
         assert rb.min_person_distance_m == math.inf
         rb.step(8.0)
         assert rb.min_person_distance_m == pytest.approx(1.5, abs=0.011)
+
+
+@pytest.mark.parametrize(("y", "touches"), [(3.6, False), (3.5, True)])
+def test_a_box_is_touched_at_its_rectangle_not_its_circumscribed_disc(y: float,
+                                                                     touches: bool) -> None:
+    # a cart 0.8 m x 0.5 m at (5, 3): the robot (radius 0.3) drives along its long side,
+    # 0.35 m (clear) or 0.25 m (touching) from it; both inside the disc of its half-diagonal
+    box = {"id": "cart", "class": "cart", "shape": {"box": [0.8, 0.5, 1.0]},
+           "position": [5.0, 3.0]}
+    scn = room([box], start=(3.5, y, 0.0))
+    with KinematicBase(scn, render=False) as rb:
+        rb.act(Twist(0.5, 0.0, 0.0), "trot")
+        rb.step(6.0)
+        assert (rb.collisions > 0) is touches
+        assert (rb.pose.x > 6.0) is not touches

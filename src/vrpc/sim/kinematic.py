@@ -6,7 +6,8 @@ the body velocity moves toward the command, clamped to the gait's velocity limit
 gait's acceleration limits; the pose integrates it (midpoint yaw). A move is refused when the
 new footprint (a disc of ``scenario.robot.radius_m``) would touch a wall, furniture or the map's
 edge, or get closer to an object than before while overlapping it (objects: discs of their footprint
-radius; lying people: capsules along their heading). A refused move is shortened by bisection to the
+radius; boxes: their rectangle, turned to their heading; lying people: capsules along their
+heading). A refused move is shortened by bisection to the
 contact, the velocity drops to zero, and a contact starts: ``collisions`` counts contact onsets
 and the next :class:`~vrpc.robot.SensorFrame` has ``bumped=True``. The base's height follows the
 terrain under its centre (stairs up and down).
@@ -42,7 +43,7 @@ from vrpc.sim.odometry import Odometry, OdometryConfig
 from vrpc.sim.render import ALL_CHANNELS, Renderer
 from vrpc.sim.world import SimWorld
 from vrpc.world.geometry import XY
-from vrpc.world.objects import PersonShape
+from vrpc.world.objects import BoxShape, PersonShape
 from vrpc.world.scenario import Episode, Scenario
 
 
@@ -164,6 +165,10 @@ class KinematicBase:
         self._obj_xy = np.array([o.start for o in objs], dtype=float).reshape(-1, 2)
         self._obj_person = np.array([isinstance(o.shape, PersonShape) for o in objs], dtype=bool)
         self._obj_heading = np.array([o.heading_at(0.0) for o in objs], dtype=float)
+        self._obj_box = np.array([isinstance(o.shape, BoxShape) for o in objs], dtype=bool)
+        self._obj_half = np.array([(o.shape.size[0] / 2.0, o.shape.size[1] / 2.0)
+                                   if isinstance(o.shape, BoxShape) else (0.0, 0.0)
+                                   for o in objs], dtype=float).reshape(-1, 2)
         self.odometry = Odometry(self.pose, self.config.odometry)
         self._place()
 
@@ -290,6 +295,8 @@ class KinematicBase:
         o = self.compiled.objects[i]
         if o.posture == "lying" and isinstance(o.shape, PersonShape):
             return o.shape.radius
+        if isinstance(o.shape, BoxShape):
+            return 0.0  # its distance is to the rectangle itself
         return o.radius
 
     def _place(self) -> None:
@@ -300,7 +307,7 @@ class KinematicBase:
         for i, o in enumerate(self.compiled.objects):
             if not self._obj_static[i]:
                 self._obj_xy[i] = o.position_at(t)
-                if self._obj_lying[i]:
+                if self._obj_lying[i] or self._obj_box[i]:
                     self._obj_heading[i] = o.heading_at(t)
 
     def _object_clearance(self, x: float, y: float) -> tuple[float, int]:
@@ -318,6 +325,14 @@ class KinematicBase:
                 along = max(-half, min(half, -(d[i, 0] * c + d[i, 1] * s)))
                 qx, qy = self._obj_xy[i, 0] + along * c, self._obj_xy[i, 1] + along * s
                 dist[i] = math.hypot(x - qx, y - qy)
+        if self._obj_box.any():  # signed distance to each box's rectangle, in its own frame
+            b = self._obj_box
+            c, s = np.cos(self._obj_heading[b]), np.sin(self._obj_heading[b])
+            db = d[b]
+            ox = np.abs(db[:, 0] * c + db[:, 1] * s) - self._obj_half[b, 0]
+            oy = np.abs(db[:, 0] * s - db[:, 1] * c) - self._obj_half[b, 1]
+            dist[b] = np.hypot(np.maximum(ox, 0.0), np.maximum(oy, 0.0)) + np.minimum(
+                np.maximum(ox, oy), 0.0)
         gap = dist - self._obj_radius - self._radius
         j = int(np.argmin(gap))
         return float(gap[j]), j
