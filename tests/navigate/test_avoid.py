@@ -95,3 +95,12 @@ def test_objects_are_discs_of_their_size_within_bounds():
     for cx in (2.5, 5.5):
         for cy in (1.5, 2.5):
             assert any(math.dist((cx, cy), d.position) <= d.radius + 1e-9 for d in sofa)
+    # a cart 0.8 m x 0.5 m (long, but not three times its width): its corners covered too
+    # (before, the end discs missed them by 9 cm, and the robot clipped carts' corners)
+    cart = avoid.objects([ObjectBelief("k", "cart", (6.0, 2.0), "seen", True,
+                                       size=(0.8, 0.5, 1.0))], 0.0)
+    assert len(cart) == 3
+    for cx in (5.6, 6.4):
+        for cy in (1.75, 2.25):
+            assert any(math.dist((cx, cy), d.position) <= d.radius + 1e-9 for d in cart)
+    assert max(d.radius for d in cart) < 0.5 * math.hypot(0.8, 0.5)  # closer beside it

@@ -229,7 +229,8 @@ class Avoidance:
                 long, short = max(b.size[0], b.size[1]), min(b.size[0], b.size[1])
                 r = 0.5 * math.hypot(long, short)
                 if long > 1.3 * short:
-                    step = 0.5 * (long - short)
+                    # each disc covers its third of the footprint, corners included
+                    step = long / 3.0
                     ax = (1.0, 0.0) if b.size[0] >= b.size[1] else (0.0, 1.0)
                     centres = [(b.position[0] + u * step * ax[0],
                                 b.position[1] + u * step * ax[1]) for u in (-1.0, 0.0, 1.0)]
