@@ -23,9 +23,10 @@ detection that survived clustering) and:
    position of a static track is the median of its last ``static_window_s`` of measurements (the
    jitter averages out, a stray detection taken for it does not drag it); a moving track's is
    the line fit at the current time. A person's posture is the majority of its last
-   ``posture_votes`` hits' postures. A track keeps its last walk's velocity and time after it
-   stops (``walk_velocity``, ``walked_s``: it may walk on), and the legs of its walk
-   (:class:`~vrpc.perceive.pacing.LegLog`): after a reversal, the lane it paces;
+   ``posture_votes`` hits' postures; a lying person's belief is never moving (what moves is
+   the part of the body in view, not the person). A track keeps its last walk's velocity and
+   time after it stops (``walk_velocity``, ``walked_s``: it may walk on), and the legs of its
+   walk (:class:`~vrpc.perceive.pacing.LegLog`): after a reversal, the lane it paces;
 5. **creates** tentative tracks for unmatched observations (not on top of a live confirmed
    track of another class: that is class confusion, not a second object); a new track within
    ``prior_gate_m`` of a belief of its class that no track owns (a prior-map entry, say) adopts
@@ -156,6 +157,13 @@ class Tracker:
     def _refit(self, tr: _Track, t: float) -> None:
         cfg = self.config
         hist = np.asarray(tr.history, dtype=np.float64)
+        if tr.posture == "lying":
+            # a lying person does not walk: what moves is the part of the body in view (the
+            # centroid of a partial view slides as the robot walks round the bed)
+            tr.moving, tr.velocity = False, np.zeros(2)
+            static = hist[hist[:, 0] >= t - cfg.static_window_s - 1e-9]
+            tr.position = np.median(static[:, 1:], axis=0)
+            return
         recent = hist[hist[:, 0] >= t - cfg.window_s - 1e-9]
         speed = 0.0
         if len(recent) >= 3 and recent[-1, 0] - recent[0, 0] >= cfg.min_window_s - 1e-9:
