@@ -68,3 +68,18 @@ def test_a_step_back_and_forth_is_no_lane():
     log.observe((-0.9, 0.0), (0.5, 0.0))
     assert log.lane is not None
     assert log.lane[0] == (0.2, 0.0) and log.lane[1] == (-1.1, 0.0)
+
+
+def test_a_standing_persons_jumped_place_is_no_walk_to_walk_on_from():
+    # a standing person whose measured place jumps 0.3 m once (the camera's pose corrected
+    # against the map) may read as moving for a moment, but it is no walk: nothing to resume
+    rng = np.random.default_rng(5)
+    kn = Knowledge(WorldMap(size=(12.0, 6.0)))
+    tracker = Tracker(person_classes={"visitor"})
+    t = _pace(tracker, kn, [((0.0, 0.0), 2.0), ((3.0, 0.0), 0.1), ((0.0, 0.0), 3.0)], rng)
+    (b,) = kn.beliefs("visitor")
+    assert not b.moving and b.walked_s is None
+    # a real walk of 1 m is kept after the person stops
+    t = _pace(tracker, kn, [((0.5, 0.0), 2.0), ((0.0, 0.0), 2.0)], rng, t0=t)
+    (b,) = kn.beliefs("visitor")
+    assert not b.moving and b.walked_s is not None and t - b.walked_s < 3.0

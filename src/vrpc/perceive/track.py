@@ -89,7 +89,9 @@ class _Track:
     walk_velocity: FloatArray = field(default_factory=lambda: np.zeros(2))
     """The velocity of the track's last walk [m/s] (kept after it stops)."""
     walked_s: float | None = None
-    """When the track was last moving [s]."""
+    """When the track was last moving, on a walk of at least ``min_walk_m`` [s]."""
+    walk_from: FloatArray | None = None
+    """Where the present moving stretch began (``None`` while static) [m]."""
     legs: LegLog = field(default_factory=LegLog)
     """The legs of the track's walk (a pacer's lane)."""
 
@@ -179,17 +181,23 @@ class Tracker:
             tr.velocity = vel if tr.moving else np.zeros(2)
             if tr.moving:
                 tr.position = coef[0]
-                tr.walk_velocity, tr.walked_s = _walk_velocity(tr.walk_velocity, vel), t
+                if tr.walk_from is None:
+                    tr.walk_from = np.asarray(coef[0], dtype=np.float64).copy()
+                # a walk, not a jump of the measured place (a pose correction, a stray hit)
+                if float(np.linalg.norm(coef[0] - tr.walk_from)) >= cfg.min_walk_m:
+                    tr.walk_velocity, tr.walked_s = _walk_velocity(tr.walk_velocity, vel), t
                 tr.legs.observe((float(coef[0][0]), float(coef[0][1])),
                                 (float(vel[0]), float(vel[1])))
                 return
         else:
             if tr.moving:  # not enough history to tell: the last measurement, the last velocity
                 tr.position = hist[-1, 1:].copy()
-                tr.walked_s = t
+                if tr.walked_s is not None:  # (on a walk already)
+                    tr.walked_s = t
                 tr.legs.observe((float(tr.position[0]), float(tr.position[1])), None)
                 return
             tr.velocity = np.zeros(2)
+        tr.walk_from = None
         static = hist[hist[:, 0] >= t - cfg.static_window_s - 1e-9]
         tr.position = np.median(static[:, 1:], axis=0)  # a stray detection does not drag it
         tr.legs.observe((float(tr.position[0]), float(tr.position[1])), None)

@@ -92,6 +92,9 @@ class TrackerConfig:
         static_window_s: History whose median is a static track's position [s].
         moving_speed_mps: Speed above which a track becomes moving [m/s].
         still_speed_mps: Speed below which a moving track becomes static [m/s].
+        min_walk_m: A moving stretch counts as a walk (kept after it stops: the person may
+            walk on) once it has covered this distance [m]; a standing person's measured place
+            jumps less (a pose correction moves a frame by 0.3 m at most).
         forget_frames: Consecutive "seen empty" frames that forget a belief.
         forget_range_m: Places farther than this are not judged [m].
         forget_margin_m: Depth beyond the place by more than this means empty [m].
@@ -121,6 +124,7 @@ class TrackerConfig:
     static_window_s: float = 3.0
     moving_speed_mps: float = 0.25
     still_speed_mps: float = 0.15
+    min_walk_m: float = 0.5
     forget_frames: int = 5
     forget_range_m: float = 5.0
     forget_margin_m: float = 0.4
