@@ -14,12 +14,14 @@ formulas are the ones above, written out.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 Vec3 = tuple[float, float, float]
 Mat3 = list[list[float]]
 """A 3 × 3 matrix as nested lists, row-major (``ndarray.tolist()``)."""
 
 
-def stance_torque(force: Vec3, rot: Mat3, jac: Mat3) -> Vec3:
+def stance_torque(force: Sequence[float], rot: Mat3, jac: Mat3) -> Vec3:
     """``τ = −Jᵀ Rᵀ f`` [N·m] for the world-frame ground force ``f`` [N] on a stance foot."""
     fx, fy, fz = force
     # b = Rᵀ f (the force in the body frame)

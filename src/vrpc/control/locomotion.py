@@ -38,6 +38,7 @@ from vrpc.control.planner import (
     ForcePlan,
     PlannerRequest,
     RobotState,
+    forces_at,
 )
 from vrpc.control.rotation import skew
 from vrpc.control.scheduler import GaitScheduler
@@ -402,13 +403,8 @@ class LocomotionController:
         omega, qd = st.base_omega.tolist(), st.qd.tolist()
         pos_l, vel_l, jac_l = pos.tolist(), vel.tolist(), jac.tolist()
         hip_z = (self._hips_body @ st.base_rot[2] + base[2]).tolist()
-        plan = self._plan
-        if plan is not None:
-            n = plan.forces.shape[0]
-            k = int((st.t - plan.t0) / plan.dt_s) if plan.dt_s > 0 else 0
-            planned = plan.forces[min(max(k, 0), n - 1)].tolist()
-        else:
-            planned = [[0.0, 0.0, 0.0]] * 4
+        planned = (forces_at(self._plan, st.t).tolist() if self._plan is not None
+                   else [[0.0, 0.0, 0.0]] * 4)
         zero = [0.0, 0.0, 0.0]
         forces, targets = [zero] * 4, list(pos_l)
         foot_vel, foot_acc = [zero] * 4, [zero] * 4

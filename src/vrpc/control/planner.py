@@ -146,11 +146,17 @@ class ContactForcePlanner(Protocol):
         ...
 
 
-def force_at(plan: ForcePlan, t: float, leg: int) -> FArray:
-    """The planned force of ``leg`` at time ``t`` (the step that covers ``t``, clamped) [N]."""
+def forces_at(plan: ForcePlan, t: float) -> FArray:
+    """The four legs' planned forces at ``t``, (4, 3) [N] (the step covering ``t``, clamped)."""
     n = plan.forces.shape[0]
     k = int((t - plan.t0) / plan.dt_s) if plan.dt_s > 0 else 0
-    return np.asarray(plan.forces[min(max(k, 0), n - 1), leg], dtype=float)
+    return np.asarray(plan.forces[min(max(k, 0), n - 1)], dtype=float)
 
 
-__all__ = ["ContactForcePlanner", "ForcePlan", "PlannerRequest", "RobotState", "force_at"]
+def force_at(plan: ForcePlan, t: float, leg: int) -> FArray:
+    """The planned force of ``leg`` at time ``t`` (see :func:`forces_at`) [N]."""
+    return forces_at(plan, t)[leg]
+
+
+__all__ = ["ContactForcePlanner", "ForcePlan", "PlannerRequest", "RobotState", "force_at",
+           "forces_at"]
