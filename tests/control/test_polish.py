@@ -62,15 +62,45 @@ def test_the_polished_answer_does_not_depend_on_the_solvers_last_digits(seed: in
     assert a.tobytes() == b.tobytes()  # bit for bit
 
 
-def test_a_wrong_active_set_is_refused() -> None:
-    # min ½‖x‖² − 2 x₀  s.t.  x₀ ≤ 1: the answer is x₀ = 1, pushing against the bound;
-    # starting from a point on the (inactive) lower bound −1 the guess is wrong and refused
+def test_a_wrong_guess_of_the_active_set_is_corrected_or_refused() -> None:
+    # min ½‖x‖² − 2 x₀  s.t.  −1 ≤ x₀ ≤ 1: the answer is x₀ = 1, pushing against the bound;
+    # from a point on the (inactive) lower bound the guess is wrong: the lower row's multiplier
+    # has the wrong sign (dropped), then the upper row is violated (added)
     h, g = np.eye(2), np.array([-2.0, 0.0])
     c, lo, hi = np.array([[1.0, 0.0]]), np.array([-1.0]), np.array([1.0])
-    assert polish(h, g, c, lo, hi, np.array([-1.0, 0.0])) is None
-    xp = polish(h, g, c, lo, hi, np.array([1.0 - 1e-7, 0.0]))
+    assert polish(h, g, c, lo, hi, np.array([-1.0, 0.0]), max_changes=0) is None
+    assert polish(h, g, c, lo, hi, np.array([-1.0, 0.0]), max_changes=1) is None
+    for start in ([-1.0, 0.0], [1.0 - 1e-7, 0.0], [0.3, 0.2]):
+        xp = polish(h, g, c, lo, hi, np.array(start))
+        assert xp is not None
+        np.testing.assert_allclose(xp, [1.0, 0.0], atol=1e-14)
+
+
+def test_a_wrong_guess_far_from_the_optimum_reaches_it() -> None:
+    # the solver's answer in a flat direction far from the optimum: its slacks name the
+    # wrong rows; the corrections end at the tight solver's optimum
+    for seed in range(6):
+        h, g, c, lo, hi = _qp(seed)
+        tight = _solve(h, g, c, lo, hi, polish_on=False, eps=1e-11)
+        start = tight + np.random.default_rng(seed).normal(scale=0.05, size=tight.shape)
+        xp = polish(h, g, c, lo, hi, start, max_changes=30)
+        assert xp is not None
+        np.testing.assert_allclose(xp, tight, atol=1e-7)
+
+
+def test_dependent_active_rows_are_solved_on_an_independent_subset() -> None:
+    # a "friction cone at zero force": x₀ ≤ 0 stated three times (once scaled) and
+    # x₀ + x₁ ≤ 0, x₀ − x₁ ≤ 0, all active at the optimum x = 0 of ½‖x‖² − x₀ − ½x₁
+    h, g = np.eye(2), np.array([-1.0, -0.5])
+    c = np.array([[1.0, 0.0], [1.0, 0.0], [2.0, 0.0], [1.0, 1.0], [1.0, -1.0]])
+    lo, hi = np.full(5, -np.inf), np.zeros(5)
+    xp = polish(h, g, c, lo, hi, np.array([1e-7, -1e-7]))
     assert xp is not None
-    np.testing.assert_allclose(xp, [1.0, 0.0], atol=1e-14)
+    np.testing.assert_allclose(xp, [0.0, 0.0], atol=1e-14)
+    # inconsistent dependent rows (x₀ ≤ 0 and x₀ ≥ 1 both "active") are refused
+    c2, lo2, hi2 = np.array([[1.0, 0.0], [1.0, 0.0]]), np.array([-np.inf, 1.0]), np.array(
+        [0.0, np.inf])
+    assert polish(h, g, c2, lo2, hi2, np.array([0.5, 0.0]), active_tol=1.0) is None
 
 
 def test_equalities_are_held_and_their_multipliers_take_either_sign() -> None:

@@ -26,14 +26,34 @@ print(hashlib.sha1(np.asarray(made[0].sim.data.qpos).tobytes()).hexdigest())
 """
 
 
-def _run(hash_seed: str) -> str:
+_WBC_WALK = """
+import hashlib, numpy as np
+from vrpc.sim.a1.body import A1Body
+from vrpc.sim.a1.stack import StackConfig
+b = A1Body(stack=StackConfig(wbc=True))
+b.step(0.5)
+for cmd in [(0.5, 0.0, 0.0, "trot"), (0.2, 0.0, 0.0, "walk")]:
+    b.controller.set_command(*cmd[:3], gait=cmd[3])
+    b.step(1.5)
+print(hashlib.sha1(np.asarray(b.data.qpos).tobytes()).hexdigest())
+"""
+
+
+def _run(hash_seed: str, script: str = _RUN) -> str:
     env = {**os.environ, "PYTHONHASHSEED": hash_seed, "OPENBLAS_NUM_THREADS": "1",
            "OMP_NUM_THREADS": "1"}
     env.setdefault("MUJOCO_GL", "egl")
-    out = subprocess.run([sys.executable, "-c", _RUN], env=env, capture_output=True, text=True,
+    out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True,
                          timeout=300, check=True)
     return out.stdout.strip().splitlines()[-1]
 
 
 def test_an_a1_mission_is_the_same_in_two_processes() -> None:
     assert _run("0") == _run("1")
+
+
+def test_a_walk_under_whole_body_control_is_the_same_in_two_processes() -> None:
+    # the whole-body QP's warm start sometimes fails where a cold start solves (at a contact
+    # switch), and proxsuite's status there followed its last digits: one process softened the
+    # stance constraints, the other did not
+    assert _run("0", _WBC_WALK) == _run("1", _WBC_WALK)

@@ -41,7 +41,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vrpc.control.legs import RobotParams
-from vrpc.control.mpc.polish import polish
+from vrpc.control.mpc.polish import polish_proxsuite
 from vrpc.control.planner import RobotState
 from vrpc.errors import ControlError, DependencyNotInstalled
 
@@ -417,19 +417,20 @@ class WholeBodyController:
             qp.settings.initial_guess = px.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
             qp.update(hess, grad, a_eq, b_eq, c_in, lo, hi)
         qp.solve()
-        found = qp.results.info.status == px.QPSolverOutput.PROXQP_SOLVED
-        if not found:  # infeasible with the stance feet held exactly: hold them as a task
-            hess, grad, a_eq, b_eq, c_in, lo, hi = self.build(st, ref, soft_contacts=True)
-            qp.settings.initial_guess = px.InitialGuess.NO_INITIAL_GUESS
-            qp.init(hess, grad, a_eq, b_eq, c_in, lo, hi)
+        problem = (hess, grad, a_eq, b_eq, c_in, lo, hi)
+        z, found = self._answer(problem)
+        if not found and self._warm is not None:  # a warm start can fail where a cold one
+            qp.settings.initial_guess = px.InitialGuess.NO_INITIAL_GUESS  # does (a contact
+            qp.init(*problem)  # switch): the same problem once more from scratch
             qp.solve()
-            found = qp.results.info.status == px.QPSolverOutput.PROXQP_SOLVED
+            z, found = self._answer(problem)
+        if not found:  # infeasible with the stance feet held exactly: hold them as a task
+            problem = self.build(st, ref, soft_contacts=True)
+            qp.settings.initial_guess = px.InitialGuess.NO_INITIAL_GUESS
+            qp.init(*problem)
+            qp.solve()
+            z, found = self._answer(problem)
             self.softened += 1
-        z = np.array(qp.results.x, dtype=float)
-        if found and self.config.polish:  # exact, and the same in every process
-            zp = polish(hess, grad, c_in, lo, hi, z, a=a_eq, b=b_eq, active_tol=1e-5)
-            self.polished += zp is not None
-            z = zp if zp is not None else z
         if not found or not np.all(np.isfinite(z)):
             self.failures += 1
             self._warm = None
@@ -444,6 +445,17 @@ class WholeBodyController:
         ms = 1e3 * (time.perf_counter() - t0)
         self.solve_times_ms.append(ms)
         return WbcSolution(qdd, forces, tau_ff, tau, bool(found), ms)
+
+    def _answer(self, problem: tuple[FArray, ...]) -> tuple[FArray, bool]:
+        """The solved QP's answer, polished (exact, the same in every process); solved or not."""
+        if not self.config.polish:
+            x = np.array(self._qp.results.x, dtype=float)
+            return x, self._qp.results.info.status == self._px.QPSolverOutput.PROXQP_SOLVED
+        hess, grad, a_eq, b_eq, c_in, lo, hi = problem
+        z, solved, polished = polish_proxsuite(self._qp, self._px, hess, grad, c_in, lo, hi,
+                                               a_eq, b_eq, 1e-6, 1e-5)
+        self.polished += polished
+        return z, solved
 
     def _joint_pd(self, st: RobotState, ref: WbcReference, qdd: FArray, dt: float) -> FArray:
         cfg = self.config

@@ -14,7 +14,7 @@ from typing import Any, Literal, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
-from vrpc.control.mpc.polish import polish
+from vrpc.control.mpc.polish import polish_proxsuite
 from vrpc.errors import ControlError, DependencyNotInstalled
 
 BackendName = Literal["proxsuite", "osqp"]
@@ -99,7 +99,8 @@ class ProxsuiteBackend:
         max_iter_in: Inner iteration limit (bounds the time an infeasible problem takes).
         polish: Polish a solved QP's answer on its active set (:func:`~vrpc.control.mpc.
             polish.polish`): exact, and the same in every process (proxsuite's own last digits
-            depend on where its buffers lie in memory).
+            depend on where its buffers lie in memory); where polishing refuses, once more
+            from an answer at ``TIGHTEN × eps_abs``.
     """
 
     name = "proxsuite"
@@ -153,16 +154,15 @@ class ProxsuiteBackend:
             solver.solve(np.asarray(warm_start, dtype=float), None, None)
         else:
             solver.solve()
+        if self.polish:  # exact, and the same in every process
+            x, found, polished = polish_proxsuite(solver, px, qp.H, qp.g, qp.C, qp.l, qp.u, None,
+                                                  None, self.eps_abs, 10.0 * self.eps_abs)
+            self.polished += polished
+            self.unpolished += found and not polished
+        else:
+            x = np.array(solver.results.x, dtype=float)
+            found = solver.results.info.status == px.QPSolverOutput.PROXQP_SOLVED
         info = solver.results.info
-        found = info.status == px.QPSolverOutput.PROXQP_SOLVED
-        x = np.array(solver.results.x, dtype=float)
-        if found and self.polish:  # exact, and the same in every process
-            xp = polish(qp.H, qp.g, qp.C, qp.l, qp.u, x, active_tol=10.0 * self.eps_abs)
-            if xp is not None:
-                x = xp
-                self.polished += 1
-            else:
-                self.unpolished += 1
         ms = 1e3 * (time.perf_counter() - t0)
         return QpResult(x, bool(found), str(info.status), int(info.iter), ms)
 
