@@ -10,12 +10,13 @@ simulated seconds, repeated; the real-time factor (simulated / wall time of the 
 shared machine, simulated / CPU time of the process, set-up and offline plan included, and
 simulated / CPU time from the loop's first step on) and
 each stage's share of the wall time per simulated second: rendering (depth + segmentation of the
-head camera), the depth elevation grid of the footholds, perception, planning (executive, navigator,
-gait policy), MPC (the planner's build + solve), WBC (the whole-body QP), estimate (sensors and
-state estimator), the rest of the controller (scheduler, swing legs, leg Jacobians), physics
-(``mj_step``), other (people, contacts, the loop itself). Median, min, max over repeats. BLAS is
-pinned to one thread; the loop runs on one core. ``--planner``, ``--wbc``, ``--state`` choose the
-A1's control stack (default: :class:`~vrpc.sim.a1.stack.StackConfig`'s).
+head camera), the depth elevation grid of the footholds, localize (the pose correction against the
+map's walls, :class:`~vrpc.perceive.localize.MapLocalizer`), perception, planning (executive,
+navigator, gait policy), MPC (the planner's build + solve), WBC (the whole-body QP), estimate
+(sensors and state estimator), the rest of the controller (scheduler, swing legs, leg Jacobians),
+physics (``mj_step``), other (people, contacts, the loop itself). Median, min, max over repeats.
+BLAS is pinned to one thread; the loop runs on one core. ``--planner``, ``--wbc``, ``--state``
+choose the A1's control stack (default: :class:`~vrpc.sim.a1.stack.StackConfig`'s).
 
 Table 2 (``--missions``): the issue's acceptance runs, one each: ``hospital`` and
 ``hospital_large`` with the A1, and a person stepping into the robot's path in a corridor. These
@@ -41,8 +42,8 @@ from typing import Any
 import vrpc.mission.simulate as api
 from vrpc.world import Scenario, load_scenario, scenario_from_dict
 
-STAGES = ("render", "elevation", "perception", "planning", "mpc", "wbc", "estimate", "control",
-          "physics", "other")
+STAGES = ("render", "elevation", "localize", "perception", "planning", "mpc", "wbc", "estimate",
+          "control", "physics", "other")
 
 
 STACK: Any = None
@@ -89,6 +90,7 @@ def timing_once(sim_s: float) -> dict[str, float]:
     parts = {
         "render": ts["render"],
         "elevation": ts["elevation"],
+        "localize": sm.get("localize", 0.0),
         "perception": sm["perceive"],
         "planning": sm["decide"] + sm["navigate"],
         "mpc": ts["mpc"],

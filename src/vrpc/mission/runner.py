@@ -107,7 +107,7 @@ class RunConfig:
     localize: LocalizerConfig | None = field(default_factory=LocalizerConfig)
 
 
-STAGES = ("sense", "perceive", "decide", "navigate", "step")
+STAGES = ("sense", "localize", "perceive", "decide", "navigate", "step")
 """The stages of a tick whose wall time the record keeps."""
 
 
@@ -257,6 +257,7 @@ class MissionRunner:
         while True:
             c0 = time.perf_counter()
             frame = self.depth_filter.apply(self.robot.sense())
+            cl = time.perf_counter()
             if self.localizer is not None:
                 frame = self.localizer.apply(frame)
             c1 = time.perf_counter()
@@ -307,7 +308,8 @@ class MissionRunner:
                 self.on_tick(self, frame, decision, result)
             self.robot.step(dt)
             c5 = time.perf_counter()
-            for k, a, b in zip(STAGES, (c0, c1, c2, c3, c4), (c1, c2, c3, c4, c5), strict=True):
+            for k, a, b in zip(STAGES, (c0, cl, c1, c2, c3, c4), (cl, c1, c2, c3, c4, c5),
+                               strict=True):
                 stage_ms[k].append((b - a) * 1e3)
             if self.progress is not None and t >= next_progress:
                 self.progress(t, cfg.max_time_s)

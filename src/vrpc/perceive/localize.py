@@ -12,10 +12,11 @@ steps of point-to-plane ICP:
 * **points**: depth pixels (sub-sampled) within ``range_m`` and at ``height_band_m`` above the
   floor, off the map's stairs, taken to the map with the corrected camera pose;
 * **correspondence by ray**: each point's ray from the camera is marched through a raster of
-  the map's obstacle heights (walls and furniture are prisms); the first surface the ray meets
-  is what the pixel should have seen (so a thin wall's far side never attracts a point that
-  went through it). Its plane is the nearest surface of the last free sample, with the normal
-  of the map's distance field there;
+  the map's obstacle heights (walls and furniture are prisms), in a window of ``gate_m`` either
+  side of the point (a surface farther away would make it an outlier anyway); the first surface
+  the ray meets there is what the pixel should have seen. The window must open on free floor,
+  so a thin wall's far side never attracts a point that went through it. The plane is the
+  nearest surface of the last free sample, with the normal of the map's distance field there;
 * **residual**: the point's signed distance to that plane; points farther than ``gate_m`` (a
   person, a box the map does not know, a closed door) are outliers, the rest are weighted
   by a Cauchy kernel of scale ``kernel_m``;
@@ -195,14 +196,6 @@ class MapLocalizer:
             stairs |= shapely.contains_xy(st.shape, px, py)
         self._stairs = stairs.reshape(ny, nx)
 
-    def _cells(self, xy: FloatArray
-               ) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.bool_]]:
-        ny, nx = self._height.shape
-        j = np.floor(xy[..., 0] / self._res).astype(np.intp)
-        i = np.floor(xy[..., 1] / self._res).astype(np.intp)
-        inside = (i >= 0) & (i < ny) & (j >= 0) & (j < nx)
-        return np.clip(i, 0, ny - 1), np.clip(j, 0, nx - 1), inside
-
     def _bilinear(self, grid: FloatArray, xy: FloatArray) -> FloatArray:
         ny, nx = grid.shape[:2]
         fx = np.clip(xy[:, 0] / self._res - 0.5, 0.0, nx - 1.0)
@@ -287,20 +280,27 @@ class MapLocalizer:
 
     def _residuals(self, p: FloatArray,
                    cam: FloatArray) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
-        """Point-to-plane residuals of map-frame points seen from ``cam``, normals, and inliers."""
+        """Point-to-plane residuals of map-frame points seen from ``cam``, normals, and inliers.
+
+        Each ray is marched only through the window ``gate_m + march_m`` either side of its
+        point (a surface farther from the point is an outlier's anyway); the window must
+        open on free floor, so a point whose ray enters the window inside a wall (one that
+        went through a thin wall) has no match.
+        """
         cfg = self.config
         rel = p[:, :2] - cam[:2]
         horiz = np.hypot(rel[:, 0], rel[:, 1])
         u = rel / horiz[:, None]
         slope = (p[:, 2] - cam[2]) / horiz
-        reach = horiz + cfg.gate_m + cfg.march_m
-        k = math.ceil(float(reach.max()) / cfg.march_m)
-        s = (np.arange(1, k + 1) * cfg.march_m)[None, :]
+        half = cfg.gate_m + cfg.march_m
+        k = math.ceil(2.0 * half / cfg.march_m) + 1
+        start = np.maximum(horiz - half, cfg.march_m)
+        reach = horiz + half
+        s = start[:, None] + (np.arange(k) * cfg.march_m)[None, :]
         sx = cam[0] + u[:, :1] * s
         sy = cam[1] + u[:, 1:] * s
         sz = cam[2] + slope[:, None] * s
-        i, j, inside = self._cells(np.stack([sx, sy], axis=-1))
-        top = np.where(inside, self._height[i, j], np.inf)
+        top = self._lookup(self._height, sx, sy, np.inf)
         hit = (top > sz) & (s <= reach[:, None])
         any_hit = hit.any(axis=1)
         first = np.argmax(hit, axis=1)
@@ -319,9 +319,19 @@ class MapLocalizer:
         d = self._bilinear(self._dist, prev_xy)
         r = n[:, 0] * (p[:, 0] - prev_xy[:, 0]) + n[:, 1] * (p[:, 1] - prev_xy[:, 1]) + d
         ok &= np.abs(r) < cfg.gate_m
-        pi, pj, pin = self._cells(p[:, :2])
-        ok &= pin & ~self._stairs[pi, pj]
+        ok &= self._lookup(self._stairs, p[:, 0], p[:, 1], True) == 0
         return r, n, ok
+
+    def _lookup(self, grid: NDArray[np.generic], x: FloatArray, y: FloatArray,
+                outside: float | bool) -> NDArray[np.generic]:
+        """The raster's cell values at map points ``(x, y)`` [m]; ``outside`` off the map."""
+        ny, nx = grid.shape
+        inv = 1.0 / self._res
+        j = np.floor(x * inv).astype(np.intp)
+        i = np.floor(y * inv).astype(np.intp)
+        inside = (i >= 0) & (i < ny) & (j >= 0) & (j < nx)
+        flat = np.where(inside, i * nx + j, 0)
+        return np.where(inside, grid.ravel()[flat], outside)
 
 
 def _wrap(a: float) -> float:
