@@ -63,29 +63,49 @@ def test_the_polished_answer_does_not_depend_on_the_solvers_last_digits(seed: in
 
 
 def test_a_wrong_guess_of_the_active_set_is_corrected_or_refused() -> None:
-    # min ½‖x‖² − 2 x₀  s.t.  −1 ≤ x₀ ≤ 1: the answer is x₀ = 1, pushing against the bound;
-    # from a point on the (inactive) lower bound the guess is wrong: the lower row's multiplier
-    # has the wrong sign (dropped), then the upper row is violated (added)
+    # min ½‖x‖² − 2 x₀  s.t.  −1 ≤ x₀ ≤ 1: the answer is x₀ = 1, pushing against the bound
     h, g = np.eye(2), np.array([-2.0, 0.0])
     c, lo, hi = np.array([[1.0, 0.0]]), np.array([-1.0]), np.array([1.0])
-    assert polish(h, g, c, lo, hi, np.array([-1.0, 0.0]), max_changes=0) is None
-    assert polish(h, g, c, lo, hi, np.array([-1.0, 0.0]), max_changes=1) is None
-    for start in ([-1.0, 0.0], [1.0 - 1e-7, 0.0], [0.3, 0.2]):
-        xp = polish(h, g, c, lo, hi, np.array(start))
-        assert xp is not None
-        np.testing.assert_allclose(xp, [1.0, 0.0], atol=1e-14)
+    # just outside the active tolerance (slack 5e-4 > 1e-4): no row is guessed active, the
+    # unconstrained optimum violates the upper row, which is added: a move of 5e-4
+    xp = polish(h, g, c, lo, hi, np.array([1.0 - 5e-4, 0.0]))
+    assert xp is not None
+    np.testing.assert_allclose(xp, [1.0, 0.0], atol=1e-14)
+    assert polish(h, g, c, lo, hi, np.array([1.0 - 5e-4, 0.0]), max_changes=0) is None
+    # from a point on the (inactive) lower bound the guess is wrong: the lower row's multiplier
+    # has the wrong sign (dropped), then the upper row is violated (added); the answer is 2
+    # away from the solver's, so it is refused unless the move is allowed
+    start = np.array([-1.0, 0.0])
+    assert polish(h, g, c, lo, hi, start) is None
+    assert polish(h, g, c, lo, hi, start, max_move=np.inf, max_changes=1) is None
+    xp = polish(h, g, c, lo, hi, start, max_move=np.inf)
+    assert xp is not None
+    np.testing.assert_allclose(xp, [1.0, 0.0], atol=1e-14)
+    # the guess itself is polished however far (the solver's own active set, made exact)
+    xp = polish(h, g, c, lo, hi, np.array([1.0 - 1e-7, 0.3]))
+    assert xp is not None
+    np.testing.assert_allclose(xp, [1.0, 0.0], atol=1e-14)
 
 
-def test_a_wrong_guess_far_from_the_optimum_reaches_it() -> None:
-    # the solver's answer in a flat direction far from the optimum: its slacks name the
-    # wrong rows; the corrections end at the tight solver's optimum
+def test_corrections_from_far_reach_the_optimum_only_when_allowed_to_move() -> None:
+    # a start 0.05 off the optimum: its slacks name the wrong rows; allowed to move, the
+    # corrections end at the tight solver's optimum; by default (moves up to 100 × active_tol)
+    # the corrected answer, which moved, is refused
+    reached = refused = 0
     for seed in range(6):
         h, g, c, lo, hi = _qp(seed)
         tight = _solve(h, g, c, lo, hi, polish_on=False, eps=1e-11)
         start = tight + np.random.default_rng(seed).normal(scale=0.05, size=tight.shape)
-        xp = polish(h, g, c, lo, hi, start, max_changes=30)
+        xp = polish(h, g, c, lo, hi, start, max_changes=30, max_move=np.inf)
         assert xp is not None
         np.testing.assert_allclose(xp, tight, atol=1e-7)
+        reached += 1
+        near = polish(h, g, c, lo, hi, start, max_changes=30)
+        if near is None:
+            refused += 1
+        else:  # the guess was right: polished without a correction
+            np.testing.assert_allclose(near, tight, atol=1e-7)
+    assert reached == 6 and refused >= 1
 
 
 def test_dependent_active_rows_are_solved_on_an_independent_subset() -> None:

@@ -453,7 +453,7 @@ class WholeBodyController:
             return x, self._qp.results.info.status == self._px.QPSolverOutput.PROXQP_SOLVED
         hess, grad, a_eq, b_eq, c_in, lo, hi = problem
         z, solved, polished = polish_proxsuite(self._qp, self._px, hess, grad, c_in, lo, hi,
-                                               a_eq, b_eq, 1e-6, 1e-5)
+                                               a_eq, b_eq, 1e-5)
         self.polished += polished
         return z, solved
 

@@ -99,8 +99,7 @@ class ProxsuiteBackend:
         max_iter_in: Inner iteration limit (bounds the time an infeasible problem takes).
         polish: Polish a solved QP's answer on its active set (:func:`~vrpc.control.mpc.
             polish.polish`): exact, and the same in every process (proxsuite's own last digits
-            depend on where its buffers lie in memory); where polishing refuses, once more
-            from an answer at ``TIGHTEN × eps_abs``.
+            depend on where its buffers lie in memory).
     """
 
     name = "proxsuite"
@@ -156,7 +155,7 @@ class ProxsuiteBackend:
             solver.solve()
         if self.polish:  # exact, and the same in every process
             x, found, polished = polish_proxsuite(solver, px, qp.H, qp.g, qp.C, qp.l, qp.u, None,
-                                                  None, self.eps_abs, 10.0 * self.eps_abs)
+                                                  None, 10.0 * self.eps_abs)
             self.polished += polished
             self.unpolished += found and not polished
         else:

@@ -16,10 +16,10 @@ The answer is kept only if it is a KKT point of the whole QP: every constraint h
 ``feas_tol`` and every active row's multiplier has the sign of its side (a lower-active row
 pushes up: ``λ ≤ 0`` with ``Hx + g + Kᵀλ = 0``; an upper-active one ``λ ≥ 0``). Where the
 guess is wrong (a weakly active row, a row just outside the tolerance), a few exact active-set
-corrections follow (add a violated row, or drop the most wrongly signed one); if they
-do not reach a KKT point, the caller keeps the solver's answer (or solves tighter and polishes
-that: see ``TIGHTEN``). Active rows that depend on others (a foot's whole friction cone at zero
-force) are solved on an independent subset, chosen by a rank-revealing QR. A constraint is
+corrections follow (add a violated row, or drop the most wrongly signed one); if they do not
+reach a KKT point near the solver's answer, the caller keeps the solver's answer. Active rows
+that depend on others (a foot's whole friction cone at zero force) are solved on an
+independent subset, chosen by a rank-revealing QR. A constraint is
 taken as active when its slack is below ``active_tol`` (about ten times the solver's
 tolerance: far above the 1e-13 differences, below a meaningful slack), so the guess, and hence
 the polished answer, is the same in every process.
@@ -38,13 +38,6 @@ from scipy.linalg.lapack import dpotrs as _dpotrs
 
 FArray = NDArray[np.float64]
 
-TIGHTEN = 1e-2
-"""Where polishing refuses an answer, the caller solves the QP again at this fraction of its
-tolerance (warm-started from it) and polishes that answer: a weakly active row's slack is then
-clear of the active tolerance (the MPC's force regularisation leaves its cost flat in some
-directions, where an answer at the loose tolerance can lie far from the optimum)."""
-
-
 def polish(
     h: FArray,
     g: FArray,
@@ -57,6 +50,7 @@ def polish(
     active_tol: float = 1e-4,
     feas_tol: float = 1e-8,
     max_changes: int = 8,
+    max_move: float | None = None,
 ) -> FArray | None:
     """The polished solution of ``min ½xᵀHx + gᵀx  s.t.  Ax = b, lo ≤ Cx ≤ hi``, or ``None``.
 
@@ -81,6 +75,13 @@ def polish(
             whose multiplier is most wrongly signed, and solves again (steps of an active-set
             method from the guess, all exact, so the answer is still the same in every
             process). ``0``: the guess only.
+        max_move: A corrected answer is kept only if no coordinate moved farther than this
+            from ``x`` (default ``100 × active_tol``). Where the cost is nearly flat in some
+            direction, the solver's answer may lie far from the exact optimum along it, within
+            its own tolerance; a correction that jumps there replaces the solver's answer by a
+            different one (a joint velocity from one bound to the other), which a closed loop
+            warm-started on the solver's answers need not follow. The guess itself is polished
+            without this bound: its answer is the solver's own, made exact.
 
     Returns:
         The polished ``x``, or ``None`` where no KKT point of the whole problem was reached
@@ -93,8 +94,9 @@ def polish(
     up &= ~low
     ea, eb = (a, b) if a is not None and b is not None and len(a) else (None, None)
     ne = 0 if ea is None else len(ea)
+    move = 100.0 * active_tol if max_move is None else max_move
     seen: set[bytes] = set()
-    for _ in range(max(0, max_changes) + 1):
+    for changes in range(max(0, max_changes) + 1):
         key = np.packbits(np.concatenate([low, up])).tobytes()
         if key in seen:  # the corrections cycle
             return None
@@ -124,6 +126,8 @@ def polish(
             worst = int(np.argmax(sign))
             rows = np.flatnonzero(low) if worst < nl else np.flatnonzero(up)
             (low if worst < nl else up)[rows[worst if worst < nl else worst - nl]] = False
+        elif changes and np.abs(xp - x).max() > move:
+            return None
         else:
             return xp
         up &= ~low
@@ -131,14 +135,12 @@ def polish(
 
 
 def polish_proxsuite(solver: Any, px: Any, h: FArray, g: FArray, c: FArray, lo: FArray,
-                     hi: FArray, a: FArray | None, b: FArray | None, eps_abs: float,
+                     hi: FArray, a: FArray | None, b: FArray | None,
                      active_tol: float) -> tuple[FArray, bool, bool]:
     """A proxsuite dense solver's last answer, polished; whether it is a solution, polished.
 
-    Where polishing refuses a solved answer, the solver goes on from it to ``TIGHTEN ×
-    eps_abs`` and that answer is polished. An answer proxsuite did not call solved (its
-    iteration limit, at the edge of feasibility) is still a solution when polishing it gives
-    a KKT point of the whole problem: that test, unlike proxsuite's status, does not depend on
+    An answer proxsuite did not call solved (its iteration limit, at the edge of feasibility)
+    is still a solution when polishing it gives a KKT point of the whole problem: that test, unlike proxsuite's status, does not depend on
     the solver's last digits. Unpolished, the answer is proxsuite's own.
 
     Args:
@@ -151,8 +153,8 @@ def polish_proxsuite(solver: Any, px: Any, h: FArray, g: FArray, c: FArray, lo: 
         hi: Their upper bounds.
         a: Equality rows, or ``None``.
         b: Their right-hand side, or ``None``.
-        eps_abs: The solver's absolute tolerance (restored after the tighter solve).
-        active_tol: Slack below which a row is taken as active, at ``eps_abs``.
+        active_tol: Slack below which a row is taken as active (about ten times the solver's
+            tolerance).
 
     Returns:
         ``(x, solution, polished)``: ``solution`` is proxsuite's status, or ``True`` once
@@ -161,14 +163,6 @@ def polish_proxsuite(solver: Any, px: Any, h: FArray, g: FArray, c: FArray, lo: 
     x = np.array(solver.results.x, dtype=float)
     solved = solver.results.info.status == px.QPSolverOutput.PROXQP_SOLVED
     xp = polish(h, g, c, lo, hi, x, a=a, b=b, active_tol=active_tol)
-    if xp is None and solved:
-        solver.settings.eps_abs = eps_abs * TIGHTEN
-        solver.settings.initial_guess = px.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
-        solver.solve()
-        solver.settings.eps_abs = eps_abs
-        if solver.results.info.status == px.QPSolverOutput.PROXQP_SOLVED:
-            xp = polish(h, g, c, lo, hi, np.array(solver.results.x, dtype=float), a=a, b=b,
-                        active_tol=active_tol * TIGHTEN)
     return (x, solved, False) if xp is None else (xp, True, True)
 
 
@@ -279,4 +273,4 @@ def _kkt_solve(h: FArray, g: FArray, k: FArray, d: FArray) -> FArray | None:
         return None
 
 
-__all__ = ["TIGHTEN", "polish", "polish_proxsuite"]
+__all__ = ["polish", "polish_proxsuite"]
