@@ -19,13 +19,14 @@ from vrpc.world import Knowledge, ObjectBelief, scenario_from_dict
 from .test_units import prior, see_region, seen
 
 
-def world(formula, objects, walls=(), size=(12.0, 6.0), regions=None):
+def world(formula, objects, walls=(), size=(12.0, 6.0), regions=None, furniture=()):
     w, h = size
     doc = {
         "name": "verdicts",
         "map": {"size": [w, h],
                 "walls": [[[0, 0], [w, 0], [w, h], [0, h], [0, 0]], *walls],
-                "regions": regions or {"Hall": [[0, 0], [w, 0], [w, h], [0, h]]}},
+                "regions": regions or {"Hall": [[0, 0], [w, 0], [w, h], [0, h]]},
+                "furniture": list(furniture)},
         "objects": objects,
         "robot": {"model": "kinematic", "start": [1.0, 1.0, 0.0], "radius_m": 0.3},
         "task": {"formula": formula, "reach_m": 1.0},
@@ -245,3 +246,37 @@ def test_a_person_seen_where_no_one_can_reach_makes_the_robot_search_on_first():
         t += 1.0
     assert ex.finished and ex.failure is not None and ex.failure.kind == "unreachable"
     assert ex.failure.subtask == "doctor" and t < 60.0
+
+
+def test_a_target_person_never_waits_for_its_own_body_to_step_aside():
+    # a "doctor" seen lying between a bed and the wall (a false sighting on the bed, as under
+    # doubled faults): its own discs and the bed leave no place within reach. Before: the robot
+    # waited for "people in the way" (the target's own discs) until the stuck detector ended
+    # the run; now its body is no one who steps aside: it searches the hall, then ends
+    # unreachable once every reachable place has been seen
+    from vrpc.navigate import Avoidance
+
+    bed = {"box": [6.0, 4.6, 2.0, 1.0], "height": 0.6}
+    scn, lab, nba, nav = world("F doctor", [obj("d", "doctor", (2.0, 1.0), shape="person")],
+                               furniture=[bed])
+    avoid = Avoidance(scn.map, 0.3, nav.config.margin_m, target_classes={"doctor"},
+                      reach_m=1.0, hard_margin_m=nav.config.hard_margin_m)
+    lying = ObjectBelief("seen:doctor:1", "doctor", (6.1, 5.75), "seen", True, last_seen_s=0.0,
+                         size=(1.7, 0.42, 0.4), posture="lying")
+    kn = Knowledge(scn.map, [lying])
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0, config=ExecConfig(look_s=0.5))
+    here = Pose2D(2.0, 3.0, 0.0)
+    t, events = 0.0, []
+    while not ex.finished and t < 300.0:
+        nav.set_obstacles(avoid.people(kn.beliefs(), t), t)
+        if t > 5.0:  # the camera sweeps the hall, half a metre a second
+            see_region(kn, (0, 0, min(12.0, 0.5 * (t - 5.0)), 6), t)
+        d = ex.update(t, here, kn)
+        events += d.events
+        if d.goal is not None and d.mode == "target" and nav.command(
+                here, d.goal, t, 0.5).unreachable:
+            events += ex.mark_unreachable(t)
+        t += 0.5
+    assert not [e for e in events if e.kind == "wait"]  # never waited for its own body
+    assert ex.failure is not None and ex.failure.kind == "unreachable"
+    assert ex.failure.subtask == "doctor" and t < 40.0  # once the hall was seen (at 29 s)

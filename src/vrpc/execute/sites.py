@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 from vrpc.execute.search import PathCosts, SearchMap
 from vrpc.execute.types import ExecConfig, Site
 from vrpc.navigate import Navigator
+from vrpc.navigate.body import body_cells
 from vrpc.world.classes import PERSON_CLASSES
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge, ObjectBelief
@@ -63,6 +64,8 @@ class SiteModel:
         self.blocked_now = False
         self._holds: list[tuple[str, XY, float, float]] = []
         self._target_classes = frozenset(t.cls for t in labeling.targets.values())
+        self._instances: dict[str, ObjectBelief] = {}
+        """The latest belief of each instance site's object (its body for the verdicts)."""
 
     # ------------------------------------------------------------------ bookkeeping
     @staticmethod
@@ -86,9 +89,24 @@ class SiteModel:
         return any(p == site.prop and until > t and math.dist(pt, site.point) <= r
                    for p, pt, until, r in self._holds)
 
+    def static_approach(self, b: ObjectBelief, here: XY) -> XY | None:
+        """A free point within reach of ``b`` [m] if the people stepped aside, or ``None``.
+
+        A person's own body does not step aside from itself: its cells
+        (:func:`~vrpc.navigate.body.body_cells`) stay closed, so a target whose body and the
+        walls and furniture round it leave no place within reach is no reason to wait.
+        """
+        own = body_cells(self.nav.grid, b, self.nav.radius + self.nav.config.hard_margin_m) \
+            if b.cls in PERSON_CLASSES else None
+        return self.nav.approach_point(b.position, self.labeling.reach_m, here, people=False,
+                                       exclude=own)
+
     def reachable_without_people(self, site: Site, here: XY) -> bool:
         """Whether ``site`` could be reached from ``here`` if the people stepped aside."""
         if site.kind == "instance" and site.anchor is not None:
+            b = self._instances.get(site.belief_id or "")
+            if b is not None and b.position == site.anchor:
+                return self.static_approach(b, here) is not None
             return self.nav.approach_point(site.anchor, self.labeling.reach_m, here,
                                            people=False) is not None
         field = self.costs.from_robot_static(here)
@@ -105,9 +123,7 @@ class SiteModel:
         if self.labeling.targets[prop].cls not in PERSON_CLASSES:
             return False
         beliefs = self.labeling.instances(prop, self.valid_beliefs(knowledge))
-        return bool(beliefs) and all(
-            self.nav.approach_point(b.position, self.labeling.reach_m, here, people=False) is None
-            for b in beliefs)
+        return bool(beliefs) and all(self.static_approach(b, here) is None for b in beliefs)
 
     def why_missing(self, prop: str, knowledge: Knowledge,
                     here: XY) -> Literal["wait", "static", "searched"]:
@@ -121,8 +137,7 @@ class SiteModel:
         beliefs = self.labeling.instances(prop, self.valid_beliefs(knowledge))
         if beliefs:
             for b in beliefs:
-                if self.nav.approach_point(b.position, self.labeling.reach_m, here,
-                                           people=False) is not None:
+                if self.static_approach(b, here) is not None:
                     return "wait"
             return "static"
         field = self.costs.from_robot_static(here)
@@ -175,6 +190,9 @@ class SiteModel:
         reached.
         """
         beliefs = self.labeling.instances(prop, self.valid_beliefs(knowledge))
+        if len(self._instances) > 256:
+            self._instances.clear()
+        self._instances.update((b.id, b) for b in beliefs)
         out = [Site(prop, b.position, "instance", b.id, b.confirmed, b.position) for b in beliefs]
         kept = [s for s in out if not self.blocked(s, t)]
         if out and not kept:

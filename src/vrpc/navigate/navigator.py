@@ -328,20 +328,20 @@ class Navigator:
         i, j = self.grid.cell(x, y)
         return bool(self._free[i, j])
 
-    def approach_point(self, target: XY, reach_m: float, origin: XY,
-                       people: bool = True) -> XY | None:
+    def approach_point(self, target: XY, reach_m: float, origin: XY, people: bool = True,
+                       exclude: NDArray[np.bool_] | None = None) -> XY | None:
         """A free point within ``reach_m`` [m] of ``target``, the nearest to ``origin`` by path.
 
-        Free means outside every keep-out disc and obstacle (``people=False``: people's discs
-        left out); ``None`` when no such point can be reached from ``origin``. A point
-        ``APPROACH_SLACK_M`` inside the reach disc is preferred; where there is none (a bed's
-        side), one ``APPROACH_MIN_SLACK_M`` inside it (stop there with
+        Free: outside every keep-out disc and obstacle (``people=False``: people's discs left
+        out) and ``exclude`` (a target's own body: :mod:`.body`); ``None``: none reachable from
+        ``origin``. A point ``APPROACH_SLACK_M`` inside the reach disc is preferred; where there
+        is none (a bed's side), one ``APPROACH_MIN_SLACK_M`` inside it (stop there with
         :func:`~vrpc.navigate.types.approach_tolerance`).
         """
         field = self.distances_from(*origin, people=people)
         beyond = self.free_without_walkers() if any(o.moving for o in self.obstacles) else None
-        return nearest_within_reach(self.grid, field, self._mask(False, people), target, reach_m,
-                                    beyond)
+        free = self._mask(False, people) & (True if exclude is None else ~exclude)
+        return nearest_within_reach(self.grid, field, free, target, reach_m, beyond)
 
     def free_without_walkers(self) -> NDArray[np.bool_]:
         """The free cells if walking people's discs were gone (all else as now)."""
