@@ -226,7 +226,9 @@ def test_a_person_seen_where_no_one_can_reach_makes_the_robot_search_on_first():
     # a "doctor" seen inside a closed cubicle (a false sighting on a bed, or one who will walk
     # out): no free point within reach of it. Before: unreachable at once, though most of the
     # hall was unseen and the doctor may stand there; now the robot searches the hall first,
-    # and ends unreachable once every reachable place has been seen
+    # and ends unreachable once every reachable place has been seen, in as many search rounds
+    # as a target not seen at all (before: at the first round's end; the real doctor, missed
+    # by a faulty detector, walked by later: hospital/double seed 19)
     walls = [[[4.0, 1.0], [8.0, 1.0], [8.0, 5.0], [4.0, 5.0], [4.0, 1.0]]]
     scn, lab, nba, nav = world("F doctor", [obj("d", "doctor", (6.0, 3.0), shape="person")],
                                walls=walls)
@@ -240,20 +242,22 @@ def test_a_person_seen_where_no_one_can_reach_makes_the_robot_search_on_first():
         t += 0.5
     assert not ex.finished and d.goal is not None  # a place to search, not a verdict
     assert nav.is_free(*d.goal) and math.dist(d.goal, (6.0, 3.0)) > 1.0
+    rounds = []
     while not ex.finished and t < 120.0:
         see_region(kn, (0, 0, 12, 6), t)  # every reachable place seen
-        ex.update(t, here, kn)
+        rounds += [e.t for e in ex.update(t, here, kn).events if "round" in e.detail]
         t += 1.0
     assert ex.finished and ex.failure is not None and ex.failure.kind == "unreachable"
     assert ex.failure.subtask == "doctor" and t < 60.0
+    assert len(rounds) == ExecConfig().search_rounds  # searched again before the verdict
 
 
 def test_a_target_person_never_waits_for_its_own_body_to_step_aside():
     # a "doctor" seen lying between a bed and the wall (a false sighting on the bed, as under
     # doubled faults): its own discs and the bed leave no place within reach. Before: the robot
     # waited for "people in the way" (the target's own discs) until the stuck detector ended
-    # the run; now its body is no one who steps aside: it searches the hall, then ends
-    # unreachable once every reachable place has been seen
+    # the run; now its body is no one who steps aside: it searches the hall (search rounds, as
+    # for any target: a person may walk in), then ends unreachable
     from vrpc.navigate import Avoidance
 
     bed = {"box": [6.0, 4.6, 2.0, 1.0], "height": 0.6}
@@ -279,4 +283,8 @@ def test_a_target_person_never_waits_for_its_own_body_to_step_aside():
         t += 0.5
     assert not [e for e in events if e.kind == "wait"]  # never waited for its own body
     assert ex.failure is not None and ex.failure.kind == "unreachable"
-    assert ex.failure.subtask == "doctor" and t < 40.0  # once the hall was seen (at 29 s)
+    assert ex.failure.subtask == "doctor" and t < 60.0  # the hall is all seen at 29 s
+    assert "after searching every reachable place" in ex.failure.detail
+    assert [e.detail["round"] for e in events if e.kind == "explore" and "round" in e.detail] \
+        == [2, 3]
+    assert [e.kind for e in events][-1] == "give_up"

@@ -377,12 +377,14 @@ class Executive:
         return [Event(t, "gate", {"prop": self.display(site.prop), "object_id": site.belief_id,
                                   "locate": list(site.point)})]
 
-    def _new_search_round(self, t: float, knowledge: Knowledge, key: str,
-                          what: str, subtask: str | None = None) -> list[Event]:
+    def _new_search_round(self, t: float, knowledge: Knowledge, key: str, what: str,
+                          subtask: str | None = None,
+                          kind: FailureKind = "not_found") -> list[Event]:
         """Everything was searched: forget what was seen and search again, or give up.
 
         Targets may move (a doctor walking between rooms), so a search is repeated up to
-        ``search_rounds`` times, at least 10 s apart, before the run ends without success.
+        ``search_rounds`` times, at least 10 s apart, before the run ends without success
+        (``kind``: the verdict then).
         """
         if t - self._last_round_t < 10.0:
             return []
@@ -391,7 +393,7 @@ class Executive:
         self.searched_rounds[key] = n
         if n > self.config.search_rounds:
             self.fail(f"{what} after searching every reachable place "
-                      f"{self.config.search_rounds} times", "not_found", subtask)
+                      f"{self.config.search_rounds} times", kind, subtask)
             return []
         knowledge.reset_coverage()
         self.sites_model.new_round()

@@ -22,6 +22,7 @@ from vrpc.execute.recheck import look_point, stale_people
 from vrpc.execute.types import ExecutiveName, Site
 from vrpc.navigate.types import APPROACH_MIN_SLACK_M, APPROACH_SLACK_M
 from vrpc.robot import Pose2D
+from vrpc.world.classes import PERSON_CLASSES
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge
 
@@ -278,8 +279,15 @@ class VrpcExecutive(Executive):
         static = [p for p, w in why.items() if w == "static"]
         if static:
             names = ", ".join(self.display(p) for p in static)
-            self.fail(f"{names}: no free point within reach of any instance can be reached",
-                      "unreachable", self.display(static[0]))
+            what = f"{names}: no free point within reach of any instance can be reached"
+            if all(self.labeling.targets[p].cls in PERSON_CLASSES for p in static):
+                # a person seen where no one can reach may be a false sighting, or one who
+                # walks out: searched for again like any target, then the verdict
+                events = self._new_search_round(t, knowledge, f"state{self.state}", what,
+                                                self.display(static[0]), "unreachable")
+                return events + ([Event(t, "give_up", {"reason": self.reason})]
+                                 if self.finished else [])
+            self.fail(what, "unreachable", self.display(static[0]))
             return [Event(t, "give_up", {"reason": self.reason})]
         missing = [self.display(p) for p in why] or [self._needed() or "the next step"]
         return self._new_search_round(t, knowledge, f"state{self.state}",
