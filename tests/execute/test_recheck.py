@@ -1,6 +1,7 @@
 """Waiting for a person in the way only while the camera sees them there (a small world)."""
 
 import math
+from dataclasses import replace
 
 from vrpc.execute import VrpcExecutive
 from vrpc.navigate import Avoidance
@@ -10,11 +11,13 @@ from vrpc.world import Knowledge
 from .test_units import seen
 
 
-def _wait(rooms, person_seen_s: float, t: float):
-    # a can in room B; a visitor was seen standing in room B's doorway (x = 7, y 2.4-3.6),
-    # the only way there; the robot is in room A
+def _wait(rooms, person_seen_s: float, t: float, lying: bool = False):
+    # a can in room B; a visitor was seen standing (or lying) in room B's doorway (x = 7,
+    # y 2.4-3.6), the only way there; the robot is in room A
     scn, lab, nba, nav = rooms("F can")
     visitor = seen("v", "visitor", (7.0, 3.0), t=person_seen_s)
+    if lying:
+        visitor = replace(visitor, posture="lying", size=(0.6, 0.5, 0.4))
     kn = Knowledge(scn.map, [seen("c", "can", (10.0, 1.0)), visitor])
     avoid = Avoidance(scn.map, 0.3, nav.config.margin_m, frozenset({"can"}))
     nav.set_obstacles(avoid.people(kn.beliefs(), t), t)
@@ -33,3 +36,14 @@ def test_a_person_not_seen_for_a_while_is_looked_at_not_waited_for(rooms):
     assert d.mode == "wait" and d.goal is not None
     assert math.dist(d.goal, (7.0, 3.0)) <= 2.0 + 1e-9
     assert d.goal[0] < 7.0  # on the robot's side of the door
+
+
+def test_a_lying_person_not_seen_for_a_while_is_looked_at_too(rooms):
+    # before: a lying person was never looked at again, so a "doctor" the tracker had called
+    # lying in a doorway (0.4 m tall: the real doctor walking through, seen in part) kept the
+    # robot waiting there until the stuck verdict (hospital/double seed 14)
+    d = _wait(rooms, person_seen_s=9.0, t=10.0, lying=True)
+    assert d.mode == "wait" and d.goal is None  # seen just now: waited for
+    d = _wait(rooms, person_seen_s=0.0, t=10.0, lying=True)
+    assert d.mode == "wait" and d.goal is not None
+    assert math.dist(d.goal, (7.0, 3.0)) <= 2.0 + 1e-9 and d.goal[0] < 7.0

@@ -1,6 +1,6 @@
 """Waiting for people in the way: only for people the camera sees there.
 
-A standing person's belief stays where the camera last saw them; once out of view, the place
+A person's belief stays where the camera last saw them; once out of view, the place
 is a guess (people walk off, and the tracker forgets a place only when it sees it empty). While
 the robot waits for people who block every way to a target, :func:`look_point` names a place
 from which to look at the longest-unseen of them: the robot goes there, the camera sees the
@@ -24,10 +24,15 @@ MATCH_M = 0.3
 
 def stale_people(beliefs: Iterable[ObjectBelief], t: float,
                  after_s: float) -> list[ObjectBelief]:
-    """Standing people (not lying, not walking) last seen more than ``after_s`` [s] ago."""
+    """People not walking (standing or lying) last seen more than ``after_s`` [s] ago.
+
+    A lying person's place is as much a guess once out of view: the posture is the tracker's
+    vote over partial views (a walker seen in part, low, may be called lying), and a false
+    sighting lies as readily as it stands.
+    """
     return [b for b in beliefs if b.cls in PERSON_CLASSES and b.source == "seen"
             and b.last_seen_s is not None and t - b.last_seen_s > after_s
-            and not b.moving and b.posture != "lying"]
+            and not b.moving]
 
 
 def look_point(nav: Navigator, here: XY, goals: Sequence[XY], stale: Sequence[ObjectBelief],

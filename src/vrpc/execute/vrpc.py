@@ -20,6 +20,7 @@ from vrpc.events import Event, EventKind
 from vrpc.execute.base import Executive
 from vrpc.execute.recheck import look_point, stale_people
 from vrpc.execute.types import ExecutiveName, Site
+from vrpc.navigate.body import on_body
 from vrpc.navigate.types import APPROACH_MIN_SLACK_M, APPROACH_SLACK_M
 from vrpc.robot import Pose2D
 from vrpc.world.classes import PERSON_CLASSES
@@ -268,11 +269,15 @@ class VrpcExecutive(Executive):
             if t - self._last_wait_event < 10.0:
                 return []
             self._last_wait_event = t
-            people = []
+            people: list[list[float]] = []
             for p in waiting:
                 for b in self.labeling.instances(p, model.valid_beliefs(knowledge)):
-                    people += [[round(v, 2) for v in o.position]
-                               for o in self.nav.blockers(here, b.position)]
+                    for o in self.nav.blockers(here, b.position):
+                        xy = [round(v, 2) for v in o.position]
+                        # the people in the way, not the target's own discs
+                        if xy not in people and not (b.cls in PERSON_CLASSES
+                                                     and on_body(b, o.position)):
+                            people.append(xy)
             return [Event(t, "wait", {"for": [self.display(p) for p in waiting],
                                       "blocked_by_people_at": people[:6],
                                       "reason": "people in the way, or a place held"})]

@@ -37,6 +37,15 @@ def body_segment(b: ObjectBelief) -> tuple[XY, XY, float]:
     return (x - half * ax[0], y - half * ax[1]), (x + half * ax[0], y + half * ax[1]), 0.5 * short
 
 
+def on_body(b: ObjectBelief, point: XY) -> bool:
+    """Whether ``point`` [m] lies on a person's footprint (:func:`body_segment`)."""
+    a, c, r = body_segment(b)
+    ax, ay = c[0] - a[0], c[1] - a[1]
+    n2 = ax * ax + ay * ay
+    u = min(1.0, max(0.0, ((point[0] - a[0]) * ax + (point[1] - a[1]) * ay) / n2)) if n2 else 0.0
+    return bool(np.hypot(point[0] - a[0] - u * ax, point[1] - a[1] - u * ay) <= r)
+
+
 def body_cells(grid: FreeGrid, b: ObjectBelief, clearance_m: float) -> NDArray[np.bool_]:
     """Cells whose centre lies within ``clearance_m`` [m] of a person's footprint.
 
@@ -55,4 +64,4 @@ def body_cells(grid: FreeGrid, b: ObjectBelief, clearance_m: float) -> NDArray[n
     return np.asarray(d <= r + clearance_m, dtype=bool)
 
 
-__all__ = ["STANDING_BODY_M", "body_cells", "body_segment"]
+__all__ = ["STANDING_BODY_M", "body_cells", "body_segment", "on_body"]
