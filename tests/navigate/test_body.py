@@ -31,3 +31,4 @@ def test_a_standing_body_is_a_disc_a_lying_one_a_capsule_along_its_longer_side()
     assert cells[grid.cell(3.0, 2.45)] and not cells[grid.cell(3.0, 2.6)]
     assert on_body(lying, (2.4, 2.0)) and not on_body(lying, (3.0, 2.4))
     assert on_body(standing, (2.1, 2.1)) and not on_body(standing, (2.3, 2.0))
+

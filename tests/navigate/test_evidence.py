@@ -152,3 +152,37 @@ def test_a_robot_standing_on_a_walkers_line_steps_off_it_on_the_way():
     assert not walkways(nav)[nav.grid.cell(*off)] and nav.is_free(*off)
     assert off[0] > 6.0 and off[1] < 2.5  # on into the east room, south of the line
     assert math.dist(here, off) < 1.5
+
+
+def test_an_object_beside_a_wall_never_closes_the_way_on_the_wall_s_other_side():
+    # a corridor (y 1.6-3) under a partition (y = 3) with a room north of it; a "water" seen
+    # just north of the partition with the size of the wall it was seen on (1.67 m: a false
+    # sighting). Before:
+    # its disc reached through the partition and closed the corridor (office/double seed 3
+    # on the faults branch: the human "unreachable"); now it takes its own side only
+    doc = {"name": "corridor",
+           "map": {"size": [12.0, 6.0],
+                   "walls": [[[0, 0], [12, 0], [12, 6], [0, 6], [0, 0]],
+                             {"points": [[0, 1.6], [12, 1.6]], "thickness": 0.1},
+                             {"points": [[0, 3], [12, 3]], "thickness": 0.1}]},
+           "objects": [{"id": "w", "class": "water", "shape": {"cylinder": [0.04, 0.25]},
+                        "position": [1, 2.3]}],
+           "robot": {"model": "kinematic", "start": [1.0, 2.3, 0.0], "radius_m": 0.3},
+           "task": {"formula": "F water", "reach_m": 1.0}}
+    from vrpc.world import scenario_from_dict
+
+    nav = Navigator(scenario_from_dict(doc).map, 0.3)
+    assert nav.plan((1.0, 2.3), (11.0, 2.3)) is not None
+    nav.set_obstacles([DynamicObstacle((6.0, 3.2), 1.0, 1e6, "object")], 0.0)
+    assert nav.plan((1.0, 2.3), (11.0, 2.3)) is not None  # the corridor stays open
+    assert math.isfinite(nav.distance_at(nav.distances_from(1.0, 2.3, people=False), 11.0, 2.3))
+    assert not nav.is_free(6.0, 3.9) and not nav.is_free(6.9, 3.5)  # its own side is taken
+    assert nav.is_free(3.5, 4.5)
+    # one whose centre lies on the partition is on the side nearest its centre
+    nav.set_obstacles([DynamicObstacle((6.0, 3.08), 1.0, 1e6, "object")], 0.0)
+    assert nav.plan((1.0, 2.3), (11.0, 2.3)) is not None and not nav.is_free(6.0, 3.9)
+    nav.set_obstacles([DynamicObstacle((6.0, 2.95), 1.0, 1e6, "object")], 0.0)
+    assert nav.plan((1.0, 2.3), (11.0, 2.3)) is None and nav.is_free(6.0, 3.9)
+    # an object in the open keeps its whole disc
+    nav.set_obstacles([DynamicObstacle((6.0, 4.6), 0.5, 1e6, "object")], 0.0)
+    assert not nav.is_free(6.0, 4.0) and not nav.is_free(6.0, 5.2)

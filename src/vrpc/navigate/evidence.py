@@ -103,6 +103,29 @@ def map_own_cells(grid: Any, world_map: Any, margin_m: float) -> NDArray[np.bool
     return np.asarray(own.reshape(grid.shape), dtype=bool)
 
 
+def object_cells(nav: Any, centre: XY, radius_m: float) -> NDArray[np.bool_]:
+    """The cells an object's disc of ``radius_m`` [m] at ``centre`` takes: its own side only.
+
+    An object stands on one side of the map's walls: the disc's cells beyond a wall (those
+    the disc's flood from the centre does not reach without crossing the wall's cells) are
+    left free, so an object seen beside a wall (a false sighting on it, whose size is the
+    wall's) never closes the way on the wall's other side. A centre on a wall's cells is on
+    the side of the nearest cell off them (a place measured on a surface lies on the side the
+    camera saw it from).
+    """
+    disc = nav.grid.disc(centre, radius_m)
+    walls = getattr(nav, "_wall_cells", None)
+    if walls is None:  # cells touching the map's walls and furniture (computed once)
+        walls = nav._wall_cells = map_own_cells(nav.grid, nav.map, 0.75 * nav.grid.res)
+    labels, n = ndimage.label(disc & ~walls)
+    if n <= 1:
+        return disc
+    ii, jj = np.nonzero(labels)
+    d2 = (nav.grid.xs[jj] - centre[0]) ** 2 + (nav.grid.ys[ii] - centre[1]) ** 2
+    k = int(np.argmin(d2))
+    return np.asarray(labels == labels[ii[k], jj[k]])
+
+
 def person_zone(nav: Any, objects: bool = False) -> NDArray[np.bool_]:
     """Cells a tracked person's presence explains: within ``explain_person_m`` of a disc.
 
@@ -164,4 +187,4 @@ def blockers(nav: Any, here: XY, goal: XY, within_m: float = 1.0) -> list[Any]:
 
 
 __all__ = ["REPEAT_TOUCH_M", "blockers", "contact_explained", "contact_kept", "map_own_cells",
-           "person_zone", "static_free"]
+           "object_cells", "person_zone", "static_free"]

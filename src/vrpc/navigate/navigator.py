@@ -28,7 +28,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from vrpc.navigate.approach import nearest_within_reach
-from vrpc.navigate.evidence import blockers, contact_kept, map_own_cells, static_free
+from vrpc.navigate.evidence import blockers, contact_kept, map_own_cells, object_cells, static_free
 from vrpc.navigate.follow import (
     closest_segment,
     disk,
@@ -193,8 +193,8 @@ class Navigator:
         people = [o for o in self.obstacles if o.kind in PEOPLE_KINDS]
         free = self.grid.free & ~self.forbidden
         for o in self.obstacles:
-            if o.kind not in PEOPLE_KINDS:
-                free &= ~self.grid.disc(o.position, o.radius + grow)
+            if o.kind not in PEOPLE_KINDS:  # on the object's own side of the walls
+                free &= ~object_cells(self, o.position, o.radius + grow)
         # without the people (the verdicts' map; _free_static adds steady depth cells)
         self._free_base = free.copy()
         cost = self.penalty
