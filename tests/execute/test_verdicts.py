@@ -155,6 +155,21 @@ def test_progress_monitor_strikes_after_the_window_and_measures_the_longest_gap(
     assert m.strikes == 0 and m.idle_s(100.0) == 0.0
 
 
+def test_new_coverage_after_a_search_round_reset_is_progress():
+    # a new search round resets the coverage; before, new floor counted as progress only once
+    # the coverage passed its old total, so the next round's first strike came at once
+    # (hospital/double seed 19 on the faults branch: a strike 0.2 s into round 2)
+    m = ProgressMonitor(StuckConfig(window_s=30.0))
+    for k in range(200):  # a first round: 5 new cells a second
+        m.update(0.1 * k, 0, None, math.inf, 10 * k // 2)
+    assert m.strikes == 0
+    strikes = []
+    for k in range(200, 800):  # the reset at 20 s, then the new round sees the floor again
+        if m.update(0.1 * k, 0, None, math.inf, k - 200):  # 10 new cells a second
+            strikes.append(round(0.1 * k, 1))
+    assert strikes == [] and m.idle_s(79.9) < 2.5
+
+
 def _follow(m, robot_speed, target_speed, ticks=1200, dt=0.1):
     """A target walks along +x at ``target_speed``; the robot heads for it; strikes."""
     strikes = []

@@ -1,7 +1,8 @@
 """The stuck detector: no progress for a while is an event, a re-selection, and at last a verdict.
 
 *Progress* is any of: the automaton state changed; the camera saw new floor (the belief's
-coverage grew by ``min_new_cells`` cells); the robot came ``min_gain_m`` closer to its current
+coverage grew by ``min_new_cells`` cells, counted afresh after a new search round resets it);
+the robot came ``min_gain_m`` closer to its current
 goal than it ever was (the distance is the navigator's remaining path, so a detour round a wall
 counts). A new goal starts a new distance record but does not count as progress, so a robot
 dithering between two goals is not making any.
@@ -121,6 +122,8 @@ class ProgressMonitor:
         if state != self._state:
             moved = self._state is not None
             self._state = state
+        if 0 <= seen_cells < self._cells:  # the coverage was reset (a new search round):
+            self._cells = seen_cells  # what the camera sees from now on is new again
         if seen_cells >= self._cells + cfg.min_new_cells:
             moved = moved or self._cells >= 0
             self._cells = seen_cells
