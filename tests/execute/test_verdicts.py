@@ -19,13 +19,14 @@ from vrpc.world import Knowledge, ObjectBelief, scenario_from_dict
 from .test_units import prior, see_region, seen
 
 
-def world(formula, objects, walls=(), size=(12.0, 6.0), regions=None):
+def world(formula, objects, walls=(), size=(12.0, 6.0), regions=None, furniture=()):
     w, h = size
     doc = {
         "name": "verdicts",
         "map": {"size": [w, h],
                 "walls": [[[0, 0], [w, 0], [w, h], [0, h], [0, 0]], *walls],
-                "regions": regions or {"Hall": [[0, 0], [w, 0], [w, h], [0, h]]}},
+                "regions": regions or {"Hall": [[0, 0], [w, 0], [w, h], [0, h]]},
+                "furniture": list(furniture)},
         "objects": objects,
         "robot": {"model": "kinematic", "start": [1.0, 1.0, 0.0], "radius_m": 0.3},
         "task": {"formula": formula, "reach_m": 1.0},
@@ -154,6 +155,21 @@ def test_progress_monitor_strikes_after_the_window_and_measures_the_longest_gap(
     assert m.strikes == 0 and m.idle_s(100.0) == 0.0
 
 
+def test_new_coverage_after_a_search_round_reset_is_progress():
+    # a new search round resets the coverage; before, new floor counted as progress only once
+    # the coverage passed its old total, so the next round's first strike came at once
+    # (hospital/double seed 19 on the faults branch: a strike 0.2 s into round 2)
+    m = ProgressMonitor(StuckConfig(window_s=30.0))
+    for k in range(200):  # a first round: 5 new cells a second
+        m.update(0.1 * k, 0, None, math.inf, 10 * k // 2)
+    assert m.strikes == 0
+    strikes = []
+    for k in range(200, 800):  # the reset at 20 s, then the new round sees the floor again
+        if m.update(0.1 * k, 0, None, math.inf, k - 200):  # 10 new cells a second
+            strikes.append(round(0.1 * k, 1))
+    assert strikes == [] and m.idle_s(79.9) < 2.5
+
+
 def _follow(m, robot_speed, target_speed, ticks=1200, dt=0.1):
     """A target walks along +x at ``target_speed``; the robot heads for it; strikes."""
     strikes = []
@@ -225,7 +241,9 @@ def test_a_person_seen_where_no_one_can_reach_makes_the_robot_search_on_first():
     # a "doctor" seen inside a closed cubicle (a false sighting on a bed, or one who will walk
     # out): no free point within reach of it. Before: unreachable at once, though most of the
     # hall was unseen and the doctor may stand there; now the robot searches the hall first,
-    # and ends unreachable once every reachable place has been seen
+    # and ends unreachable once every reachable place has been seen, in as many search rounds
+    # as a target not seen at all (before: at the first round's end; the real doctor, missed
+    # by a faulty detector, walked by later: hospital/double seed 19)
     walls = [[[4.0, 1.0], [8.0, 1.0], [8.0, 5.0], [4.0, 5.0], [4.0, 1.0]]]
     scn, lab, nba, nav = world("F doctor", [obj("d", "doctor", (6.0, 3.0), shape="person")],
                                walls=walls)
@@ -239,9 +257,49 @@ def test_a_person_seen_where_no_one_can_reach_makes_the_robot_search_on_first():
         t += 0.5
     assert not ex.finished and d.goal is not None  # a place to search, not a verdict
     assert nav.is_free(*d.goal) and math.dist(d.goal, (6.0, 3.0)) > 1.0
+    rounds = []
     while not ex.finished and t < 120.0:
         see_region(kn, (0, 0, 12, 6), t)  # every reachable place seen
-        ex.update(t, here, kn)
+        rounds += [e.t for e in ex.update(t, here, kn).events if "round" in e.detail]
         t += 1.0
     assert ex.finished and ex.failure is not None and ex.failure.kind == "unreachable"
     assert ex.failure.subtask == "doctor" and t < 60.0
+    assert len(rounds) == ExecConfig().search_rounds  # searched again before the verdict
+
+
+def test_a_target_person_never_waits_for_its_own_body_to_step_aside():
+    # a "doctor" seen lying between a bed and the wall (a false sighting on the bed, as under
+    # doubled faults): its own discs and the bed leave no place within reach. Before: the robot
+    # waited for "people in the way" (the target's own discs) until the stuck detector ended
+    # the run; now its body is no one who steps aside: it searches the hall (search rounds, as
+    # for any target: a person may walk in), then ends unreachable
+    from vrpc.navigate import Avoidance
+
+    bed = {"box": [6.0, 4.6, 2.0, 1.0], "height": 0.6}
+    scn, lab, nba, nav = world("F doctor", [obj("d", "doctor", (2.0, 1.0), shape="person")],
+                               furniture=[bed])
+    avoid = Avoidance(scn.map, 0.3, nav.config.margin_m, target_classes={"doctor"},
+                      reach_m=1.0, hard_margin_m=nav.config.hard_margin_m)
+    lying = ObjectBelief("seen:doctor:1", "doctor", (6.1, 5.75), "seen", True, last_seen_s=0.0,
+                         size=(1.7, 0.42, 0.4), posture="lying")
+    kn = Knowledge(scn.map, [lying])
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0, config=ExecConfig(look_s=0.5))
+    here = Pose2D(2.0, 3.0, 0.0)
+    t, events = 0.0, []
+    while not ex.finished and t < 300.0:
+        nav.set_obstacles(avoid.people(kn.beliefs(), t), t)
+        if t > 5.0:  # the camera sweeps the hall, half a metre a second
+            see_region(kn, (0, 0, min(12.0, 0.5 * (t - 5.0)), 6), t)
+        d = ex.update(t, here, kn)
+        events += d.events
+        if d.goal is not None and d.mode == "target" and nav.command(
+                here, d.goal, t, 0.5).unreachable:
+            events += ex.mark_unreachable(t)
+        t += 0.5
+    assert not [e for e in events if e.kind == "wait"]  # never waited for its own body
+    assert ex.failure is not None and ex.failure.kind == "unreachable"
+    assert ex.failure.subtask == "doctor" and t < 60.0  # the hall is all seen at 29 s
+    assert "after searching every reachable place" in ex.failure.detail
+    assert [e.detail["round"] for e in events if e.kind == "explore" and "round" in e.detail] \
+        == [2, 3]
+    assert [e.kind for e in events][-1] == "give_up"

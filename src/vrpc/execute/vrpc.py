@@ -20,8 +20,10 @@ from vrpc.events import Event, EventKind
 from vrpc.execute.base import Executive
 from vrpc.execute.recheck import look_point, stale_people
 from vrpc.execute.types import ExecutiveName, Site
+from vrpc.navigate.body import on_body
 from vrpc.navigate.types import APPROACH_MIN_SLACK_M, APPROACH_SLACK_M
 from vrpc.robot import Pose2D
+from vrpc.world.classes import PERSON_CLASSES
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge
 
@@ -267,19 +269,30 @@ class VrpcExecutive(Executive):
             if t - self._last_wait_event < 10.0:
                 return []
             self._last_wait_event = t
-            people = []
+            people: list[list[float]] = []
             for p in waiting:
                 for b in self.labeling.instances(p, model.valid_beliefs(knowledge)):
-                    people += [[round(v, 2) for v in o.position]
-                               for o in self.nav.blockers(here, b.position)]
+                    for o in self.nav.blockers(here, b.position):
+                        xy = [round(v, 2) for v in o.position]
+                        # the people in the way, not the target's own discs
+                        if xy not in people and not (b.cls in PERSON_CLASSES
+                                                     and on_body(b, o.position)):
+                            people.append(xy)
             return [Event(t, "wait", {"for": [self.display(p) for p in waiting],
                                       "blocked_by_people_at": people[:6],
                                       "reason": "people in the way, or a place held"})]
         static = [p for p, w in why.items() if w == "static"]
         if static:
             names = ", ".join(self.display(p) for p in static)
-            self.fail(f"{names}: no free point within reach of any instance can be reached",
-                      "unreachable", self.display(static[0]))
+            what = f"{names}: no free point within reach of any instance can be reached"
+            if all(self.labeling.targets[p].cls in PERSON_CLASSES for p in static):
+                # a person seen where no one can reach may be a false sighting, or one who
+                # walks out: searched for again like any target, then the verdict
+                events = self._new_search_round(t, knowledge, f"state{self.state}", what,
+                                                self.display(static[0]), "unreachable")
+                return events + ([Event(t, "give_up", {"reason": self.reason})]
+                                 if self.finished else [])
+            self.fail(what, "unreachable", self.display(static[0]))
             return [Event(t, "give_up", {"reason": self.reason})]
         missing = [self.display(p) for p in why] or [self._needed() or "the next step"]
         return self._new_search_round(t, knowledge, f"state{self.state}",

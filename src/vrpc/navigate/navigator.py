@@ -28,7 +28,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from vrpc.navigate.approach import nearest_within_reach
-from vrpc.navigate.evidence import blockers, contact_kept, map_own_cells, static_free
+from vrpc.navigate.evidence import blockers, contact_kept, map_own_cells, object_cells, static_free
 from vrpc.navigate.follow import (
     closest_segment,
     disk,
@@ -193,8 +193,8 @@ class Navigator:
         people = [o for o in self.obstacles if o.kind in PEOPLE_KINDS]
         free = self.grid.free & ~self.forbidden
         for o in self.obstacles:
-            if o.kind not in PEOPLE_KINDS:
-                free &= ~self.grid.disc(o.position, o.radius + grow)
+            if o.kind not in PEOPLE_KINDS:  # on the object's own side of the walls
+                free &= ~object_cells(self, o.position, o.radius + grow)
         # without the people (the verdicts' map; _free_static adds steady depth cells)
         self._free_base = free.copy()
         cost = self.penalty
@@ -328,20 +328,20 @@ class Navigator:
         i, j = self.grid.cell(x, y)
         return bool(self._free[i, j])
 
-    def approach_point(self, target: XY, reach_m: float, origin: XY,
-                       people: bool = True) -> XY | None:
+    def approach_point(self, target: XY, reach_m: float, origin: XY, people: bool = True,
+                       exclude: NDArray[np.bool_] | None = None) -> XY | None:
         """A free point within ``reach_m`` [m] of ``target``, the nearest to ``origin`` by path.
 
-        Free means outside every keep-out disc and obstacle (``people=False``: people's discs
-        left out); ``None`` when no such point can be reached from ``origin``. A point
-        ``APPROACH_SLACK_M`` inside the reach disc is preferred; where there is none (a bed's
-        side), one ``APPROACH_MIN_SLACK_M`` inside it (stop there with
+        Free: outside every keep-out disc and obstacle (``people=False``: people's discs left
+        out) and ``exclude`` (a target's own body: :mod:`.body`); ``None``: none reachable from
+        ``origin``. A point ``APPROACH_SLACK_M`` inside the reach disc is preferred; where there
+        is none (a bed's side), one ``APPROACH_MIN_SLACK_M`` inside it (stop there with
         :func:`~vrpc.navigate.types.approach_tolerance`).
         """
         field = self.distances_from(*origin, people=people)
         beyond = self.free_without_walkers() if any(o.moving for o in self.obstacles) else None
-        return nearest_within_reach(self.grid, field, self._mask(False, people), target, reach_m,
-                                    beyond)
+        free = self._mask(False, people) & (True if exclude is None else ~exclude)
+        return nearest_within_reach(self.grid, field, free, target, reach_m, beyond)
 
     def free_without_walkers(self) -> NDArray[np.bool_]:
         """The free cells if walking people's discs were gone (all else as now)."""
