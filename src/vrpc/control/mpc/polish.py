@@ -140,8 +140,9 @@ def polish_proxsuite(solver: Any, px: Any, h: FArray, g: FArray, c: FArray, lo: 
     """A proxsuite dense solver's last answer, polished; whether it is a solution, polished.
 
     An answer proxsuite did not call solved (its iteration limit, at the edge of feasibility)
-    is still a solution when polishing it gives a KKT point of the whole problem: that test, unlike proxsuite's status, does not depend on
-    the solver's last digits. Unpolished, the answer is proxsuite's own.
+    is still a solution when polishing it gives a KKT point of the whole problem: that test,
+    unlike proxsuite's status, does not depend on the solver's last digits. Unpolished, the
+    answer is proxsuite's own.
 
     Args:
         solver: A ``proxsuite.proxqp.dense.QP`` that has just solved the problem.
