@@ -137,6 +137,24 @@ def test_lie_down_and_stand_up():
     assert sim.controller.mode == "locomotion" and sim.state().base_pos[2] > 0.24
 
 
+@pytest.mark.parametrize("x", [1.2, 1.5])
+def test_stands_up_over_its_feet_on_a_flight_and_walks_on(x):
+    # a short flight (treads 0.29 m, rises 0.09 m, a one-tread landing) with the robot lying
+    # across two treads: the joints' standing pose leaves the trunk pitched with the flight and
+    # its CoM behind the feet's centre; the stand-up must end over the feet, or the first swing
+    # of the walk tips it over backwards
+    g = StairsGround(start_x=1.0, steps=3, rise_m=0.09, run_m=0.29, landing_m=0.29)
+    sim = A1Body(terrain=g, gait="walk", start=(x, 0.0, 0.0), start_lying=True)
+    for k in range(int(6.0 / 0.05)):
+        sim.act(Twist(0.0 if k < 60 else 0.2, 0.0, 0.0), "walk")
+        sim.step(0.05)
+    kinds = [e.kind for e in sim.events]
+    assert "stand_up" in kinds and "fall" not in kinds
+    st = sim.state()
+    assert sim.controller.mode == "locomotion"
+    assert st.base_pos[2] - sim.controller.ground_under_hips(st) > 0.2
+
+
 def test_fall_is_detected_reported_and_the_robot_stands_up():
     sim = A1Body()
     sim.step(0.5)

@@ -42,6 +42,7 @@ from vrpc.control.planner import (
 )
 from vrpc.control.rotation import skew
 from vrpc.control.scheduler import GaitScheduler
+from vrpc.control.stand import level_pose, stand_from_here, uneven_under, weight_feedforward
 from vrpc.control.swing import (
     HeightMap,
     flat_ground,
@@ -100,6 +101,8 @@ class LocomotionController:
         self._mode: Mode = mode
         self._mode_t0: float | None = None
         self._q_from = np.zeros(12)
+        self._stand_goal: FArray | None = None  # the stand-up's second goal (control.stand)
+        self._levelled = False
         self._cmd_target = (0.0, 0.0, 0.0)
         self._cmd = np.zeros(3)
         self._last_clamp: tuple[float, float, float] | None = None
@@ -283,19 +286,31 @@ class LocomotionController:
         elif mode == "fallen":
             tau = -self.config.joint_kd * st.qd
             if t_in >= self.config.fallen_wait_s and self.config.recover:
-                self._enter("lie_down")
+                self._enter(self._after_fall(st))
         elif mode in ("stand_up", "lie_down"):
             dur = self.config.stand_up_s if mode == "stand_up" else self.config.lie_down_s
             goal = np.tile(
                 np.asarray(self.params.q_stand if mode == "stand_up" else self.params.q_lie), 4
-            )
+            ) if self._stand_goal is None or mode != "stand_up" else self._stand_goal
             s = _min_jerk(t_in / dur)
             q_des = self._q_from + s * (goal - self._q_from)
             tau = self._joint_pd(st, q_des)
-            if mode == "stand_up" and t_in < dur:
+            if mode == "stand_up" and self._stand_goal is not None:
+                pos, _, _ = self._feet(st)
+                tau = tau + weight_feedforward(self.params, st.q, st.base_pos, st.base_rot, pos)
+            elif mode == "stand_up" and t_in < dur:
                 tau = tau + stand_feedforward(self.params, st.q, st.base_rot)
-            if t_in >= dur + 0.2:
+            if mode == "stand_up" and not self._levelled and t_in >= dur + 0.2:
+                self._levelled = True
+                # then over the feet where they are (a flight of stairs), see control.stand
+                pos, _, _ = self._feet(st)
+                uneven = self._uneven_under(pos)
+                self._stand_goal = level_pose(self.params, st.base_rot, pos) if uneven else None
+                if self._stand_goal is not None:
+                    self._q_from, self._mode_t0 = st.q.copy(), st.t
+            elif t_in >= dur + 0.2:
                 if mode == "stand_up":
+                    self._stand_goal, self._levelled = None, False
                     self.events.append(Event(st.t, "stand_up", {}))
                     self._recovering = False
                     self._enter("locomotion")
@@ -314,6 +329,16 @@ class LocomotionController:
         tau = np.clip(tau, -self._tau_max, self._tau_max)
         pos, _, _ = self._feet(st)
         return ControlOutput(tau, self._mode, all_down, pos)
+
+    def _uneven_under(self, feet: FArray) -> bool:
+        return uneven_under(self.terrain, feet, self.config.uneven_m)
+
+    def _after_fall(self, st: RobotState) -> Mode:
+        """Lie down before standing up again, or on uneven ground stand up from here."""
+        pos, _, _ = self._feet(st)
+        here = stand_from_here(st.rpy(), st.contact, self._uneven_under(pos),
+                               self.config.fall_tilt_rad)
+        return "stand_up" if here else "lie_down"
 
     def _reset_locomotion(self, st: RobotState) -> None:
         pos, _, _ = self._feet(st)

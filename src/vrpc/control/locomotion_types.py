@@ -47,6 +47,9 @@ class LocomotionConfig:
         fallen_wait_s: Time spent limp after a fall before lying down [s].
         recover: Stand up again after a fall.
         height_filter_s: Time constant of the trunk-height reference on uneven ground [s].
+        uneven_m: Feet whose heights differ by more than this after a stand-up stand on uneven
+            ground (a flight of stairs): the trunk is then moved over them
+            (:func:`vrpc.control.stand.level_pose`) before walking [m].
     """
 
     mpc: MpcConfig = field(default_factory=MpcConfig)
@@ -64,6 +67,7 @@ class LocomotionConfig:
     fallen_wait_s: float = 0.5
     recover: bool = True
     height_filter_s: float = 0.15
+    uneven_m: float = 0.02
 
 
 @dataclass(frozen=True, eq=False)
