@@ -31,7 +31,8 @@ def test_level_pose_keeps_the_feet_and_centres_the_trunk_over_them():
     # feet on two treads of a flight (front 0.094 m higher), trunk pitched with it, yawed
     yaw = 0.4
     r0 = rot_z(yaw)
-    feet = np.array([[0.17, 0.13, 0.0], [-0.16, 0.13, 0.0], [-0.16, -0.13, 0.0], [0.17, -0.13, 0.0]])
+    feet = np.array([[0.17, 0.13, 0.0], [-0.16, 0.13, 0.0], [-0.16, -0.13, 0.0],
+                     [0.17, -0.13, 0.0]])
     feet = (r0 @ feet.T).T + np.array([2.0, 1.0, 0.0])
     feet[[0, 3], 2] = 0.094 * 2 + 0.02
     feet[[1, 2], 2] = 0.094 + 0.02
