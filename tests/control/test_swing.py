@@ -45,3 +45,22 @@ def test_safe_foothold_keeps_off_step_edges():
     assert abs(p[0] - edge) >= 0.045 - 1e-9
     mid = np.array([edge + 0.15, 0.0])
     assert np.allclose(safe_foothold(mid, g.height), mid)
+
+
+def test_safe_foothold_stays_on_its_last_tread_near_an_edge():
+    def step(x: float, y: float) -> float:  # an edge at x = 0, 0.09 m up beyond it
+        return 0.09 if x >= 0.0 else 0.0
+
+    near = np.array([0.009, 0.0])  # the upper tread's safe points are 2 cm nearer
+    up = safe_foothold(near, step, margin_m=0.045)
+    assert step(*up) == 0.09
+    kept = safe_foothold(near, step, margin_m=0.045, prefer_z=0.0, hysteresis_m=0.03)
+    assert step(*kept) == 0.0 and abs(kept[0] + 0.05) < 0.011
+    # without the hysteresis the preferred tread wins only where it is as near
+    assert step(*safe_foothold(near, step, 0.045, prefer_z=0.0, hysteresis_m=0.0)) == 0.09
+    # far enough onto the other side, the foothold moves to the other tread
+    far = np.array([0.025, 0.0])
+    assert step(*safe_foothold(far, step, 0.045, prefer_z=0.0, hysteresis_m=0.03)) == 0.09
+    # on the flat part of a tread the point itself is kept
+    mid = np.array([0.2, 0.0])
+    assert np.allclose(safe_foothold(mid, step, 0.045, prefer_z=0.0, hysteresis_m=0.03), mid)

@@ -31,6 +31,7 @@ def plan_footholds(
     height_m: float,
     terrain: HeightMap,
     swing: SwingConfig,
+    previous: FArray | None = None,
 ) -> FArray:
     """Footholds, world frame (4, 3) [m], order ``LF, LH, RH, RF``.
 
@@ -41,7 +42,9 @@ def plan_footholds(
         command: The body-frame command ``(vx [m/s], vy [m/s], wz [rad/s])`` being tracked.
         height_m: The trunk's height above the ground [m].
         terrain: The ground the robot believes in.
-        swing: Swing settings (largest offset, edge margin).
+        swing: Swing settings (largest offset, edge margin, tread hysteresis).
+        previous: The last footholds (4, 3) [m]: each stays on its tread near an edge unless
+            another tread is ``swing.tread_hysteresis_m`` nearer.
     """
     gait = scheduler.gait
     vx, vy, wz = (float(v) for v in command)
@@ -64,7 +67,10 @@ def plan_footholds(
             t_td = scheduler.time_to_touchdown(i)
         xy = raibert_foothold(hip, st.base_pos, v, v_des, wz, t_td, stance_s, height_m,
                               swing.max_offset_m)
-        xy = safe_foothold(xy, terrain, swing.edge_margin_m)
+        prefer = (None if previous is None else
+                  terrain(float(previous[i, 0]), float(previous[i, 1])))
+        xy = safe_foothold(xy, terrain, swing.edge_margin_m, prefer_z=prefer,
+                           hysteresis_m=swing.tread_hysteresis_m)
         z = terrain(float(xy[0]), float(xy[1])) + legs.foot_radius_m
         out[i] = (xy[0], xy[1], z)
     return out

@@ -388,7 +388,7 @@ class LocomotionController:
             height = z_ref - self.terrain(float(st.base_pos[0]), float(st.base_pos[1]))
             self._footholds_now = plan_footholds(st, self.scheduler, self.params.legs,
                                                  self._cmd, height, self.terrain,
-                                                 self.config.swing)
+                                                 self.config.swing, self._footholds_now)
             self._pitch_ref = pitch_ref
             self._replan(st, gait, pos, self._footholds_now, z_ref, pitch_ref)
             self._last_plan_t = st.t

@@ -66,6 +66,8 @@ class SwingConfig:
         step_clearance_m: Extra apex height when the swing goes up or down a step [m].
         min_hip_drop_m: The swing apex stays at least this far below the hip (workspace) [m].
         min_apex_m: Smallest apex height above the higher end point [m].
+        tread_hysteresis_m: A foothold near a step edge moves to another tread than its last
+            target's only where that tread's nearest safe point is this much nearer [m].
     """
 
     kp: float = 600.0
@@ -77,6 +79,7 @@ class SwingConfig:
     step_clearance_m: float = 0.03
     min_hip_drop_m: float = 0.16
     min_apex_m: float = 0.03
+    tread_hysteresis_m: float = 0.03
 
 
 @dataclass(frozen=True, eq=False)
@@ -191,11 +194,16 @@ def raibert_foothold(
 
 
 def safe_foothold(
-    xy: FArray, terrain: HeightMap, margin_m: float = 0.045, search_m: float = 0.1
+    xy: FArray, terrain: HeightMap, margin_m: float = 0.045, search_m: float = 0.1,
+    prefer_z: float | None = None, hysteresis_m: float = 0.0,
 ) -> FArray:
     """The point nearest to ``xy`` whose surroundings within ``margin_m`` are flat [m].
 
-    On flat ground this is ``xy``; near a step edge it moves the foothold onto a tread.
+    On flat ground this is ``xy``; near a step edge it moves the foothold onto a tread. With
+    ``prefer_z`` (the ground height of the foot's last target) a point on that tread wins
+    unless one on another tread is more than ``hysteresis_m`` nearer: a foothold near an edge
+    does not jump from one tread to the next (and back) with each centimetre the trunk moves,
+    which late in a swing sends the foot into the riser.
     """
 
     def flat(p: FArray) -> bool:
@@ -205,13 +213,26 @@ def safe_foothold(
                 return False
         return True
 
-    if flat(xy):
-        return np.asarray(xy, dtype=float)
+    def on_tread(p: FArray) -> bool:
+        return prefer_z is None or abs(terrain(float(p[0]), float(p[1])) - prefer_z) <= 0.01
+
+    base = np.asarray(xy, dtype=float)
+    if flat(base) and on_tread(base):
+        return base
+    best: FArray | None = base if flat(base) else None
+    best_d = 0.0
     for off in _offsets(search_m):
-        p = np.asarray(xy, dtype=float) + off
-        if flat(p):
+        p = base + off
+        d = float(math.hypot(off[0], off[1]))
+        if best is not None and (prefer_z is None or d > best_d + hysteresis_m):
+            return best
+        if not flat(p):
+            continue
+        if on_tread(p):
             return p
-    return np.asarray(xy, dtype=float)
+        if best is None:
+            best, best_d = p, d
+    return best if best is not None else base
 
 
 _OFFSETS: dict[float, FArray] = {}
