@@ -12,6 +12,7 @@ from vrpc.control.locomotion_types import CommandClampedWarning
 from vrpc.mission.walk import WalkConfig, follow_path, run_walk
 from vrpc.robot import Robot, SensorFrame, Twist
 from vrpc.sim.a1 import A1Body, StairsGround
+from vrpc.sim.a1.stack import StackConfig
 
 
 def _no_fall(res):
@@ -135,6 +136,29 @@ def test_lie_down_and_stand_up():
     sim.stand_up()
     sim.step(1.8)
     assert sim.controller.mode == "locomotion" and sim.state().base_pos[2] > 0.24
+
+
+@pytest.mark.parametrize("stop_m", [0.2, 0.5])
+def test_stops_and_steps_in_place_on_a_flight(stop_m):
+    # a 0.094 m flight with the robot stopping on it (the navigator waits there), on the
+    # estimate: stepping in place with a hip above an edge, each centimetre of drift moved that
+    # foot's foothold to the other tread and back, late in its swing, into the riser
+    g = StairsGround(start_x=1.0, steps=3, rise_m=0.094, run_m=0.295, landing_m=0.295)
+    stack = StackConfig(state="estimated", seed=0)
+    sim = A1Body(terrain=g, gait="walk", start=(0.3, 0.0, 0.0), stack=stack)
+    sim.begin_calibration(stack.calibration_s)
+    sim.step(stack.calibration_s)
+    stopped_k = None
+    for k in range(int(20.0 / 0.05)):
+        fr = sim.sense()
+        if stopped_k is None and sim.state().base_pos[0] >= g.start_x + stop_m:
+            stopped_k = k
+        still = stopped_k is not None and k < stopped_k + 80  # 4 s in place
+        sim.act(Twist(0.0 if still else 0.22, -0.8 * fr.pose.y, -1.5 * fr.pose.yaw), "walk")
+        sim.step(0.05)
+    assert stopped_k is not None
+    assert not any(e.kind == "fall" for e in sim.events)
+    assert sim.state().base_pos[0] > g.end_x
 
 
 @pytest.mark.parametrize("x", [1.2, 1.5])

@@ -43,8 +43,9 @@ def plan_footholds(
         height_m: The trunk's height above the ground [m].
         terrain: The ground the robot believes in.
         swing: Swing settings (largest offset, edge margin, tread hysteresis).
-        previous: The last footholds (4, 3) [m]: each stays on its tread near an edge unless
-            another tread is ``swing.tread_hysteresis_m`` nearer.
+        previous: The last footholds (4, 3) [m]: a swinging foot lands on its target's tread
+            (if it has a safe point within 0.1 m); a standing leg's next foothold stays on its
+            tread near an edge unless another tread is ``swing.tread_hysteresis_m`` nearer.
     """
     gait = scheduler.gait
     vx, vy, wz = (float(v) for v in command)
@@ -69,8 +70,11 @@ def plan_footholds(
                               swing.max_offset_m)
         prefer = (None if previous is None else
                   terrain(float(previous[i, 0]), float(previous[i, 1])))
-        xy = safe_foothold(xy, terrain, swing.edge_margin_m, prefer_z=prefer,
-                           hysteresis_m=swing.tread_hysteresis_m)
+        # a swing keeps to the tread it left for (its target's); a stance leg's next
+        # foothold changes tread only where the other is tread_hysteresis_m nearer
+        band = swing.tread_hysteresis_m if contacts[i] else 0.1
+        xy = safe_foothold(xy, terrain, swing.edge_margin_m, 0.1, prefer_z=prefer,
+                           hysteresis_m=band)
         z = terrain(float(xy[0]), float(xy[1])) + legs.foot_radius_m
         out[i] = (xy[0], xy[1], z)
     return out
