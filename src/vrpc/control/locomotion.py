@@ -307,8 +307,8 @@ class LocomotionController:
                 uneven = self._uneven_under(pos)
                 self._stand_goal = level_pose(self.params, st.base_rot, pos) if uneven else None
                 if self._stand_goal is not None:
-                    self._q_from, self._mode_t0 = st.q.copy(), st.t
-            elif t_in >= dur + 0.2:
+                    self._q_from, self._mode_t0, t_in = st.q.copy(), st.t, 0.0
+            if t_in >= dur + 0.2:
                 if mode == "stand_up":
                     self._stand_goal, self._levelled = None, False
                     self.events.append(Event(st.t, "stand_up", {}))
