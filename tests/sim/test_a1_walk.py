@@ -138,7 +138,7 @@ def test_lie_down_and_stand_up():
     assert sim.controller.mode == "locomotion" and sim.state().base_pos[2] > 0.24
 
 
-@pytest.mark.parametrize("stop_m", [0.2, 0.5])
+@pytest.mark.parametrize("stop_m", [pytest.param(0.2, marks=pytest.mark.slow), 0.5])
 def test_stops_and_steps_in_place_on_a_flight(stop_m):
     # a 0.094 m flight with the robot stopping on it (the navigator waits there), on the
     # estimate: stepping in place with a hip above an edge, each centimetre of drift moved that
@@ -161,7 +161,7 @@ def test_stops_and_steps_in_place_on_a_flight(stop_m):
     assert sim.state().base_pos[0] > g.end_x
 
 
-@pytest.mark.parametrize("x", [1.2, 1.5])
+@pytest.mark.parametrize("x", [pytest.param(1.2, marks=pytest.mark.slow), 1.5])
 def test_stands_up_over_its_feet_on_a_flight_and_walks_on(x):
     # a short flight (treads 0.29 m, rises 0.09 m, a one-tread landing) with the robot lying
     # across two treads: the joints' standing pose leaves the trunk pitched with the flight and
