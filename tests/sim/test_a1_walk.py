@@ -12,6 +12,7 @@ from vrpc.control.locomotion_types import CommandClampedWarning
 from vrpc.mission.walk import WalkConfig, follow_path, run_walk
 from vrpc.robot import Robot, SensorFrame, Twist
 from vrpc.sim.a1 import A1Body, StairsGround
+from vrpc.sim.a1.stack import StackConfig
 
 
 def _no_fall(res):
@@ -135,6 +136,47 @@ def test_lie_down_and_stand_up():
     sim.stand_up()
     sim.step(1.8)
     assert sim.controller.mode == "locomotion" and sim.state().base_pos[2] > 0.24
+
+
+@pytest.mark.parametrize("stop_m", [pytest.param(0.2, marks=pytest.mark.slow), 0.5])
+def test_stops_and_steps_in_place_on_a_flight(stop_m):
+    # a 0.094 m flight with the robot stopping on it (the navigator waits there), on the
+    # estimate: stepping in place with a hip above an edge, each centimetre of drift moved that
+    # foot's foothold to the other tread and back, late in its swing, into the riser
+    g = StairsGround(start_x=1.0, steps=3, rise_m=0.094, run_m=0.295, landing_m=0.295)
+    stack = StackConfig(state="estimated", seed=0)
+    sim = A1Body(terrain=g, gait="walk", start=(0.3, 0.0, 0.0), stack=stack)
+    sim.begin_calibration(stack.calibration_s)
+    sim.step(stack.calibration_s)
+    stopped_k = None
+    for k in range(int(20.0 / 0.05)):
+        fr = sim.sense()
+        if stopped_k is None and sim.state().base_pos[0] >= g.start_x + stop_m:
+            stopped_k = k
+        still = stopped_k is not None and k < stopped_k + 80  # 4 s in place
+        sim.act(Twist(0.0 if still else 0.22, -0.8 * fr.pose.y, -1.5 * fr.pose.yaw), "walk")
+        sim.step(0.05)
+    assert stopped_k is not None
+    assert not any(e.kind == "fall" for e in sim.events)
+    assert sim.state().base_pos[0] > g.end_x
+
+
+@pytest.mark.parametrize("x", [pytest.param(1.2, marks=pytest.mark.slow), 1.5])
+def test_stands_up_over_its_feet_on_a_flight_and_walks_on(x):
+    # a short flight (treads 0.29 m, rises 0.09 m, a one-tread landing) with the robot lying
+    # across two treads: the joints' standing pose leaves the trunk pitched with the flight and
+    # its CoM behind the feet's centre; the stand-up must end over the feet, or the first swing
+    # of the walk tips it over backwards
+    g = StairsGround(start_x=1.0, steps=3, rise_m=0.09, run_m=0.29, landing_m=0.29)
+    sim = A1Body(terrain=g, gait="walk", start=(x, 0.0, 0.0), start_lying=True)
+    for k in range(int(6.0 / 0.05)):
+        sim.act(Twist(0.0 if k < 60 else 0.2, 0.0, 0.0), "walk")
+        sim.step(0.05)
+    kinds = [e.kind for e in sim.events]
+    assert "stand_up" in kinds and "fall" not in kinds
+    st = sim.state()
+    assert sim.controller.mode == "locomotion"
+    assert st.base_pos[2] - sim.controller.ground_under_hips(st) > 0.2
 
 
 def test_fall_is_detected_reported_and_the_robot_stands_up():
