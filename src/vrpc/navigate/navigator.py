@@ -29,6 +29,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from vrpc.navigate.approach import nearest_within_reach
 from vrpc.navigate.evidence import blockers, contact_kept, map_own_cells, object_cells, static_free
+from vrpc.navigate.fields import FieldCache
 from vrpc.navigate.follow import (
     closest_segment,
     disk,
@@ -92,6 +93,7 @@ class Navigator:
         self._graph_cache: csr_matrix | None = self.static_graph
         self._graph_key: tuple[object, ...] = ()
         self.walkers = WalkerPaths()  # paths as if walking people were gone
+        self._fields = FieldCache(self.grid)
         self.version = 0
         self._contact_t = np.full(self.grid.shape, -np.inf)
         self._map_touches: list[tuple[XY, float]] = []
@@ -289,12 +291,7 @@ class Navigator:
 
     def _field(self, free: NDArray[np.bool_], graph: csr_matrix, x: float,
                y: float) -> NDArray[np.float64]:
-        start = self.grid.nearest_free(free, x, y)
-        if start is None:
-            return np.full(self.grid.shape, np.inf)
-        i, j = start
-        d = dijkstra(graph, directed=False, indices=i * self.grid.shape[1] + j)
-        return np.asarray(d).reshape(self.grid.shape)
+        return self._fields.field(free, graph, x, y)  # read-only, reused while graph stands
 
     def distance_at(self, field: NDArray[np.float64], x: float, y: float,
                     tolerance_m: float = 1.0, static: bool = False,

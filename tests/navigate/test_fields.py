@@ -1,0 +1,42 @@
+"""Distance fields are reused only for the same graph and start cell, and are read-only."""
+
+import numpy as np
+import pytest
+from scipy.sparse.csgraph import dijkstra
+
+from tests.navigate.test_navigate import corridor_map
+from vrpc.navigate import DynamicObstacle, Navigator
+from vrpc.navigate.fields import FieldCache
+
+
+def test_a_field_is_the_search_from_its_start_cell_and_is_reused():
+    nav = Navigator(corridor_map(), 0.3)
+    cache = FieldCache(nav.grid, size=2)
+    g = nav.static_graph
+    a = cache.field(nav.grid.free, g, 2.0, 1.0)
+    i, j = nav.grid.nearest_free(nav.grid.free, 2.0, 1.0)
+    expect = dijkstra(g, directed=False, indices=i * nav.grid.shape[1] + j)
+    assert np.array_equal(a.ravel(), expect)
+    # the same start cell (a point a few cm away) is the same field
+    assert cache.field(nav.grid.free, g, 2.02, 1.01) is a
+    assert (cache.hits, cache.misses) == (1, 1)
+    with pytest.raises(ValueError):
+        a[0, 0] = 0.0  # handed out read-only: no caller can spoil another's field
+    # another start: a new search; the oldest entry is dropped beyond the cache's size
+    b = cache.field(nav.grid.free, g, 8.0, 1.0)
+    cache.field(nav.grid.free, g, 8.0, 5.0)
+    assert b is not a and cache.misses == 3
+    again = cache.field(nav.grid.free, g, 2.0, 1.0)
+    assert again is not a and np.array_equal(again, a) and cache.misses == 4
+
+
+def test_a_rebuilt_graph_gets_a_new_field():
+    nav = Navigator(corridor_map(), 0.3)
+    before = nav.distances_from(2.0, 1.0)
+    assert nav.distances_from(2.0, 1.0) is before
+    # a box in the doorway: the graph is rebuilt, the far room is now out of reach
+    nav.set_obstacles([DynamicObstacle((5.0, 5.0), 0.6, 100.0, kind="object")], 0.0)
+    after = nav.distances_from(2.0, 1.0)
+    assert after is not before
+    assert np.isfinite(nav.distance_at(before, 8.0, 1.0))
+    assert not np.isfinite(nav.distance_at(after, 8.0, 1.0))
