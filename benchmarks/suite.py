@@ -138,6 +138,10 @@ def main() -> None:
 
         def tell(s: dict, done: list = done, n: int = len(specs), ex: str = ex) -> None:
             done.append(s)
+            if args.json_out:  # each episode as it ends, so a cut-short run keeps its part
+                with open(args.json_out + ".partial.jsonl", "a") as fh:
+                    fh.write(json.dumps({k: v for k, v in s.items()
+                                         if k not in ("events", "trajectory")}) + "\n")
             f = s.get("failure") or {}
             status = "ok" if s.get("success") else f"{f.get('kind')} ({f.get('subtask')})"
             print(f"  [{len(done)}/{n}] {ex} world {s.get('world_seed')}: {status}",
