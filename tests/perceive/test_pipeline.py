@@ -289,3 +289,43 @@ def test_coverage_reaches_only_as_far_as_the_smallest_target_is_detected():
     assert near.seen_at(1.0 + 0.8 * r, 5.0)
     assert farthest(near) <= r + near.resolution
     assert farthest(far) > r + 3.0
+
+
+def _lying_patient_seen_from(cam, look_rad, seed=0, t=0.0):
+    """A frame of a patient lying along x at (5, 5), the camera turned ``look_rad`` off it."""
+    sc = SyntheticScene()
+    sc.add(person_shapes(5.0, 5.0, cls="patient", posture="lying", yaw=0.0), "pat")
+    ang = math.atan2(5.0 - cam[1], 5.0 - cam[0]) + look_rad
+    pose = look_at_pose((cam[0], cam[1], 0.45),
+                        (cam[0] + 2 * math.cos(ang), cam[1] + 2 * math.sin(ang), 0.2))
+    return render_frame(sc, K, pose, t=t, depth_noise_m=0.003, seed=seed)
+
+
+@pytest.mark.parametrize("look", [0.5, -0.5])
+def test_a_lying_person_cut_by_the_image_edge_is_not_taken_as_seen_end_on(look):
+    # near and turned away, the body runs out of the image at its side: the visible part is
+    # short because it is cut, and it must not be turned along the line of sight (which put it
+    # 0.6 m off, across the body, before)
+    fr = _lying_patient_seen_from((5.0, 6.4), look)
+    res = Perception(SimDetector()).process(fr, _knowledge())
+    (o,) = res.observations
+    box = res.detections[0].box_xyxy
+    assert box[0] <= 1 or box[2] >= K.width - 1  # the view is cut
+    assert o.posture == "lying" and o.partial
+    assert abs(o.position[1] - 5.0) < 0.1  # across the body: right
+    assert math.dist(o.position, (5.0, 5.0)) < 0.35  # along it: somewhere on the visible part
+
+
+def test_a_cut_off_view_confirms_a_lying_person_without_moving_it():
+    p = Perception(SimDetector())
+    kn = _knowledge()
+    for i in range(3):  # seen whole from afar
+        p.process(_lying_patient_seen_from((5.0, 7.5), 0.0, seed=i, t=0.2 * i), kn)
+    (before,) = kn.beliefs()
+    for i in range(3, 30):  # then close, the body cut by the image's edge, for several seconds
+        res = p.process(_lying_patient_seen_from((5.0, 6.4), 0.5, seed=i, t=0.2 * i), kn)
+        assert all(o.partial for o in res.observations)
+    (after,) = kn.beliefs()
+    assert math.dist(after.position, (5.0, 5.0)) < 0.1
+    assert math.dist(after.position, before.position) < 0.05
+    assert after.last_seen_s == pytest.approx(0.2 * 29)  # still confirmed by the cut views

@@ -18,7 +18,9 @@
   1.3 × their height); else ``standing``.
   A lying person's position is the centre of the rectangle fitted to the footprint, completed to a
   body thickness of 0.4 m behind the visible side; a lying person seen end-on (visible length
-  under 80 % of 1.7 m) is taken to lie along the line of sight, centred 0.85 m behind the near end.
+  under 80 % of 1.7 m) is taken to lie along the line of sight, centred 0.85 m behind the near end,
+  unless the view is cut by the image's side or bottom edge: a visible part that runs out of the
+  image is short because it is cut, not because the body runs away from the camera.
 
 Motion state of people comes from the tracker (:mod:`vrpc.perceive.track`).
 """
@@ -98,6 +100,7 @@ def fit_person(
     tie_tolerance: float = 0.01,
     rect: Rect | None = None,
     truncated_top: bool = False,
+    truncated_side: bool = False,
     half_depth_m: float = 0.1,
     body_radius_range_m: tuple[float, float] = (0.1, 0.3),
     circle_rms_max_m: float = 0.015,
@@ -120,6 +123,9 @@ def fit_person(
         rect: The footprint rectangle of ``points`` if already fitted (:func:`fit_rect`).
         truncated_top: The person's box touches the image's top edge (a near person whose head
             is out of view); such a person is only called lying when long and flat.
+        truncated_side: The box touches the image's left, right or bottom edge: a lying
+            person's visible length is then only a lower bound, so it is not taken as seen
+            end-on (the visible part keeps its own axis).
         half_depth_m: Assumed depth of the body axis behind the visible surface's centroid
             when the footprint is not a clean circular arc [m] (half a chest depth).
         body_radius_range_m: Circle fits with a radius in this range count as a body outline [m].
@@ -144,7 +150,7 @@ def fit_person(
         centre = np.asarray(rect.center, dtype=np.float64)
         yaw = rect.yaw
         thickness = 2 * radius
-        if length < 0.8 * lying_length_m:
+        if length < 0.8 * lying_length_m and not truncated_side:
             # seen (nearly) end-on: the body runs away from the camera, its far part hidden;
             # put the axis along the line of sight and the centre half a body behind the near end
             ray = centre - cam

@@ -275,6 +275,7 @@ class Perception:
                 if d is not None:
                     stairs_dists.append(d)
                 continue
+            cut = box[0] <= 1 or box[2] >= intr.width - 1 or box[3] >= intr.height - 1
             if is_person:
                 pf = fit_person(
                     pts,
@@ -283,6 +284,7 @@ class Perception:
                     cfg.person_height_m,
                     rect=cl.rect,
                     truncated_top=box[1] <= 1,
+                    truncated_side=cut,
                 )
                 position = pf.position
                 posture: str | None = pf.posture
@@ -313,6 +315,7 @@ class Perception:
                     range_m=rng,
                     frac=frac,
                     detection_index=i,
+                    partial=cut and posture == "lying",
                 )
             )
         t2 = time.perf_counter()

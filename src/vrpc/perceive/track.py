@@ -302,14 +302,18 @@ class Tracker:
         self.last_assignment = {}
         for oi, ti in matched_obs.items():
             tr, o = tracks[ti], observations[oi]
+            hold = o.partial and bool(tr.history)  # a cut-off view confirms, it does not place
             if t - tr.last_seen_s > cfg.coast_s:  # seen again after a gap: start a fresh history
                 if not self._walked_on(tr, obs_xy[oi], t):
                     tr.moving = False
                     tr.velocity = np.zeros(2)
-                tr.history.clear()
-            tr.history.append((t, o.position[0], o.position[1]))
-            while tr.history and tr.history[0][0] < t - max(cfg.static_window_s, cfg.window_s):
-                tr.history.popleft()
+                if not hold:
+                    tr.history.clear()
+            if not hold:
+                tr.history.append((t, o.position[0], o.position[1]))
+                while tr.history and tr.history[0][0] < t - max(cfg.static_window_s,
+                                                                 cfg.window_s):
+                    tr.history.popleft()
             tr.hits += 1
             tr.last_seen_s = t
             tr.empty_frames = 0
@@ -328,7 +332,8 @@ class Tracker:
                 tr.posture = _majority(tr.postures, tr.posture)
             if o.centroid is not None:
                 tr.centroid_xy = (o.centroid[0], o.centroid[1])
-            self._refit(tr, t)
+            if not hold:
+                self._refit(tr, t)
             hit_ids.add(tr.id)
             self.last_assignment[oi] = tr.id
         # owned belief ids (tentative tracks own adopted priors too)

@@ -51,6 +51,9 @@ class Observation:
         range_m: Horizontal distance from the camera [m].
         frac: Human-cylinder occupancy fraction (people), else ``None``.
         detection_index: Index of the detection in the frame's detection list.
+        partial: The object runs out of the image (a lying person cut by its side or bottom
+            edge): the observation confirms the object but its place is a poor guess, so a
+            track that has a place keeps it.
     """
 
     cls: str
@@ -64,6 +67,7 @@ class Observation:
     range_m: float = 0.0
     frac: float | None = None
     detection_index: int = -1
+    partial: bool = False
 
 
 @dataclass(frozen=True)
