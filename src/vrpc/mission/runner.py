@@ -86,7 +86,9 @@ class RunConfig:
         control_dt_s: Period of the mind's loop [s].
         max_time_s: Simulated time limit [s].
         bump_backoff_s: After a bump, the robot backs away for this long, then replans [s].
-        bump_backoff_mps: ... at this speed [m/s].
+        bump_backoff_mps: ... at this speed [m/s], opposite to the way it was moving (the touch
+            is on that side; backwards when it stood still). A touch while backing away ends
+            the backing: the next plan goes round both touches.
         exec_config: Executive parameters.
         nav_config: Navigation parameters.
         avoid_config: Keep-outs around people and objects, and evasion.
@@ -169,6 +171,7 @@ class MissionRunner:
         self.last_perception: Any = None
         self._objects_seen: frozenset[tuple[int, int, float]] = frozenset()
         self._backoff_until = -math.inf
+        self._backoff = Twist()
         self._last_twist = Twist()
 
     # ------------------------------------------------------------------ stages
@@ -211,20 +214,23 @@ class MissionRunner:
         cfg = self.config
         speed = gait.speed_limit_mps
         if frame.bumped:
-            self._backoff_until = t + cfg.bump_backoff_s
-            # the bumper: the touch is ahead in the direction the robot was moving
-            vx, vy = self._last_twist.vx, self._last_twist.vy
-            norm = math.hypot(vx, vy)
-            ux, uy = (vx / norm, vy / norm) if norm > 1e-6 else (1.0, 0.0)
+            (ux, uy), backoff = bump_response(self._last_twist, t < self._backoff_until,
+                                              cfg.bump_backoff_mps)
             c, s = math.cos(frame.pose.yaw), math.sin(frame.pose.yaw)
             reach = self.nav.radius + 0.05
             self.nav.add_contact((frame.pose.x + reach * (c * ux - s * uy),
                                   frame.pose.y + reach * (s * ux + c * uy)), t,
                                  recent_people(self.knowledge.beliefs(), t), frame.pose.xy)
+            if backoff is None:
+                self._backoff_until = -math.inf
+                self.nav.reset_path()
+            else:
+                self._backoff_until = t + cfg.bump_backoff_s
+                self._backoff = backoff
         evade = self.avoid.evasion(t, frame.pose, self.knowledge.beliefs(), speed, gait.limits,
                                    decision.goal)
         if t < self._backoff_until:
-            return Twist(-cfg.bump_backoff_mps, 0.0, 0.0)  # back away, then replan
+            return self._backoff  # back away, then replan
         if evade is not None:
             self.nav.reset_path()
             return evade
@@ -323,4 +329,29 @@ class MissionRunner:
         )
 
 
-__all__ = ["STAGES", "MissionRunner", "PerceptionLike", "PerceptionOutput", "RunConfig"]
+def bump_response(last: Twist, backing: bool, speed_mps: float) -> tuple[XY, Twist | None]:
+    """Where a bump probably touched, and how to back away from it.
+
+    The bumper tells only that the body touched something: the touch is taken to be on the side
+    the robot was moving to (ahead when it stood still).
+
+    Args:
+        last: The twist commanded before the bump (body frame).
+        backing: Whether the robot was backing away from an earlier touch.
+        speed_mps: Backing-away speed [m/s].
+
+    Returns:
+        The touch's direction (unit vector, body frame), and the twist that backs away from it
+        (opposite to the way the robot was moving), or ``None`` when it was backing away
+        already: something touches on both sides, backing on would press into the second and
+        turning back into the first, so the caller replans round both touches instead.
+    """
+    norm = math.hypot(last.vx, last.vy)
+    ux, uy = (last.vx / norm, last.vy / norm) if norm > 1e-6 else (1.0, 0.0)
+    if backing:
+        return (ux, uy), None
+    return (ux, uy), Twist(-speed_mps * ux, -speed_mps * uy, 0.0)
+
+
+__all__ = ["STAGES", "MissionRunner", "PerceptionLike", "PerceptionOutput", "RunConfig",
+           "bump_response"]
