@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from vrpc.control.gait import TROT, WALK
@@ -136,3 +137,28 @@ def test_a_pacers_prediction_turns_round_at_the_end_of_its_lane():
     straight = avoid.people([ObjectBelief("v", "visitor", (5.5, 2.0), "seen", True, True,
                                           (1.0, 0.0), 1.0)], 1.0)
     assert straight[-1].position[0] == pytest.approx(7.5)
+
+
+@pytest.mark.parametrize("solid", [
+    ObjectBelief("seen:bin:1", "bin", (2.0, 1.9), "seen", True, size=(0.4, 0.4, 0.6),
+                 last_seen_s=5.0),
+    ObjectBelief("seen:nurse:1", "nurse", (2.0, 1.85), "seen", True, last_seen_s=5.0),
+])
+def test_a_side_step_never_goes_into_what_stands_beside_the_robot(solid):
+    # the walker's line passes just north of the robot, and the north is the roomier side of
+    # the corridor: but a bin (or a standing person) stands 0.6 m north of the robot; a generated
+    # hospital (world 81) side-stepped into its bin. Alone, the step goes north; beside the bin,
+    # it goes south, or backs away along the walk without stepping north
+    pose = Pose2D(2.0, 1.3, 0.0)
+    walker = _walker(5.0, 1.35, -0.7, 10.0)
+    alone = Avoidance(_corridor_map(), 0.3, 0.12, target_classes=["can"])
+    tw = alone.evasion(10.0, pose, [walker], 0.4, WALK.limits)
+    assert tw is not None and tw.vy > 0.1
+    beside = Avoidance(_corridor_map(), 0.3, 0.12, target_classes=["can"])
+    tw = beside.evasion(10.0, pose, [walker, solid], 0.4, WALK.limits)
+    assert tw is not None and tw.vy < 0.0
+    # the room toward the solid ends where the robot's footprint would touch it
+    solids = beside.solids([walker, solid])
+    assert len(solids) == 1  # the walker is not a solid
+    room = beside.room(np.array(pose.xy), np.array([0.0, 1.0]), 2.0, solids)
+    assert room <= 0.6 - 0.3 - solids[0, 2] + beside.config.room_step_m + 1e-9

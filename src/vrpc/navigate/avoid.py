@@ -53,6 +53,8 @@ class AvoidConfig:
             walk's uncertainty) [m/s].
         min_disc_m: Smallest radius of a person's disc [m].
         object_radius_m: Radius of an object of unknown size [m].
+        person_radius_m: Least radius of a standing person's body (a side-step keeps clear of
+            it) [m].
         object_radius_range_m: Least and largest radius of an object's disc [m].
         object_memory_s: How long an object's disc is kept [s] (objects stay where they are).
         reach_slack_m: A target's own keep-out (person or object) is at most the task's reach
@@ -103,6 +105,7 @@ class AvoidConfig:
     prediction_growth_mps: float = 0.15
     min_disc_m: float = 0.05
     object_radius_m: float = 0.25
+    person_radius_m: float = 0.25
     object_radius_range_m: tuple[float, float] = (0.1, 1.0)
     object_memory_s: float = 1e6
     reach_slack_m: float = 0.3
@@ -291,8 +294,13 @@ class Avoidance:
 
     # ------------------------------------------------------------------ evasion
     def room(self, here: NDArray[np.float64], direction: NDArray[np.float64],
-             reach_m: float | None = None) -> float:
-        """Free distance from ``here`` along ``direction`` on the static map, to ``reach_m`` [m]."""
+             reach_m: float | None = None,
+             solids: NDArray[np.float64] | None = None) -> float:
+        """Free distance from ``here`` along ``direction`` to ``reach_m`` [m].
+
+        Free on the static map, and clear of ``solids`` (K×3 discs ``x, y, radius`` [m]: what
+        the robot believes stands there, see :meth:`solids`) by the robot's radius.
+        """
         cfg = self.config
         reach = cfg.room_reach_m if reach_m is None else reach_m
         free = self.map.checker(self.radius).point_free
@@ -301,8 +309,30 @@ class Avoidance:
             q = here + direction * (d + cfg.room_step_m)
             if not free(float(q[0]), float(q[1])):
                 break
+            if solids is not None and len(solids) and bool(np.any(
+                    np.hypot(solids[:, 0] - q[0], solids[:, 1] - q[1])
+                    < solids[:, 2] + self.radius)):
+                break
             d += cfg.room_step_m
         return d
+
+    def solids(self, beliefs: Sequence[ObjectBelief]) -> NDArray[np.float64]:
+        """Discs ``x, y, radius`` [m] of what stands still: objects and people not walking.
+
+        A side-step must not go into them (a bin beside the robot, a person standing behind
+        it); the walkers it evades are left out.
+        """
+        cfg = self.config
+        out = []
+        for b in beliefs:
+            if b.moving:
+                continue
+            r = (0.5 * math.hypot(b.size[0], b.size[1]) if b.size is not None
+                 else cfg.object_radius_m)
+            if b.cls in PERSON_CLASSES:  # a visible hull is thinner than the body
+                r = max(r, cfg.person_radius_m)
+            out.append((b.position[0], b.position[1], r))
+        return np.array(out, dtype=np.float64).reshape(-1, 3)
 
     def evasion(self, t: float, pose: Pose2D, beliefs: Sequence[ObjectBelief], speed: float,
                 limits: VelocityLimits, goal: XY | None = None) -> Twist | None:
@@ -320,8 +350,9 @@ class Avoidance:
         moves well past the robot to that side. While the person still comes closer and the
         robot is not yet clear of the line, the robot also backs away along the person's walk,
         which buys time for the slow side-step of the walk gait (never on stairs: backing up
-        or down a flight tips a legged robot over). Never into a wall; the command is a
-        body-frame twist within ``limits``, without rotation [m/s, rad/s].
+        or down a flight tips a legged robot over). Never into a wall or anything believed
+        to stand still there (:meth:`solids`); the command is a body-frame twist within
+        ``limits``, without rotation [m/s, rad/s].
 
         Args:
             t: Time [s].
@@ -364,6 +395,7 @@ class Avoidance:
         if not threats:
             return None
         tc, bid, v, near, closest = min(threats, key=lambda th: th[0])
+        solids = self.solids(beliefs)
         sp = float(np.linalg.norm(v))
         along = v / sp
         n = np.array([-v[1], v[0]]) / sp
@@ -378,7 +410,7 @@ class Avoidance:
             g = float((np.array(goal) - (here - closest)) @ n)
             toward = n if g >= 0 else -n
             if abs(g) < cfg.evade_goal_side_m or self.room(
-                    here, toward, cfg.evade_probe_m) < cfg.evade_min_room_m:
+                    here, toward, cfg.evade_probe_m, solids) < cfg.evade_min_room_m:
                 toward = None  # the goal on the line itself, or no room its way
         if side is None and toward is not None:
             side = toward
@@ -386,13 +418,14 @@ class Avoidance:
             if abs(off) > cfg.evade_side_commit_m:
                 side = n if off > 0 else -n
             else:
-                side = n if self.room(here, n) >= self.room(here, -n) else -n
+                side = n if self.room(here, n, solids=solids) >= self.room(
+                    here, -n, solids=solids) else -n
         self._side[bid] = side
-        want_side = self.room(here, side, cfg.evade_probe_m) >= cfg.evade_min_room_m
+        want_side = self.room(here, side, cfg.evade_probe_m, solids) >= cfg.evade_min_room_m
         back_to = here + along * cfg.evade_back_probe_m
         m = cfg.stairs_margin_m
         want_back = (tc > 0.0 and near < cfg.evade_clearance_m
-                     and self.room(here, along, cfg.evade_probe_m) >= cfg.evade_min_room_m
+                     and self.room(here, along, cfg.evade_probe_m, solids) >= cfg.evade_min_room_m
                      and self.map.stairs_at(float(here[0]), float(here[1]), m) is None
                      and self.map.stairs_at(float(back_to[0]), float(back_to[1]), m) is None)
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
