@@ -329,3 +329,31 @@ def test_a_cut_off_view_confirms_a_lying_person_without_moving_it():
     assert math.dist(after.position, (5.0, 5.0)) < 0.1
     assert math.dist(after.position, before.position) < 0.05
     assert after.last_seen_s == pytest.approx(0.2 * 29)  # still confirmed by the cut views
+
+
+def test_a_cut_off_view_of_a_box_neither_moves_nor_shrinks_it():
+    # a cart seen whole, then beside the robot with most of it out of the image: the cut view's
+    # footprint is a corner (a generated hospital, world 6, came to believe its cart 0.45 m
+    # off, 0.2 m wide, and walking, and drove into it)
+    def frame(cam, look, i):
+        sc = SyntheticScene()
+        sc.add(Box((5.0, 5.0, 0.5), (0.8, 0.5, 1.0), 0.0, cls="cart"), "cart")
+        ang = math.atan2(5.0 - cam[1], 5.0 - cam[0]) + look
+        pose = look_at_pose((cam[0], cam[1], 0.45),
+                            (cam[0] + 2 * math.cos(ang), cam[1] + 2 * math.sin(ang), 0.3))
+        return render_frame(sc, K, pose, t=0.2 * i, depth_noise_m=0.003, seed=i)
+
+    p = Perception(SimDetector(), classes={"cart"})
+    kn = _knowledge()
+    for i in range(3):
+        p.process(frame((5.0, 8.0), 0.0, i), kn)
+    (before,) = kn.beliefs()
+    assert math.dist(before.position, (5.0, 5.0)) < 0.2
+    cut = 0
+    for i in range(3, 25):
+        res = p.process(frame((5.6, 6.1), 0.55, i), kn)
+        cut += sum(o.partial for o in res.observations)
+    (after,) = kn.beliefs()
+    assert math.dist(after.position, before.position) < 0.05 and not after.moving
+    assert after.size is not None and max(after.size[:2]) > 0.6
+    assert cut >= 10  # it was seen, cut, in most frames

@@ -315,7 +315,7 @@ class Perception:
                     range_m=rng,
                     frac=frac,
                     detection_index=i,
-                    partial=cut and posture == "lying",
+                    partial=cut and (posture == "lying" or not is_person),
                 )
             )
         t2 = time.perf_counter()

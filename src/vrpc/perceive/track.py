@@ -302,7 +302,8 @@ class Tracker:
         self.last_assignment = {}
         for oi, ti in matched_obs.items():
             tr, o = tracks[ti], observations[oi]
-            hold = o.partial and bool(tr.history)  # a cut-off view confirms, it does not place
+            # a cut-off view of a still object confirms it; it does not place or size it
+            hold = o.partial and bool(tr.history) and not tr.moving
             if t - tr.last_seen_s > cfg.coast_s:  # seen again after a gap: start a fresh history
                 if not self._walked_on(tr, obs_xy[oi], t):
                     tr.moving = False
@@ -317,7 +318,7 @@ class Tracker:
             tr.hits += 1
             tr.last_seen_s = t
             tr.empty_frames = 0
-            if o.size is not None:
+            if o.size is not None and not hold:
                 tr.size = (
                     o.size
                     if tr.size is None

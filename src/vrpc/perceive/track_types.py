@@ -51,9 +51,9 @@ class Observation:
         range_m: Horizontal distance from the camera [m].
         frac: Human-cylinder occupancy fraction (people), else ``None``.
         detection_index: Index of the detection in the frame's detection list.
-        partial: The object runs out of the image (a lying person cut by its side or bottom
-            edge): the observation confirms the object but its place is a poor guess, so a
-            track that has a place keeps it.
+        partial: The object runs out of the image (an object, or a lying person, cut by its
+            side or bottom edge): the observation confirms the object but its place and size
+            are poor guesses, so a still track that has a place keeps it and its size.
     """
 
     cls: str
