@@ -5,7 +5,10 @@ Each leg's foothold is :func:`~vrpc.control.swing.raibert_foothold` under the hi
 coming swing for a stance leg, the rest of the swing for a swinging one. It is moved off step
 edges (:func:`~vrpc.control.swing.safe_foothold`) and put on the believed terrain (the foot
 sphere's centre, ``foot_radius_m`` above it). While a gait switch is pending the feet land where
-the next gait's stance wants them.
+the next gait's stance wants them. A swing, once started, lands on the tread it was lifted for:
+when the wanted foothold moves to another tread mid-swing (the command ramping up as the robot
+walks on from a standstill on a flight), the foot keeps its last target, and the change waits
+for the leg's next swing.
 """
 
 from __future__ import annotations
@@ -43,9 +46,11 @@ def plan_footholds(
         height_m: The trunk's height above the ground [m].
         terrain: The ground the robot believes in.
         swing: Swing settings (largest offset, edge margin, tread hysteresis).
-        previous: The last footholds (4, 3) [m]: a swinging foot lands on its target's tread
-            (if it has a safe point within 0.1 m); a standing leg's next foothold stays on its
-            tread near an edge unless another tread is ``swing.tread_hysteresis_m`` nearer.
+        previous: The last footholds (4, 3) [m]: a swinging foot lands on its target's tread,
+            at the safe point there within 0.1 m of the wanted one, or where it last aimed if
+            there is none (a started swing never changes tread); a standing leg's next foothold
+            stays on its tread near an edge unless another is ``swing.tread_hysteresis_m``
+            nearer.
     """
     gait = scheduler.gait
     vx, vy, wz = (float(v) for v in command)
@@ -75,8 +80,14 @@ def plan_footholds(
         band = swing.tread_hysteresis_m if contacts[i] else 0.1
         xy = safe_foothold(xy, terrain, swing.edge_margin_m, 0.1, prefer_z=prefer,
                            hysteresis_m=band)
-        z = terrain(float(xy[0]), float(xy[1])) + legs.foot_radius_m
-        out[i] = (xy[0], xy[1], z)
+        z = terrain(float(xy[0]), float(xy[1]))
+        if previous is not None and prefer is not None and not contacts[i] \
+                and abs(z - prefer) > 0.01:
+            # a started swing never changes tread: its path was lifted for that tread, and
+            # late in the swing another one sends the foot through the riser between them
+            out[i] = previous[i]
+            continue
+        out[i] = (xy[0], xy[1], z + legs.foot_radius_m)
     return out
 
 
