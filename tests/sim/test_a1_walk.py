@@ -138,11 +138,13 @@ def test_lie_down_and_stand_up():
     assert sim.controller.mode == "locomotion" and sim.state().base_pos[2] > 0.24
 
 
-@pytest.mark.parametrize("stop_m", [pytest.param(0.2, marks=pytest.mark.slow), 0.5])
+@pytest.mark.parametrize("stop_m", [pytest.param(0.2, marks=pytest.mark.slow), 0.5,
+                                    pytest.param(0.4, marks=pytest.mark.slow)])
 def test_stops_and_steps_in_place_on_a_flight(stop_m):
     # a 0.094 m flight with the robot stopping on it (the navigator waits there), on the
     # estimate: stepping in place with a hip above an edge, each centimetre of drift moved that
-    # foot's foothold to the other tread and back, late in its swing, into the riser
+    # foot's foothold to the other tread and back, late in its swing, into the riser; walking
+    # on from 0.4 m, the ramping command moved a swinging foot's foothold a tread on (0.11 m)
     g = StairsGround(start_x=1.0, steps=3, rise_m=0.094, run_m=0.295, landing_m=0.295)
     stack = StackConfig(state="estimated", seed=0)
     sim = A1Body(terrain=g, gait="walk", start=(0.3, 0.0, 0.0), stack=stack)
