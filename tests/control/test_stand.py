@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 
 from vrpc.control.legs import A1_PARAMS
+from vrpc.control.locomotion import LocomotionController
+from vrpc.control.planner import RobotState
 from vrpc.control.rotation import rot_y, rot_z
 from vrpc.control.stand import level_pose, stand_from_here, uneven_under, weight_shares
 
@@ -69,3 +71,23 @@ def test_uneven_under():
     feet = _square()
     assert not uneven_under(lambda x, y: 0.0, feet, 0.02)
     assert uneven_under(lambda x, y: 0.09 if x > 0 else 0.0, feet, 0.02)
+
+
+def _state_at(z: float) -> RobotState:
+    return RobotState(0.0, np.array([0.0, 0.0, z]), np.eye(3), np.zeros(3), np.zeros(3),
+                      np.tile(np.asarray(A1_PARAMS.q_stand), 4), np.zeros(12),
+                      np.ones(4, dtype=bool))
+
+
+@pytest.mark.parametrize(("z", "fallen"), [(0.30, False), (0.12, True)])
+def test_standing_beside_a_ledge_is_no_fall(z, fallen):
+    # a ledge 0.33 m high (the open side of a flight) under the left hips (y = 0.047), the
+    # left feet (y = 0.131) down on the floor beside it: the ground under the hips alone puts
+    # the trunk 0.135 m above its ground and read a fall each time the robot stood up there
+    def ledge(x: float, y: float) -> float:
+        return 0.33 if 0.02 < y < 0.1 else 0.0
+
+    ctl = LocomotionController(A1_PARAMS, terrain=ledge)
+    ctl.compute(_state_at(z))
+    assert (ctl.mode == "fallen") == fallen
+    assert any(e.kind == "fall" for e in ctl.events) == fallen

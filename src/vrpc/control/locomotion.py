@@ -224,14 +224,16 @@ class LocomotionController:
         return [self.terrain(h[0], h[1]) for h in hips]
 
     def _fallen(self, st: RobotState) -> bool:
-        rpy = st.rpy()
-        ground = self.ground_under_hips(st)
-        tilt = self.config.fall_tilt_rad
-        return bool(
-            st.base_pos[2] - ground < self.config.fall_height_m
-            or abs(rpy[0]) > tilt
-            or abs(rpy[1]) > tilt
-        )
+        rpy, tilt, low = st.rpy(), self.config.fall_tilt_rad, self.config.fall_height_m
+        hs = self._ground_at_hips(st)
+        if abs(rpy[0]) > tilt or abs(rpy[1]) > tilt or st.base_pos[2] - sum(hs) / 4.0 >= low:
+            return bool(abs(rpy[0]) > tilt or abs(rpy[1]) > tilt)
+        # a hip over higher ground than its leg stands on (beside a ledge, the side of a
+        # flight): that leg's ground is its foot's, else standing there reads as a fall
+        pos, _, _ = self._feet(st)
+        g = [min(h, self.terrain(float(p[0]), float(p[1]))) if c else h
+             for h, p, c in zip(hs, pos.tolist(), st.contact.tolist(), strict=True)]
+        return bool(st.base_pos[2] - sum(g) / 4.0 < low)
 
     def _height_ref(self, st: RobotState, dt: float) -> tuple[float, float]:
         """Filtered CoM height reference and pitch reference from the terrain under the hips."""
