@@ -40,6 +40,7 @@ from vrpc.navigate.follow import (
 )
 from vrpc.navigate.gap import WalkerPaths, wait_for_gap
 from vrpc.navigate.grid import FreeGrid
+from vrpc.navigate.ledges import ledge_cells
 from vrpc.navigate.occupancy import EvidenceLike, OccupancyConfig, OccupancyGrid
 from vrpc.navigate.types import (  # the values live there; re-exported here
     PEOPLE_KINDS,
@@ -65,6 +66,7 @@ class Navigator:
         self.config = config or NavConfig()
         cfg = self.config
         self.grid = FreeGrid.for_robot(world_map, radius + cfg.hard_margin_m, cfg.resolution_m)
+        self.grid.free &= ~ledge_cells(self.grid, world_map, radius + cfg.hard_margin_m)
         # distance from a cell centre to the nearest blocked cell's edge: how far the footprint
         # (inflated by the hard margin) is from the map's obstacles there [m]
         clearance = (ndimage.distance_transform_edt(self.grid.free) - 0.5) * self.grid.res

@@ -90,6 +90,28 @@ class Stairs:
             out.append(((float(c[0]), float(c[1])), (run, t1 - t0), yaw, h))
         return out
 
+    def ledges(self) -> list[tuple[XY, XY]]:
+        """The flight's open sides where they are more than one step high: segments [m].
+
+        Along each side (the edges parallel to ``direction``), the stretch of the treads above
+        the first rise: stepping off there is a drop of two steps or more. The ends are how
+        a flight is walked on and off, and are not ledges.
+        """
+        d = np.asarray(self.direction, dtype=float)
+        n = np.array([-d[1], d[0]])
+        s0, s1 = self._extent()
+        t = [float(np.dot(p, n)) for p in self.polygon]
+        run = (s1 - s0) / self.treads
+        high = [i for i, h in enumerate(self.tread_heights()) if h > self.rise + 1e-9]
+        if not high:
+            return []
+        a, b = s0 + min(high) * run, s0 + (max(high) + 1) * run
+        out = []
+        for side in (min(t), max(t)):
+            p, q = a * d + side * n, b * d + side * n
+            out.append(((float(p[0]), float(p[1])), (float(q[0]), float(q[1]))))
+        return out
+
     def height_at(self, x: float, y: float) -> float:
         """Floor height at ``(x, y)`` [m]; 0 outside the patch."""
         if not self.shape.covers(Point(x, y)):
