@@ -225,9 +225,10 @@ class LocomotionController:
 
     def _fallen(self, st: RobotState) -> bool:
         rpy, tilt, low = st.rpy(), self.config.fall_tilt_rad, self.config.fall_height_m
+        tilted = bool(abs(rpy[0]) > tilt or abs(rpy[1]) > tilt)
         hs = self._ground_at_hips(st)
-        if abs(rpy[0]) > tilt or abs(rpy[1]) > tilt or st.base_pos[2] - sum(hs) / 4.0 >= low:
-            return bool(abs(rpy[0]) > tilt or abs(rpy[1]) > tilt)
+        if tilted or st.base_pos[2] - sum(hs) / 4.0 >= low:
+            return tilted
         # a hip over higher ground than its leg stands on (beside a ledge, the side of a
         # flight): that leg's ground is its foot's, else standing there reads as a fall
         pos, _, _ = self._feet(st)

@@ -23,15 +23,13 @@ def ledge_cells(grid: FreeGrid, world_map: WorldMap, clearance_m: float) -> NDAr
         world_map: Its map (the flights are its ``terrain``).
         clearance_m: The footprint's radius plus margin [m].
     """
-    out = np.zeros(grid.shape, dtype=bool)
     segments = [seg for st in world_map.terrain for seg in st.ledges()]
     if not segments:
-        return out
+        return np.zeros(grid.shape, dtype=bool)
     band = shapely.union_all([LineString(seg).buffer(clearance_m) for seg in segments])
     gx, gy = np.meshgrid(grid.xs, grid.ys)
-    out |= np.asarray(shapely.contains_xy(band, gx.ravel(), gy.ravel()),
-                      dtype=bool).reshape(grid.shape)
-    return out
+    inside = shapely.contains_xy(band, gx.ravel(), gy.ravel())
+    return np.asarray(inside, dtype=bool).reshape(grid.shape)
 
 
 __all__ = ["ledge_cells"]

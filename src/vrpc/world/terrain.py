@@ -57,6 +57,17 @@ class Stairs:
         s = [float(np.dot(p, d)) for p in self.polygon]
         return min(s), max(s)
 
+    def _axes(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Unit vectors along ``direction`` and across it (to its left)."""
+        d = np.asarray(self.direction, dtype=float)
+        return d, np.array([-d[1], d[0]])
+
+    def _across(self) -> tuple[float, float]:
+        """The patch's range of the coordinate across ``direction`` [m] (its two sides)."""
+        _, n = self._axes()
+        t = [float(np.dot(p, n)) for p in self.polygon]
+        return min(t), max(t)
+
     @property
     def run(self) -> float:
         """Depth of one tread along ``direction`` [m]."""
@@ -75,11 +86,9 @@ class Stairs:
 
         ``size`` is (run along direction, width across it) [m]; ``yaw`` is the direction's angle.
         """
-        d = np.asarray(self.direction, dtype=float)
-        n = np.array([-d[1], d[0]])
+        d, n = self._axes()
         s0, s1 = self._extent()
-        t = [float(np.dot(p, n)) for p in self.polygon]
-        t0, t1 = min(t), max(t)
+        t0, t1 = self._across()
         run = (s1 - s0) / self.treads
         yaw = math.atan2(d[1], d[0])
         out = []
@@ -97,17 +106,14 @@ class Stairs:
         the first rise: stepping off there is a drop of two steps or more. The ends are how
         a flight is walked on and off, and are not ledges.
         """
-        d = np.asarray(self.direction, dtype=float)
-        n = np.array([-d[1], d[0]])
-        s0, s1 = self._extent()
-        t = [float(np.dot(p, n)) for p in self.polygon]
-        run = (s1 - s0) / self.treads
+        d, n = self._axes()
+        s0, _ = self._extent()
         high = [i for i, h in enumerate(self.tread_heights()) if h > self.rise + 1e-9]
         if not high:
             return []
-        a, b = s0 + min(high) * run, s0 + (max(high) + 1) * run
+        a, b = s0 + min(high) * self.run, s0 + (max(high) + 1) * self.run
         out = []
-        for side in (min(t), max(t)):
+        for side in self._across():
             p, q = a * d + side * n, b * d + side * n
             out.append(((float(p[0]), float(p[1])), (float(q[0]), float(q[1]))))
         return out
