@@ -155,6 +155,27 @@ def test_progress_monitor_strikes_after_the_window_and_measures_the_longest_gap(
     assert m.strikes == 0 and m.idle_s(100.0) == 0.0
 
 
+def test_a_longer_way_to_a_goal_that_barely_moved_starts_a_new_record():
+    # the approach point beside a lying patient moved 0.45 m as the track settled, and the
+    # body now closed the short way: the remaining way went from 2.1 m to 5.1 m. Against the
+    # old record the robot's steady walk round the bed (0.075 m/s, quiet) was no progress,
+    # and it was struck and held at 30 s while 2 m from its goal (generated world 12)
+    m = ProgressMonitor(StuckConfig(window_s=30.0))
+    for k in range(50):  # closing on the first approach point
+        m.update(0.1 * k, 0, (16.0, 2.0), 3.0 - 0.02 * k, 100)
+    strikes = []
+    for k in range(50, 600):  # the new point, the long way round, walked slowly
+        t = 0.1 * k
+        if m.update(t, 0, (16.45, 2.0), 5.1 - 0.075 * (t - 5.0), 100):
+            strikes.append(round(t, 1))
+    assert strikes == []
+    # a goal that jumps about while the robot stands is still no progress
+    m = ProgressMonitor(StuckConfig(window_s=30.0))
+    hits = [m.update(0.1 * k, 0, (16.0 + 0.4 * (k % 2), 2.0), 3.0 + 2.0 * (k % 2), 100)
+            for k in range(400)]
+    assert any(hits)
+
+
 def test_new_coverage_after_a_search_round_reset_is_progress():
     # a new search round resets the coverage; before, new floor counted as progress only once
     # the coverage passed its old total, so the next round's first strike came at once
@@ -200,12 +221,18 @@ def test_a_stuck_robot_re_selects_then_ends_stuck(rooms):
     kn = Knowledge(scn.map, [seen("c", "can", (10.0, 1.0))])
     ex = VrpcExecutive(nba, lab, nav, [], cycles=0)
     here = Pose2D(2.0, 3.0, 0.0)  # never moves
-    stuck = []
+    stuck, modes = [], set()
     t = 0.0
     while not ex.finished and t < 200.0:
-        stuck += [e for e in ex.update(t, here, kn).events if e.kind == "stuck"]
+        d = ex.update(t, here, kn)
+        stuck += [e for e in d.events if e.kind == "stuck"]
+        modes.add(d.mode)
         t += 0.5
     assert [round(e.t) for e in stuck] == [30, 60, 90]
+    # the automaton allows nothing but the can: the strike's hold is not waited out (before,
+    # the robot stood 60 s in "wait" after each strike, as in generated world 12), the can
+    # is tried again at once
+    assert "wait" not in modes and ex.update(t, here, kn).mode != "wait"
     assert ex.failure is not None and ex.failure.kind == "stuck" and ex.failure.subtask == "can"
     assert ex.monitor.longest_s >= 90.0
 

@@ -139,6 +139,26 @@ def test_a_pacers_prediction_turns_round_at_the_end_of_its_lane():
     assert straight[-1].position[0] == pytest.approx(7.5)
 
 
+def test_a_pacer_seen_beyond_its_lane_is_predicted_from_where_it_is():
+    # a visitor paced x 15..16, then walked on west past the lane's end: projected back onto
+    # the lane, its discs stood 0.7 m east of it, and the robot walked into it (world 36)
+    cfg = AvoidConfig()
+    avoid = Avoidance(_corridor_map(), 0.3, 0.12, config=cfg)
+    lane = ((6.0, 2.0), (7.0, 2.0))
+    for paused in (False, True):
+        kw = (dict(walk_velocity=(-0.5, 0.0), walked_s=0.9) if paused
+              else dict(moving=True, velocity=(-0.5, 0.0)))
+        left = ObjectBelief("v", "visitor", (5.3, 2.0), "seen", True, last_seen_s=1.0,
+                            lane=lane, **kw)
+        discs = avoid.people([left], 1.0)
+        assert discs[0].position == pytest.approx((5.3, 2.0))
+        assert min(d.position[0] for d in discs) < 5.3 - 0.4  # it walks on west
+    # on its lane, the lane still turns the prediction round
+    on = ObjectBelief("v", "visitor", (6.2, 2.0), "seen", True, True, (-0.5, 0.0), 1.0,
+                      lane=lane)
+    assert min(d.position[0] for d in avoid.people([on], 1.0)) >= 6.0 - 1e-9
+
+
 @pytest.mark.parametrize("solid", [
     ObjectBelief("seen:bin:1", "bin", (2.0, 1.9), "seen", True, size=(0.4, 0.4, 0.6),
                  last_seen_s=5.0),

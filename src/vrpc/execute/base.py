@@ -319,7 +319,7 @@ class Executive:
             doing = f"heading for {what}" if what else f"while {self.mode}"
             self.fail(f"no progress for {idle:.0f} s ({doing})", "stuck", what or self._needed())
         elif site is not None:
-            self.sites_model.hold(site, t + self.config.stuck.hold_s, radius_m=1.5)
+            self.sites_model.hold(site, t + self.config.stuck.hold_s, radius_m=1.5, stuck=True)
             self.goal_site = None
         return [ev]
 

@@ -17,7 +17,7 @@ values:
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import Literal
 
 import numpy as np
@@ -62,7 +62,7 @@ class SiteModel:
         self.gated_regions: set[str] = set()
         self.disproved: set[str] = set()
         self.blocked_now = False
-        self._holds: list[tuple[str, XY, float, float]] = []
+        self._holds: list[tuple[str, XY, float, float, bool]] = []
         self._target_classes = frozenset(t.cls for t in labeling.targets.values())
         self._instances: dict[str, ObjectBelief] = {}
         """The latest belief of each instance site's object (its body for the verdicts)."""
@@ -73,21 +73,36 @@ class SiteModel:
         """A site's identity for holds: its proposition and half-metre cell."""
         return (site.prop, round(site.point[0] * 2), round(site.point[1] * 2))
 
-    def hold(self, site: Site, until_s: float, radius_m: float = 0.3) -> None:
+    def hold(self, site: Site, until_s: float, radius_m: float = 0.3,
+             stuck: bool = False) -> None:
         """Skip ``site`` (and its proposition's sites within ``radius_m`` [m]) until ``until_s``.
 
         Args:
             site: The site (the navigator found no path to it, or the robot got stuck).
             until_s: Time the hold ends [s].
             radius_m: Sites of the same proposition this close are held too [m].
+            stuck: The hold is a stuck strike's (so that another subtask goes first); such
+                holds are released by :meth:`release_stuck` when nothing else can be done.
         """
         self._holds = self._holds[-200:]
-        self._holds.append((site.prop, site.point, until_s, radius_m))
+        self._holds.append((site.prop, site.point, until_s, radius_m, stuck))
 
     def blocked(self, site: Site, t: float) -> bool:
         """Whether ``site`` is held unreachable at time ``t`` [s]."""
         return any(p == site.prop and until > t and math.dist(pt, site.point) <= r
-                   for p, pt, until, r in self._holds)
+                   for p, pt, until, r, _ in self._holds)
+
+    def release_stuck(self, props: Iterable[str], t: float) -> bool:
+        """End the stuck strikes' holds on ``props`` still active at ``t`` [s].
+
+        Returns whether any was active. A strike holds its goal so that another subtask can
+        go first; when the automaton allows no other, waiting the hold out is only idleness,
+        so the robot tries the held goal again at once (the strikes still count).
+        """
+        names = set(props)
+        active = [h for h in self._holds if h[4] and h[0] in names and h[2] > t]
+        self._holds = [h for h in self._holds if not (h[4] and h[0] in names)]
+        return bool(active)
 
     def static_approach(self, b: ObjectBelief, here: XY) -> XY | None:
         """A free point within reach of ``b`` [m] if the people stepped aside, or ``None``.

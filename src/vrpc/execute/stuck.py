@@ -4,8 +4,11 @@
 coverage grew by ``min_new_cells`` cells, counted afresh after a new search round resets it);
 the robot came ``min_gain_m`` closer to its current
 goal than it ever was (the distance is the navigator's remaining path, so a detour round a wall
-counts). A new goal starts a new distance record but does not count as progress, so a robot
-dithering between two goals is not making any.
+counts). Records are kept per goal, by the half-metre cell the goal is in: a new goal starts
+its own record and does not count as progress, and a goal come back to is measured against
+its old record, so a robot dithering between two goals is not making any. When the way to a
+goal becomes ``rebase_m`` longer than its record, what was learnt (a body across the short
+way) made the record unattainable, and it starts again from the new way.
 
 A target that walks (a doctor on a round) moves the goal with it, so two more kinds count while
 the goal is an object: the robot came ``min_gain_m`` closer to the object's *current* believed
@@ -27,6 +30,11 @@ from dataclasses import dataclass
 
 from vrpc.world.geometry import XY
 
+GOAL_CELL_M = 0.5
+"""Goals in the same cell of this size share a distance record [m]."""
+MAX_RECORDS = 64
+"""Distance records kept (the oldest goal's goes first)."""
+
 
 @dataclass(frozen=True)
 class StuckConfig:
@@ -38,6 +46,7 @@ class StuckConfig:
         min_new_cells: Newly seen coverage cells that count as progress.
         strikes: Strikes in a row that end the run.
         hold_s: How long the goal of a strike is skipped [s].
+        rebase_m: A remaining way this much longer than the record restarts the record [m].
     """
 
     window_s: float = 30.0
@@ -45,6 +54,7 @@ class StuckConfig:
     min_new_cells: int = 20
     strikes: int = 3
     hold_s: float = 60.0
+    rebase_m: float = 1.0
 
 
 class ProgressMonitor:
@@ -61,8 +71,7 @@ class ProgressMonitor:
         self.strikes = 0
         self._state: int | None = None
         self._cells = -1
-        self._goal: XY | None = None
-        self._best = math.inf
+        self._records: dict[tuple[int, int], float] = {}  # goal cell -> least way [m]
         self._strike_t = 0.0
         self._target: str | None = None
         self._target_best = math.inf
@@ -127,12 +136,17 @@ class ProgressMonitor:
         if seen_cells >= self._cells + cfg.min_new_cells:
             moved = moved or self._cells >= 0
             self._cells = seen_cells
-        if goal is None or self._goal is None or math.dist(goal, self._goal) > 0.5:
-            self._goal = goal
-            self._best = distance_m
-        elif distance_m < self._best - cfg.min_gain_m:
-            self._best = distance_m
-            moved = True
+        if goal is not None and math.isfinite(distance_m):
+            key = (round(goal[0] / GOAL_CELL_M), round(goal[1] / GOAL_CELL_M))
+            best = self._records.pop(key, None)
+            if best is None or distance_m > best + cfg.rebase_m:
+                best = distance_m  # a new goal, or the way to it got longer (a new body)
+            elif distance_m < best - cfg.min_gain_m:
+                best = distance_m
+                moved = True
+            self._records[key] = best  # the most recent last
+            if len(self._records) > MAX_RECORDS:
+                del self._records[next(iter(self._records))]
         if moved:
             self.progress(t)
         self.longest_s = max(self.longest_s, t - self.last_progress_t)

@@ -263,6 +263,8 @@ class VrpcExecutive(Executive):
         why = {p: model.why_missing(p, knowledge, here) for p in missing}
         waiting = [p for p, w in why.items() if w == "wait"] or (
             self._needed_props() if not why else [])
+        if waiting and model.release_stuck(waiting, t):
+            return []  # nothing else to do: the held goal is tried again (next decision)
         if waiting:
             self.mode = "wait"
             self._recheck(t, here, knowledge, waiting)

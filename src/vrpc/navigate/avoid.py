@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from vrpc.navigate.lanes import on_lane
+from vrpc.navigate.lanes import on_lane, on_lane_now
 from vrpc.navigate.navigator import DynamicObstacle
 from vrpc.robot import Pose2D, Twist, VelocityLimits
 from vrpc.world.classes import PERSON_CLASSES
@@ -213,13 +213,15 @@ class Avoidance:
                 out += self._resume_discs(b, t, r, keep_r)
                 continue
             vx, vy = b.velocity if b.moving else (0.0, 0.0)
+            lane = b.lane if b.moving and b.lane is not None and on_lane_now(
+                b.lane, b.position) else None
             for tau in cfg.predict_s if b.moving else (0.0,):
                 dt = max(0.0, t - b.last_seen_s) + tau
                 grow = cfg.prediction_growth_mps * tau
                 for c in centres:
                     p, v = (c[0] + vx * dt, c[1] + vy * dt), (vx, vy)
-                    if b.moving and b.lane is not None:
-                        p, v = on_lane(b.lane, c, (vx, vy), dt)
+                    if lane is not None:
+                        p, v = on_lane(lane, c, (vx, vy), dt)
                     out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, kind,
                                                keep_m=keep_r, moving=b.moving, velocity=v))
         return out
@@ -240,14 +242,15 @@ class Avoidance:
         """
         cfg = self.config
         vx, vy = b.walk_velocity
+        lane = b.lane if b.lane is not None and on_lane_now(b.lane, b.position) else None
         out = []
         for tau in cfg.predict_s:
             grow = cfg.prediction_growth_mps * tau
             for sign in ((1.0,) if tau == 0.0 else (1.0, -1.0)):
                 p = (b.position[0] + sign * vx * tau, b.position[1] + sign * vy * tau)
                 v = (sign * vx, sign * vy)
-                if b.lane is not None:
-                    p, v = on_lane(b.lane, b.position, v, tau)
+                if lane is not None:
+                    p, v = on_lane(lane, b.position, v, tau)
                 out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, "person",
                                            keep_m=keep_r, moving=True, velocity=v))
         return out

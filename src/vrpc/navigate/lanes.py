@@ -33,6 +33,23 @@ def on_lane(lane: tuple[XY, XY], position: XY, velocity: XY, dt: float) -> tuple
     return (ax + ux * s, ay + uy * s), (sign * vs * ux, sign * vs * uy)
 
 
+def on_lane_now(lane: tuple[XY, XY], position: XY, tolerance_m: float = 0.3) -> bool:
+    """Whether ``position`` is on the lane, within ``tolerance_m`` of the segment [m].
+
+    A pacer seen beyond its lane's end (or off its line) has left the lane it paced: the
+    lane no longer says where it goes, and projecting it back onto the lane would put the
+    prediction where it was, not where it is.
+    """
+    (ax, ay), (bx, by) = lane
+    length = math.hypot(bx - ax, by - ay)
+    if length <= 1e-9:
+        return math.dist(position, (ax, ay)) <= tolerance_m
+    ux, uy = (bx - ax) / length, (by - ay) / length
+    s = (position[0] - ax) * ux + (position[1] - ay) * uy
+    off = abs(-(position[0] - ax) * uy + (position[1] - ay) * ux)
+    return -tolerance_m <= s <= length + tolerance_m and off <= tolerance_m
+
+
 def lane_points(lane: tuple[XY, XY], step_m: float) -> list[XY]:
     """Points along the lane from end to end, at most ``step_m`` [m] apart (both ends)."""
     (ax, ay), (bx, by) = lane
@@ -40,4 +57,4 @@ def lane_points(lane: tuple[XY, XY], step_m: float) -> list[XY]:
     return [(ax + (bx - ax) * k / n, ay + (by - ay) * k / n) for k in range(n + 1)]
 
 
-__all__ = ["lane_points", "on_lane"]
+__all__ = ["lane_points", "on_lane", "on_lane_now"]
