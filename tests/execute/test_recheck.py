@@ -47,3 +47,26 @@ def test_a_lying_person_not_seen_for_a_while_is_looked_at_too(rooms):
     d = _wait(rooms, person_seen_s=0.0, t=10.0, lying=True)
     assert d.mode == "wait" and d.goal is not None
     assert math.dist(d.goal, (7.0, 3.0)) <= 2.0 + 1e-9 and d.goal[0] < 7.0
+
+
+def test_a_stale_person_is_looked_at_from_where_the_camera_can_see_them(rooms):
+    # a can at the corridor's south end; a visitor seen standing across the corridor (x 5-7)
+    # at y 1.4, in the way; the robot in room A at (2, 1.5). The nearest point within 2 m of
+    # the visitor is in room A, behind the wall x = 5: looking from there, the camera saw the
+    # wall for as long as the robot waited (generated world 135: 90 s, then `stuck`)
+    from vrpc.execute.recheck import hidden_from, look_point
+
+    scn, _, _, nav = rooms("F can")
+    visitor = seen("v", "visitor", (6.0, 1.4), t=0.0)
+    kn = Knowledge(scn.map, [seen("c", "can", (6.0, 0.4)), visitor])
+    avoid = Avoidance(scn.map, 0.3, nav.config.margin_m, frozenset({"can"}))
+    nav.set_obstacles(avoid.people(kn.beliefs(), 10.0), 10.0)
+    found = look_point(nav, (2.0, 1.5), [(6.0, 0.4)], [visitor], 2.0)
+    assert found is not None
+    point, person = found
+    assert person == (6.0, 1.4) and math.dist(point, person) <= 2.0 + 1e-9
+    # not behind room A's wall (x = 5, y 0-2.4): in its doorway or beyond it
+    assert point[0] > 5.0 or point[1] > 2.4
+    hidden = hidden_from(nav, person, 2.0)
+    assert hidden[nav.grid.cell(4.3, 1.5)] and not hidden[nav.grid.cell(5.5, 1.5)]
+    assert not hidden[nav.grid.cell(*point)]
