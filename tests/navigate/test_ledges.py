@@ -56,3 +56,23 @@ def test_a_path_across_the_flight_goes_round_it_and_one_onto_it_comes_in_at_an_e
     path = nav.plan((6.0, 2.2), (6.0, 4.0))
     assert path is not None
     assert any(p[0] <= 4.0 + 4.0 / 7 + 0.35 or p[0] >= 8.0 - 4.0 / 7 - 0.35 for p in path)
+
+
+def test_a_flight_costs_its_slow_walk_so_paths_go_round_it_when_that_is_quicker():
+    # from one end of the flight to the other: 8 m straight over it (4 m of stairs, walked at
+    # the steps' 0.22 m/s), or about 9.5 m round it on the floor at trotting speed. Before, the
+    # grid counted metres, and searches crossed flights back and forth (generated world 153:
+    # a search round of a hospital took 430 s)
+    m, flight = hall_with_flight()
+    nav = Navigator(m, 0.3)
+    path = nav.plan((2.0, 4.0), (10.0, 4.0))
+    assert path is not None
+    pts = [(a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1]))
+           for a, b in itertools.pairwise(path) for u in (k / 20 for k in range(21))]
+    inner = flight.shape.buffer(-0.01)
+    assert not any(inner.contains(Point(p)) for p in pts)
+    # where the flight is the only way (a hall as narrow as the flight), the path takes it
+    narrow = WorldMap((12.0, 1.6), (Wall(((0, 0), (12, 0), (12, 1.6), (0, 1.6), (0, 0))),),
+                      {}, terrain=(Stairs(((4.0, 0.0), (8.0, 0.0), (8.0, 1.6), (4.0, 1.6)), 3,
+                                          0.1, (1.0, 0.0)),))
+    assert Navigator(narrow, 0.3).plan((2.0, 0.8), (10.0, 0.8)) is not None

@@ -357,3 +357,25 @@ def test_a_cut_off_view_of_a_box_neither_moves_nor_shrinks_it():
     assert math.dist(after.position, before.position) < 0.05 and not after.moving
     assert after.size is not None and max(after.size[:2]) > 0.6
     assert cut >= 10  # it was seen, cut, in most frames
+
+
+def test_a_flights_treads_seen_by_the_camera_are_covered_floor():
+    # five steps up along +x from x = 3 (0.12 m each); the map knows the flight. Before, only
+    # points within 5 cm of z = 0 were floor, so treads were never seen, and searches walked
+    # onto flights to look at them (generated world 153)
+    from vrpc.world.terrain import Stairs
+
+    flight = Stairs(((3.0, 4.4), (4.5, 4.4), (4.5, 5.6), (3.0, 5.6)), 5, 0.12, (1.0, 0.0),
+                    profile="up")
+    sc = SyntheticScene()
+    for s in stairs_shapes((3.0, 5.0), 0.0, steps=5, rise=0.12):
+        sc.add(s)
+    fr = render_frame(sc, K, look_at_pose((1.0, 5.0, 0.6), (4.0, 5.0, 0.0)))
+    world = WorldMap(size=(20.0, 20.0), terrain=(flight,))
+    kn = Knowledge(world)
+    Perception(SimDetector(), world_map=world,
+               config=PerceptionConfig(coverage_stride=2)).process(fr, kn)
+    assert world.heights_at(np.array([[3.1, 5.0], [4.4, 5.0], [2.0, 5.0]])) == \
+        pytest.approx([0.12, 0.6, 0.0])
+    treads = [kn.seen_at(x, 5.0) for x in (3.25, 3.75, 4.25)]
+    assert all(treads)

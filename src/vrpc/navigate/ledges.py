@@ -32,4 +32,16 @@ def ledge_cells(grid: FreeGrid, world_map: WorldMap, clearance_m: float) -> NDAr
     return np.asarray(inside, dtype=bool).reshape(grid.shape)
 
 
-__all__ = ["ledge_cells"]
+def stairs_cells(grid: FreeGrid, world_map: WorldMap) -> NDArray[np.bool_]:
+    """Cells whose centre lies on a flight of stairs (its footprint, steps and landing)."""
+    if not world_map.terrain:
+        return np.zeros(grid.shape, dtype=bool)
+    gx, gy = np.meshgrid(grid.xs, grid.ys)
+    xy = np.column_stack([gx.ravel(), gy.ravel()])
+    on = np.zeros(len(xy), dtype=bool)
+    for st in world_map.terrain:
+        on |= shapely.contains_xy(st.shape, xy[:, 0], xy[:, 1])
+    return on.reshape(grid.shape)
+
+
+__all__ = ["ledge_cells", "stairs_cells"]

@@ -40,7 +40,7 @@ from vrpc.navigate.follow import (
 )
 from vrpc.navigate.gap import WalkerPaths, wait_for_gap
 from vrpc.navigate.grid import FreeGrid
-from vrpc.navigate.ledges import ledge_cells
+from vrpc.navigate.ledges import ledge_cells, stairs_cells
 from vrpc.navigate.occupancy import EvidenceLike, OccupancyConfig, OccupancyGrid
 from vrpc.navigate.types import (  # the values live there; re-exported here
     PEOPLE_KINDS,
@@ -74,8 +74,10 @@ class Navigator:
         """Footprint-to-map-obstacle clearance of each cell [m] (0 where blocked)."""
         self.penalty: NDArray[np.float64] = 1.0 + cfg.clearance_weight * np.clip(
             1.0 - self.clearance / max(cfg.clearance_m, 1e-6), 0.0, 1.0) + cfg.tight_weight * (
-            self.clearance < cfg.margin_m - cfg.hard_margin_m)
-        """Cost factor of each cell: 1 far from walls, more near them, most within the margin."""
+            self.clearance < cfg.margin_m - cfg.hard_margin_m) + cfg.stairs_weight * stairs_cells(
+            self.grid, world_map)
+        """Cost factor of each cell: 1 far from walls, more near them, most within the margin;
+        more on stairs (walked slowly)."""
         self.static_graph = self.grid.graph(cost=self.penalty, corner_cutting=False)
         """The map's graph without dynamic obstacles (clearance-weighted, no corner cutting)."""
         self.radius = radius

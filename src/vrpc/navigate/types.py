@@ -66,6 +66,10 @@ class NavConfig:
             which are where the map says [m].
         tight_weight: Extra cost per metre through a cell within ``margin_m`` of the map's
             obstacles (unitless).
+        stairs_weight: Extra cost per metre through a cell on a flight of stairs (unitless): a
+            flight is walked at the steps' speed (``PolicyConfig.steps_speed_mps``, 0.22 m/s
+            against the trot's 0.8), so a metre of it takes as long as about 3.6 of floor, and
+            a search that crosses a flight back and forth loses minutes.
         tight_m: Clearance [m] (robot footprint to the map's obstacles, measured on the grid
             along the next ``tight_ahead_m`` of path) below which the robot follows the path
             closely: short look-ahead, turning in place beyond ``tight_turn_rad``, at most
@@ -107,6 +111,7 @@ class NavConfig:
     margin_m: float = 0.12
     hard_margin_m: float = 0.02
     tight_weight: float = 6.0
+    stairs_weight: float = 2.6
     tight_m: float = 0.2
     tight_ahead_m: float = 1.2
     tight_lookahead_m: float = 0.35

@@ -197,6 +197,7 @@ class Perception:
         self.detector = detector
         self.config = config or PerceptionConfig()
         cfg = self.config
+        self.world_map = world_map
         self.surfaces = (MapSurfaces(world_map, cfg.map_margin_m) if world_map is not None
                          else None)
         self.classes: frozenset[str] | None = (
@@ -366,7 +367,10 @@ class Perception:
             pc, _, _ = depth_to_points(view.depth, intr, None, cfg.coverage_stride)
             if len(pc):
                 pm = camera_to_map(pc, view.camera_pose)
-                floor = np.abs(pm[:, 2]) <= cfg.floor_band_m
+                # the floor is where the map says it is: a flight's treads are floor too
+                ground = self.world_map.heights_at(pm[:, :2]) if self.world_map is not None \
+                    else 0.0
+                floor = np.abs(pm[:, 2] - ground) <= cfg.floor_band_m
                 if cfg.coverage_target_m is not None:
                     reach = coverage_range(intr, cfg.coverage_target_m, cfg.coverage_min_pixels)
                     cam = view.camera_pose[:2, 3]

@@ -75,6 +75,15 @@ class WorldMap:
                 return h
         return 0.0
 
+    def heights_at(self, xy: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Vectorised :meth:`height_at` over an N×2 array of points [m]."""
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        out = np.zeros(len(xy))
+        for s in self.terrain:
+            h = s.heights_at(xy)
+            out = np.where(out != 0.0, out, h)
+        return out
+
     def stairs_at(self, x: float, y: float, margin: float = 0.0) -> Stairs | None:
         """The flight of stairs within ``margin`` [m] of ``(x, y)``, if any."""
         p = Point(x, y)
