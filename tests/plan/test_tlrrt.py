@@ -212,6 +212,24 @@ def test_anytime_refines() -> None:
     assert anytime.planning_time_s >= 1.2
 
 
+def test_when_sampling_gives_up_the_exact_roadmap_plans() -> None:
+    # TL-RRT* gives up after a count of iterations (before: after 60 s of wall time, so a
+    # generated office with doors in series round a forbidden room planned alone in 44 s and
+    # failed `infeasible_task` on a loaded machine); the exact roadmap then decides
+    from vrpc.plan.tlrrt import TLRRTParams
+
+    scn = load_scenario("tlrrt_case1")
+    base = plan_scenario(scn, seed=2)
+    start = (scn.robot.start[0], scn.robot.start[1])
+    starved = plan_from(base.labeling, base.buchi, start, list(base.beliefs),
+                        radius_m=scn.robot.radius_m, w_prefix=scn.task.w_prefix,
+                        w_suffix=scn.task.w_suffix, seed=2, params=TLRRTParams(first_iters=1))
+    assert starved.optimal is not None and starved.plan == starved.optimal
+    # the roadmap's optimum: near the sampled and polished lasso
+    assert base.plan.cost * 0.8 <= starved.plan.cost <= base.plan.cost * 1.25
+    assert starved.subtasks  # a plan like any other: cut into subtasks
+
+
 def test_same_seed_same_plan() -> None:
     scn = load_scenario("tlrrt_case1")
     a, b = plan_scenario(scn, seed=2), plan_scenario(scn, seed=2)

@@ -179,7 +179,7 @@ def plan_from(
 
     Raises:
         PlanningError: start inside an obstacle, empty language, unreachable propositions, or no
-            lasso found.
+            lasso found (by TL-RRT* within its iterations, nor on the exact roadmap after it).
     """
     t0 = time.perf_counter()
     if buchi.is_empty():
@@ -200,11 +200,20 @@ def plan_from(
         raise PlanningError(diagnose_infeasible(space, letter0))
     gen = rng if rng is not None else np.random.default_rng(seed)
     planner = TLRRTStar(space, start_xy, states, gen, w_prefix, w_suffix, params)
-    plan = planner.solve(budget_s)
-    first = planner.first_solution_s or 0.0
-    elapsed = time.perf_counter() - t0
     optimal = None
-    if exact:
+    try:
+        plan = planner.solve(budget_s)
+    except PlanningError as exc:
+        # sampling is weak in narrow passages (doors in series round a forbidden room): the
+        # exact roadmap decides, and its lasso is the plan; none there either: no lasso at all
+        try:
+            optimal = exact_lasso(space, start_xy, states, w_prefix, w_suffix).plan
+        except PlanningError:
+            raise exc from None
+        plan = optimal
+    first = planner.first_solution_s or time.perf_counter() - t0
+    elapsed = time.perf_counter() - t0
+    if exact and optimal is None:
         optimal = exact_lasso(space, start_xy, states, w_prefix, w_suffix).plan
     return PlanResult("", seed, plan, decompose(plan, space), elapsed, first, optimal,
                       tuple(plan_beliefs), space, buchi, labeling)

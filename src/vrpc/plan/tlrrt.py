@@ -57,7 +57,10 @@ class TLRRTParams:
         bias: Probability of a biased sample (toward the next automaton transition's set).
         max_goals: Most suffix trees (accepting product nodes pooled within ``step_m / 2``).
         max_iters: Hard limit of sampling iterations over all trees.
-        max_time_s: Hard limit of wall time in first-solution mode [s].
+        first_iters: In first-solution mode, iterations after which the search gives up (a
+            count, so that a plan does not depend on the machine's load; the caller
+            :func:`~vrpc.plan.preplan.plan_from` then asks the exact roadmap).
+        max_time_s: Hard limit of wall time, a safety net only [s].
         gamma: Scale of the RRT* near-radius ``γ·sqrt(log n / n)`` relative to the theoretical
             ``2·sqrt(1.5·area/π)``.
         polish: Whether to shortcut and slide the final lasso.
@@ -68,7 +71,8 @@ class TLRRTParams:
     bias: float = 0.8
     max_goals: int = 8
     max_iters: int = 200_000
-    max_time_s: float = 60.0
+    first_iters: int = 12_000
+    max_time_s: float = 600.0
     gamma: float = 1.2
     polish: bool = True
     pool_size: int = 256
@@ -371,7 +375,9 @@ class TLRRTStar:
         deadline = None if budget_s is None else self._t0 + 0.8 * float(budget_s)
         give_up = self._t0 + self.params.max_time_s
         rr = 0
-        while self.iterations < self.params.max_iters:
+        limit = self.params.max_iters if budget_s is not None else min(
+            self.params.max_iters, self.params.first_iters)
+        while self.iterations < limit:
             now = time.perf_counter()
             found = self._best() is not None
             # the anytime budget ends the refinement, never the search for a first solution
