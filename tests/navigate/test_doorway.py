@@ -50,3 +50,27 @@ def test_turning_through_a_doorway_keeps_the_footprint_off_the_frame(door_w, goa
         least = min(least, walls.distance(Point(base.pose.xy)) - 0.3)
     assert reached and base.collisions == 0
     assert least > 0.03  # measured: the footprint never came within 3 cm of a frame
+
+
+def test_beside_a_cart_just_reached_the_robot_turns_before_it_trots_off():
+    # an open hall; a cart (an object seen, no part of the map) 0.65 m ahead of the robot's
+    # centre, and the next goal beyond it, off to the right. Before, the tight test looked at
+    # the map alone: the robot trotted off at 0.7 m/s while turning at 1 rad/s and arced into
+    # the cart (generated worlds 1, 45, 79, 84, 181: printers, carts, a bag)
+    from vrpc.navigate import DynamicObstacle
+    from vrpc.robot import Pose2D
+    from vrpc.world import Wall, WorldMap
+
+    hall = WorldMap((10.0, 10.0), (Wall(((0, 0), (10, 0), (10, 10), (0, 10), (0, 0))),))
+    nav = Navigator(hall, 0.3)
+    here = Pose2D(5.0, 5.0, 0.0)  # facing the cart
+    nav.set_obstacles([DynamicObstacle((5.65, 5.0), 0.15, 1e9, "object")], 0.0)
+    goal = (7.0, 4.0)
+    status = nav.command(here, goal, 0.0, 0.8)
+    assert nav.clearance_ahead(here.xy) < nav.config.tight_m
+    assert status.twist.vx <= nav.config.tight_speed_mps
+    # the same turn with no cart: trotting off while turning is fine
+    open_nav = Navigator(hall, 0.3)
+    free = open_nav.command(here, goal, 0.0, 0.8)
+    assert open_nav.clearance_ahead(here.xy) >= open_nav.config.tight_m
+    assert free.twist.vx > status.twist.vx

@@ -8,18 +8,31 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy import ndimage
 
+from vrpc.robot import Pose2D, Twist
 from vrpc.world.geometry import XY
+
+if TYPE_CHECKING:
+    from vrpc.navigate.types import NavConfig
 
 
 def disk(r: int) -> NDArray[np.bool_]:
     """A ``(2r+1)²`` mask of the cells within ``r`` cells of the centre (a dilation kernel)."""
     y, x = np.mgrid[-r:r + 1, -r:r + 1]
     return np.asarray(x * x + y * y <= r * r + r)
+
+
+def clearance_of(free: NDArray[np.bool_], res: float) -> NDArray[np.float64]:
+    """Distance from each free cell's centre to the nearest shut cell's edge [m] (0 if shut)."""
+    if free.all():
+        return np.full(free.shape, np.inf)
+    d = (ndimage.distance_transform_edt(free) - 0.5) * res
+    return np.asarray(np.maximum(d, 0.0), dtype=np.float64)
 
 
 def project(p: XY, a: XY, b: XY) -> XY:
@@ -131,12 +144,44 @@ def shortcut(grid: Any, free: NDArray[np.bool_], penalty: NDArray[np.float64],
     return out
 
 
+def pursuit_twist(pose: Pose2D, target: XY, remaining: float, tight: bool, speed_limit: float,
+                  people: Sequence[Any], cfg: NavConfig) -> Twist:
+    """The pure-pursuit twist toward the look-ahead point ``target`` [m, m/s].
+
+    Args:
+        pose: The robot's pose.
+        target: The look-ahead point on the path [m].
+        remaining: Path left to its end [m] (the robot slows down for it).
+        tight: In a tight place: slower, and turning in place past ``tight_turn_rad``.
+        speed_limit: Largest forward speed allowed (gait limit) [m/s].
+        people: The people's discs (``position``, ``radius``, ``keep_m``): within
+            ``slow_radius_m`` of a keep-out the speed is scaled down, to a quarter.
+        cfg: Navigation parameters.
+    """
+    dx, dy = pose.to_body(*target)
+    heading_err = math.atan2(dy, dx)
+    wz = float(np.clip(2.0 * heading_err, -cfg.max_yaw_rate, cfg.max_yaw_rate))
+    speed = min(speed_limit, cfg.tight_speed_mps) if tight else speed_limit
+    for p in people:
+        gap = math.dist(pose.xy, p.position) - (p.keep_m if p.keep_m is not None else p.radius)
+        if gap < cfg.slow_radius_m:
+            speed = min(speed, speed_limit * max(0.25, gap / cfg.slow_radius_m))
+    speed = min(speed, 0.8 * remaining + 0.1)
+    if abs(heading_err) > (cfg.tight_turn_rad if tight else cfg.turn_in_place_rad):
+        vx = 0.0
+    else:
+        vx = speed * max(0.0, math.cos(heading_err))
+    return Twist(vx, 0.0, wz)
+
+
 __all__ = [
+    "clearance_of",
     "closest_segment",
     "disk",
     "point_segment_distance",
     "project",
     "pursuit_point",
+    "pursuit_twist",
     "remaining_along",
     "samples_ahead",
     "shortcut",

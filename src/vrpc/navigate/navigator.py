@@ -9,10 +9,8 @@ goals with a single call (:meth:`Navigator.distances_from`).
 Obstacles the camera sees but the map lacks (people, unknown furniture) are added as
 :class:`DynamicObstacle` discs that expire (:mod:`vrpc.navigate.avoid` makes them), and depth
 evidence fused over frames into short-lived occupied cells (:mod:`vrpc.navigate.occupancy`); a path
-they block is replanned. Path following is pure pursuit with a look-ahead, slowing near people and
-turning in place when the heading error is large, which also serves a drifting legged body: the
-pursuit point is recomputed from the measured pose every tick, and the path is replanned when the
-robot strays from it.
+they block is replanned. Path following is pure pursuit (:func:`.follow.pursuit_twist`) from the
+measured pose every tick, replanned when the robot strays (which serves a drifting legged body).
 """
 
 from __future__ import annotations
@@ -31,9 +29,11 @@ from vrpc.navigate.approach import nearest_within_reach
 from vrpc.navigate.evidence import blockers, contact_kept, map_own_cells, object_cells, static_free
 from vrpc.navigate.fields import FieldCache
 from vrpc.navigate.follow import (
+    clearance_of,
     closest_segment,
     disk,
     pursuit_point,
+    pursuit_twist,
     remaining_along,
     samples_ahead,
     shortcut,
@@ -69,8 +69,7 @@ class Navigator:
         self.grid.free &= ~ledge_cells(self.grid, world_map, radius + cfg.hard_margin_m)
         # distance from a cell centre to the nearest blocked cell's edge: how far the footprint
         # (inflated by the hard margin) is from the map's obstacles there [m]
-        clearance = (ndimage.distance_transform_edt(self.grid.free) - 0.5) * self.grid.res
-        self.clearance: NDArray[np.float64] = np.maximum(clearance, 0.0)
+        self.clearance: NDArray[np.float64] = clearance_of(self.grid.free, self.grid.res)
         """Footprint-to-map-obstacle clearance of each cell [m] (0 where blocked)."""
         self.penalty: NDArray[np.float64] = 1.0 + cfg.clearance_weight * np.clip(
             1.0 - self.clearance / max(cfg.clearance_m, 1e-6), 0.0, 1.0) + cfg.tight_weight * (
@@ -86,6 +85,8 @@ class Navigator:
         self.forbidden: NDArray[np.bool_] = np.zeros(self.grid.shape, dtype=bool)
         self._free = self.grid.free.copy()
         self._free_base = self.grid.free.copy()
+        self._solid_free = self.grid.free.copy()
+        self._solid_clear: NDArray[np.float64] | None = None
         self._free_static_cache: tuple[int, NDArray[np.bool_]] | None = None
         self._depth_occ = np.zeros(self.grid.shape, dtype=bool)
         self._trusted_occ = self._trusted_mask = self._depth_occ  # steady cells and touches
@@ -159,9 +160,9 @@ class Navigator:
         an obstacle for ``contact_memory_s``, inflated like the depth points, so the next path
         goes round it; unless a person or the map's walls explain the touch
         (:func:`~vrpc.navigate.evidence.contact_explained`: a walker moves on, and a door frame
-        is on the map already; either disc would seal a doorway). ``people``: where people seen
-        lately were and how far they may have walked since [m]; ``origin``: the robot's centre
-        [m]. Returns whether the place was kept.
+        is on the map already; either disc would seal a doorway). ``people``: where people were
+        seen and how far they may have walked since [m]; ``origin``: the robot's centre [m].
+        Returns whether the place was kept.
         """
         if not contact_kept(self, point, t, people, origin):
             return False
@@ -198,9 +199,14 @@ class Navigator:
         grow = self.radius + self.config.margin_m
         people = [o for o in self.obstacles if o.kind in PEOPLE_KINDS]
         free = self.grid.free & ~self.forbidden
+        solid = self.grid.free.copy()  # the map and the objects: what the footprint may touch
         for o in self.obstacles:
             if o.kind not in PEOPLE_KINDS:  # on the object's own side of the walls
-                free &= ~object_cells(self, o.position, o.radius + grow)
+                cells = object_cells(self, o.position, o.radius + grow)
+                free &= ~cells
+                solid &= ~cells
+        self._solid_free = solid
+        self._solid_clear = None
         # without the people (the verdicts' map; _free_static adds steady depth cells)
         self._free_base = free.copy()
         cost = self.penalty
@@ -441,25 +447,12 @@ class Navigator:
         cfg = self.config
         here = pose.xy
         target, remaining = self._pursuit_point(here)
-        # in a tight place (a doorway) follow the path closely: the footprint's clearance to
-        # the map's obstacles is measured along the way ahead, not assumed from the margin
+        # in a tight place (a doorway, beside a cart) follow the path closely (measured ahead)
         tight = self.clearance_ahead(here) < cfg.tight_m
         if tight:
             target, remaining = self._pursuit_point(here, cfg.tight_lookahead_m)
-        dx, dy = pose.to_body(*target)
-        heading_err = math.atan2(dy, dx)
-        wz = float(np.clip(2.0 * heading_err, -cfg.max_yaw_rate, cfg.max_yaw_rate))
-        speed = min(speed_limit, cfg.tight_speed_mps) if tight else speed_limit
-        for p in people:
-            gap = math.dist(here, p.position) - (p.keep_m if p.keep_m is not None else p.radius)
-            if gap < cfg.slow_radius_m:
-                speed = min(speed, speed_limit * max(0.25, gap / cfg.slow_radius_m))
-        speed = min(speed, 0.8 * remaining + 0.1)
-        if abs(heading_err) > (cfg.tight_turn_rad if tight else cfg.turn_in_place_rad):
-            vx = 0.0
-        else:
-            vx = speed * max(0.0, math.cos(heading_err))
-        return NavStatus(Twist(vx, 0.0, wz), False, False, replanned, remaining)
+        twist = pursuit_twist(pose, target, remaining, tight, speed_limit, people, cfg)
+        return NavStatus(twist, False, False, replanned, remaining)
 
     def _deviation(self, here: XY) -> float:
         if len(self.path) < 2:
@@ -467,20 +460,28 @@ class Navigator:
         return closest_segment(self.path, self._path_index, here)[1]
 
     def clearance_ahead(self, here: XY) -> float:
-        """Least footprint-to-map-obstacle clearance here and along the path ahead [m].
+        """Least footprint clearance here and along the next ``tight_ahead_m`` of path [m].
 
-        Measured on the grid at ``here`` and along the next ``tight_ahead_m`` of the path.
+        To the map and to the objects' discs and depth cells (:attr:`solid_clearance`).
         """
         pts = samples_ahead(self.path, self._path_index, here, self.config.tight_ahead_m,
                             0.5 * self.grid.res)
         idx = self.grid.indices(np.asarray(pts, dtype=float))
-        return float(self.clearance.ravel()[idx].min())
+        return float(self.solid_clearance.ravel()[idx].min())
+
+    @property
+    def solid_clearance(self) -> NDArray[np.float64]:
+        """Like :attr:`clearance`, to the objects' discs and depth cells too [m] (0 inside).
+
+        Beside a cart just reached the way ahead is tight, so the robot turns before it moves
+        (before, it arced into carts and printers as it left them, trotting at 1 rad/s).
+        """
+        if self._solid_clear is None:
+            self._solid_clear = clearance_of(self._solid_free & ~self.depth_mask, self.grid.res)
+        return self._solid_clear
 
     def remaining_m(self, here: XY, goal: XY) -> float:
-        """Remaining path length from ``here`` to ``goal`` [m].
-
-        The straight distance when the navigator has no path to ``goal``.
-        """
+        """Remaining path length from ``here`` to ``goal`` [m] (straight if no path to it)."""
         if self.goal is None or math.dist(self.goal, goal) > 0.05 or len(self.path) < 2:
             return math.dist(here, goal)
         k, d = closest_segment(self.path, self._path_index, here)
@@ -491,10 +492,7 @@ class Navigator:
         return blockers(self, here, goal, within_m)
 
     def _pursuit_point(self, here: XY, lookahead_m: float | None = None) -> tuple[XY, float]:
-        """The look-ahead point on the path and the remaining length [m].
-
-        Advances the segment index past what the robot has passed.
-        """
+        """The look-ahead point on the path and the remaining length [m] (advances the index)."""
         self._path_index, _ = closest_segment(self.path, self._path_index, here)
         k = self._path_index
         need = self.config.lookahead_m if lookahead_m is None else lookahead_m
