@@ -157,9 +157,10 @@ def test_search_rounds_start_again_then_give_up_with_a_reason(rooms):
         d = ex.update(t, here, kn)
         rounds += [e for e in d.events if e.kind == "explore" and "round" in e.detail]
         t += 2.0
-    assert [e.detail["round"] for e in rounds] == [2, 3]
-    assert rounds[1].t - rounds[0].t >= 10.0  # rounds at least 10 s apart
-    assert ex.finished and not ex.success
+    # two rounds in all, the verdict at the end of the second (before: a third round, and
+    # the verdict said "2 times"; generated world 195 timed out in it)
+    assert [e.detail["round"] for e in rounds] == [2]
+    assert ex.finished and not ex.success and t - rounds[0].t >= 10.0  # rounds 10 s apart
     assert "after searching every reachable place 2 times" in ex.reason
     assert ex.failure is not None and ex.failure.kind == "not_found"
     assert ex.failure.subtask == "can"

@@ -291,7 +291,7 @@ def test_a_person_seen_where_no_one_can_reach_makes_the_robot_search_on_first():
         t += 1.0
     assert ex.finished and ex.failure is not None and ex.failure.kind == "unreachable"
     assert ex.failure.subtask == "doctor" and t < 60.0
-    assert len(rounds) == ExecConfig().search_rounds  # searched again before the verdict
+    assert len(rounds) == ExecConfig().search_rounds - 1  # searched again before the verdict
 
 
 def test_a_target_person_never_waits_for_its_own_body_to_step_aside():
@@ -328,5 +328,5 @@ def test_a_target_person_never_waits_for_its_own_body_to_step_aside():
     assert ex.failure.subtask == "doctor" and t < 60.0  # the hall is all seen at 29 s
     assert "after searching every reachable place" in ex.failure.detail
     assert [e.detail["round"] for e in events if e.kind == "explore" and "round" in e.detail] \
-        == [2, 3]
+        == [2]
     assert [e.kind for e in events][-1] == "give_up"

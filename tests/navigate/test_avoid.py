@@ -45,12 +45,18 @@ def test_evasion_keeps_its_side_and_backs_away_from_a_walker_head_on():
     fresh = Avoidance(_corridor_map(), 0.3, 0.12, target_classes=["can"])
     tw = fresh.evasion(10.1, pose, now, 0.4, WALK.limits)
     assert tw is not None and tw.vy < -0.1
-    # committed to the south, the line moving 0.5 m to the south of the robot turns it round
+    # committed to the south, the line moving 0.5 m to the south of the robot turns it round,
+    # once it stays there for a second: one estimate is not enough (a walker's velocity
+    # estimate 4 m off tilted its line by 0.7 m, and the robot crossed its real line into it:
+    # hospital_large)
     now = [_walker(5.0, 0.8, -0.7, 10.15)]
     tw = fresh.evasion(10.15, pose, now, 0.4, WALK.limits)
+    assert tw is not None and tw.vy < -0.1
+    now = [_walker(4.3, 0.8, -0.7, 11.15)]
+    tw = fresh.evasion(11.15, pose, now, 0.4, WALK.limits)
     assert tw is not None and tw.vy > 0.1
     # trot: the side-step is twice as fast
-    tw = fresh.evasion(10.15, pose, now, 0.8, TROT.limits)
+    tw = fresh.evasion(11.15, pose, now, 0.8, TROT.limits)
     assert tw is not None and tw.vy == pytest.approx(0.3, abs=1e-6)
     # someone walking by 1.6 m off, or already past, is no threat
     assert fresh.evasion(10.2, pose, [_walker(5.0, 2.9, -0.7, 10.2)], 0.4, WALK.limits) is None
@@ -152,7 +158,9 @@ def test_a_pacer_seen_beyond_its_lane_is_predicted_from_where_it_is():
                             lane=lane, **kw)
         discs = avoid.people([left], 1.0)
         assert discs[0].position == pytest.approx((5.3, 2.0))
-        assert min(d.position[0] for d in discs) < 5.3 - 0.4  # it walks on west
+        assert min(d.position[0] for d in discs) < 5.3 - 0.4  # it may walk on west
+        if not paused:  # or turn round where it is (the lane's end was seen short)
+            assert max(d.position[0] for d in discs) > 5.3 + 0.4
     # on its lane, the lane still turns the prediction round
     on = ObjectBelief("v", "visitor", (6.2, 2.0), "seen", True, True, (-0.5, 0.0), 1.0,
                       lane=lane)

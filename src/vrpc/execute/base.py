@@ -391,7 +391,7 @@ class Executive:
         self._last_round_t = t
         n = self.searched_rounds.get(key, 0) + 1
         self.searched_rounds[key] = n
-        if n > self.config.search_rounds:
+        if n >= self.config.search_rounds:  # the last round done: every place seen that often
             self.fail(f"{what} after searching every reachable place "
                       f"{self.config.search_rounds} times", kind, subtask)
             return []

@@ -83,7 +83,9 @@ class AvoidConfig:
         evade_min_walker_mps: People slower than this are not evaded (they are obstacles) [m/s].
         evade_lead_s: Extra time added to the side-step's need when sizing the horizon [s].
         evade_side_switch_m: The committed side is given up only when the person's line has
-            moved this far past the robot to that side [m].
+            moved this far past the robot to that side [m] ...
+        evade_switch_s: ... and stayed there this long [s] (one noisy velocity estimate of a
+            walker 4 m off tilts its line by half a metre at the robot).
         evade_side_commit_m: Off the line by more than this, the robot keeps the side it is on;
             closer, it takes the side with more free room [m].
         evade_goal_side_m: Off the line by at most this (a body's half-width and the line's
@@ -122,6 +124,7 @@ class AvoidConfig:
     evade_min_walker_mps: float = 0.2
     evade_lead_s: float = 1.0
     evade_side_switch_m: float = 0.45
+    evade_switch_s: float = 1.0
     evade_side_commit_m: float = 0.2
     evade_goal_side_m: float = 0.45
     evade_probe_m: float = 0.4
@@ -156,6 +159,7 @@ class Avoidance:
         self.reach_m = reach_m
         self.hard_margin = float(hard_margin_m)
         self._side: dict[str, NDArray[np.float64]] = {}
+        self._switch_since: dict[str, float] = {}
         """Belief id of a person being evaded → the side (map-frame unit vector) chosen."""
 
     # ------------------------------------------------------------------ keep-outs
@@ -213,17 +217,23 @@ class Avoidance:
                 out += self._resume_discs(b, t, r, keep_r)
                 continue
             vx, vy = b.velocity if b.moving else (0.0, 0.0)
-            lane = b.lane if b.moving and b.lane is not None and on_lane_now(
-                b.lane, b.position) else None
+            lane = b.lane if b.moving else None
+            # a pacer seen past its lane's end may walk on, or turn round where it is: both
+            ways = (1.0, -1.0) if lane is not None and not on_lane_now(lane, b.position) \
+                else (1.0,)
+            if len(ways) == 2:
+                lane = None
             for tau in cfg.predict_s if b.moving else (0.0,):
                 dt = max(0.0, t - b.last_seen_s) + tau
                 grow = cfg.prediction_growth_mps * tau
                 for c in centres:
-                    p, v = (c[0] + vx * dt, c[1] + vy * dt), (vx, vy)
-                    if lane is not None:
-                        p, v = on_lane(lane, c, (vx, vy), dt)
-                    out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, kind,
-                                               keep_m=keep_r, moving=b.moving, velocity=v))
+                    for w in ways if dt > 0.0 else (1.0,):
+                        p, v = (c[0] + w * vx * dt, c[1] + w * vy * dt), (w * vx, w * vy)
+                        if lane is not None:
+                            p, v = on_lane(lane, c, (vx, vy), dt)
+                        out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s,
+                                                   kind, keep_m=keep_r, moving=b.moving,
+                                                   velocity=v))
         return out
 
     def _paused_walker(self, b: ObjectBelief, t: float) -> bool:
@@ -352,8 +362,9 @@ class Avoidance:
         (hysteresis: it ends a little farther out than it starts), unless the person's line
         moves well past the robot to that side. While the person still comes closer and the
         robot is not yet clear of the line, the robot also backs away along the person's walk,
-        which buys time for the slow side-step of the walk gait (never on stairs: backing up
-        or down a flight tips a legged robot over). Never into a wall or anything believed
+        which buys time for the slow side-step of the walk gait (never on stairs, nor toward a
+        flight: backing up or down one tips a legged robot over; backing away from the foot of
+        one is fine). Never into a wall or anything believed
         to stand still there (:meth:`solids`); the command is a body-frame twist within
         ``limits``, without rotation [m/s, rad/s].
 
@@ -395,6 +406,7 @@ class Avoidance:
         live = {th[1] for th in threats}
         for gone in [key for key in self._side if key not in live]:
             del self._side[gone]
+            self._switch_since.pop(gone, None)
         if not threats:
             return None
         tc, bid, v, near, closest = min(threats, key=lambda th: th[0])
@@ -407,7 +419,12 @@ class Avoidance:
         if side is not None:
             side = n if float(side @ n) >= 0 else -n  # the same side of the (re-estimated) line
             if abs(off) > cfg.evade_side_switch_m and float(side @ n) * off < 0:
-                side = None  # not jitter of the line estimate: the person really is elsewhere
+                # past the robot for evade_switch_s on end, not one noisy velocity estimate
+                since = self._switch_since.setdefault(bid, t)
+                if t - since >= cfg.evade_switch_s:
+                    side = None  # not jitter of the line estimate: the person is elsewhere
+            else:
+                self._switch_since.pop(bid, None)
         toward: NDArray[np.float64] | None = None
         if goal is not None and side is None and abs(off) <= cfg.evade_goal_side_m:
             g = float((np.array(goal) - (here - closest)) @ n)
@@ -429,7 +446,7 @@ class Avoidance:
         m = cfg.stairs_margin_m
         want_back = (tc > 0.0 and near < cfg.evade_clearance_m
                      and self.room(here, along, cfg.evade_probe_m, solids) >= cfg.evade_min_room_m
-                     and self.map.stairs_at(float(here[0]), float(here[1]), m) is None
+                     and self.map.stairs_at(float(here[0]), float(here[1])) is None
                      and self.map.stairs_at(float(back_to[0]), float(back_to[1]), m) is None)
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
 
