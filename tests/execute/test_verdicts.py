@@ -169,6 +169,17 @@ def test_a_longer_way_to_a_goal_that_barely_moved_starts_a_new_record():
         if m.update(t, 0, (16.45, 2.0), 5.1 - 0.075 * (t - 5.0), 100):
             strikes.append(round(t, 1))
     assert strikes == []
+    # a robot see-sawing toward a goal whose way lengthens each time is struck: the record
+    # restarts once, not every time (generated world 6: 645 s of back and forth, no strike)
+    m = ProgressMonitor(StuckConfig(window_s=30.0))
+    saw = []
+    for k in range(1200):
+        t = 0.1 * k
+        phase = (t % 20.0) / 20.0  # 20 s a swing: the way 2 m -> 4 m (replanned), then back
+        way = 2.0 + 2.0 * phase if phase < 0.5 else 4.0 - 2.0 * (phase - 0.5)
+        if m.update(t, 0, (16.0, 2.0), way if phase > 0.05 else 4.0, 100):
+            saw.append(round(t))
+    assert saw and m.exhausted
     # a goal that jumps about while the robot stands is still no progress
     m = ProgressMonitor(StuckConfig(window_s=30.0))
     hits = [m.update(0.1 * k, 0, (16.0 + 0.4 * (k % 2), 2.0), 3.0 + 2.0 * (k % 2), 100)

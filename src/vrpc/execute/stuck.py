@@ -8,7 +8,9 @@ counts). Records are kept per goal, by the half-metre cell the goal is in: a new
 its own record and does not count as progress, and a goal come back to is measured against
 its old record, so a robot dithering between two goals is not making any. When the way to a
 goal becomes ``rebase_m`` longer than its record, what was learnt (a body across the short
-way) made the record unattainable, and it starts again from the new way.
+way) made the record unattainable, and it starts again from the new way: once per goal and
+automaton state, or a robot see-sawing toward a door whose way lengthens each time it gets
+there would make progress forever (generated world 6: 645 s without a strike).
 
 A target that walks (a doctor on a round) moves the goal with it, so two more kinds count while
 the goal is an object: the robot came ``min_gain_m`` closer to the object's *current* believed
@@ -72,6 +74,7 @@ class ProgressMonitor:
         self._state: int | None = None
         self._cells = -1
         self._records: dict[tuple[int, int], float] = {}  # goal cell -> least way [m]
+        self._rebased: set[tuple[int, int]] = set()  # cells whose record restarted
         self._strike_t = 0.0
         self._target: str | None = None
         self._target_best = math.inf
@@ -131,6 +134,7 @@ class ProgressMonitor:
         if state != self._state:
             moved = self._state is not None
             self._state = state
+            self._rebased.clear()
         if 0 <= seen_cells < self._cells:  # the coverage was reset (a new search round):
             self._cells = seen_cells  # what the camera sees from now on is new again
         if seen_cells >= self._cells + cfg.min_new_cells:
@@ -139,8 +143,12 @@ class ProgressMonitor:
         if goal is not None and math.isfinite(distance_m):
             key = (round(goal[0] / GOAL_CELL_M), round(goal[1] / GOAL_CELL_M))
             best = self._records.pop(key, None)
-            if best is None or distance_m > best + cfg.rebase_m:
-                best = distance_m  # a new goal, or the way to it got longer (a new body)
+            if best is not None and distance_m > best + cfg.rebase_m and \
+                    key not in self._rebased:
+                self._rebased.add(key)  # once per goal and automaton state: no see-saw
+                best = distance_m  # the way to it got longer (a body across the short one)
+            if best is None:
+                best = distance_m  # a new goal
             elif distance_m < best - cfg.min_gain_m:
                 best = distance_m
                 moved = True

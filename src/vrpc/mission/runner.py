@@ -27,7 +27,7 @@ from vrpc.perceive.elevation import ElevationMap
 from vrpc.perceive.localize import LocalizerConfig, MapLocalizer
 from vrpc.perceive.obstacles import DepthObstacles
 from vrpc.perceive.scene import SceneFacts
-from vrpc.robot import Robot, SensorFrame, Twist
+from vrpc.robot import Pose2D, Robot, SensorFrame, Twist
 from vrpc.world.classes import PERSON_CLASSES
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge, ObjectBelief
@@ -230,10 +230,10 @@ class MissionRunner:
         evade = self.avoid.evasion(t, frame.pose, self.knowledge.beliefs(), speed, gait.limits,
                                    decision.goal)
         if t < self._backoff_until:
-            return self._backoff  # back away, then replan
+            return stay_allowed(self.nav, frame.pose, self._backoff)  # back away, then replan
         if evade is not None:
             self.nav.reset_path()
-            return evade
+            return stay_allowed(self.nav, frame.pose, evade)
         if decision.mode == "look":
             return Twist(0.0, 0.0, self.executive.config.look_rate)
         if decision.goal is None:
@@ -329,6 +329,28 @@ class MissionRunner:
         )
 
 
+def stay_allowed(nav: Navigator, pose: Pose2D, twist: Twist, ahead_s: float = 0.8) -> Twist:
+    """``twist``, or standing still if it would carry the robot into a forbidden cell.
+
+    A side-step from a walker or a back-off from a bump is not a planned path: it knows walls
+    and what stands still, not the cells the task forbids (``G !Storage``). Where the move
+    (held for ``ahead_s`` [s]) ends in such a cell and the robot is not in one already, it
+    stands instead: a walker may brush it, but the task is never violated (generated world
+    174: a side-step from a pacer carried the robot into the forbidden storeroom).
+    """
+    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+    dx, dy = (c * twist.vx - s * twist.vy) * ahead_s, (s * twist.vx + c * twist.vy) * ahead_s
+    step = math.hypot(dx, dy)
+    if step < 1e-9:
+        return twist
+    reach = step + nav.grid.res  # and a cell beyond
+    to = (pose.x + dx * reach / step, pose.y + dy * reach / step)
+    forbidden = nav.forbidden
+    if forbidden[nav.grid.cell(*to)] and not forbidden[nav.grid.cell(pose.x, pose.y)]:
+        return Twist(0.0, 0.0, twist.wz)
+    return twist
+
+
 def bump_response(last: Twist, backing: bool, speed_mps: float) -> tuple[XY, Twist | None]:
     """Where a bump probably touched, and how to back away from it.
 
@@ -354,4 +376,4 @@ def bump_response(last: Twist, backing: bool, speed_mps: float) -> tuple[XY, Twi
 
 
 __all__ = ["STAGES", "MissionRunner", "PerceptionLike", "PerceptionOutput", "RunConfig",
-           "bump_response"]
+           "bump_response", "stay_allowed"]
