@@ -22,6 +22,21 @@ def hall_with_flight(profile="up_down"):
                     terrain=(flight,)), flight
 
 
+def along(path):
+    """Points every twentieth of each of the path's segments."""
+    return [(a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1]))
+            for a, b in itertools.pairwise(path) for u in (k / 20 for k in range(21))]
+
+
+def planned_over_flight(start, goal):
+    """A path in the hall, and its points that lie on the flight."""
+    m, flight = hall_with_flight()
+    path = Navigator(m, 0.3).plan(start, goal)
+    assert path is not None
+    inner = flight.shape.buffer(-0.01)
+    return path, [p for p in along(path) if inner.contains(Point(p))]
+
+
 def test_the_ledges_are_the_sides_above_the_first_step():
     _, flight = hall_with_flight()
     ledges = flight.ledges()
@@ -36,15 +51,8 @@ def test_the_ledges_are_the_sides_above_the_first_step():
 
 
 def test_a_path_across_the_flight_goes_round_it_and_one_onto_it_comes_in_at_an_end():
-    m, flight = hall_with_flight()
-    nav = Navigator(m, 0.3)
     # from beside the flight's landing to the other side: not over the ledge
-    path = nav.plan((6.0, 2.2), (6.0, 5.8))
-    assert path is not None
-    pts = [(a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1]))
-           for a, b in itertools.pairwise(path) for u in (k / 20 for k in range(21))]
-    inner = flight.shape.buffer(-0.01)
-    on = [p for p in pts if inner.contains(Point(p))]
+    path, on = planned_over_flight((6.0, 2.2), (6.0, 5.8))
     # wherever the path is on the flight, it is not on a tread above the first step beside its
     # sides: it went round an end or walked the flight lengthwise from an end
     for p in on:
@@ -53,7 +61,7 @@ def test_a_path_across_the_flight_goes_round_it_and_one_onto_it_comes_in_at_an_e
     length = sum(math.dist(a, b) for a, b in itertools.pairwise(path))
     assert length > 3.6 + 1.0  # a detour, not straight over
     # onto the landing from beside it: in at an end, along the flight
-    path = nav.plan((6.0, 2.2), (6.0, 4.0))
+    path = Navigator(hall_with_flight()[0], 0.3).plan((6.0, 2.2), (6.0, 4.0))
     assert path is not None
     assert any(p[0] <= 4.0 + 4.0 / 7 + 0.35 or p[0] >= 8.0 - 4.0 / 7 - 0.35 for p in path)
 
@@ -63,14 +71,8 @@ def test_a_flight_costs_its_slow_walk_so_paths_go_round_it_when_that_is_quicker(
     # the steps' 0.22 m/s), or about 9.5 m round it on the floor at trotting speed. Before, the
     # grid counted metres, and searches crossed flights back and forth (generated world 153:
     # a search round of a hospital took 430 s)
-    m, flight = hall_with_flight()
-    nav = Navigator(m, 0.3)
-    path = nav.plan((2.0, 4.0), (10.0, 4.0))
-    assert path is not None
-    pts = [(a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1]))
-           for a, b in itertools.pairwise(path) for u in (k / 20 for k in range(21))]
-    inner = flight.shape.buffer(-0.01)
-    assert not any(inner.contains(Point(p)) for p in pts)
+    _, on = planned_over_flight((2.0, 4.0), (10.0, 4.0))
+    assert not on
     # where the flight is the only way (a hall as narrow as the flight), the path takes it
     narrow = WorldMap((12.0, 1.6), (Wall(((0, 0), (12, 0), (12, 1.6), (0, 1.6), (0, 0))),),
                       {}, terrain=(Stairs(((4.0, 0.0), (8.0, 0.0), (8.0, 1.6), (4.0, 1.6)), 3,
