@@ -97,12 +97,15 @@ def look_point(nav: Navigator, here: XY, goals: Sequence[XY], stale: Sequence[Ob
     if not stale:
         return None
     best: tuple[float, XY, XY] | None = None
+    hidden_of: dict[str, NDArray[np.bool_]] = {}  # one sight mask per person, not per goal
     for goal in goals:
         for o in nav.blockers(here, goal):
             for b in stale:
                 if math.dist(o.position, b.position) > MATCH_M:
                     continue
-                hidden = hidden_from(nav, b.position, look_m)
+                hidden = hidden_of.get(b.id)
+                if hidden is None:
+                    hidden = hidden_of[b.id] = hidden_from(nav, b.position, look_m)
                 if math.dist(here, b.position) <= look_m and not hidden[nav.grid.cell(*here)]:
                     return here, b.position  # close enough, in sight: turn to it
                 p = nav.approach_point(b.position, look_m, here, exclude=hidden)

@@ -159,8 +159,9 @@ class Avoidance:
         self.reach_m = reach_m
         self.hard_margin = float(hard_margin_m)
         self._side: dict[str, NDArray[np.float64]] = {}
-        self._switch_since: dict[str, float] = {}
         """Belief id of a person being evaded → the side (map-frame unit vector) chosen."""
+        self._switch_since: dict[str, float] = {}
+        """Belief id → since when its line has been past the robot, away from that side [s]."""
 
     # ------------------------------------------------------------------ keep-outs
     def _target_keep(self, keep_m: float, body_m: float) -> float:
@@ -218,11 +219,10 @@ class Avoidance:
                 continue
             vx, vy = b.velocity if b.moving else (0.0, 0.0)
             lane = b.lane if b.moving else None
-            # a pacer seen past its lane's end may walk on, or turn round where it is: both
-            ways = (1.0, -1.0) if lane is not None and not on_lane_now(lane, b.position) \
-                else (1.0,)
-            if len(ways) == 2:
-                lane = None
+            ways: tuple[float, ...] = (1.0,)
+            if lane is not None and not on_lane_now(lane, b.position):
+                # a pacer seen past its lane's end may walk on, or turn round where it is: both
+                lane, ways = None, (1.0, -1.0)
             for tau in cfg.predict_s if b.moving else (0.0,):
                 dt = max(0.0, t - b.last_seen_s) + tau
                 grow = cfg.prediction_growth_mps * tau

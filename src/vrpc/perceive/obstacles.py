@@ -117,14 +117,6 @@ class DepthObstacles:
         i = np.clip((xy[:, 1] / self._raster).astype(int), 0, ny - 1)
         return np.asarray(self._map_distance[i, j], dtype=np.float64)
 
-    def _floor(self, xy: FloatArray) -> FloatArray:
-        floor = np.zeros(len(xy))
-        for st in self.map.terrain:
-            x0, y0, x1, y1 = st.shape.bounds
-            inside = (xy[:, 0] >= x0) & (xy[:, 0] <= x1) & (xy[:, 1] >= y0) & (xy[:, 1] <= y1)
-            if inside.any():
-                floor[inside] = st.heights_at(xy[inside])
-        return floor
 
     def evidence(self, frame: SensorFrame, noise_rel: float = 0.0) -> DepthEvidence | None:
         """The obstacle hits and see-through samples of one frame (``None`` without depth).
@@ -151,7 +143,7 @@ class DepthObstacles:
         noise_m = cfg.noise_sigmas * sigma * rng3
         lo, hi = cfg.height_band_m
         # hits: near, in the band, and farther from the map than the noise explains
-        h = pm[:, 2] - self._floor(pm[:, :2])
+        h = pm[:, 2] - self.map.heights_at(pm[:, :2])
         w, hgt = self.map.size
         m = cfg.map_margin_m
         cand = ((horiz < cfg.range_m) & (h > lo) & (h < hi) & (pm[:, 0] > m) & (pm[:, 1] > m)
@@ -164,7 +156,7 @@ class DepthObstacles:
         # end and within range: s in [s0, s1] along the horizontal projection
         stop = np.minimum(horiz - np.maximum(cfg.free_margin_m, noise_m), cfg.range_m)
         slope = rel[:, 2] / np.maximum(horiz, 1e-9)  # height change per metre [m/m]
-        floor_at_cam = float(self._floor(cam[None, :2])[0])
+        floor_at_cam = float(self.map.heights_at(cam[None, :2])[0])
         z0 = cam[2] - floor_at_cam
         with np.errstate(divide="ignore", invalid="ignore"):
             s_lo = np.where(slope != 0, (lo - z0) / slope, np.where(z0 > lo, -np.inf, np.inf))
@@ -184,7 +176,8 @@ class DepthObstacles:
         s = s0[ray] + (np.arange(total) - first) * step
         f = s / np.maximum(horiz[ray], 1e-9)
         fxy = cam[None, :2] + f[:, None] * rel[ray, :2]
-        fz = cam[2] + f * rel[ray, 2] - (self._floor(fxy) if self.map.terrain else floor_at_cam)
+        floor = self.map.heights_at(fxy) if self.map.terrain else floor_at_cam
+        fz = cam[2] + f * rel[ray, 2] - floor
         band = (fz > lo) & (fz < hi)
         return DepthEvidence(hit_xy, hit_z, fxy[band], fz[band], sigma)
 

@@ -80,8 +80,11 @@ class WorldMap:
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
         out = np.zeros(len(xy))
         for s in self.terrain:
-            h = s.heights_at(xy)
-            out = np.where(out != 0.0, out, h)
+            x0, y0, x1, y1 = s.shape.bounds
+            inside = (xy[:, 0] >= x0) & (xy[:, 0] <= x1) & (xy[:, 1] >= y0) & (xy[:, 1] <= y1)
+            inside &= out == 0.0  # the first flight that raises a point is its floor
+            if inside.any():
+                out[inside] = s.heights_at(xy[inside])
         return out
 
     def stairs_at(self, x: float, y: float, margin: float = 0.0) -> Stairs | None:
