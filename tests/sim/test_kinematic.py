@@ -128,8 +128,10 @@ def test_never_moves_through_a_person_or_furniture() -> None:
 
 
 def test_a_walking_person_into_the_robot_is_a_contact() -> None:
+    # a walker that does not give way (see tests/sim/test_people.py for one that does)
     scn = room([{"id": "walker", "class": "nurse", "shape": "person",
-                 "motion": {"type": "patrol", "waypoints": [[8, 3], [1, 3]], "speed": 1.0}}],
+                 "motion": {"type": "patrol", "waypoints": [[8, 3], [1, 3]], "speed": 1.0,
+                            "yields": False}}],
                start=(4.0, 3.0, 0.0))
     with KinematicBase(scn, render=False) as rb:
         rb.step(6.0)

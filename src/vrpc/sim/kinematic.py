@@ -304,11 +304,12 @@ class KinematicBase:
                                   self._yaw)
 
     def _update_objects(self, t: float) -> None:
-        for i, o in enumerate(self.compiled.objects):
+        self.world.walkers.advance(t, (self._x, self._y), self.scenario.robot.radius_m)
+        for i in range(len(self.compiled.objects)):
             if not self._obj_static[i]:
-                self._obj_xy[i] = o.position_at(t)
+                self._obj_xy[i] = self.world.object_xy(i, t)
                 if self._obj_lying[i] or self._obj_box[i]:
-                    self._obj_heading[i] = o.heading_at(t)
+                    self._obj_heading[i] = self.world.object_heading(i, t)
 
     def _object_clearance(self, x: float, y: float) -> tuple[float, int]:
         """Smallest gap between the footprint and any object [m] (negative: overlap), and which."""

@@ -2,8 +2,10 @@
 
 :class:`SimWorld` places every moving object where its motion script puts it at the clock's time
 (mocap bodies, on the terrain under them, facing their heading) and the kinematic base where its
-owner says. It is the only place that knows the truth; the robot's mind sees only
-:class:`~vrpc.robot.SensorFrame` values built by the robots in :mod:`vrpc.sim`.
+owner says. The scripts run on each walker's own clock (:mod:`vrpc.sim.people`), which the robot's
+body advances with :meth:`SimWorld.advance_people`, telling it where the robot stands. It is the
+only place that knows the truth; the robot's mind sees only :class:`~vrpc.robot.SensorFrame`
+values built by the robots in :mod:`vrpc.sim`.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vrpc.sim.compile import CompiledWorld, PersonFigure
+from vrpc.sim.people import GiveWay, WalkerClocks
 from vrpc.world.geometry import XY
 from vrpc.world.objects import BoxShape, CylinderShape, ObjectInstance, PersonShape
 
@@ -24,15 +27,17 @@ class SimWorld:
 
     Args:
         compiled: The compiled model (from :func:`~vrpc.sim.compile.compile_world`).
+        give_way: When a walker stops for the robot (default :class:`~vrpc.sim.people.GiveWay`).
     """
 
-    def __init__(self, compiled: CompiledWorld) -> None:
+    def __init__(self, compiled: CompiledWorld, give_way: GiveWay | None = None) -> None:
         self.compiled = compiled
         self.model = compiled.model
         self.data = mujoco.MjData(self.model)
         self._time = 0.0
         self._dirty = True
         self._moving = [i for i, m in enumerate(compiled.object_mocap) if m >= 0]
+        self.walkers = WalkerClocks(compiled.objects, give_way)
         self.set_time(0.0)
 
     @property
@@ -52,11 +57,31 @@ class SimWorld:
         for i in self._moving:
             obj = self.compiled.objects[i]
             m = self.compiled.object_mocap[i]
-            x, y = obj.position_at(self._time)
-            yaw = obj.heading_at(self._time)
+            x, y = obj.position_at(self.walkers.local(i, self._time))
+            yaw = self.object_heading(i, self._time)
             self.data.mocap_pos[m] = (x, y, world.height_at(x, y))
             self.data.mocap_quat[m] = (math.cos(yaw / 2.0), 0.0, 0.0, math.sin(yaw / 2.0))
         self._dirty = True
+
+    def advance_people(self, t: float, robot_xy: XY, robot_radius_m: float) -> None:
+        """Run the walkers' clocks to ``t`` [s], then set the clock to ``t``.
+
+        ``robot_xy`` [m] and ``robot_radius_m`` [m]: the robot's footprint now.
+        """
+        self.walkers.advance(t, robot_xy, robot_radius_m)
+        self.set_time(t)
+
+    def object_xy(self, i: int, t: float) -> XY:
+        """Object ``i``'s true position at simulation time ``t`` [s] [m] (its own clock's)."""
+        return self.compiled.objects[i].position_at(self.walkers.local(i, t))
+
+    def object_heading(self, i: int, t: float) -> float:
+        """Object ``i``'s true heading at simulation time ``t`` [s] [rad].
+
+        Turned round while it walks its script backwards.
+        """
+        yaw = self.compiled.objects[i].heading_at(self.walkers.local(i, t))
+        return yaw + math.pi if self.walkers.reversed(i, t) else yaw
 
     def set_robot_pose(self, x: float, y: float, z: float, yaw: float) -> None:
         """Place the kinematic base's body: feet at height ``z`` [m], heading ``yaw`` [rad]."""
@@ -83,14 +108,14 @@ class SimWorld:
         Truth: for reports and tests only, never for the robot's mind.
         """
         t = self._time if t is None else float(t)
-        return {o.id: o.position_at(t) for o in self.compiled.objects}
+        return {o.id: self.object_xy(i, t) for i, o in enumerate(self.compiled.objects)}
 
     def object_centers(self, t: float | None = None) -> NDArray[np.float64]:
         """N×3 centres of the objects' bounding boxes at time ``t`` [m] (truth)."""
         t = self._time if t is None else float(t)
         out = np.zeros((len(self.compiled.objects), 3))
         for i, o in enumerate(self.compiled.objects):
-            x, y = o.position_at(t)
+            x, y = self.object_xy(i, t)
             z0 = self.compiled.scenario.map.height_at(x, y)
             out[i] = (x, y, z0 + _half_height(o))
         return out

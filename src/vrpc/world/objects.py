@@ -71,17 +71,21 @@ class PatrolMotion:
     """Walking a closed loop of waypoints at constant speed, pausing at each waypoint.
 
     The object starts at ``waypoints[0]`` at t = 0, pauses ``pause`` seconds, walks to the next
-    waypoint at ``speed``, pauses, ... and from the last waypoint back to the first.
+    waypoint at ``speed``, pauses, ... and from the last waypoint back to the first. ``t`` is the
+    walker's own clock: the simulation stops it while the walker yields (:mod:`vrpc.sim.people`).
 
     Attributes:
         waypoints: Loop vertices [m] (at least two).
         speed: Walking speed [m/s] (> 0).
         pause: Dwell at each waypoint [s] (>= 0).
+        yields: Whether the walker stops while the robot stands in its way, as people do;
+            ``False``: it walks its loop whatever is ahead.
     """
 
     waypoints: tuple[XY, ...]
     speed: float
     pause: float = 0.0
+    yields: bool = True
 
     def _legs(self) -> list[tuple[XY, XY, float]]:
         w = self.waypoints
@@ -123,12 +127,15 @@ class ScriptMotion:
     """A timed script: piecewise-linear positions through keyframes ``(t, x, y)``.
 
     Before the first keyframe the object is at the first position; after the last, at the last.
+    ``t`` is the object's own clock (see :class:`PatrolMotion`).
 
     Attributes:
         keyframes: ``(t [s], x [m], y [m])`` with strictly increasing times.
+        yields: Whether it stops while the robot stands in its way (see :class:`PatrolMotion`).
     """
 
     keyframes: tuple[tuple[float, float, float], ...]
+    yields: bool = True
 
     def position_at(self, t: float, start: XY) -> XY:
         """Position at time ``t`` [s]."""

@@ -258,12 +258,13 @@ class _Loader(YamlReader):
     def motion(self, v: Any, path: str, world: WorldMap) -> Motion:
         if v is None:
             return StaticMotion()
-        d = self.mapping(v, path, ["type", "waypoints", "speed", "pause", "keyframes"], ["type"])
+        d = self.mapping(v, path, ["type", "waypoints", "speed", "pause", "keyframes", "yields"],
+                         ["type"])
         kind = d["type"]
         if kind == "static":
             return StaticMotion()
         if kind == "patrol":
-            self.mapping(d, path, ["type", "waypoints", "speed", "pause"],
+            self.mapping(d, path, ["type", "waypoints", "speed", "pause", "yields"],
                          ["waypoints", "speed"])
             wps = self.points(d["waypoints"], f"{path}.waypoints", 2)
             for i, p in enumerate(wps):
@@ -272,9 +273,9 @@ class _Loader(YamlReader):
             speed = self.number(d["speed"], f"{path}.speed", lo=0, lo_open=True,
                                 hi=MAX_SPEED_MPS)
             pause = self.number(d.get("pause", 0.0), f"{path}.pause", lo=0, hi=MAX_TIME_S)
-            return PatrolMotion(wps, speed, pause)
+            return PatrolMotion(wps, speed, pause, self.flag(d, "yields", path))
         if kind == "script":
-            self.mapping(d, path, ["type", "keyframes"], ["keyframes"])
+            self.mapping(d, path, ["type", "keyframes", "yields"], ["keyframes"])
             raw = d["keyframes"]
             if not isinstance(raw, Sequence) or isinstance(raw, str) or not raw:
                 raise self.fail(f"{path}.keyframes", "expected a non-empty list of [t, x, y]")
@@ -290,7 +291,8 @@ class _Loader(YamlReader):
                 if v > MAX_SPEED_MPS:
                     raise self.fail(f"{path}.keyframes[{i}]", f"reached at {v:.3g} m/s; objects "
                                     f"move at most {MAX_SPEED_MPS:g} m/s")
-            return ScriptMotion(tuple((k[0], k[1], k[2]) for k in keys))
+            return ScriptMotion(tuple((k[0], k[1], k[2]) for k in keys),
+                                self.flag(d, "yields", path))
         raise self.fail(f"{path}.type", f"unknown motion {_short(kind)}; known: static, patrol, "
                                         "script")
 

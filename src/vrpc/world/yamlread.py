@@ -163,6 +163,13 @@ class YamlReader:
             raise self.fail(path, f"must be <= {hi}, got {v}")
         return int(v)
 
+    def flag(self, d: Mapping[str, Any], key: str, path: str, default: bool = True) -> bool:
+        """``d[key]`` as a boolean (``default`` when absent)."""
+        v = d.get(key, default)
+        if not isinstance(v, bool):
+            raise self.fail(_join(path, key), f"expected true or false, got {value_kind(v)}")
+        return v
+
     def string(self, v: Any, path: str) -> str:
         """``v`` as a non-empty string."""
         if not isinstance(v, str) or not v.strip():

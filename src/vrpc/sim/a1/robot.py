@@ -329,7 +329,9 @@ class A1Robot:
     def _chunk(self, k: int, dt_phys: float, ctrl: LocomotionController) -> int:
         """``k`` physics steps with the people placed at their end; contacts and distances."""
         d = self.world.data
-        self.world.set_time(max(0.0, float(d.time) + k * dt_phys - self._time0))
+        p = self.pose  # the walkers see the robot where the chunk starts
+        self.world.advance_people(max(0.0, float(d.time) + k * dt_phys - self._time0), p.xy,
+                                  self.scenario.robot.radius_m)
         t0 = time.perf_counter()
         phys0 = self.sim.physics_s
         est0 = self.sim.proprio.wall_s
