@@ -129,3 +129,22 @@ def test_an_obstacle_between_two_waypoints_blocks_the_path():
     nav2 = Navigator(corridor_map(), 0.3)
     nav2.command(Pose2D(1.0, 1.0, 0.0), (4.2, 3.8), 0.0, 0.5)
     assert not nav2.set_obstacles([DynamicObstacle((1.0, 5.2), 0.1, 100.0)], 0.0)
+
+
+def test_a_robot_shut_in_on_its_side_never_starts_beyond_the_wall() -> None:
+    # the robot stands 0.75 m west of the wall at x = 5 (door at y in [4.4, 5.6]); every free
+    # cell on its side within 1.6 m is shut (here by the task's forbidden cells; in generated
+    # world 0 by a walker's predicted discs), while free cells 1.1 m away lie beyond the wall:
+    # the start must not jump there (the "path" was a straight line through the wall)
+    m = corridor_map()
+    nav = Navigator(m, 0.3)
+    here, goal = (4.25, 1.5), (5.9, 1.5)
+    xs, ys = np.meshgrid(nav.grid.xs, nav.grid.ys)
+    nav.set_forbidden((xs < 5.0) & (np.hypot(xs - here[0], ys - here[1]) < 1.6))
+    i, j = nav.grid.nearest_free(nav.free_now(), *here)
+    assert nav.grid.center(i, j)[0] > 5.0  # the plain nearest free cell is beyond the wall
+    assert nav.plan(here, goal) is None  # no way from its own side
+    assert nav.distance_at(nav.distances_from(*here), *goal) == math.inf
+    nav.set_forbidden(np.zeros(nav.grid.shape, dtype=bool))
+    path = nav.plan(here, goal)
+    assert path is not None and max(p[1] for p in path) > 4.4  # by the door

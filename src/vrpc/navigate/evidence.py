@@ -165,7 +165,7 @@ def blockers(nav: Any, here: XY, goal: XY, within_m: float = 1.0) -> list[Any]:
     it is clear.
     """
     free = nav._free_static
-    s = nav.grid.nearest_free(free, *here)
+    s = nav.grid.nearest_free(free, *here, line_ok=nav._no_wall)
     g = nav.grid.nearest_free(free, *goal, max_m=within_m)
     if s is None or g is None:
         return []

@@ -9,12 +9,15 @@ place) and the start cell. The fields handed out are read-only.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from numpy.typing import NDArray
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from vrpc.navigate.grid import FreeGrid
+from vrpc.world.geometry import XY
 
 
 class FieldCache:
@@ -23,11 +26,14 @@ class FieldCache:
     Args:
         grid: The grid the graphs are built on.
         size: How many fields to keep (least recently used dropped first).
+        line_ok: Which start cells count (see :meth:`FreeGrid.nearest_free`).
     """
 
-    def __init__(self, grid: FreeGrid, size: int = 8) -> None:
+    def __init__(self, grid: FreeGrid, size: int = 8,
+                 line_ok: Callable[[XY, XY], bool] | None = None) -> None:
         self.grid = grid
         self.size = size
+        self._line_ok = line_ok
         self._entries: list[tuple[csr_matrix, int, NDArray[np.float64]]] = []
         self.hits = 0
         self.misses = 0
@@ -38,7 +44,7 @@ class FieldCache:
 
         ``inf`` everywhere when no cell of ``free`` is near; the array has the grid's shape.
         """
-        start = self.grid.nearest_free(free, x, y)
+        start = self.grid.nearest_free(free, x, y, line_ok=self._line_ok)
         if start is None:
             out = np.full(self.grid.shape, np.inf)
             out.setflags(write=False)

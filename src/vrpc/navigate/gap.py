@@ -112,7 +112,7 @@ class WalkerPaths:
         free = self.free(nav)
         if self._graph is None:
             self._graph = nav.grid.graph(free, cost=nav.penalty, corner_cutting=False)
-        start = nav.grid.nearest_free(free, x, y)
+        start = nav.grid.nearest_free(free, x, y, line_ok=nav._no_wall)
         if start is None:
             return np.full(nav.grid.shape, np.inf)
         d = dijkstra(self._graph, directed=False, indices=start[0] * nav.grid.shape[1] + start[1])

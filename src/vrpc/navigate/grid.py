@@ -11,7 +11,7 @@ a :class:`GeodesicField` (distance to a target set around walls) on it.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import shapely
@@ -160,8 +160,13 @@ class FreeGrid:
                           shape=(n, n))
 
     def nearest_free(self, free: NDArray[np.bool_], x: float, y: float,
-                     max_m: float = 1.5) -> tuple[int, int] | None:
-        """The cell of ``free`` nearest to ``(x, y)`` within ``max_m`` [m], or ``None``."""
+                     max_m: float = 1.5,
+                     line_ok: Callable[[XY, XY], bool] | None = None) -> tuple[int, int] | None:
+        """The cell of ``free`` nearest to ``(x, y)`` within ``max_m`` [m], or ``None``.
+
+        ``line_ok(from, to)``: only a cell whose centre passes it counts (for a robot's start,
+        that the straight way there crosses no wall: the nearest free cell may lie beyond one).
+        """
         i, j = self.cell(x, y)
         if free[i, j]:
             return i, j
@@ -173,10 +178,13 @@ class FreeGrid:
             return None
         ii, jj = np.nonzero(sub)
         d = (self.ys[ii + i0] - y) ** 2 + (self.xs[jj + j0] - x) ** 2
-        k = int(np.argmin(d))
-        if d[k] > max_m**2:
-            return None
-        return int(ii[k] + i0), int(jj[k] + j0)
+        for k in np.argsort(d, kind="stable") if line_ok is not None else [int(np.argmin(d))]:
+            if d[k] > max_m**2:
+                return None
+            c = (int(ii[k] + i0), int(jj[k] + j0))
+            if line_ok is None or line_ok((x, y), self.center(*c)):
+                return c
+        return None
 
     def geodesic(self, targets: NDArray[np.float64] | Sequence[XY],
                  graph: csr_matrix | None = None) -> GeodesicField:
@@ -187,6 +195,15 @@ class FreeGrid:
             return GeodesicField(self, np.full(self.size, np.inf))
         d = dijkstra(self.graph() if graph is None else graph, indices=cells, min_only=True)
         return GeodesicField(self, np.asarray(d))
+
+
+def wall_free_line(world_map: WorldMap) -> Callable[[XY, XY], bool]:
+    """``line(a, b)``: whether the straight way from ``a`` to ``b`` [m] misses the map's obstacles.
+
+    For the robot's centre (radius 0), walls and furniture; always true from a point inside one.
+    """
+    chk = world_map.checker(0.0)
+    return lambda a, b: chk.segment_free(a, b) or not chk.point_free(*a)
 
 
 class GeodesicField:

@@ -39,7 +39,7 @@ from vrpc.navigate.follow import (
     shortcut,
 )
 from vrpc.navigate.gap import WalkerPaths, wait_for_gap
-from vrpc.navigate.grid import FreeGrid
+from vrpc.navigate.grid import FreeGrid, wall_free_line
 from vrpc.navigate.ledges import ledge_cells, stairs_cells
 from vrpc.navigate.occupancy import EvidenceLike, OccupancyConfig, OccupancyGrid
 from vrpc.navigate.types import (  # the values live there; re-exported here
@@ -81,6 +81,7 @@ class Navigator:
         """The map's graph without dynamic obstacles (clearance-weighted, no corner cutting)."""
         self.radius = radius
         self.map = world_map
+        self._no_wall = wall_free_line(world_map)
         self.obstacles: list[DynamicObstacle] = []
         self.forbidden: NDArray[np.bool_] = np.zeros(self.grid.shape, dtype=bool)
         self._free = self.grid.free.copy()
@@ -98,7 +99,7 @@ class Navigator:
         self._graph_cache: csr_matrix | None = self.static_graph
         self._graph_key: tuple[object, ...] = ()
         self.walkers = WalkerPaths()  # paths as if walking people were gone
-        self._fields = FieldCache(self.grid)
+        self._fields = FieldCache(self.grid, line_ok=self._no_wall)
         self.version = 0
         self._contact_t = np.full(self.grid.shape, -np.inf)
         self._map_touches: list[tuple[XY, float]] = []
@@ -359,12 +360,12 @@ class Navigator:
         """A path ``[start, ..., goal]`` on the free grid, shortened by line of sight, or None.
 
         Args:
-            start: From [m].
+            start: From [m] (from the nearest free cell on its side of the walls, not beyond one).
             goal: To [m] (the nearest free cell within 0.6 m of it).
             free: Plan on these free cells instead of the current ones (no shortcuts then).
         """
         cells_free = self._free if free is None else free
-        s = self.grid.nearest_free(cells_free, *start)
+        s = self.grid.nearest_free(cells_free, *start, line_ok=self._no_wall)
         g = self.grid.nearest_free(cells_free, *goal, max_m=0.6)
         if s is None or g is None:
             return None
