@@ -70,3 +70,24 @@ def test_a_stale_person_is_looked_at_from_where_the_camera_can_see_them(rooms):
     hidden = hidden_from(nav, person, 2.0)
     assert hidden[nav.grid.cell(4.3, 1.5)] and not hidden[nav.grid.cell(5.5, 1.5)]
     assert not hidden[nav.grid.cell(*point)]
+
+
+def test_a_stale_person_in_the_way_to_an_unseen_target_is_looked_at(rooms):
+    # no can believed anywhere: it may be in room B, unseen; a visitor was seen 10 s ago in
+    # room B's doorway, the only way there. Before, only believed instances were goals to look
+    # for blockers on, so the robot waited 90 s for a person who had walked off (world 57)
+    scn, lab, nba, nav = rooms("F can@RoomB")
+    visitor = seen("v", "visitor", (7.0, 3.0), t=0.0)
+    kn = Knowledge(scn.map, [visitor])
+    avoid = Avoidance(scn.map, 0.3, nav.config.margin_m, frozenset({"can"}))
+    nav.set_obstacles(avoid.people(kn.beliefs(), 10.0), 10.0)
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    d = ex.update(10.0, Pose2D(2.0, 3.0, 0.0), kn)
+    assert d.mode == "wait" and d.goal is not None
+    assert math.dist(d.goal, (7.0, 3.0)) <= 2.0 + 1e-9 and d.goal[0] < 7.0
+    # seen there just now: waited for in place
+    kn2 = Knowledge(scn.map, [seen("v", "visitor", (7.0, 3.0), t=9.5)])
+    nav.set_obstacles(avoid.people(kn2.beliefs(), 10.0), 10.0)
+    ex2 = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    d2 = ex2.update(10.0, Pose2D(2.0, 3.0, 0.0), kn2)
+    assert d2.mode == "wait" and d2.goal is None
