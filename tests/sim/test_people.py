@@ -50,12 +50,11 @@ def test_a_walker_stops_short_of_the_robot_ahead_and_walks_on_when_it_leaves() -
 
 def test_only_what_is_ahead_and_close_stops_a_walker() -> None:
     r = 0.3
-    for robot in [(5.0, 0.0)]:  # behind it (it started past the robot)
-        w = ObjectInstance("w", "nurse", PersonShape(), "standing", (6.0, 0.0),
-                           ScriptMotion(((0.0, 6.0, 0.0), (4.0, 10.0, 0.0))))
-        c = WalkerClocks([w])
-        c.advance(1.0, robot, r)
-        assert not c.stopped(0)
+    w = ObjectInstance("w", "nurse", PersonShape(), "standing", (6.0, 0.0),
+                       ScriptMotion(((0.0, 6.0, 0.0), (4.0, 10.0, 0.0))))
+    c = WalkerClocks([w])
+    c.advance(1.0, (5.0, 0.0), r)  # the robot behind it (it started past the robot)
+    assert not c.stopped(0)
     c = WalkerClocks([_walker()])
     c.advance(1.0, (0.22 + r + 0.5 + 0.05, 0.0), r)  # just beyond ahead_m
     c.advance(1.02, (0.22 + r + 0.5 + 0.05, 0.0), r)
