@@ -155,33 +155,27 @@ class SiteModel:
                 if self.static_approach(b, here) is not None:
                     return "wait"
             return "static"
-        field = self.costs.from_robot_static(here)
-        open_ = np.isfinite(field) & ~self.search.seen_mask(knowledge)
-        for group in self.search_groups(prop):
-            area = self.search.region_mask(group[0]) if group else self.search.rest_mask()
-            if (area & open_).any():
-                return "wait"
-        return "searched"
+        return "wait" if self.nearest_unseen(prop, knowledge, here) is not None else "searched"
 
     def nearest_unseen(self, prop: str, knowledge: Knowledge, here: XY) -> XY | None:
         """The nearest unseen place [m] ``prop``'s target may be in (``None``: all seen).
 
         Nearest by path as if the people stepped aside, among the reachable places.
         """
-        field = self.costs.from_robot_static(here)
-        open_ = np.isfinite(field) & ~self.search.seen_mask(knowledge)
-        best: tuple[float, int] | None = None
+        field = self.costs.from_robot_static(here).ravel()
+        open_ = (np.isfinite(field) & ~self.search.seen_mask(knowledge).ravel())
+        best: int | None = None
         for group in self.search_groups(prop):
             area = self.search.region_mask(group[0]) if group else self.search.rest_mask()
-            cells = np.flatnonzero((area & open_).ravel())
+            cells = np.flatnonzero(area.ravel() & open_)
             if len(cells):
-                k = int(cells[np.argmin(field.ravel()[cells])])
-                if best is None or field.ravel()[k] < best[0]:
-                    best = (float(field.ravel()[k]), k)
+                k = int(cells[np.argmin(field[cells])])
+                if best is None or field[k] < field[best]:
+                    best = k
         if best is None:
             return None
         cols = self.nav.grid.shape[1]
-        return self.nav.grid.center(best[1] // cols, best[1] % cols)
+        return self.nav.grid.center(best // cols, best % cols)
 
     def _people_block(self, here: XY, unseen: NDArray[np.bool_]) -> bool:
         """Whether some of these unseen cells could be reached if the people stepped aside."""

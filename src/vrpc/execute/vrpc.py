@@ -317,12 +317,12 @@ class VrpcExecutive(Executive):
         if not stale:
             return
         model = self.sites_model
-        goals = [b.position for p in waiting
-                 for b in self.labeling.instances(p, model.valid_beliefs(knowledge))]
-        for p in waiting:  # a target not seen yet: the nearest place it may be in
-            if not self.labeling.instances(p, model.valid_beliefs(knowledge)):
-                unseen = model.nearest_unseen(p, knowledge, here)
-                goals += [unseen] if unseen is not None else []
+        valid = model.valid_beliefs(knowledge)
+        goals: list[XY] = []
+        for p in waiting:  # its instances; a target not seen yet: the nearest place it may be in
+            believed = [b.position for b in self.labeling.instances(p, valid)]
+            unseen = None if believed else model.nearest_unseen(p, knowledge, here)
+            goals += believed + ([unseen] if unseen is not None else [])
         found = look_point(self.nav, here, goals, stale, cfg.look_person_m)
         if found is None:
             return

@@ -117,7 +117,6 @@ class DepthObstacles:
         i = np.clip((xy[:, 1] / self._raster).astype(int), 0, ny - 1)
         return np.asarray(self._map_distance[i, j], dtype=np.float64)
 
-
     def evidence(self, frame: SensorFrame, noise_rel: float = 0.0) -> DepthEvidence | None:
         """The obstacle hits and see-through samples of one frame (``None`` without depth).
 

@@ -39,7 +39,6 @@ class GiveWay:
             stops [m] (a person walking 1 m/s stops about half a second short).
         side_m: How far off its line, beyond the two footprints touching, the robot still counts
             as in its way [m].
-
         patience_s: How long a walker stands for the robot before it turns round [s].
         retreat_s: How long it walks back before it turns to its way again [s].
     """
@@ -75,11 +74,14 @@ class WalkerClocks:
         """The simulation time the clocks were last advanced to [s]."""
         return self._now
 
+    def _segment(self, i: int, t: float) -> int:
+        """The breakpoint of object ``i``'s clock in force at simulation time ``t`` [s]."""
+        return max(0, bisect.bisect_right(self._t[i], t) - 1)
+
     def local(self, i: int, t: float) -> float:
         """Object ``i``'s own clock at simulation time ``t`` [s] (t ≥ 0)."""
-        ts = self._t[i]
-        k = max(0, bisect.bisect_right(ts, t) - 1)
-        return self._tau[i][k] + self._rate[i][k] * (t - ts[k])
+        k = self._segment(i, t)
+        return self._tau[i][k] + self._rate[i][k] * (t - self._t[i][k])
 
     def stopped(self, i: int) -> bool:
         """Whether object ``i`` is standing still for the robot now."""
@@ -87,8 +89,7 @@ class WalkerClocks:
 
     def reversed(self, i: int, t: float) -> bool:
         """Whether object ``i`` walks (or stands facing) its script backwards at time ``t``."""
-        ts = self._t[i]
-        k = max(0, bisect.bisect_right(ts, t) - 1)
+        k = self._segment(i, t)
         r = self._rate[i][k]
         if r != 0.0:
             return r < 0.0
