@@ -154,9 +154,11 @@ class OccupancyGrid:
             hit_xy, hit_z = hit_xy[keep], hit_z[keep]
             self.log_odds[under] = np.minimum(self.log_odds[under], 0.0)
         hit_k, hit_n = np.unique(self._keys(hit_xy, hit_z), return_counts=True)
-        free_k, free_n = np.unique(self._keys(np.asarray(evidence.free_xy).reshape(-1, 2),
-                                              np.asarray(evidence.free_z).ravel()),
-                                   return_counts=True)
+        # the free samples are many (10⁵ a frame): count them per key, no sort
+        counts = np.bincount(self._keys(np.asarray(evidence.free_xy).reshape(-1, 2),
+                                        np.asarray(evidence.free_z).ravel()))
+        free_k = np.flatnonzero(counts)
+        free_n = counts[free_k]
         passes = np.zeros(len(hit_k), dtype=np.int64)
         if len(free_k) and len(hit_k):
             pos = np.clip(np.searchsorted(free_k, hit_k), 0, len(free_k) - 1)

@@ -170,15 +170,20 @@ class DepthObstacles:
         total = int(n.sum())
         if total == 0:
             return DepthEvidence(hit_xy, hit_z, empty, np.zeros(0), sigma)
-        ray = np.repeat(np.arange(len(rel)), n)
+        # per-ray values repeated per sample: np.repeat and compress, not fancy indexing
+        # (an order of magnitude faster on 10⁵ rows)
         first = np.repeat(np.cumsum(n) - n, n)
-        s = s0[ray] + (np.arange(total) - first) * step
-        f = s / np.maximum(horiz[ray], 1e-9)
-        fxy = cam[None, :2] + f[:, None] * rel[ray, :2]
+        s = np.repeat(s0, n) + (np.arange(total) - first) * step
+        f = s / np.repeat(np.maximum(horiz, 1e-9), n)
+        fxy = np.repeat(np.ascontiguousarray(rel[:, :2]), n, axis=0)  # cam + f·rel, in place
+        fxy *= f[:, None]
+        fxy += cam[None, :2]
         floor = self.map.heights_at(fxy) if self.map.terrain else floor_at_cam
-        fz = cam[2] + f * rel[ray, 2] - floor
+        fz = cam[2] + f * np.repeat(rel[:, 2], n) - floor
         band = (fz > lo) & (fz < hi)
-        return DepthEvidence(hit_xy, hit_z, fxy[band], fz[band], sigma)
+        if band.all():  # without stairs the samples lie in the band by construction
+            return DepthEvidence(hit_xy, hit_z, fxy, fz, sigma)
+        return DepthEvidence(hit_xy, hit_z, fxy.compress(band, axis=0), fz[band], sigma)
 
     def points(self, frame: SensorFrame) -> FloatArray:
         """The obstacle points of one frame (none without depth or camera pose)."""

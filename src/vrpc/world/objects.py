@@ -11,6 +11,7 @@ import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Literal
 
 from vrpc.world.geometry import XY
@@ -87,14 +88,23 @@ class PatrolMotion:
     pause: float = 0.0
     yields: bool = True
 
-    def _legs(self) -> list[tuple[XY, XY, float]]:
+    @cached_property
+    def _leg_list(self) -> tuple[tuple[XY, XY, float], ...]:
         w = self.waypoints
-        return [(w[i], w[(i + 1) % len(w)], math.dist(w[i], w[(i + 1) % len(w)])) for i in
-                range(len(w))]
+        return tuple((w[i], w[(i + 1) % len(w)], math.dist(w[i], w[(i + 1) % len(w)]))
+                     for i in range(len(w)))
+
+    def _legs(self) -> tuple[tuple[XY, XY, float], ...]:
+        """The loop's legs ``(from, to, length [m])`` (computed once)."""
+        return self._leg_list
+
+    @cached_property
+    def _period(self) -> float:
+        return sum(d / self.speed + self.pause for _, _, d in self._leg_list)
 
     def period(self) -> float:
         """Duration of one loop [s]."""
-        return sum(d / self.speed + self.pause for _, _, d in self._legs())
+        return self._period
 
     def _locate(self, t: float) -> tuple[XY, XY, float]:
         """``(a, b, u)``: on the leg a→b at fraction u in [0, 1] (0 while pausing at a)."""

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -41,9 +42,9 @@ class Stairs:
     direction: XY
     profile: StairsProfile = "up_down"
 
-    @property
+    @cached_property
     def shape(self) -> Polygon:
-        """The footprint as a shapely polygon."""
+        """The footprint as a shapely polygon (built once)."""
         return Polygon(self.polygon)
 
     @property

@@ -84,7 +84,7 @@ class WorldMap:
             inside = (xy[:, 0] >= x0) & (xy[:, 0] <= x1) & (xy[:, 1] >= y0) & (xy[:, 1] <= y1)
             inside &= out == 0.0  # the first flight that raises a point is its floor
             if inside.any():
-                out[inside] = s.heights_at(xy[inside])
+                out[inside] = s.heights_at(xy.compress(inside, axis=0))  # not xy[inside]: slow
         return out
 
     def stairs_at(self, x: float, y: float, margin: float = 0.0) -> Stairs | None:
