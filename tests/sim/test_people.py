@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-import math
-
 import pytest
 
 from tests.sim_scenes import room
 from vrpc.errors import ScenarioError
-from vrpc.robot import Twist
 from vrpc.sim import KinematicBase
 from vrpc.sim.people import GiveWay, WalkerClocks
 from vrpc.world.objects import (
@@ -81,15 +78,13 @@ def test_the_kinematic_robot_standing_in_a_walkers_way_is_not_walked_into() -> N
         rb.step(3.5)  # it stops at about 3 s, and waits (patience 4 s)
         assert rb.collisions == 0
         wx, wy = rb.truth_positions()["walker"]
-        gap = math.dist((wx, wy), (4.0, 3.0)) - 0.22 - 0.3
+        gap = abs(wx - 4.0) - 0.22 - 0.3  # along its line (it is stepping aside)
         assert 0.4 < gap <= 0.5 + 1e-9 and rb.world.walkers.stopped(0)
-        assert rb.min_person_distance_m == pytest.approx(gap + 0.52, abs=1e-6)
-        # the robot walks out of its way (sideways 1 m): the walker walks on past
-        rb.act(Twist(0.0, 0.5, 0.0), "trot")
-        rb.step(3.0)
-        rb.act(Twist(0.0, 0.0, 0.0), "trot")
-        rb.step(3.0)
+        assert 0.0 < abs(wy - 3.0) < 0.8
+        # it steps aside and walks past the robot standing still
+        rb.step(4.0)
         assert rb.collisions == 0 and rb.truth_positions()["walker"][0] < wx - 2.0
+        assert rb.min_person_distance_m >= 0.75
 
 
 @pytest.mark.parametrize(("given", "expected"), [({}, True), ({"yields": False}, False)])
@@ -123,3 +118,63 @@ def test_a_walker_kept_standing_turns_round_then_tries_its_way_again() -> None:
     assert back == pytest.approx(x_stop - 6.0, abs=0.1)
     assert clocks.reversed(0, t_stop + 6.0) and not clocks.reversed(0, t_stop + 11.0)
     assert xs[round((t_stop + 15.0) / dt)] == pytest.approx(back + 5.0, abs=0.2)
+
+
+def _corridor(half_width_m: float):  # type: ignore[no-untyped-def]
+    # a corridor along x, walls at y = ±half_width_m
+    return lambda x, y, r: abs(y) + r <= half_width_m
+
+
+def _run(clocks: WalkerClocks, robot: tuple[float, float], t0: float, t1: float,
+         dt: float = 0.02) -> float:
+    t = t0
+    while t < t1 - 1e-9:
+        clocks.advance(t + dt, robot, 0.3)
+        t += dt
+    return t
+
+
+def test_a_walker_stopped_in_a_corridor_steps_aside_walks_past_and_back_onto_its_line() -> None:
+    rule = GiveWay(aside_m=0.8, aside_speed_mps=0.5)
+    clocks = WalkerClocks([_walker()], rule, _corridor(1.0))
+    robot = (5.0, 0.1)  # a little left of the walker's line (+y): it steps right (-y)
+    t = _run(clocks, robot, 0.0, 5.0)
+    assert clocks.stopped(0)
+    stopped_at = clocks.local(0, t)  # 1 m/s from 0: it stopped at about this time [s]
+    assert clocks.offset(0, stopped_at + 0.6)[1] == pytest.approx(-0.3, abs=0.03)  # 0.5 m/s
+    while clocks.local(0, t) < 5.0 and t < 10.0:  # until it is beside the robot
+        t = _run(clocks, robot, t, t + 0.02)
+    # body radius 0.22 + margin 0.05 from the wall at -1: 0.73 m of room, in 0.1 m steps;
+    # there, the robot is out of its way: it walks on, keeping off its line while passing
+    assert not clocks.stopped(0) and t < 10.0
+    assert clocks.offset(0, t) == pytest.approx((0.0, -0.7))
+    t = _run(clocks, robot, t, 12.0)  # past the robot: back onto its line
+    assert clocks.offset(0, t) == pytest.approx((0.0, 0.0), abs=1e-9)
+
+
+def test_a_walker_standing_aside_waits_for_a_robot_still_in_its_way() -> None:
+    clocks = WalkerClocks([_walker()], GiveWay(aside_m=0.8), _corridor(1.0))
+    t = _run(clocks, (5.0, 0.1), 0.0, 5.2)  # it stops at about 4.5 s and steps aside
+    t = _run(clocks, (5.0, -0.6), t, 14.0)  # the robot moved into its new line
+    assert clocks.stopped(0)  # patience 12 s when standing aside (4 s otherwise)
+    t = _run(clocks, (5.0, -0.6), t, 20.0)
+    assert not clocks.stopped(0) and clocks.local(0, t) < 4.6  # it gave up and walks back
+
+
+def test_a_walker_with_no_room_aside_stays_on_its_line_and_turns_round_sooner() -> None:
+    clocks = WalkerClocks([_walker()], GiveWay(patience_s=4.0), _corridor(0.45))
+    robot = (5.0, 0.0)
+    t = _run(clocks, robot, 0.0, 6.0)
+    stopped_at = clocks.local(0, t)
+    assert clocks.stopped(0) and clocks.offset(0, t) == (0.0, 0.0)
+    t = _run(clocks, robot, t, t + 5.0)
+    assert clocks.local(0, t) < stopped_at  # it gave up and walks back
+    assert clocks.offset(0, t) == (0.0, 0.0)
+
+
+def test_a_walker_does_not_step_into_a_standing_object() -> None:
+    box = ObjectInstance("b", "box", PersonShape(), "standing", (4.1, -0.6), StaticMotion())
+    clocks = WalkerClocks([_walker(), box], GiveWay(), _corridor(1.0))
+    t = _run(clocks, (5.0, 0.1), 0.0, 5.5)  # stopped at about 4.5 s, stepping aside
+    assert clocks.stopped(0)
+    assert clocks.offset(0, t)[1] > 0.2  # away from the robot is the box: the other side

@@ -13,6 +13,13 @@ People do not wait for ever either: a walker kept standing ``patience_s`` turns 
 script backwards (τ runs back) for ``retreat_s``, then turns to its way again, so a robot waiting
 in a doorway for the person who waits for it is not a deadlock (a person who cannot pass goes back).
 
+A walker that stops for the robot also steps aside, as people in a corridor do: off its line, away
+from the robot, up to ``aside_m`` where the map (walls, furniture) and the objects that stand
+leave room for its body, at ``aside_speed_mps``. Once there, it walks on past the robot if the
+robot is out of its new line, keeping the offset until it has passed, then steps back onto its
+line; if the robot is still in the way it waits up to ``aside_patience_s`` before it turns round.
+The offset is kept like τ, piecewise linear in t.
+
 :class:`WalkerClocks` keeps τ for every object as a piecewise-linear function of t (rate 1, 0 or
 -1 between the times the simulation advanced it), so the truth at any past time stays answerable.
 """
@@ -21,7 +28,7 @@ from __future__ import annotations
 
 import bisect
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from vrpc.world.geometry import XY
@@ -39,27 +46,53 @@ class GiveWay:
             stops [m] (a person walking 1 m/s stops about half a second short).
         side_m: How far off its line, beyond the two footprints touching, the robot still counts
             as in its way [m].
-        patience_s: How long a walker stands for the robot before it turns round [s].
+        patience_s: How long a walker stands for the robot before it turns round [s] ...
         retreat_s: How long it walks back before it turns to its way again [s].
+        aside_m: How far a stopped walker steps off its line, room permitting [m].
+        aside_speed_mps: How fast it steps aside and back [m/s].
+        aside_patience_s: ... when it could step aside (``aside_min_m`` at least), how long it
+            waits there for the robot to pass [s].
     """
 
     ahead_m: float = 0.5
     side_m: float = 0.1
     patience_s: float = 4.0
     retreat_s: float = 6.0
+    aside_m: float = 0.8
+    aside_speed_mps: float = 0.5
+    aside_patience_s: float = 12.0
+
+
+_ASIDE_STEP_M = 0.1  # spacing of the room checks along a step aside [m]
+_ASIDE_MIN_M = 0.3  # a step aside shorter than this is not taken [m]
+_BODY_MARGIN_M = 0.05  # room kept between a walker's body and walls or objects [m]
+_PASS_M = 1.5  # a walker this close to the robot (between footprints) keeps off its line [m]
+_KEEP_M = 0.3  # a walker's step aside or back never brings its footprint closer to the robot's [m]
+
+FreeCheck = Callable[[float, float, float], bool]
+"""``free(x, y, r)``: whether a disc of radius ``r`` [m] at ``(x, y)`` [m] is clear of the map."""
 
 
 class WalkerClocks:
-    """Every object's own clock τ(t) [s], advanced step by step by the simulation.
+    """Every object's own clock τ(t) [s] and offset from its line [m], advanced by the simulation.
 
     Args:
         objects: The episode's objects; only moving ones whose motion ``yields`` ever stop.
         give_way: When a walker stops.
+        free: Room on the map for a body (``None``: walkers never step aside).
     """
 
-    def __init__(self, objects: Sequence[ObjectInstance], give_way: GiveWay | None = None) -> None:
+    def __init__(self, objects: Sequence[ObjectInstance], give_way: GiveWay | None = None,
+                 free: FreeCheck | None = None) -> None:
         self._objects = tuple(objects)
         self._rule = give_way or GiveWay()
+        self._free = free
+        self._standing = [(o.start, o.radius) for o in self._objects if o.is_static]
+        # per object: offset breakpoints (t, ox, oy, vx, vy); offset(t) = o_k + v_k (t - t_k)
+        self._ot: list[list[float]] = [[0.0] for _ in self._objects]
+        self._off: list[list[tuple[float, float, float, float]]] = [
+            [(0.0, 0.0, 0.0, 0.0)] for _ in self._objects]
+        self._aside: list[tuple[float, float] | None] = [None for _ in self._objects]
         self._yields = [isinstance(o.motion, PatrolMotion | ScriptMotion) and o.motion.yields
                         for o in self._objects]
         # per object: breakpoints (t, τ, rate); τ(t) = τ_k + rate_k (t - t_k) from t_k on
@@ -82,6 +115,13 @@ class WalkerClocks:
         """Object ``i``'s own clock at simulation time ``t`` [s] (t ≥ 0)."""
         k = self._segment(i, t)
         return self._tau[i][k] + self._rate[i][k] * (t - self._t[i][k])
+
+    def offset(self, i: int, t: float) -> XY:
+        """Object ``i``'s offset from the place its script puts it, at time ``t`` [s] [m]."""
+        k = max(0, bisect.bisect_right(self._ot[i], t) - 1)
+        ox, oy, vx, vy = self._off[i][k]
+        dt = t - self._ot[i][k]
+        return (ox + vx * dt, oy + vy * dt)
 
     def stopped(self, i: int) -> bool:
         """Whether object ``i`` is standing still for the robot now."""
@@ -109,36 +149,127 @@ class WalkerClocks:
             rate, tau = self._rate[i][-1], self.local(i, self._now)
             since = self._now - self._t[i][-1]
             way = self._dir[i]
-            blocked = self._in_way(o, tau, way, robot_xy, robot_radius_m)
+            off = self.offset(i, self._now)
+            blocked = self._in_way(o, tau, way, robot_xy, robot_radius_m, off)
+            patience = rule.patience_s if self._aside[i] is None else rule.aside_patience_s
             if rate != 0.0 and blocked:
                 new = 0.0
-            elif rate == 0.0 and not blocked:
+                self._aside[i] = self._step_aside(o, tau, robot_xy, robot_radius_m)
+            elif rate == 0.0 and not blocked and not self._stepping(i):
                 new = way
-            elif rate == 0.0 and since >= rule.patience_s:
+            elif rate == 0.0 and since >= patience:
                 self._dir[i] = -way  # it turns round
-                new = 0.0 if self._in_way(o, tau, -way, robot_xy, robot_radius_m) else -way
+                new = 0.0 if self._in_way(o, tau, -way, robot_xy, robot_radius_m, off) else -way
             elif rate < 0.0 and since >= rule.retreat_s:
                 self._dir[i] = 1.0  # back to its way
-                new = 0.0 if self._in_way(o, tau, 1.0, robot_xy, robot_radius_m) else 1.0
+                new = 0.0 if self._in_way(o, tau, 1.0, robot_xy, robot_radius_m, off) else 1.0
             else:
                 new = rate
             if new != rate:
                 self._t[i].append(self._now)
                 self._tau[i].append(tau)
                 self._rate[i].append(new)
+            if new != 0.0:
+                self._aside[i] = None  # walking: back onto its line once past the robot
+            keep = new != 0.0 and self._passing(o, tau, new, robot_xy, robot_radius_m, off)
+            self._move_offset(i, t, off if keep else None, robot_xy, robot_radius_m)
         self._now = t
 
-    def _in_way(self, o: ObjectInstance, tau: float, way: float, robot: XY,
-                robot_r: float) -> bool:
-        """Whether the robot stands in the way of ``o`` walking its script ``way`` (±1) from τ."""
+    def _stepping(self, i: int) -> bool:
+        """Whether object ``i`` is still stepping aside (it walks on once there)."""
+        aside = self._aside[i]
+        if aside is None:
+            return False
+        ox, oy = self.offset(i, self._now)
+        return math.hypot(aside[0] - ox, aside[1] - oy) > 0.01
+
+    def _move_offset(self, i: int, t: float, hold: XY | None, robot: XY,
+                     robot_r: float) -> None:
+        """Set object ``i``'s offset velocity for the step to ``t`` [s].
+
+        Toward its place aside while it stands, else to its line, unless ``hold`` (the offset
+        it keeps while passing the robot); never closer to the robot's footprint than
+        ``_KEEP_M`` (a person does not step into a robot).
+        """
+        goal = hold if hold is not None else (self._aside[i] or (0.0, 0.0))
+        ox, oy = self.offset(i, self._now)
+        dt = t - self._now
+        dx, dy = goal[0] - ox, goal[1] - oy
+        dist = math.hypot(dx, dy)
+        v = 0.0 if dist < 1e-9 else min(self._rule.aside_speed_mps, dist / dt) / dist
+        vel = (dx * v, dy * v)
+        o = self._objects[i]
+        px, py = o.position_at(self.local(i, self._now))
+        rx, ry = robot[0] - px - ox, robot[1] - py - oy  # the robot seen from the walker
+        now = math.hypot(rx, ry)
+        then = math.hypot(rx - vel[0] * dt, ry - vel[1] * dt)
+        if then < now and then < o.radius + robot_r + _KEEP_M:
+            vel = (0.0, 0.0)
+        last = self._off[i][-1]
+        if abs(last[2] - vel[0]) + abs(last[3] - vel[1]) > 1e-6:
+            self._ot[i].append(self._now)
+            self._off[i].append((ox, oy, vel[0], vel[1]))
+
+    def _step_aside(self, o: ObjectInstance, tau: float, robot: XY,
+                    robot_r: float) -> tuple[float, float] | None:
+        """Where ``o``, stopped at τ, steps to off its line [m] (offset), or ``None``: no room."""
+        if self._free is None or self._rule.aside_m < _ASIDE_MIN_M:
+            return None
+        p = o.position_at(tau)
+        h = o.heading_at(tau)
+        n = (-math.sin(h), math.cos(h))
+        off = (robot[0] - p[0]) * n[0] + (robot[1] - p[1]) * n[1]
+        for side in ([-1.0, 1.0] if off > 0.0 else [1.0, -1.0]):  # away from the robot first
+            u = (side * n[0], side * n[1])
+            far = self._room(o, p, u)
+            if far >= _ASIDE_MIN_M:
+                return (u[0] * far, u[1] * far)
+        return None
+
+    def _room(self, o: ObjectInstance, p: XY, u: XY) -> float:
+        """How far ``o`` at ``p`` can step along the unit vector ``u`` [m] (to ``aside_m``)."""
+        assert self._free is not None
+        r = o.radius + _BODY_MARGIN_M
+        d = 0.0
+        while d + _ASIDE_STEP_M <= self._rule.aside_m + 1e-9:
+            q = (p[0] + u[0] * (d + _ASIDE_STEP_M), p[1] + u[1] * (d + _ASIDE_STEP_M))
+            if not self._free(q[0], q[1], r) or any(
+                    math.dist(q, c) < r + cr for c, cr in self._standing):
+                break
+            d += _ASIDE_STEP_M
+        return d
+
+    def _relative(self, o: ObjectInstance, tau: float, way: float, robot: XY,
+                  off: XY) -> tuple[float, float] | None:
+        """The robot's centre seen from ``o`` (offset ``off``) walking ``way`` (±1) from τ.
+
+        ``(along, across)`` its heading [m]; ``None`` while it does not walk.
+        """
         p = o.motion.position_at(tau, o.start)
         q = o.motion.position_at(tau + way * _PROBE_S, o.start)
         step = math.dist(p, q)
         if step < 1e-9:  # pausing by its script, or at its script's end
-            return False
+            return None
         ux, uy = (q[0] - p[0]) / step, (q[1] - p[1]) / step
-        dx, dy = robot[0] - p[0], robot[1] - p[1]
-        along = dx * ux + dy * uy
+        dx, dy = robot[0] - p[0] - off[0], robot[1] - p[1] - off[1]
+        return dx * ux + dy * uy, abs(dx * uy - dy * ux)
+
+    def _in_way(self, o: ObjectInstance, tau: float, way: float, robot: XY, robot_r: float,
+                off: XY) -> bool:
+        """Whether the robot stands in the way of ``o`` walking its script ``way`` from τ."""
+        rel = self._relative(o, tau, way, robot, off)
+        if rel is None:
+            return False
+        along, across = rel
         reach = o.radius + robot_r
-        return 0.0 < along <= reach + self._rule.ahead_m and \
-            abs(dx * uy - dy * ux) < reach + self._rule.side_m
+        return 0.0 < along <= reach + self._rule.ahead_m and across < reach + self._rule.side_m
+
+    def _passing(self, o: ObjectInstance, tau: float, way: float, robot: XY, robot_r: float,
+                 off: XY) -> bool:
+        """Whether ``o`` walking is passing the robot: close, and the robot not behind it yet."""
+        rel = self._relative(o, tau, way, robot, off)
+        if rel is None:
+            return False
+        along, across = rel
+        reach = o.radius + robot_r
+        return along > -reach and math.hypot(along, across) < reach + _PASS_M

@@ -37,7 +37,10 @@ class SimWorld:
         self._time = 0.0
         self._dirty = True
         self._moving = [i for i, m in enumerate(compiled.object_mocap) if m >= 0]
-        self.walkers = WalkerClocks(compiled.objects, give_way)
+        world_map = compiled.scenario.map
+        self.walkers = WalkerClocks(
+            compiled.objects, give_way,
+            lambda x, y, r: world_map.checker(r).point_free(x, y))
         self.set_time(0.0)
 
     @property
@@ -55,9 +58,8 @@ class SimWorld:
         self._time = float(t)
         world = self.compiled.scenario.map
         for i in self._moving:
-            obj = self.compiled.objects[i]
             m = self.compiled.object_mocap[i]
-            x, y = obj.position_at(self.walkers.local(i, self._time))
+            x, y = self.object_xy(i, self._time)
             yaw = self.object_heading(i, self._time)
             self.data.mocap_pos[m] = (x, y, world.height_at(x, y))
             self.data.mocap_quat[m] = (math.cos(yaw / 2.0), 0.0, 0.0, math.sin(yaw / 2.0))
@@ -73,7 +75,9 @@ class SimWorld:
 
     def object_xy(self, i: int, t: float) -> XY:
         """Object ``i``'s true position at simulation time ``t`` [s] [m] (its own clock's)."""
-        return self.compiled.objects[i].position_at(self.walkers.local(i, t))
+        x, y = self.compiled.objects[i].position_at(self.walkers.local(i, t))
+        ox, oy = self.walkers.offset(i, t)
+        return (x + ox, y + oy)
 
     def object_heading(self, i: int, t: float) -> float:
         """Object ``i``'s true heading at simulation time ``t`` [s] [rad].

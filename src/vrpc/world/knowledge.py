@@ -68,8 +68,17 @@ class KnowledgeChange:
     reason: str = ""
 
 
+RESIGHT_S = 30.0
+"""A cell's second sighting counts once it comes this long after its first [s] (a walker
+crosses a room in less; consecutive frames of one look are one sighting)."""
+
+
 class Knowledge:
     """Mutable belief: object beliefs, a floor-coverage grid and a change log.
+
+    The coverage is kept per search round (:meth:`reset_coverage`), and across rounds as the
+    cells seen twice, the second sighting at least ``RESIGHT_S`` after the first: a cell seen
+    twice needs no look in a new round (a corridor passed again and again, say).
 
     Args:
         world_map: The static map (walls, regions) the robot knows.
@@ -92,6 +101,8 @@ class Knowledge:
         w, h = world_map.size
         rows, cols = int(np.ceil(h / self.resolution)), int(np.ceil(w / self.resolution))
         self._seen = np.zeros((rows, cols), dtype=bool)
+        self._first_seen_s = np.full((rows, cols), np.inf)
+        self._twice = np.zeros((rows, cols), dtype=bool)
 
     @staticmethod
     def from_prior(world_map: WorldMap, prior: Iterable[tuple[str, str, XY]]) -> Knowledge:
@@ -136,7 +147,11 @@ class Knowledge:
         ij = np.floor(pts / self.resolution).astype(int)
         ok = ((ij[:, 0] >= 0) & (ij[:, 0] < self._seen.shape[1]) & (ij[:, 1] >= 0)
               & (ij[:, 1] < self._seen.shape[0]))
-        self._seen[ij[ok, 1], ij[ok, 0]] = True
+        i, j = ij[ok, 1], ij[ok, 0]
+        self._seen[i, j] = True
+        first = self._first_seen_s[i, j]
+        self._first_seen_s[i, j] = np.minimum(first, t)
+        self._twice[i, j] |= t - first >= RESIGHT_S
 
     def seen_at(self, x: float, y: float) -> bool:
         """Whether the coverage cell at ``(x, y)`` has been seen."""
@@ -151,8 +166,9 @@ class Knowledge:
         Perception owns the belief and marks what the camera sees; this is the one write the
         executive makes into it, when every place of a search has been seen without the target
         (which may have moved, like a doctor walking between rooms) and the search starts again.
+        The cells already seen twice (:data:`RESIGHT_S` apart) count as seen in the new round.
         """
-        self._seen[:] = False
+        self._seen[:] = self._twice
 
     @property
     def coverage(self) -> NDArray[np.bool_]:
@@ -165,6 +181,8 @@ class Knowledge:
         """An independent copy (for what-if planning)."""
         k = Knowledge(self.map, self._beliefs.values(), self.resolution)
         k._seen = self._seen.copy()
+        k._first_seen_s = self._first_seen_s.copy()
+        k._twice = self._twice.copy()
         k.version = self.version
         k.forgotten = dict(self.forgotten)
         return k
