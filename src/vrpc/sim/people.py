@@ -67,6 +67,7 @@ _ASIDE_STEP_M = 0.1  # spacing of the room checks along a step aside [m]
 _ASIDE_MIN_M = 0.3  # a step aside shorter than this is not taken [m]
 _BODY_MARGIN_M = 0.05  # room kept between a walker's body and walls or objects [m]
 _PASS_M = 1.5  # a walker this close to the robot (between footprints) keeps off its line [m]
+_IDLE = (0.0, 0.0, 0.0, 0.0)  # an offset breakpoint: on its line, not stepping
 _KEEP_M = 0.3  # a walker's step aside or back never brings its footprint closer to the robot's [m]
 
 FreeCheck = Callable[[float, float, float], bool]
@@ -118,7 +119,10 @@ class WalkerClocks:
 
     def offset(self, i: int, t: float) -> XY:
         """Object ``i``'s offset from the place its script puts it, at time ``t`` [s] [m]."""
-        k = max(0, bisect.bisect_right(self._ot[i], t) - 1)
+        times = self._ot[i]
+        if len(times) == 1:
+            return (0.0, 0.0)  # it never stepped aside
+        k = max(0, bisect.bisect_right(times, t) - 1)
         ox, oy, vx, vy = self._off[i][k]
         dt = t - self._ot[i][k]
         return (ox + vx * dt, oy + vy * dt)
@@ -147,9 +151,15 @@ class WalkerClocks:
             if not self._yields[i]:
                 continue
             rate, tau = self._rate[i][-1], self.local(i, self._now)
+            off = self.offset(i, self._now)
+            if rate == 1.0 and self._off[i][-1] == _IDLE:
+                # walking its way on its line: nothing changes while the robot is far
+                px, py = o.motion.position_at(tau, o.start)
+                if math.hypot(robot_xy[0] - px, robot_xy[1] - py) > \
+                        o.radius + robot_radius_m + _PASS_M + rule.ahead_m:
+                    continue
             since = self._now - self._t[i][-1]
             way = self._dir[i]
-            off = self.offset(i, self._now)
             blocked = self._in_way(o, tau, way, robot_xy, robot_radius_m, off)
             patience = rule.patience_s if self._aside[i] is None else rule.aside_patience_s
             if rate != 0.0 and blocked:
@@ -196,6 +206,11 @@ class WalkerClocks:
         dt = t - self._now
         dx, dy = goal[0] - ox, goal[1] - oy
         dist = math.hypot(dx, dy)
+        if dist < 1e-6:  # there: stand exactly at the goal
+            if self._off[i][-1] != (goal[0], goal[1], 0.0, 0.0):
+                self._ot[i].append(self._now)
+                self._off[i].append((goal[0], goal[1], 0.0, 0.0))
+            return
         v = 0.0 if dist < 1e-9 else min(self._rule.aside_speed_mps, dist / dt) / dist
         vel = (dx * v, dy * v)
         o = self._objects[i]
