@@ -254,11 +254,12 @@ class WalkerClocks:
             d += _ASIDE_STEP_M
         return d
 
-    def _relative(self, o: ObjectInstance, tau: float, way: float, robot: XY,
-                  off: XY) -> tuple[float, float] | None:
+    def _encounter(self, o: ObjectInstance, tau: float, way: float, robot: XY, robot_r: float,
+                   off: XY) -> tuple[float, float, float] | None:
         """The robot's centre seen from ``o`` (offset ``off``) walking ``way`` (±1) from τ.
 
-        ``(along, across)`` its heading [m]; ``None`` while it does not walk.
+        ``(along, across, reach)``: along and across its heading, and the two footprints'
+        radii summed [m]; ``None`` while it does not walk.
         """
         p = o.motion.position_at(tau, o.start)
         q = o.motion.position_at(tau + way * _PROBE_S, o.start)
@@ -267,24 +268,17 @@ class WalkerClocks:
             return None
         ux, uy = (q[0] - p[0]) / step, (q[1] - p[1]) / step
         dx, dy = robot[0] - p[0] - off[0], robot[1] - p[1] - off[1]
-        return dx * ux + dy * uy, abs(dx * uy - dy * ux)
+        return dx * ux + dy * uy, abs(dx * uy - dy * ux), o.radius + robot_r
 
     def _in_way(self, o: ObjectInstance, tau: float, way: float, robot: XY, robot_r: float,
                 off: XY) -> bool:
         """Whether the robot stands in the way of ``o`` walking its script ``way`` from τ."""
-        rel = self._relative(o, tau, way, robot, off)
-        if rel is None:
-            return False
-        along, across = rel
-        reach = o.radius + robot_r
-        return 0.0 < along <= reach + self._rule.ahead_m and across < reach + self._rule.side_m
+        e = self._encounter(o, tau, way, robot, robot_r, off)
+        return e is not None and 0.0 < e[0] <= e[2] + self._rule.ahead_m and \
+            e[1] < e[2] + self._rule.side_m
 
     def _passing(self, o: ObjectInstance, tau: float, way: float, robot: XY, robot_r: float,
                  off: XY) -> bool:
         """Whether ``o`` walking is passing the robot: close, and the robot not behind it yet."""
-        rel = self._relative(o, tau, way, robot, off)
-        if rel is None:
-            return False
-        along, across = rel
-        reach = o.radius + robot_r
-        return along > -reach and math.hypot(along, across) < reach + _PASS_M
+        e = self._encounter(o, tau, way, robot, robot_r, off)
+        return e is not None and e[0] > -e[2] and math.hypot(e[0], e[1]) < e[2] + _PASS_M
