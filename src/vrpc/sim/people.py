@@ -50,8 +50,8 @@ class GiveWay:
         retreat_s: How long it walks back before it turns to its way again [s].
         aside_m: How far a stopped walker steps off its line, room permitting [m].
         aside_speed_mps: How fast it steps aside and back [m/s].
-        aside_patience_s: ... when it could step aside (``aside_min_m`` at least), how long it
-            waits there for the robot to pass [s].
+        aside_patience_s: ... when it could step aside (0.3 m at least), how long it waits
+            there for the robot to pass [s].
     """
 
     ahead_m: float = 0.5
@@ -211,7 +211,7 @@ class WalkerClocks:
                 self._ot[i].append(self._now)
                 self._off[i].append((goal[0], goal[1], 0.0, 0.0))
             return
-        v = 0.0 if dist < 1e-9 else min(self._rule.aside_speed_mps, dist / dt) / dist
+        v = min(self._rule.aside_speed_mps, dist / dt) / dist
         vel = (dx * v, dy * v)
         o = self._objects[i]
         px, py = o.position_at(self.local(i, self._now))
