@@ -70,6 +70,11 @@ _PASS_M = 1.5  # a walker this close to the robot (between footprints) keeps off
 _IDLE = (0.0, 0.0, 0.0, 0.0)  # an offset breakpoint: on its line, not stepping
 _KEEP_M = 0.3  # a walker's step aside or back never brings its footprint closer to the robot's [m]
 
+def _breakpoint(times: list[float], t: float) -> int:
+    """Index of the breakpoint in force at ``t`` [s] in a sorted list of breakpoint times."""
+    return max(0, bisect.bisect_right(times, t) - 1)
+
+
 FreeCheck = Callable[[float, float, float], bool]
 """``free(x, y, r)``: whether a disc of radius ``r`` [m] at ``(x, y)`` [m] is clear of the map."""
 
@@ -110,7 +115,7 @@ class WalkerClocks:
 
     def _segment(self, i: int, t: float) -> int:
         """The breakpoint of object ``i``'s clock in force at simulation time ``t`` [s]."""
-        return max(0, bisect.bisect_right(self._t[i], t) - 1)
+        return _breakpoint(self._t[i], t)
 
     def local(self, i: int, t: float) -> float:
         """Object ``i``'s own clock at simulation time ``t`` [s] (t ≥ 0)."""
@@ -122,9 +127,9 @@ class WalkerClocks:
         times = self._ot[i]
         if len(times) == 1:
             return (0.0, 0.0)  # it never stepped aside
-        k = max(0, bisect.bisect_right(times, t) - 1)
+        k = _breakpoint(times, t)
         ox, oy, vx, vy = self._off[i][k]
-        dt = t - self._ot[i][k]
+        dt = t - times[k]
         return (ox + vx * dt, oy + vy * dt)
 
     def stopped(self, i: int) -> bool:
@@ -165,7 +170,7 @@ class WalkerClocks:
             if rate != 0.0 and blocked:
                 new = 0.0
                 self._aside[i] = self._step_aside(o, tau, robot_xy, robot_radius_m)
-            elif rate == 0.0 and not blocked and not self._stepping(i):
+            elif rate == 0.0 and not blocked and not self._stepping(i, off):
                 new = way
             elif rate == 0.0 and since >= patience:
                 self._dir[i] = -way  # it turns round
@@ -182,27 +187,24 @@ class WalkerClocks:
             if new != 0.0:
                 self._aside[i] = None  # walking: back onto its line once past the robot
             keep = new != 0.0 and self._passing(o, tau, new, robot_xy, robot_radius_m, off)
-            self._move_offset(i, t, off if keep else None, robot_xy, robot_radius_m)
+            self._move_offset(i, t, tau, off, off if keep else None, robot_xy, robot_radius_m)
         self._now = t
 
-    def _stepping(self, i: int) -> bool:
-        """Whether object ``i`` is still stepping aside (it walks on once there)."""
+    def _stepping(self, i: int, off: XY) -> bool:
+        """Whether object ``i``, at offset ``off`` now, is still stepping aside."""
         aside = self._aside[i]
-        if aside is None:
-            return False
-        ox, oy = self.offset(i, self._now)
-        return math.hypot(aside[0] - ox, aside[1] - oy) > 0.01
+        return aside is not None and math.hypot(aside[0] - off[0], aside[1] - off[1]) > 0.01
 
-    def _move_offset(self, i: int, t: float, hold: XY | None, robot: XY,
+    def _move_offset(self, i: int, t: float, tau: float, off: XY, hold: XY | None, robot: XY,
                      robot_r: float) -> None:
-        """Set object ``i``'s offset velocity for the step to ``t`` [s].
+        """Set object ``i``'s offset velocity for the step to ``t`` [s] (clock τ, offset ``off``).
 
         Toward its place aside while it stands, else to its line, unless ``hold`` (the offset
         it keeps while passing the robot); never closer to the robot's footprint than
         ``_KEEP_M`` (a person does not step into a robot).
         """
         goal = hold if hold is not None else (self._aside[i] or (0.0, 0.0))
-        ox, oy = self.offset(i, self._now)
+        ox, oy = off
         dt = t - self._now
         dx, dy = goal[0] - ox, goal[1] - oy
         dist = math.hypot(dx, dy)
@@ -214,7 +216,7 @@ class WalkerClocks:
         v = min(self._rule.aside_speed_mps, dist / dt) / dist
         vel = (dx * v, dy * v)
         o = self._objects[i]
-        px, py = o.position_at(self.local(i, self._now))
+        px, py = o.position_at(tau)
         rx, ry = robot[0] - px - ox, robot[1] - py - oy  # the robot seen from the walker
         now = math.hypot(rx, ry)
         then = math.hypot(rx - vel[0] * dt, ry - vel[1] * dt)

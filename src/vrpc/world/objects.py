@@ -89,18 +89,15 @@ class PatrolMotion:
     yields: bool = True
 
     @cached_property
-    def _leg_list(self) -> tuple[tuple[XY, XY, float], ...]:
+    def _legs(self) -> tuple[tuple[XY, XY, float], ...]:
+        """The loop's legs ``(from, to, length [m])`` (computed once)."""
         w = self.waypoints
         return tuple((w[i], w[(i + 1) % len(w)], math.dist(w[i], w[(i + 1) % len(w)]))
                      for i in range(len(w)))
 
-    def _legs(self) -> tuple[tuple[XY, XY, float], ...]:
-        """The loop's legs ``(from, to, length [m])`` (computed once)."""
-        return self._leg_list
-
     @cached_property
     def _period(self) -> float:
-        return sum(d / self.speed + self.pause for _, _, d in self._leg_list)
+        return sum(d / self.speed + self.pause for _, _, d in self._legs)
 
     def period(self) -> float:
         """Duration of one loop [s]."""
@@ -110,7 +107,7 @@ class PatrolMotion:
         """``(a, b, u)``: on the leg a→b at fraction u in [0, 1] (0 while pausing at a)."""
         period = self.period()
         tau = t % period if period > 0 else 0.0
-        for a, b, d in self._legs():
+        for a, b, d in self._legs:
             if tau < self.pause:
                 return a, b, 0.0
             tau -= self.pause
@@ -118,7 +115,7 @@ class PatrolMotion:
             if tau < walk:
                 return a, b, tau / walk if walk > 0 else 1.0
             tau -= walk
-        a, b, _ = self._legs()[-1]
+        a, b, _ = self._legs[-1]
         return a, b, 1.0
 
     def position_at(self, t: float, start: XY) -> XY:
