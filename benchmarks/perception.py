@@ -118,7 +118,7 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=20)
     ap.add_argument("--json", metavar="OUT")
     ap.add_argument("--boxes-only", action="store_true", help="only box detections (no masks)")
-    ap.add_argument("--backend", default="sklearn", choices=["sklearn", "scipy", "open3d"])
+    ap.add_argument("--backend", default="scipy", choices=["sklearn", "scipy", "open3d"])
     args = ap.parse_args()
     rows = []
     mask_modes = [False] if args.boxes_only else [True, False]

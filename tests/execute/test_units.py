@@ -182,3 +182,40 @@ def test_an_unreachable_site_is_held_and_the_robot_waits_then_tries_again(rooms)
     assert not ex.finished  # blocked is not "nothing to find"
     d = ex.update(5.2, here, kn)
     assert d.prop == "can" and ex.goal_site.belief_id == "c"
+
+
+def test_a_region_being_searched_is_finished_not_left_because_looking_made_it_dearer(rooms):
+    scn, lab, nba, nav = rooms("F doctor@(RoomA | RoomB)")
+    here = Pose2D(3.0, 3.0, 0.0)  # in room A
+    kn = Knowledge(scn.map)
+    ex = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    ex.update(0.0, here, kn)
+    assert ex.goal_site is not None and ex.goal_site.region == "RoomA"
+    # the camera has seen room A but for the strip along its far wall: its seen fraction
+    # (about 0.8 × 6 m of extra cost) would make room B the cheaper search now ...
+    see_region(kn, (1.0, 0.0, 5.0, 6.0), 1.0)
+    fresh = VrpcExecutive(nba, lab, nav, [], cycles=0)
+    fresh.update(2.0, here, kn)
+    assert fresh.goal_site is not None and fresh.goal_site.region == "RoomB"
+    # ... but the search under way keeps the cost it began with, and finishes room A
+    ex.update(2.0, here, kn)
+    site = ex.goal_site
+    assert site is not None and site.region == "RoomA" and site.point[0] < 1.0
+
+
+def test_the_goal_pursued_yields_only_to_a_clearly_cheaper_plan_or_a_confirmed_target():
+    from vrpc.execute.types import Site
+    from vrpc.execute.vrpc import same_goal
+
+    a = Site("doctor", (1.0, 1.0), "search", region="RoomA", extra_m=1.0)
+    assert same_goal(a, Site("doctor", (2.0, 0.5), "search", region="RoomA", extra_m=3.0))
+    assert not same_goal(a, Site("doctor", (1.0, 1.0), "search", region="RoomB"))
+    assert not same_goal(a, Site("nurse", (1.0, 1.0), "search", region="RoomA"))
+    near = Site("doctor", (4.0, 4.0), "search", near="seen:can:1")
+    assert same_goal(near, Site("doctor", (5.0, 4.0), "search", near="seen:can:1"))
+    assert not same_goal(near, Site("doctor", (4.0, 4.0), "search", near="seen:can:2"))
+    loose = Site("doctor", (4.0, 4.0), "search")  # names neither: no goal to keep
+    assert not same_goal(loose, loose)
+    inst = Site("doctor", (2.0, 3.0), "instance", belief_id="d")
+    assert same_goal(inst, Site("doctor", (2.1, 3.0), "instance", belief_id="d"))
+    assert not same_goal(inst, Site("doctor", (2.0, 3.0), "instance", belief_id="d2"))

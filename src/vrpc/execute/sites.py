@@ -289,7 +289,7 @@ class SiteModel:
                 continue
             near = self.unseen_near(knowledge, b.position, here, radius_m=3.0)
             if near is not None and all(math.dist(near, f.point) > 1.0 for f in [*found, *out]):
-                out.append(Site(prop, near, "search"))
+                out.append(Site(prop, near, "search", near=b.id))
         return out
 
     def region_point(self, region: str, here: XY) -> XY | None:

@@ -130,8 +130,9 @@ class ExecConfig:
             surer than a search [m].
         speck_radius_m: Neighbourhood over which a search place's unseen share is taken [m].
         speck_cost_m: Extra cost of a search place with no unseen neighbourhood (vrpc) [m].
-        switch_margin_m: A search of one region yields to another search only when that plan
-            is cheaper by more than this (vrpc) [m].
+        switch_margin_m: The goal pursued (an instance, a region's search, a search beside one
+            belief) yields to another only when that plan is cheaper by more than this, a newly
+            confirmed instance excepted (vrpc) [m].
         unreachable_hold_s: A site the navigator finds no path to (people in the way) is
             skipped this long [s].
         static_hold_s: A site that nothing but the walls and obstacles keep the robot from
@@ -179,6 +180,8 @@ class Site:
             seen [m].
         region: For a search site, the region searched (``""``: the part of the map no region
             covers; ``None``: not said).
+        near: For a search site beside another target's believed place (greedy (2) of the
+            product search), that belief's id.
     """
 
     prop: str
@@ -189,6 +192,7 @@ class Site:
     anchor: XY | None = None
     extra_m: float = 0.0
     region: str | None = None
+    near: str | None = None
 
 
 __all__ = ["Decision", "ExecConfig", "ExecutiveName", "Failure", "FailureKind", "Mode", "Site",

@@ -36,6 +36,8 @@ class VrpcExecutive(Executive):
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self._planned: dict[str, XY] = {}
+        self._goal_extra: tuple[Site, float] | None = None
+        """The search pursued and its seen-fraction cost when it began [m]."""
         by_text = {t.text: p for p, t in self.labeling.targets.items()}
         for sub in self.subtasks:
             plain = by_text.get(sub.prop, sub.prop)
@@ -76,6 +78,10 @@ class VrpcExecutive(Executive):
             self._last_decide_t, self._last_version = t, knowledge.version
             events += self._explain(t, here, site, new)
             self.goal_site = new
+            if new is None or new.kind != "search":
+                self._goal_extra = None
+            elif self._goal_extra is None or not same_goal(self._goal_extra[0], new):
+                self._goal_extra = (new, new.extra_m)  # a region's search begins
         if self.goal_site is None:
             self.mode = "idle"
             events += self._maybe_give_up(t, here, knowledge)
@@ -236,13 +242,19 @@ class VrpcExecutive(Executive):
             return all_sites[min(steps)[2]]
         cur = self.goal_site
         new = all_sites[first]
-        if cur is not None and cur.kind == "search" and cur.region is not None and not (
-                new.kind == "search" and new.prop == cur.prop and new.region == cur.region):
-            # hysteresis: keep searching the region being searched unless another plan is
-            # clearly cheaper (a narrow camera makes the nearest unseen place jump about)
-            same = {k for k, s in enumerate(all_sites) if s.kind == "search"
-                    and s.prop == cur.prop and s.region == cur.region}
-            if same and new.kind == "search":
+        if cur is not None and not same_goal(cur, new) and not (
+                new.kind == "instance" and new.confirmed):
+            # hysteresis: keep the goal pursued unless another plan is clearly cheaper (a
+            # narrow camera makes the nearest unseen place jump about, and a search and a
+            # doubted map entry cost about the same); a region being searched keeps the
+            # seen-fraction cost it had when its search began, so it is finished, not left
+            # because looking into it made it dearer
+            same = {k for k, s in enumerate(all_sites) if same_goal(cur, s)}
+            if same:
+                if self._goal_extra is not None:
+                    for k in same:
+                        extra = min(all_sites[k].extra_m, self._goal_extra[1])
+                        penalty[k] = self.config.search_penalty_m + extra
                 c2, f2 = cheapest(same)
                 if f2 is not None and c2 <= cost + self.config.switch_margin_m:
                     return all_sites[f2]
@@ -358,4 +370,21 @@ class VrpcExecutive(Executive):
                       & set(self.labeling.targets))
 
 
-__all__ = ["VrpcExecutive"]
+
+def same_goal(a: Site, b: Site) -> bool:
+    """Whether two sites are one goal pursued.
+
+    One believed instance, one region's search, or one search beside a belief (a search's
+    point moves as the camera sees more); a search site that names neither is no goal kept.
+    """
+    if a.prop != b.prop or a.kind != b.kind:
+        return False
+    if a.kind == "instance":
+        return a.belief_id == b.belief_id
+    if a.kind == "search":
+        return (a.region is not None or a.near is not None) and (a.region, a.near) == (
+            b.region, b.near)
+    return a.point == b.point
+
+
+__all__ = ["VrpcExecutive", "same_goal"]

@@ -1,7 +1,7 @@
 """DBSCAN on a detection's 3D points: scikit-learn, Open3D or scipy's k-d tree, one definition.
 
 A core point has at least ``min_samples`` points, itself included, within ``eps``; the backends
-(scikit-learn always; Open3D with ``pip install 'vrpc[open3d]'``; scipy's k-d tree with
+(scikit-learn; Open3D with ``pip install 'vrpc[open3d]'``; scipy's k-d tree with
 connected components, 2–3× less CPU time on the few hundred points of one detection) give the
 same labels up to renumbering. :func:`voxel_downsample` thins a cloud first.
 """
@@ -19,9 +19,9 @@ FloatArray = NDArray[np.float64]
 
 
 DbscanBackend = Literal["auto", "sklearn", "open3d", "scipy"]
-"""Which DBSCAN implementation: ``sklearn`` (default), ``open3d`` (``auto`` prefers it when
-installed, else scikit-learn), or ``scipy``: the same definition on scipy's k-d tree with connected
-components, 2–3× less CPU time on the few hundred points of one detection."""
+"""Which DBSCAN implementation: ``sklearn``, ``open3d`` (``auto`` prefers it when installed, else
+scikit-learn), or ``scipy`` (the pipeline's default): the same definition on scipy's k-d tree with
+connected components, 2–3× less CPU time on the few hundred points of one detection."""
 
 
 def available_backends() -> tuple[str, ...]:
