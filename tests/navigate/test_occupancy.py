@@ -143,3 +143,34 @@ def test_depth_points_on_a_tracked_person_are_the_person_not_an_obstacle():
     assert not grid.occupied(0.2).any()  # every hit was on the body
     grid.update(ev, 0.3)
     assert grid.occupied(0.3).any()  # the same frame without the track: the body is seen
+
+
+def _at(x: float, y: float, n: int = 3, hit: bool = True) -> SimpleNamespace:
+    pts, z = np.array([[x, y]] * n), np.full(n, 0.5)
+    empty = (np.zeros((0, 2)), np.zeros(0))
+    return SimpleNamespace(hit_xy=pts if hit else empty[0], hit_z=z if hit else empty[1],
+                           free_xy=empty[0] if hit else pts, free_z=empty[1] if hit else z)
+
+
+def test_a_thing_seen_on_two_looks_stays_while_the_camera_looks_away():
+    grid = OccupancyGrid((10, 10), 0.1)
+    memory = grid.config.steady_memory_s
+    grid.update(_at(0.55, 0.55), 0.0)  # a glimpse: an obstacle, not yet a thing that stays
+    assert grid.occupied(0.0)[5, 5] and not grid.steady(0.0)[5, 5]
+    assert not grid.occupied(1.7)[5, 5]  # looked away: forgotten after the memory
+    grid.update(_at(0.55, 0.55), 5.0)  # looked back: still there, never seen through
+    assert grid.steady(5.0)[5, 5]
+    assert grid.occupied(5.0 + memory - 1.0)[5, 5]  # kept while the camera looks away
+    assert not grid.occupied(5.0 + memory + 1.0)[5, 5]
+    # seen through between the looks: whatever stood there had gone; a new thing, a new run
+    other = OccupancyGrid((10, 10), 0.1)
+    other.update(_at(0.55, 0.55), 0.0)
+    other.update(_at(0.55, 0.55, n=5, hit=False), 1.0)
+    other.update(_at(0.55, 0.55), 5.0)
+    assert other.occupied(5.0)[5, 5] and not other.steady(5.0)[5, 5]
+    assert not other.occupied(6.7)[5, 5]
+    # looks further apart than the steady memory are unrelated
+    late = OccupancyGrid((10, 10), 0.1)
+    late.update(_at(0.55, 0.55), 0.0)
+    late.update(_at(0.55, 0.55), memory + 5.0)
+    assert not late.steady(memory + 5.0)[5, 5]

@@ -80,9 +80,13 @@ class OccupancyConfig:
         memory_s: An obstacle cell whose last occupied vote is older is dropped [s].
         clean_noise_rel: Depth this quiet has no outliers to outvote: any hit makes its cell an
             obstacle at once (as without fusion), so nothing real is seen late.
-        steady_s: A cell seen occupied without a break (no gap over ``memory_s``) for this long
-            is *steady*: a thing that stays (a crate in a doorway), not a passer-by nor an
-            outlier [s].
+        steady_s: A cell seen occupied for this long is *steady*: a thing that stays (a crate
+            in a doorway), not a passer-by nor an outlier [s]. The time runs from the first
+            occupied vote of the cell's run, which a break (no vote for over ``memory_s``) ends
+            only when the rays saw through the cell meanwhile or the break outlasted
+            ``steady_memory_s``: a thing seen on two looks, the camera turned away between
+            them, stays (a robot that turns from a way it saw blocked does not find it open
+            because it looked away, and turn back).
         steady_memory_s: A steady cell is kept this long after its last occupied vote, unless
             the rays see through it (a thing that stays is still there when the robot looks
             away) [s].
@@ -153,6 +157,7 @@ class OccupancyGrid:
                 under |= (xs[None, :] - cx) ** 2 + (ys[:, None] - cy) ** 2 <= r * r
             hit_xy, hit_z = hit_xy[keep], hit_z[keep]
             self.log_odds[under] = np.minimum(self.log_odds[under], 0.0)
+            self.first_hit_s[under] = np.inf  # the person's, not a thing that stays
         hit_k, hit_n = np.unique(self._keys(hit_xy, hit_z), return_counts=True)
         # the free samples are many (10⁵ a frame): count them per key, no sort
         counts = np.bincount(self._keys(np.asarray(evidence.free_xy).reshape(-1, 2),
@@ -175,7 +180,12 @@ class OccupancyGrid:
         if clean:
             raised = np.maximum(raised, cfg.occupied_log_odds)
         first = self.first_hit_s.reshape(-1)
-        broken = (t - last[occupied_cells]) > cfg.memory_s  # a new run of occupied votes
+        # a new run of occupied votes, unless the cell was only looked away from: hit again
+        # within steady_memory_s and never seen through in between, it is the same thing
+        # seen on a second look, and its run goes on (two looks make a thing that stays)
+        gap = t - last[occupied_cells]
+        broken = (gap > cfg.memory_s) & (~np.isfinite(first[occupied_cells])
+                                        | (gap > cfg.steady_memory_s))
         first[occupied_cells[broken]] = t
         flat[occupied_cells] = raised
         last[occupied_cells] = t
@@ -195,7 +205,6 @@ class OccupancyGrid:
         age = t - self.last_hit_s
         stale = (age > cfg.memory_s) & ~(self._steady_run() & (age <= cfg.steady_memory_s))
         self.log_odds[stale & (self.log_odds > 0)] = 0.0
-        self.first_hit_s[stale] = np.inf
         return np.asarray((self.log_odds >= cfg.occupied_log_odds) & ~stale)
 
     def steady(self, t: float) -> NDArray[np.bool_]:
