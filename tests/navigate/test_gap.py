@@ -50,3 +50,20 @@ def test_waiting_after_following_a_long_path_does_not_trip_on_the_old_path():
     nav.set_obstacles(_walker(True), 0.1)
     status = nav.command(pose, GOAL, 0.1, 0.8)
     assert status.waiting
+
+
+def test_a_robot_inside_a_paused_walkers_keep_out_backs_off_it_not_through_it():
+    # a walker paused in the doorway (its discs where it stands and where walking on leads),
+    # the robot already within its keep-out, the goal beyond it
+    nav = Navigator(WORLD, 0.3)
+    discs = [DynamicObstacle((6.0, 3.0), 0.6, 100.0, "person", moving=True, now=True)]
+    discs += [DynamicObstacle((6.0, 3.0 + s), 0.6, 100.0, "person", moving=True,
+                              velocity=(0.0, s)) for s in (-1.0, 1.0)]
+    nav.set_obstacles(discs, 0.0)
+    for y in (3.0, 2.8):
+        pose = Pose2D(5.35, y, 0.0)  # facing the walker, 0.65 m from its centre
+        for _ in range(3):
+            status = nav.command(pose, GOAL, 0.0, 0.8)
+            assert not status.unreachable
+            # never toward the walker (the world's +x here): stand, turn, or back away
+            assert status.twist.vx <= 1e-9

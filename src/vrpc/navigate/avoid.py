@@ -233,7 +233,7 @@ class Avoidance:
                             p, v = on_lane(lane, c, (vx, vy), dt)
                         out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s,
                                                    kind, keep_m=keep_r, moving=b.moving,
-                                                   velocity=v))
+                                                   velocity=v, now=tau == 0.0))
         return out
 
     def _paused_walker(self, b: ObjectBelief, t: float) -> bool:
@@ -262,7 +262,8 @@ class Avoidance:
                 if lane is not None:
                     p, v = on_lane(lane, b.position, v, tau)
                 out.append(DynamicObstacle(p, r + grow, t + cfg.obstacle_memory_s, "person",
-                                           keep_m=keep_r, moving=True, velocity=v))
+                                           keep_m=keep_r, moving=True, velocity=v,
+                                           now=tau == 0.0))
         return out
 
     def objects(self, beliefs: Sequence[ObjectBelief], t: float) -> list[DynamicObstacle]:

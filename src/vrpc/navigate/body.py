@@ -14,11 +14,9 @@ from numpy.typing import NDArray
 
 from vrpc.navigate.avoid import BODY_LENGTH_M, BODY_THICKNESS_M
 from vrpc.navigate.grid import FreeGrid
+from vrpc.navigate.types import STANDING_BODY_M
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import ObjectBelief
-
-STANDING_BODY_M = 0.22
-"""Radius of a standing person's footprint [m] (what a target's keep-out never goes under)."""
 
 
 def body_segment(b: ObjectBelief) -> tuple[XY, XY, float]:

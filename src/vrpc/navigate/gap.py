@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from vrpc.navigate.types import STANDING_BODY_M
 from vrpc.robot import Pose2D, Twist
 from vrpc.world.geometry import XY
 
@@ -36,6 +37,10 @@ HOLD_BACK_M = 0.8
 """How far before the first blocked place on the way the robot waits [m]: a body length (0.6 m)
 and the trot's stopping distance (0.8 m/s at 1.5 m/s², about 0.2 m), so that a walker coming on
 meets a robot that has room to step aside, not one pressed against the keep-out."""
+BODY_GAP_M = 0.2
+"""Least gap between the robot's footprint and a walker's body where the walker is now, on the
+ways that the walkers' discs do not shut (their walks may clear; their bodies are there): the
+track's error [m]."""
 
 
 class _Followed(Protocol):
@@ -87,35 +92,49 @@ class WalkerPaths:
     def __init__(self) -> None:
         self._version = -1
         self._free: NDArray[np.bool_] | None = None
-        self._graph: csr_matrix | None = None
+        self._past: NDArray[np.bool_] | None = None
+        self._graphs: dict[bool, csr_matrix] = {}
 
-    def free(self, nav: Any) -> NDArray[np.bool_]:
+    def free(self, nav: Any, bodies: bool = False) -> NDArray[np.bool_]:
         """The free cells of ``nav`` without walking people's discs (all else as now).
 
         Depth obstacles inside a walker's disc go with it: they are the walker's own body.
+        With ``bodies``, the cells within :data:`BODY_GAP_M` of a walker's body where it is
+        now stay closed: a way *past* the walkers, not through them.
         """
-        if self._free is None or nav.version != self._version:
+        if self._free is None or self._past is None or nav.version != self._version:
             grow = nav.radius + nav.config.margin_m
             walkers = np.zeros(nav.grid.shape, dtype=bool)
+            present = np.zeros(nav.grid.shape, dtype=bool)
             free = nav.grid.free & ~nav.forbidden
             for o in nav.obstacles:
                 if o.moving:  # the depth points on a walker's body are the walker
                     walkers |= nav.grid.disc(o.position, o.radius + grow)
+                    if o.now:
+                        present |= nav.grid.disc(o.position,
+                                                 STANDING_BODY_M + nav.radius + BODY_GAP_M)
                 else:
                     free &= ~nav.grid.disc(o.position, o.radius + grow)
             free &= ~(nav.depth_mask & ~walkers)
-            self._free, self._graph, self._version = free, None, nav.version
-        return self._free
+            self._free, self._past, self._version = free, free & ~present, nav.version
+            self._graphs = {}
+        return self._past if bodies else self._free
 
-    def field(self, nav: Any, x: float, y: float) -> NDArray[np.float64]:
-        """Path length [m, clearance-weighted] from ``(x, y)`` to every cell on :meth:`free`."""
-        free = self.free(nav)
-        if self._graph is None:
-            self._graph = nav.grid.graph(free, cost=nav.penalty, corner_cutting=False)
+    def field(self, nav: Any, x: float, y: float, bodies: bool = False) -> NDArray[np.float64]:
+        """Path length [m, clearance-weighted] from ``(x, y)`` to every cell on :meth:`free`.
+
+        From inside a closed cell the way starts at the nearest free one (out of a walker's
+        body gap, say).
+        """
+        free = self.free(nav, bodies)
+        graph = self._graphs.get(bodies)
+        if graph is None:
+            graph = self._graphs[bodies] = nav.grid.graph(free, cost=nav.penalty,
+                                                          corner_cutting=False)
         start = nav.grid.nearest_free(free, x, y, line_ok=nav._no_wall)
         if start is None:
             return np.full(nav.grid.shape, np.inf)
-        d = dijkstra(self._graph, directed=False, indices=start[0] * nav.grid.shape[1] + start[1])
+        d = dijkstra(graph, directed=False, indices=start[0] * nav.grid.shape[1] + start[1])
         return np.asarray(d).reshape(nav.grid.shape)
 
 
@@ -190,9 +209,10 @@ def escape_point(nav: Any, here: XY, goal: XY,
     through) while the way on is shut: of the cells free now and off every walker's line
     that can be reached within ``reach_m`` [m] as if the walkers were gone, the one on the
     shortest way to the goal (least path length from here plus on to the goal), nearest
-    first. ``None`` when there is none.
+    first; the way there goes past the walkers' bodies, not through them. ``None`` when there
+    is none.
     """
-    near = nav.walkers.field(nav, *here)
+    near = nav.walkers.field(nav, *here, bodies=True)
     on = nav.walkers.field(nav, *goal)
     ok = nav.free_now() & ~walkways(nav) & (near <= reach_m) & np.isfinite(on)
     if not ok.any():
@@ -218,8 +238,9 @@ def wait_for_gap(nav: NavigatorLike, pose: Pose2D, goal: XY, speed_limit: float,
             hold = off
     if math.dist(here, hold) > nav.config.goal_tolerance_m:
         path = nav.plan(here, hold)
-        if path is None:  # from inside a walker's keep-out: as if the walkers were gone
-            path = nav.plan(here, hold, free=nav.free_without_walkers())
+        if path is None:  # from inside a walker's keep-out: as if its walk were gone, but
+            # past its body where it is now (from within the body's gap: out of it first)
+            path = nav.plan(here, hold, free=nav.walkers.free(nav, bodies=True))
         if path is not None and len(path) >= 2:
             nav.set_path(path)
             twist = nav.follow(pose, speed_limit, people, True).twist

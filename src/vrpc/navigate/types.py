@@ -15,6 +15,8 @@ APPROACH_MIN_SLACK_M = 0.06
 1 m wide: its side is 0.5 + 0.32 m from the patient), one this much inside will do, and the
 robot is told to stop closer to it (:func:`approach_tolerance`) [m]."""
 PEOPLE_KINDS = frozenset({"person", "lying_person"})
+STANDING_BODY_M = 0.22
+"""Radius of a standing person's footprint [m] (what a target's keep-out never goes under)."""
 """Kinds of :class:`DynamicObstacle` that are people (they may step aside)."""
 
 
@@ -31,6 +33,7 @@ class DynamicObstacle:
             radius the robot slows down by, as for any person [m] (``None``: ``radius``).
         moving: A walking person's disc (now or along the walk): the way may open again soon.
         velocity: A walking person's believed velocity [m/s] (the line the walk keeps to).
+        now: The disc of where a person is at present, not of where its walk leads.
     """
 
     position: XY
@@ -40,6 +43,7 @@ class DynamicObstacle:
     keep_m: float | None = None
     moving: bool = False
     velocity: XY = (0.0, 0.0)
+    now: bool = False
 
 
 @dataclass(frozen=True)
@@ -161,5 +165,6 @@ def approach_tolerance(target: XY, point: XY, reach_m: float) -> float | None:
     return max(0.03, reach_m - 0.03 - d)
 
 
-__all__ = ["APPROACH_MIN_SLACK_M", "APPROACH_SLACK_M", "PEOPLE_KINDS", "DynamicObstacle",
+__all__ = ["APPROACH_MIN_SLACK_M", "APPROACH_SLACK_M", "PEOPLE_KINDS", "STANDING_BODY_M",
+           "DynamicObstacle",
            "NavConfig", "NavStatus", "approach_tolerance"]
