@@ -55,6 +55,7 @@ class NavigatorLike(Protocol):
 
     grid: Any
     config: Any
+    walkers: WalkerPaths
 
     def plan(self, start: XY, goal: XY,
              free: NDArray[np.bool_] | None = None) -> list[XY] | None:
