@@ -370,7 +370,6 @@ class VrpcExecutive(Executive):
                       & set(self.labeling.targets))
 
 
-
 def same_goal(a: Site, b: Site) -> bool:
     """Whether two sites are one goal pursued.
 

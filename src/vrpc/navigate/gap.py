@@ -92,8 +92,8 @@ class WalkerPaths:
 
     def __init__(self) -> None:
         self._version = -1
-        self._free: NDArray[np.bool_] | None = None
-        self._past: NDArray[np.bool_] | None = None
+        self._masks: tuple[NDArray[np.bool_], NDArray[np.bool_]] | None = None
+        """Without the walkers' discs; and with their present bodies closed."""
         self._graphs: dict[bool, csr_matrix] = {}
 
     def free(self, nav: Any, bodies: bool = False) -> NDArray[np.bool_]:
@@ -103,7 +103,7 @@ class WalkerPaths:
         With ``bodies``, the cells within :data:`BODY_GAP_M` of a walker's body where it is
         now stay closed: a way *past* the walkers, not through them.
         """
-        if self._free is None or self._past is None or nav.version != self._version:
+        if self._masks is None or nav.version != self._version:
             grow = nav.radius + nav.config.margin_m
             walkers = np.zeros(nav.grid.shape, dtype=bool)
             present = np.zeros(nav.grid.shape, dtype=bool)
@@ -117,9 +117,9 @@ class WalkerPaths:
                 else:
                     free &= ~nav.grid.disc(o.position, o.radius + grow)
             free &= ~(nav.depth_mask & ~walkers)
-            self._free, self._past, self._version = free, free & ~present, nav.version
+            self._masks, self._version = (free, free & ~present), nav.version
             self._graphs = {}
-        return self._past if bodies else self._free
+        return self._masks[1] if bodies else self._masks[0]
 
     def field(self, nav: Any, x: float, y: float, bodies: bool = False) -> NDArray[np.float64]:
         """Path length [m, clearance-weighted] from ``(x, y)`` to every cell on :meth:`free`.

@@ -86,7 +86,7 @@ class OccupancyConfig:
             only when the rays saw through the cell meanwhile or the break outlasted
             ``steady_memory_s``: a thing seen on two looks, the camera turned away between
             them, stays (a robot that turns from a way it saw blocked does not find it open
-            because it looked away, and turn back).
+            because it looked away, and turns back).
         steady_memory_s: A steady cell is kept this long after its last occupied vote, unless
             the rays see through it (a thing that stays is still there when the robot looks
             away) [s].

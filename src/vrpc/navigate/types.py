@@ -15,9 +15,9 @@ APPROACH_MIN_SLACK_M = 0.06
 1 m wide: its side is 0.5 + 0.32 m from the patient), one this much inside will do, and the
 robot is told to stop closer to it (:func:`approach_tolerance`) [m]."""
 PEOPLE_KINDS = frozenset({"person", "lying_person"})
+"""Kinds of :class:`DynamicObstacle` that are people (they may step aside)."""
 STANDING_BODY_M = 0.22
 """Radius of a standing person's footprint [m] (what a target's keep-out never goes under)."""
-"""Kinds of :class:`DynamicObstacle` that are people (they may step aside)."""
 
 
 @dataclass(frozen=True)
@@ -166,5 +166,4 @@ def approach_tolerance(target: XY, point: XY, reach_m: float) -> float | None:
 
 
 __all__ = ["APPROACH_MIN_SLACK_M", "APPROACH_SLACK_M", "PEOPLE_KINDS", "STANDING_BODY_M",
-           "DynamicObstacle",
-           "NavConfig", "NavStatus", "approach_tolerance"]
+           "DynamicObstacle", "NavConfig", "NavStatus", "approach_tolerance"]
