@@ -3,7 +3,8 @@
 A core point has at least ``min_samples`` points, itself included, within ``eps``; the backends
 (scikit-learn; Open3D with ``pip install 'vrpc[open3d]'``; scipy's k-d tree with
 connected components, 2–3× less CPU time on the few hundred points of one detection) give the
-same labels up to renumbering. :func:`voxel_downsample` thins a cloud first.
+same core clusters up to renumbering; a border point within ``eps`` of two clusters may join
+either (DBSCAN leaves that open). :func:`voxel_downsample` thins a cloud first.
 """
 
 from __future__ import annotations
