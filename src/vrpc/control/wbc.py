@@ -41,6 +41,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vrpc.control.legs import RobotParams
+from vrpc.control.mpc.backends import DenseProblem, OsqpBackend
 from vrpc.control.mpc.polish import polish_proxsuite
 from vrpc.control.planner import RobotState
 from vrpc.errors import ControlError, DependencyNotInstalled
@@ -247,6 +248,8 @@ class WholeBodyController:
         self.softened = 0
         self.polished = 0
         """Solves whose answer was polished (:mod:`vrpc.control.mpc.polish`)."""
+        self.fallbacks = 0  # solves whose answer is OSQP's: polishing refused
+        self._fallback = OsqpBackend(eps=1e-6, max_iter=4000)
         mu = self.config.mu
         self._cone = np.array(
             [[1.0, 0.0, -mu], [-1.0, 0.0, -mu], [0.0, 1.0, -mu], [0.0, -1.0, -mu], [0.0, 0.0, 1.0]]
@@ -455,6 +458,10 @@ class WholeBodyController:
         z, solved, polished = polish_proxsuite(self._qp, self._px, hess, grad, c_in, lo, hi,
                                                a_eq, b_eq, 1e-5)
         self.polished += polished
+        if not polished:  # proxsuite's last digits differ from process to process: OSQP's
+            self.fallbacks += 1  # answer, started from the last step's (reproducible) one
+            res = self._fallback.solve(DenseProblem.with_equalities(*problem), self._warm)
+            return res.x, res.found
         return z, solved
 
     def _joint_pd(self, st: RobotState, ref: WbcReference, qdd: FArray, dt: float) -> FArray:

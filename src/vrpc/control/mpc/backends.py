@@ -79,6 +79,33 @@ class DenseQp(Protocol):
         ...
 
 
+@dataclass(frozen=True, eq=False)
+class DenseProblem:
+    """A :class:`DenseQp` held as arrays: ``min ½xᵀHx + gᵀx  s.t.  l ≤ Cx ≤ u``."""
+
+    H: FArray
+    g: FArray
+    C: FArray
+    l: FArray
+    u: FArray
+
+    @property
+    def n(self) -> int:
+        """Number of variables."""
+        return len(self.g)
+
+    @property
+    def m(self) -> int:
+        """Number of constraint rows."""
+        return len(self.l)
+
+    @classmethod
+    def with_equalities(cls, h: FArray, g: FArray, a: FArray, b: FArray, c: FArray,
+                        lo: FArray, hi: FArray) -> DenseProblem:
+        """``Ax = b, lo ≤ Cx ≤ hi`` as one block of rows (an equality: ``l = u``)."""
+        return cls(h, g, np.vstack([a, c]), np.concatenate([b, lo]), np.concatenate([b, hi]))
+
+
 @runtime_checkable
 class QpBackend(Protocol):
     """A QP solver for ``min ½xᵀHx + gᵀx  s.t.  l ≤ Cx ≤ u``."""
@@ -100,12 +127,19 @@ class ProxsuiteBackend:
         polish: Polish a solved QP's answer on its active set (:func:`~vrpc.control.mpc.
             polish.polish`): exact, and the same in every process (proxsuite's own last digits
             depend on where its buffers lie in memory).
+        fallback: With ``polish``, the solver whose answer stands where polishing is refused
+            (about 1 % of a walking A1's MPC solves: an active set the few exact corrections
+            do not settle). proxsuite's own answer there differs from process to process, and
+            a legged robot's closed loop amplifies that into two different runs of one seed;
+            the fallback (OSQP, whose ADMM iterations and sparse LDLᵀ are sequential C loops)
+            is started from the caller's warm start, never from proxsuite's answer, so the
+            answer is the same in every process. ``None``: keep proxsuite's answer.
     """
 
     name = "proxsuite"
 
     def __init__(self, eps_abs: float = 1e-5, max_iter: int = 100, max_iter_in: int = 30,
-                 polish: bool = True) -> None:
+                 polish: bool = True, fallback: QpBackend | None = None) -> None:
         try:
             import proxsuite
         except ImportError as exc:  # pragma: no cover - proxsuite is a core dependency
@@ -119,6 +153,10 @@ class ProxsuiteBackend:
         """Solves whose answer was polished (:mod:`~vrpc.control.mpc.polish`)."""
         self.unpolished = 0
         """Solved QPs whose polishing was refused (their answer is proxsuite's own)."""
+        self.fallback = fallback if fallback is not None or not polish else OsqpBackend(
+            eps=eps_abs, max_iter=4000)
+        self.fallbacks = 0
+        """Solves whose answer is the fallback's (polishing refused)."""
         self._cache: dict[tuple[int, int], Any] = {}
 
     def _qp(self, n: int, m: int) -> Any:
@@ -158,6 +196,12 @@ class ProxsuiteBackend:
                                                   None, 10.0 * self.eps_abs)
             self.polished += polished
             self.unpolished += found and not polished
+            if not polished and self.fallback is not None:  # proxsuite's digits: not reproducible
+                self.fallbacks += 1
+                res = self.fallback.solve(qp, warm_start)
+                ms = 1e3 * (time.perf_counter() - t0)
+                return QpResult(res.x, res.found, f"{res.status} ({self.fallback.name}, "
+                                "proxsuite's answer not polished)", res.iterations, ms)
         else:
             x = np.array(solver.results.x, dtype=float)
             found = solver.results.info.status == px.QPSolverOutput.PROXQP_SOLVED
@@ -193,6 +237,9 @@ class OsqpBackend:
             return QpResult(np.zeros(0), True, "empty", 0, 0.0)
         sp = self._sp
         t0 = time.perf_counter()
+        if np.any(np.asarray(qp.l) > np.asarray(qp.u)):  # OSQP would refuse the data (stderr)
+            return QpResult(np.zeros(qp.n), False, "primal infeasible (l > u)", 0,
+                            1e3 * (time.perf_counter() - t0))
         prob = self._osqp.OSQP()
         prob.setup(
             sp.triu(sp.csc_matrix(qp.H), format="csc"),
@@ -245,6 +292,7 @@ def make_backend(name: str) -> QpBackend:
 
 __all__ = [
     "BackendName",
+    "DenseProblem",
     "DenseQp",
     "OsqpBackend",
     "ProxsuiteBackend",
