@@ -134,21 +134,22 @@ def test_equalities_are_held_and_their_multipliers_take_either_sign() -> None:
 
 
 def test_where_polishing_is_refused_the_answer_is_osqps_from_the_callers_warm_start() -> None:
-    # an LP whose optimum is a line (x1 = 0, x2 free): the active set does not fix x,
-    # polishing is refused, and proxsuite's own answer (its last digits depend on where its
-    # buffers lie) must not stand
+    # a QP whose optimum is a segment (x1 = -0.5, x2 anywhere in [0, 1]): from a warm start
+    # inside it proxsuite stops there, the active set does not fix x, polishing is refused,
+    # and proxsuite's own answer (its last digits depend on where its buffers lie) must not
+    # stand
     from vrpc.control.mpc.backends import DenseProblem, OsqpBackend
 
-    qp = DenseProblem(np.zeros((2, 2)), np.array([1.0, 0.0]), np.array([[1.0, 0.0]]),
-                      np.zeros(1), np.ones(1))
-    assert polish(qp.H, qp.g, qp.C, qp.l, qp.u, np.array([0.0, 0.3])) is None
-    warm = np.array([0.5, 0.25])
+    qp = DenseProblem(np.diag([1.0, 0.0]), np.array([0.5, 0.0]), np.eye(2),
+                      np.array([-1.0, 0.0]), np.ones(2))
+    assert polish(qp.H, qp.g, qp.C, qp.l, qp.u, np.array([-0.5, 0.25])) is None
+    warm = np.array([0.0, 0.25])
     backend = ProxsuiteBackend()
     res = backend.solve(qp, warm)
     ref = OsqpBackend(eps=backend.eps_abs, max_iter=4000).solve(qp, warm)
     assert backend.fallbacks == 1 and "osqp" in res.status
     assert res.found and np.array_equal(res.x, ref.x)
-    assert abs(res.x[0]) < 1e-4
+    assert abs(res.x[0] + 0.5) < 1e-4 and -1e-4 < res.x[1] < 1.0 + 1e-4
     # and a QP it does polish keeps the polished answer
     h, g, c, lo, hi = _qp(0)
     _solve(h, g, c, lo, hi, polish_on=True)

@@ -248,7 +248,7 @@ class WholeBodyController:
         self.softened = 0
         self.polished = 0
         """Solves whose answer was polished (:mod:`vrpc.control.mpc.polish`)."""
-        self.fallbacks = 0  # solves whose answer is OSQP's: polishing refused
+        self.fallbacks = 0  # solves whose answer is OSQP's: solved, polishing refused
         self._fallback = OsqpBackend(eps=1e-6, max_iter=4000)
         mu = self.config.mu
         self._cone = np.array(
@@ -458,8 +458,8 @@ class WholeBodyController:
         z, solved, polished = polish_proxsuite(self._qp, self._px, hess, grad, c_in, lo, hi,
                                                a_eq, b_eq, 1e-5)
         self.polished += polished
-        if not polished:  # proxsuite's last digits differ from process to process: OSQP's
-            self.fallbacks += 1  # answer, started from the last step's (reproducible) one
+        if solved and not polished:  # proxsuite's last digits differ from process to process:
+            self.fallbacks += 1  # OSQP's answer, from the last step's (reproducible) one
             res = self._fallback.solve(DenseProblem.with_equalities(*problem), self._warm)
             return res.x, res.found
         return z, solved

@@ -42,6 +42,8 @@ class PaperExecutive(Executive):
         self._prefix_len = sum(1 for s in self.subtasks if s.part == "prefix")
         self._greedy2_target: XY | None = None
         self._told_search: tuple[str, XY] | None = None
+        self._blocked_search: str | None = None
+        """The target searched for because waiting for its believed instances drew a strike."""
 
     def current(self) -> SubtaskLike:
         """The current subtask."""
@@ -66,6 +68,7 @@ class PaperExecutive(Executive):
     def _on_transition(self, before: int, after: int, forced: bool = False) -> None:
         super()._on_transition(before, after, forced)
         self._greedy2_target = None
+        self._blocked_search = None
         if not forced:
             self.index += 1
             if self.index >= len(self.subtasks):
@@ -116,7 +119,7 @@ class PaperExecutive(Executive):
                 site = s
                 break
         if site is None:
-            site = self._gate_goal(prop, sub, knowledge, here)
+            site = self._next_goal(prop, sub, knowledge, here)
             told = self._told_search
             if site is not None and site.kind == "search" and (
                     told is None or told[0] != prop or math.dist(told[1], site.point) > 1.0):
@@ -126,7 +129,7 @@ class PaperExecutive(Executive):
                                         {"prop": sub.prop, "goal": [round(v, 2)
                                                                     for v in site.point]}))
         elif site.kind == "search" and self._arrived(here, site):
-            site = self._gate_goal(prop, sub, knowledge, here)
+            site = self._next_goal(prop, sub, knowledge, here)
         self.goal_site = site
         if site is None:
             self.mode = "idle"
@@ -134,6 +137,16 @@ class PaperExecutive(Executive):
         else:
             self.mode = "target" if site.kind in ("instance", "region") else "search"
         return events
+
+    def _next_goal(self, prop: str, sub: SubtaskLike, knowledge: Knowledge,
+                   here: XY) -> Site | None:
+        """The gate's goal, or the next place to search while people keep the robot away."""
+        if self._blocked_search == prop:
+            pt = self.sites_model.search_point(knowledge, self.labeling.targets[prop].regions,
+                                               here)
+            if pt is not None:
+                return Site(prop, pt, "search")
+        return self._gate_goal(prop, sub, knowledge, here)
 
     def _gate_goal(self, prop: str, sub: SubtaskLike, knowledge: Knowledge,
                    here: XY) -> Site | None:
@@ -170,8 +183,24 @@ class PaperExecutive(Executive):
         if prop in self.labeling.targets:
             why = self.sites_model.why_missing(prop, knowledge, here)
             if why == "wait":
-                self.mode = "wait"
-                return []
+                # waiting is bounded: once it has drawn a stuck strike, the believed instances
+                # the people keep the robot from are as good as no valid information, and
+                # greedy (2)'s coverage of bind[i] looks for another until they are free again
+                if self.monitor.strikes:
+                    self._blocked_search = prop  # until an instance can be gone to again
+                pt = self.sites_model.search_point(
+                    knowledge, self.labeling.targets[prop].regions, here
+                ) if self._blocked_search == prop else None
+                if pt is None and self._blocked_search == prop:  # all of bind[i] seen: again
+                    return self._new_search_round(t, knowledge, f"sub{self.index}",
+                                                  f"{sub.prop} not found", sub.prop)
+                if pt is None:
+                    self.mode = "wait"
+                    return []
+                self.goal_site, self.mode = Site(prop, pt, "search"), "search"
+                self._told_search = (prop, pt)
+                return [Event(t, "search", {"prop": sub.prop, "goal": [round(v, 2) for v in pt],
+                                            "reason": "waited for people in the way"})]
             if why == "static":
                 self.fail(f"{sub.prop}: no free point within reach of any instance can be "
                           "reached", "unreachable", sub.prop)

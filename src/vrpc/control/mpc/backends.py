@@ -127,13 +127,16 @@ class ProxsuiteBackend:
         polish: Polish a solved QP's answer on its active set (:func:`~vrpc.control.mpc.
             polish.polish`): exact, and the same in every process (proxsuite's own last digits
             depend on where its buffers lie in memory).
-        fallback: With ``polish``, the solver whose answer stands where polishing is refused
-            (about 1 % of a walking A1's MPC solves: an active set the few exact corrections
-            do not settle). proxsuite's own answer there differs from process to process, and
-            a legged robot's closed loop amplifies that into two different runs of one seed;
-            the fallback (OSQP, whose ADMM iterations and sparse LDLᵀ are sequential C loops)
-            is started from the caller's warm start, never from proxsuite's answer, so the
-            answer is the same in every process. ``None``: keep proxsuite's answer.
+        fallback: With ``polish``, the solver whose answer stands where proxsuite solved the
+            QP but polishing is refused (about 1 % of a walking A1's MPC solves: an optimum
+            that is not unique, an active set the few exact corrections do not settle).
+            proxsuite's own answer there differs from process to process, and a legged
+            robot's closed loop amplifies that into two different runs of one seed; the
+            fallback (OSQP, whose ADMM iterations and sparse LDLᵀ are sequential C loops) is
+            started from the caller's warm start, never from proxsuite's answer, so the answer
+            is the same in every process. An answer proxsuite did not call solved and that
+            does not polish is not found (no digits of it are used). ``None``: keep
+            proxsuite's answer.
     """
 
     name = "proxsuite"
@@ -197,6 +200,10 @@ class ProxsuiteBackend:
             self.polished += polished
             self.unpolished += found and not polished
             if not polished and self.fallback is not None:  # proxsuite's digits: not reproducible
+                ms = 1e3 * (time.perf_counter() - t0)
+                if not found:  # (a warm start's bogus infeasibility): the caller retries cold
+                    return QpResult(np.zeros(qp.n), False, str(solver.results.info.status),
+                                    int(solver.results.info.iter), ms)
                 self.fallbacks += 1
                 res = self.fallback.solve(qp, warm_start)
                 ms = 1e3 * (time.perf_counter() - t0)
