@@ -219,3 +219,33 @@ def test_the_goal_pursued_yields_only_to_a_clearly_cheaper_plan_or_a_confirmed_t
     inst = Site("doctor", (2.0, 3.0), "instance", belief_id="d")
     assert same_goal(inst, Site("doctor", (2.1, 3.0), "instance", belief_id="d"))
     assert not same_goal(inst, Site("doctor", (2.0, 3.0), "instance", belief_id="d2"))
+
+
+def test_paper_waits_for_people_in_the_way_only_until_a_strike_then_searches(rooms):
+    # the only can believed, people in the way of it (held, as the runner holds it): the
+    # paper executive waits; waiting is bounded, so the stuck strike after 30 s without
+    # progress sends it to search bind[i] for another (before: it waited out all three
+    # strikes and ended `stuck`, generated world 45)
+    scn, lab, nba, nav = rooms("F can@RoomB")
+    q0 = min(nba.initial)
+    plan = [Subtask("can@RoomB", (10.0, 1.0), ("RoomB",), (q0, edge_for(nba, q0, "can")),
+                    "prefix")]
+    kn = Knowledge(scn.map, [seen("c", "can", (10.0, 1.0))])
+    ex = PaperExecutive(nba, lab, nav, plan, cycles=0)
+    here = Pose2D(6.0, 3.0, 0.0)
+    assert ex.update(0.0, here, kn).prop == "can@RoomB"
+    ex.mark_unreachable(0.05, hold_s=1e3, reason="people in the way")
+    t, modes, events = 0.1, [], []
+    while t < 45.0 and not ex.finished:
+        d = ex.update(t, here, kn)
+        modes.append((round(t, 1), d.mode))
+        events += d.events
+        t += 0.5
+    assert not ex.finished
+    assert all(m == "wait" for s, m in modes if s < 29.9)
+    stuck = next(e for e in events if e.kind == "stuck")
+    search = next(e for e in events if e.kind == "search")
+    assert 29.9 <= stuck.t <= 31.0 and search.t >= stuck.t
+    assert search.detail["reason"] == "waited for people in the way"
+    assert modes[-1][1] == "search" and ex.goal_site is not None
+    assert ex.goal_site.kind == "search" and scn.map.in_regions(*ex.goal_site.point, ("RoomB",))
