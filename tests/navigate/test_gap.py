@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import math
+
 from vrpc.navigate import DynamicObstacle, Navigator
-from vrpc.navigate.gap import hold_point
+from vrpc.navigate.gap import BODY_GAP_M, follow_way, hold_point
+from vrpc.navigate.types import STANDING_BODY_M
 from vrpc.robot import Pose2D
 from vrpc.world.geometry import Wall
 from vrpc.world.worldmap import WorldMap
@@ -67,3 +70,49 @@ def test_a_robot_inside_a_paused_walkers_keep_out_backs_off_it_not_through_it():
             assert not status.unreachable
             # never toward the walker (the world's +x here): stand, turn, or back away
             assert status.twist.vx <= 1e-9
+
+
+CORRIDOR = WorldMap((14.0, 8.0), (Wall(((0.0, 3.0), (14.0, 3.0))), Wall(((0.0, 5.0), (9.0, 5.0))),
+                                  Wall(((10.2, 5.0), (14.0, 5.0)))))
+"""A 2 m corridor (y 3 to 5) with a 1.2 m door north at x 9 to 10.2."""
+
+
+def _pacer(x: float, vx: float) -> list[DynamicObstacle]:
+    """A walker in the corridor's middle at ``x``, its discs along the walk (as the avoider
+    makes them: the body where it is now, then 0.5 to 2 s ahead)."""
+    return [DynamicObstacle((x + vx * tau, 4.0), 0.4 + 0.15 * tau, 100.0, "person", moving=True,
+                            velocity=(vx, 0.0), now=tau == 0.0)
+            for tau in (0.0, 0.5, 1.0, 1.5, 2.0)]
+
+
+def test_a_robot_follows_a_walker_walking_away_down_a_corridor_it_cannot_pass():
+    # the robot at x 3 must take the door at x 9.6; a person walks the corridor's middle
+    # away from it, 1.5 m ahead: no gap beside the person ever opens, the discs of where the
+    # walk leads shut the door, and waiting behind a pacer lasts until it comes back
+    # (generated worlds 111, 174); the robot follows instead, at the walker's speed
+    goal = (9.6, 6.5)
+    nav = Navigator(CORRIDOR, 0.3)
+    nav.set_obstacles(_pacer(4.5, 0.45), 0.0)
+    here = (3.0, 4.0)
+    assert nav.plan(here, goal) is None  # shut now
+    way = follow_way(nav, here, goal)
+    assert way is not None
+    path, cap = way
+    assert abs(cap - 0.45) < 1e-9
+    assert all(math.dist(p, (4.5, 4.0)) >= STANDING_BODY_M + 0.3 + BODY_GAP_M
+               for p in path)  # behind the body, not through it
+    assert math.dist(path[-1], (4.5, 4.0)) < STANDING_BODY_M + 0.3 + BODY_GAP_M + 0.1
+    # once the walker has passed the door, the way turns into it
+    nav.set_obstacles(_pacer(11.5, 0.45), 0.0)
+    path, _ = follow_way(nav, (8.0, 4.0), goal) or ([], 0.0)
+    assert path and math.dist(path[-1], goal) < 0.1
+    nav.set_obstacles(_pacer(4.5, 0.45), 0.0)
+    status = nav.command(Pose2D(*here, 0.0), goal, 0.0, 0.8)
+    assert status.waiting and 0.0 < status.twist.vx <= 0.45 + 1e-9
+    # the same walker coming toward the robot: no following, the robot holds back
+    nav.set_obstacles(_pacer(4.5, -0.45), 0.0)
+    assert follow_way(nav, here, goal) is None
+    assert nav.command(Pose2D(*here, 0.0), goal, 0.0, 0.8).twist.vx <= 0.0
+    # nor does it follow a standing person
+    nav.set_obstacles([DynamicObstacle((4.5, 4.0), 0.6, 100.0, "person")], 0.0)
+    assert follow_way(nav, here, goal) is None

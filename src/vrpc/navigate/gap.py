@@ -43,6 +43,15 @@ ways that the walkers' discs do not shut (their walks may clear; their bodies ar
 track's error [m]."""
 
 
+FOLLOW_CONE = math.cos(math.radians(45.0))
+"""A walker walks *away* from the robot when its velocity is within 45° of the line from the
+robot to it."""
+FOLLOW_MIN_MPS = 0.2
+"""Least speed of a walker the robot follows [m/s] (a slower one is as good as standing)."""
+FOLLOW_NEAR_M = 2.5
+"""Within this distance of a walker it follows, the robot keeps to the walker's speed [m]."""
+
+
 class _Followed(Protocol):
     @property
     def twist(self) -> Twist:
@@ -223,10 +232,72 @@ def escape_point(nav: Any, here: XY, goal: XY,
     return nav.grid.center(int(i), int(j))
 
 
+def receding(o: Any, here: XY) -> bool:
+    """Whether a walker's disc moves away from ``here`` (within :data:`FOLLOW_CONE`)."""
+    vx, vy = o.velocity
+    sp = math.hypot(vx, vy)
+    dx, dy = o.position[0] - here[0], o.position[1] - here[1]
+    d = math.hypot(dx, dy)
+    return sp >= FOLLOW_MIN_MPS and d > 1e-6 and vx * dx + vy * dy >= FOLLOW_CONE * sp * d
+
+
+def follow_way(nav: Any, here: XY, goal: XY) -> tuple[list[XY], float] | None:
+    """A way toward ``goal`` behind the walkers walking away along it, and the speed to keep.
+
+    A person walking down a corridor the robot must take shuts it with the discs of where the
+    walk leads; waiting for the corridor to clear behind a pacer can take for ever (it comes
+    back). The robot may follow instead: the discs of a walker walking away from it are
+    open, the discs of every other walker (coming on, crossing, paused) stay shut, and the
+    way found is cut where it comes within :data:`BODY_GAP_M` of the body of a walker it
+    follows, where that walker is now (so the robot walks behind it, never into it); within
+    :data:`FOLLOW_NEAR_M` of such a walker the robot keeps to that walker's speed [m/s]. A
+    walker that turns round shuts the way again at the next tick. ``None``: no such way.
+    """
+    walkers = [o for o in nav.obstacles if o.moving]
+    ahead = [o for o in walkers if receding(o, here)]
+    if not ahead:
+        return None
+    grow = nav.radius + nav.config.margin_m
+    free = nav.walkers.free(nav).copy()
+    for o in walkers:
+        if not receding(o, here):
+            free &= ~nav.grid.disc(o.position, o.radius + grow)
+    way = nav.plan(here, goal, free=free)
+    if way is None:
+        return None
+    near = [o for o in ahead if o.now and math.dist(o.position, here) <= FOLLOW_NEAR_M]
+    cap = min((math.hypot(*o.velocity) for o in near), default=math.inf)
+    bodies = [o.position for o in ahead if o.now]
+    gap = STANDING_BODY_M + nav.radius + BODY_GAP_M
+    step = 0.5 * nav.grid.res
+    path = [way[0]]
+    for a, b in itertools.pairwise(way):
+        n = max(1, math.ceil(math.dist(a, b) / step))
+        for k in range(1, n + 1):
+            p = (a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n)
+            if any(math.dist(p, c) < gap for c in bodies):
+                return path, cap  # behind the walker: as far as its body leaves room
+            path.append(p)
+    return path, cap
+
+
 def wait_for_gap(nav: NavigatorLike, pose: Pose2D, goal: XY, speed_limit: float,
                  people: Sequence[Any] = ()) -> GapCommand:
-    """The command while the way to ``goal`` is shut: to the hold point, then wait there."""
+    """The command while the way to ``goal`` is shut: follow, or hold and wait.
+
+    Behind walkers walking away along the way (:func:`follow_way`), else to the hold point,
+    then wait there.
+    """
     here = pose.xy
+    behind = follow_way(nav, here, goal)
+    if behind is not None:
+        way, cap = behind
+        if len(way) >= 2 and math.dist(here, way[-1]) > nav.config.goal_tolerance_m:
+            nav.set_path(way)
+            twist = nav.follow(pose, min(speed_limit, cap), people, True).twist
+            nav.set_path([])  # the next tick plans for the goal again
+            return GapCommand(twist, False)
+        return GapCommand(Twist(), False)  # right behind the walker: let it walk on
     found = hold_point(nav, here, goal)
     if found is None:
         return GapCommand(Twist(), True)
@@ -256,5 +327,6 @@ def wait_for_gap(nav: NavigatorLike, pose: Pose2D, goal: XY, speed_limit: float,
     return GapCommand(Twist(0.0, 0.0, wz), False)
 
 
-__all__ = ["ESCAPE_REACH_M", "HOLD_BACK_M", "WALK_EXTENT_M", "GapCommand", "NavigatorLike",
-           "WalkerPaths", "escape_point", "hold_point", "wait_for_gap", "walkways"]
+__all__ = ["ESCAPE_REACH_M", "FOLLOW_CONE", "FOLLOW_MIN_MPS", "FOLLOW_NEAR_M", "HOLD_BACK_M",
+           "WALK_EXTENT_M", "GapCommand", "NavigatorLike", "WalkerPaths", "escape_point",
+           "follow_way", "hold_point", "receding", "wait_for_gap", "walkways"]
