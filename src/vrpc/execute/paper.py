@@ -185,9 +185,10 @@ class PaperExecutive(Executive):
             if why == "wait":
                 # waiting is bounded: once it has drawn a stuck strike, the believed instances
                 # the people keep the robot from are as good as no valid information, and
-                # greedy (2)'s coverage of bind[i] looks for another until they are free again
+                # greedy (2)'s coverage of bind[i] looks for another (the instances are tried
+                # again whenever no unseen place is left), until the automaton moves
                 if self.monitor.strikes:
-                    self._blocked_search = prop  # until an instance can be gone to again
+                    self._blocked_search = prop
                 pt = self.sites_model.search_point(
                     knowledge, self.labeling.targets[prop].regions, here
                 ) if self._blocked_search == prop else None
