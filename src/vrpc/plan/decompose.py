@@ -12,10 +12,11 @@ A transition whose cube needs several targets *at once* is realisable as planned
 stand within reach of each other; with a wildcard among them (a person the prior cannot place,
 taken true at the plan's point) it is an artefact of optimism, and an executive that meets the
 targets one at a time never fires it (at the barrel, the automaton waits for a person there).
-Such a transition is cut instead along a chain of the automaton's own transitions from the same
-source to the same target that each need one of those targets alone (``GF a & GF b``: ``a``,
-then ``b``, through the state that remembers ``a``), when one exists: wildcards first (greedy (2)
-looks for them on the way to the located ones), then in the plan's order.
+Any such transition (wildcard or not: people and objects move apart) is cut instead along a
+chain of the automaton's own transitions from the same source to the same target that each need
+one of those targets alone (``GF a & GF b``: ``a``, then ``b``, through the state that remembers
+``a``), when one exists: wildcards first (greedy (2) looks for them on the way to the located
+ones), then in the plan's order.
 """
 
 from __future__ import annotations
@@ -63,11 +64,11 @@ def decompose(plan: LassoPlan, space: ProductSpace) -> tuple[Subtask, ...]:
         if steps is not None:  # one subtask per step of the chain, on the chain's own edges
             for p, a, b in steps:
                 edge = (nba.names[a], nba.names[b])
-                out.extend(_subtasks(field, best, [p], tr, edge))
+                out.extend(_subtasks(field, [p], tr, edge))
             rest = [p for p in field.props if best & field.bit[p] and p not in needed]
-            out.extend(_subtasks(field, best, rest, tr, (tr.source, tr.target)))
+            out.extend(_subtasks(field, rest, tr, (tr.source, tr.target)))
             continue
-        out.extend(_subtasks(field, best, [p for p in field.props if best & field.bit[p]], tr,
+        out.extend(_subtasks(field, [p for p in field.props if best & field.bit[p]], tr,
                              (tr.source, tr.target)))
     return tuple(out)
 
@@ -105,9 +106,9 @@ def _walk(nba: CompiledBuchi, s: int, q2: int, base: int, order: list[tuple[str,
     return None
 
 
-def _subtasks(field: LabelField, best: int, props: list[str], tr: Transition,
+def _subtasks(field: LabelField, props: list[str], tr: Transition,
               edge: tuple[int, int]) -> list[Subtask]:
-    """The subtasks of ``props`` (needed by cube ``best`` at ``tr``) on automaton ``edge``."""
+    """The subtasks of ``props`` (needed at ``tr``) on automaton ``edge``."""
     labeling = field.labeling
     out: list[Subtask] = []
     for p in props:

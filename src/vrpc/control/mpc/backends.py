@@ -155,7 +155,8 @@ class ProxsuiteBackend:
         self.polished = 0
         """Solves whose answer was polished (:mod:`~vrpc.control.mpc.polish`)."""
         self.unpolished = 0
-        """Solved QPs whose polishing was refused (their answer is proxsuite's own)."""
+        """Solved QPs whose polishing was refused (their answer is the fallback's, or without
+        one proxsuite's own)."""
         self.fallback = fallback if fallback is not None or not polish else OsqpBackend(
             eps=eps_abs, max_iter=4000)
         self.fallbacks = 0
@@ -200,10 +201,10 @@ class ProxsuiteBackend:
             self.polished += polished
             self.unpolished += found and not polished
             if not polished and self.fallback is not None:  # proxsuite's digits: not reproducible
-                ms = 1e3 * (time.perf_counter() - t0)
                 if not found:  # (a warm start's bogus infeasibility): the caller retries cold
                     return QpResult(np.zeros(qp.n), False, str(solver.results.info.status),
-                                    int(solver.results.info.iter), ms)
+                                    int(solver.results.info.iter),
+                                    1e3 * (time.perf_counter() - t0))
                 self.fallbacks += 1
                 res = self.fallback.solve(qp, warm_start)
                 ms = 1e3 * (time.perf_counter() - t0)
