@@ -202,8 +202,7 @@ def test_walking_back_to_a_goal_left_unseen_after_new_floor_is_progress():
         if m.update(t, 0, (22.0, 5.0), 26.0 - 0.22 * (t - 30.0), 500):
             strikes.append(round(t, 1))
     assert strikes == []
-    # the same walk back with no new floor seen since the record's restart is measured
-    # against the restarted record: a swing back and forth is struck
+    # dithering between two goals with no new floor seen is still no progress
     m = ProgressMonitor(StuckConfig(window_s=30.0))
     for k in range(100):
         m.update(0.1 * k, 0, (22.0, 5.0), 12.0 - 0.1 * k, 100)
@@ -212,7 +211,7 @@ def test_walking_back_to_a_goal_left_unseen_after_new_floor_is_progress():
         t = 0.1 * k
         phase = (t % 20.0) / 20.0
         goal = (22.0, 5.0) if phase < 0.5 else (3.0, 13.0)
-        hits.append(m.update(t, 0, goal, 8.0 if phase < 0.5 else 8.0, 100))
+        hits.append(m.update(t, 0, goal, 8.0, 100))
     assert any(hits)
 
 
