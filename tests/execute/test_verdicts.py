@@ -187,34 +187,6 @@ def test_a_longer_way_to_a_goal_that_barely_moved_starts_a_new_record():
     assert any(hits)
 
 
-def test_walking_back_to_a_goal_left_unseen_after_new_floor_is_progress():
-    # a search leaves a place 2 m short, looks elsewhere (new floor seen), and walks back across
-    # the map to it: 26 m along a seen corridor at the steps' 0.22 m/s is progress, though
-    # still farther than the old record (generated world 153: struck after 30 s of it)
-    m = ProgressMonitor(StuckConfig(window_s=30.0))
-    for k in range(100):  # to within 2 m of the first goal, whose way once got longer
-        m.update(0.1 * k, 0, (22.0, 5.0), (12.0 if k < 50 else 14.0) - 0.1 * k, 100)
-    for k in range(100, 300):  # another goal; the camera sees new floor on the way
-        m.update(0.1 * k, 0, (3.0, 13.0), 20.0 - 0.09 * (k - 100), 100 + 2 * (k - 100))
-    strikes = []
-    for k in range(300, 700):  # back to the first goal, no new floor on the way
-        t = 0.1 * k
-        if m.update(t, 0, (22.0, 5.0), 26.0 - 0.22 * (t - 30.0), 500):
-            strikes.append(round(t, 1))
-    assert strikes == []
-    # dithering between two goals with no new floor seen is still no progress
-    m = ProgressMonitor(StuckConfig(window_s=30.0))
-    for k in range(100):
-        m.update(0.1 * k, 0, (22.0, 5.0), 12.0 - 0.1 * k, 100)
-    hits = []
-    for k in range(100, 1300):
-        t = 0.1 * k
-        phase = (t % 20.0) / 20.0
-        goal = (22.0, 5.0) if phase < 0.5 else (3.0, 13.0)
-        hits.append(m.update(t, 0, goal, 8.0, 100))
-    assert any(hits)
-
-
 def test_new_coverage_after_a_search_round_reset_is_progress():
     # a new search round resets the coverage; before, new floor counted as progress only once
     # the coverage passed its old total, so the next round's first strike came at once

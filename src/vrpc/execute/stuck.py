@@ -10,9 +10,7 @@ its old record, so a robot dithering between two goals is not making any. When t
 goal becomes ``rebase_m`` longer than its record, what was learnt (a body across the short
 way) made the record unattainable, and it starts again from the new way: once per goal and
 automaton state, or a robot see-sawing toward a door whose way lengthens each time it gets
-there would make progress forever (generated world 6: 645 s without a strike); once more
-after the camera has seen new floor since, as when a search walks back across the map to a
-place it left unseen (generated world 153: 30 s along a corridor toward it was no progress).
+there would make progress forever (generated world 6: 645 s without a strike).
 
 A target that walks (a doctor on a round) moves the goal with it, so two more kinds count while
 the goal is an object: the robot came ``min_gain_m`` closer to the object's *current* believed
@@ -76,8 +74,7 @@ class ProgressMonitor:
         self._state: int | None = None
         self._cells = -1
         self._records: dict[tuple[int, int], float] = {}  # goal cell -> least way [m]
-        self._rebased: dict[tuple[int, int], int] = {}  # goal cell -> _looks at restart
-        self._looks = 0  # times the camera saw min_new_cells of new floor
+        self._rebased: set[tuple[int, int]] = set()  # cells whose record restarted
         self._strike_t = 0.0
         self._target: str | None = None
         self._target_best = math.inf
@@ -143,14 +140,12 @@ class ProgressMonitor:
         if seen_cells >= self._cells + cfg.min_new_cells:
             moved = moved or self._cells >= 0
             self._cells = seen_cells
-            self._looks += 1
         if goal is not None and math.isfinite(distance_m):
             key = (round(goal[0] / GOAL_CELL_M), round(goal[1] / GOAL_CELL_M))
             best = self._records.pop(key, None)
             if best is not None and distance_m > best + cfg.rebase_m and \
-                    self._rebased.get(key, -1) < self._looks:
-                # once per goal and automaton state and new floor seen: no see-saw
-                self._rebased[key] = self._looks
+                    key not in self._rebased:
+                self._rebased.add(key)  # once per goal and automaton state: no see-saw
                 best = distance_m  # the way to it got longer (a body across the short one)
             if best is None:
                 best = distance_m  # a new goal
