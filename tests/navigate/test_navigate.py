@@ -148,25 +148,3 @@ def test_a_robot_shut_in_on_its_side_never_starts_beyond_the_wall() -> None:
     nav.set_forbidden(np.zeros(nav.grid.shape, dtype=bool))
     path = nav.plan(here, goal)
     assert path is not None and max(p[1] for p in path) > 4.4  # by the door
-
-
-def test_near_people_the_speed_is_capped_by_distance_whatever_the_gait():
-    # within slow_radius_m of a person's keep-out the cap falls from person_speed_mps to a
-    # quarter of it; a robot walking quietly (0.3 m/s) beside a sleeping patient is not slowed
-    # a second time to a quarter of its walk (0.075 m/s: 90 s to cross a ward, world 153)
-    from vrpc.navigate.follow import pursuit_twist
-    from vrpc.navigate.types import NavConfig
-
-    cfg = NavConfig()
-    patient = DynamicObstacle((0.0, 2.0), 1.2, math.inf, kind="lying_person")
-    pose = Pose2D(0.0, 0.0, 0.0)  # 0.8 m from the keep-out, heading along +x
-    gap = 2.0 - 1.2
-    walk = pursuit_twist(pose, (3.0, 0.0), 10.0, False, 0.3, [patient], cfg)
-    assert walk.vx == pytest.approx(min(0.3, cfg.person_speed_mps * gap / cfg.slow_radius_m))
-    trot = pursuit_twist(pose, (3.0, 0.0), 10.0, False, 0.8, [patient], cfg)
-    assert trot.vx == pytest.approx(cfg.person_speed_mps * gap / cfg.slow_radius_m)
-    at_rim = pursuit_twist(Pose2D(0.0, 0.8, 0.0), (3.0, 0.8), 10.0, False, 0.3, [patient],
-                           cfg)
-    assert at_rim.vx == pytest.approx(0.25 * cfg.person_speed_mps)  # 0.2 m/s, not 0.075
-    alone = pursuit_twist(pose, (3.0, 0.0), 10.0, False, 0.3, [], cfg)
-    assert alone.vx == pytest.approx(0.3)

@@ -155,8 +155,7 @@ def pursuit_twist(pose: Pose2D, target: XY, remaining: float, tight: bool, speed
         tight: In a tight place: slower, and turning in place past ``tight_turn_rad``.
         speed_limit: Largest forward speed allowed (gait limit) [m/s].
         people: The people's discs (``position``, ``radius``, ``keep_m``): within
-            ``slow_radius_m`` of a keep-out the speed is capped (``person_speed_mps``, falling
-            with the gap to a quarter of it).
+            ``slow_radius_m`` of a keep-out the speed is scaled down, to a quarter.
         cfg: Navigation parameters.
     """
     dx, dy = pose.to_body(*target)
@@ -166,7 +165,7 @@ def pursuit_twist(pose: Pose2D, target: XY, remaining: float, tight: bool, speed
     for p in people:
         gap = math.dist(pose.xy, p.position) - (p.keep_m if p.keep_m is not None else p.radius)
         if gap < cfg.slow_radius_m:
-            speed = min(speed, cfg.person_speed_mps * max(0.25, gap / cfg.slow_radius_m))
+            speed = min(speed, speed_limit * max(0.25, gap / cfg.slow_radius_m))
     speed = min(speed, 0.8 * remaining + 0.1)
     if abs(heading_err) > (cfg.tight_turn_rad if tight else cfg.turn_in_place_rad):
         vx = 0.0

@@ -58,12 +58,7 @@ class NavConfig:
         goal_tolerance_m: Distance at which the goal counts as reached [m].
         person_clearance_m: Clearance kept from standing people (beyond their radius) [m].
         lying_clearance_m: Clearance kept from lying (sleeping) people [m].
-        slow_radius_m: Within this distance of a person's keep-out the speed is capped [m].
-        person_speed_mps: The cap at ``slow_radius_m`` from a person's keep-out; it falls
-            with the gap to a quarter of it at the keep-out [m/s]. The cap is a speed, not a
-            share of the gait's: a robot walking (0.3 m/s) beside a sleeping patient is
-            already slow, and near people the speed depends on how near, whatever the gait
-            (the trot's 0.8 m/s: the cap of earlier versions for a trotting robot).
+        slow_radius_m: Within this distance of a person the speed is scaled down [m].
         turn_in_place_rad: Heading error above which the robot turns before moving [rad].
         max_yaw_rate: Largest commanded yaw rate [rad/s].
         replan_deviation_m: Distance from the path that triggers a replan [m].
@@ -114,7 +109,6 @@ class NavConfig:
     person_clearance_m: float = 0.45
     lying_clearance_m: float = 0.9
     slow_radius_m: float = 1.5
-    person_speed_mps: float = 0.8
     turn_in_place_rad: float = 1.0
     max_yaw_rate: float = 1.5
     replan_deviation_m: float = 0.6
