@@ -4,7 +4,7 @@ and (2), search rounds, blocked sites."""
 import numpy as np
 import pytest
 
-from vrpc.execute import ExecConfig, PaperExecutive, SiteModel, VrpcExecutive
+from vrpc.execute import ExecConfig, PaperExecutive, Site, SiteModel, VrpcExecutive
 from vrpc.plan.lasso import Subtask
 from vrpc.robot import Pose2D
 from vrpc.world import Knowledge, ObjectBelief
@@ -249,3 +249,23 @@ def test_paper_waits_for_people_in_the_way_only_until_a_strike_then_searches(roo
     assert search.detail["reason"] == "waited for people in the way"
     assert modes[-1][1] == "search" and ex.goal_site is not None
     assert ex.goal_site.kind == "search" and scn.map.in_regions(*ex.goal_site.point, ("RoomB",))
+
+
+def test_a_place_beside_another_target_keeps_its_name_where_a_region_site_falls_on_it(rooms):
+    # greedy (2): the can may be anywhere, the doctor is believed at (10, 3); the unseen place
+    # beside the doctor nearest the robot is a search site beside her
+    scn, lab, _nba, nav = rooms("F can & F doctor")
+    model = SiteModel(lab, nav, ExecConfig())
+    kn = Knowledge(scn.map, [prior("d", "doctor", (10.0, 3.0))])
+    here = (6.0, 3.0)
+    (near,) = model.near_other_targets("can", kn, here, [])
+    assert near.kind == "search" and near.near == "d" and near.extra_m == 0.0
+    assert np.hypot(near.point[0] - 10.0, near.point[1] - 3.0) <= 3.0 + 0.15
+    # a region's priced search site on the same place does not replace it ...
+    priced = Site("can", near.point, "search", extra_m=4.0, region="RoomB")
+    assert [s.near for s in model.near_other_targets("can", kn, here, [priced])] == ["d"]
+    # ... one that costs only its way, or an instance there, does
+    free = Site("can", near.point, "search", region="")
+    inst = Site("can", near.point, "instance", "c", anchor=near.point)
+    assert model.near_other_targets("can", kn, here, [free]) == []
+    assert model.near_other_targets("can", kn, here, [inst]) == []

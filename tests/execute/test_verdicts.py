@@ -202,6 +202,28 @@ def test_new_coverage_after_a_search_round_reset_is_progress():
     assert strikes == [] and m.idle_s(79.9) < 2.5
 
 
+def test_a_place_walked_to_in_the_last_search_round_is_a_new_goal_in_the_next():
+    # the second round walks back to a place it came within 1 m of in the first; measured
+    # against that record, 30 s of slow walk toward it (0.075 m/s beside a sleeping patient,
+    # seeing little new floor) was no progress and was struck, three times (generated world
+    # 153: 59 s without progress, and the round not done at the time limit)
+    def second_round(reset: bool) -> list[float]:
+        m = ProgressMonitor(StuckConfig(window_s=30.0))
+        for k in range(100):  # round 1: to 1 m from the place (once the long way round:
+            way = 5.0 - 0.04 * k if k < 50 else 4.5 - 0.07 * (k - 50)  # its record restarted)
+            m.update(0.1 * k, 0, (16.4, 14.0), way, 1000 + 10 * k)
+        strikes = []
+        for k in range(100, 500):  # round 2 (the coverage reset, or not), 4 m away again
+            t = 0.1 * k
+            cells = (k - 100) // 50 if reset else 2000  # a few new cells now and then
+            if m.update(t, 0, (16.4, 14.0), 4.0 - 0.075 * (t - 10.0), cells):
+                strikes.append(round(t, 1))
+        return strikes
+
+    assert second_round(reset=True) == []
+    assert second_round(reset=False) == [40.0]  # no new round: the old record stands
+
+
 def _follow(m, robot_speed, target_speed, ticks=1200, dt=0.1):
     """A target walks along +x at ``target_speed``; the robot heads for it; strikes."""
     strikes = []

@@ -280,15 +280,20 @@ class SiteModel:
         """Greedy (2) for the product search: look next to the other targets' believed places.
 
         For a target that may be anywhere, so that searching and the next subtask share the
-        way; none within 1 m of ``found`` or of each other.
+        way; none within 1 m of each other or of a site of ``found`` that costs only its way
+        (an instance, an unpriced search). A region's priced search site falling on one does
+        not replace it: the place keeps its name and its price as the robot moves (the region
+        site's nearest unseen place moves with the robot, and a goal that changed its name and
+        price each time it did made the selection flip between two goals every few seconds).
         """
         cls = self.labeling.targets[prop].cls
+        free = [f for f in found if f.kind != "search" or f.extra_m <= 0.0]
         out: list[Site] = []
         for b in self.valid_beliefs(knowledge):
             if b.cls == cls or b.cls not in self._target_classes:
                 continue
             near = self.unseen_near(knowledge, b.position, here, radius_m=3.0)
-            if near is not None and all(math.dist(near, f.point) > 1.0 for f in [*found, *out]):
+            if near is not None and all(math.dist(near, f.point) > 1.0 for f in [*free, *out]):
                 out.append(Site(prop, near, "search", near=b.id))
         return out
 

@@ -6,7 +6,9 @@ the robot came ``min_gain_m`` closer to its current
 goal than it ever was (the distance is the navigator's remaining path, so a detour round a wall
 counts). Records are kept per goal, by the half-metre cell the goal is in: a new goal starts
 its own record and does not count as progress, and a goal come back to is measured against
-its old record, so a robot dithering between two goals is not making any. When the way to a
+its old record, so a robot dithering between two goals is not making any; a new search round
+starts them all afresh (it walks back to places the last round walked to, and against those
+records a slow approach was no progress: generated world 153). When the way to a
 goal becomes ``rebase_m`` longer than its record, what was learnt (a body across the short
 way) made the record unattainable, and it starts again from the new way: once per goal and
 automaton state, or a robot see-sawing toward a door whose way lengthens each time it gets
@@ -136,7 +138,9 @@ class ProgressMonitor:
             self._state = state
             self._rebased.clear()
         if 0 <= seen_cells < self._cells:  # the coverage was reset (a new search round):
-            self._cells = seen_cells  # what the camera sees from now on is new again
+            self._cells = seen_cells  # what the camera sees from now on is new again,
+            self._records.clear()  # and a place to look at is a new goal: its record from
+            self._rebased.clear()  # the last round (it was walked to then) says nothing now
         if seen_cells >= self._cells + cfg.min_new_cells:
             moved = moved or self._cells >= 0
             self._cells = seen_cells
