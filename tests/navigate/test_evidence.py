@@ -76,6 +76,20 @@ def test_depth_cells_on_a_tracked_person_in_the_doorway_justify_waiting():
     assert _reachable(nav, people=False)  # the person explains them: they go when it goes
 
 
+def test_a_sleeping_patient_across_a_doorway_does_not_step_aside():
+    # before: the static map left every person out, so the room behind a lying patient was
+    # "reachable once the people step aside" and the robot waited for a sleeper to move
+    # until its strikes ran out (generated world 156: 90 s waiting, "stuck")
+    nav = Navigator(WORLD, 0.3)
+    nav.set_obstacles([DynamicObstacle((6.0, 3.0), 0.5, 100.0, "lying_person")], 0.0)
+    assert not _reachable(nav, people=True) and not _reachable(nav, people=False)
+    # a standing person there, or a lying one who walks, may go: waiting is worth it
+    for o in (DynamicObstacle((6.0, 3.0), 0.5, 100.0, "person"),
+              DynamicObstacle((6.0, 3.0), 0.5, 100.0, "lying_person", moving=True)):
+        nav.set_obstacles([o], 1.0)
+        assert _reachable(nav, people=False)
+
+
 def test_a_touch_of_the_door_frame_is_not_kept():
     nav = Navigator(WORLD, 0.3)
     # the door frame's end at (6, 2.5): the footprint clipped it; the map holds it already

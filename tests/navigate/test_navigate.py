@@ -148,3 +148,27 @@ def test_a_robot_shut_in_on_its_side_never_starts_beyond_the_wall() -> None:
     nav.set_forbidden(np.zeros(nav.grid.shape, dtype=bool))
     path = nav.plan(here, goal)
     assert path is not None and max(p[1] for p in path) > 4.4  # by the door
+
+
+def test_the_speed_near_a_sleeping_patient_is_cut_inside_its_keep_out_only():
+    from vrpc.navigate.follow import pursuit_twist
+    from vrpc.navigate.types import NavConfig
+
+    cfg = NavConfig()
+    pose = Pose2D(0.0, 0.0, 0.0)
+
+    def speed(person: DynamicObstacle) -> float:
+        return pursuit_twist(pose, (1.0, 0.0), 10.0, False, 0.3, [person], cfg).vx
+
+    def disc(x: float, kind: str, moving: bool = False) -> DynamicObstacle:
+        return DynamicObstacle((0.0, x), 0.5, 100.0, kind, keep_m=1.0, moving=moving)
+
+    # 0.75 m outside the keep-out: a standing person (who may step closer) halves the speed;
+    # a sleeping one leaves the walk's speed (the gait is the quiet one already)
+    assert speed(disc(1.75, "person")) == pytest.approx(0.15)
+    assert speed(disc(1.75, "lying_person")) == pytest.approx(0.3)
+    assert speed(disc(1.75, "lying_person", moving=True)) == pytest.approx(0.15)
+    # inside the keep-out (a target's, given way to reach) it is cut: 0.75 m in, to half
+    assert speed(disc(0.25, "lying_person")) == pytest.approx(0.15)
+    assert speed(disc(0.25, "person")) == pytest.approx(0.075)
+    assert speed(disc(5.0, "person")) == pytest.approx(0.3)

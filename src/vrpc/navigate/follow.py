@@ -154,8 +154,12 @@ def pursuit_twist(pose: Pose2D, target: XY, remaining: float, tight: bool, speed
         remaining: Path left to its end [m] (the robot slows down for it).
         tight: In a tight place: slower, and turning in place past ``tight_turn_rad``.
         speed_limit: Largest forward speed allowed (gait limit) [m/s].
-        people: The people's discs (``position``, ``radius``, ``keep_m``): within
-            ``slow_radius_m`` of a keep-out the speed is scaled down, to a quarter.
+        people: The people's discs (``position``, ``radius``, ``keep_m``, ``kind``,
+            ``moving``): within ``slow_radius_m`` of a keep-out the speed is scaled down, to a
+            quarter. A lying, still person (a sleeping patient) does not step toward the robot,
+            and the gait near one is already the quiet walk: only inside its keep-out (where a
+            target's gives way to reach) is the speed scaled, from the walk's down to a quarter
+            ``slow_radius_m`` inside it.
         cfg: Navigation parameters.
     """
     dx, dy = pose.to_body(*target)
@@ -164,8 +168,12 @@ def pursuit_twist(pose: Pose2D, target: XY, remaining: float, tight: bool, speed
     speed = min(speed_limit, cfg.tight_speed_mps) if tight else speed_limit
     for p in people:
         gap = math.dist(pose.xy, p.position) - (p.keep_m if p.keep_m is not None else p.radius)
-        if gap < cfg.slow_radius_m:
-            speed = min(speed, speed_limit * max(0.25, gap / cfg.slow_radius_m))
+        if p.kind == "lying_person" and not p.moving:
+            share = 1.0 + gap / cfg.slow_radius_m if gap < 0.0 else 1.0
+        else:
+            share = gap / cfg.slow_radius_m
+        if share < 1.0:
+            speed = min(speed, speed_limit * max(0.25, share))
     speed = min(speed, 0.8 * remaining + 0.1)
     if abs(heading_err) > (cfg.tight_turn_rad if tight else cfg.turn_in_place_rad):
         vx = 0.0

@@ -191,7 +191,7 @@ class Navigator:
 
     def _rebuild(self) -> None:
         key = (tuple((round(o.position[0], 1), round(o.position[1], 1), round(o.radius, 2),
-                      o.keep_m, o.moving) for o in self.obstacles), self.forbidden.tobytes(),
+                      o.keep_m, o.moving, o.kind) for o in self.obstacles), self.forbidden.tobytes(),
                self.depth_mask.tobytes())
         if key == self._graph_key:
             return
@@ -208,7 +208,11 @@ class Navigator:
                 solid &= ~cells
         self._solid_free = solid
         self._solid_clear = None
-        # without the people (the verdicts' map; _free_static adds steady depth cells)
+        # without the people who may step aside (the verdicts' map; _free_static adds steady
+        # depth cells): a lying, still person (a sleeping patient) does not, so it stays in
+        for o in people:
+            if o.kind == "lying_person" and not o.moving:
+                free &= ~self.grid.disc(o.position, o.radius + grow)
         self._free_base = free.copy()
         cost = self.penalty
         if people:
