@@ -117,6 +117,11 @@ def _run_one(spec: EpisodeSpec) -> dict[str, Any]:
     return run_one(spec)
 
 
+WORKER_ENV = ("MUJOCO_GL", "PYOPENGL_PLATFORM", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS",
+              "MKL_NUM_THREADS")
+"""Environment variables a Ray worker gets from the client: the render backend, BLAS threads."""
+
+
 def ray_connect(address: str) -> Any:
     """Connect to a Ray cluster; one clear error when Ray is missing or does not answer.
 
@@ -139,9 +144,12 @@ def ray_connect(address: str) -> Any:
         except (OSError, ValueError) as exc:
             raise VrpcError(f"--ray {address}: no Ray cluster answers there ({exc}); start one "
                             "with 'ray start --head' (see README, Benchmarks)") from None
+    # the workers render and pin BLAS threads as this process does (a cluster's workers
+    # inherit the environment of `ray start`, not of the client)
+    env = {k: os.environ[k] for k in WORKER_ENV if os.environ.get(k)}
     try:
         ray.init(address=address, ignore_reinit_error=True, log_to_driver=False,
-                 logging_level=logging.ERROR)
+                 logging_level=logging.ERROR, runtime_env={"env_vars": env} if env else None)
     except Exception as exc:  # ConnectionError, ValueError, RuntimeError from ray.init
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise VrpcError(f"--ray {address}: no Ray cluster answers there ({first}); start one "

@@ -191,8 +191,8 @@ class Navigator:
 
     def _rebuild(self) -> None:
         key = (tuple((round(o.position[0], 1), round(o.position[1], 1), round(o.radius, 2),
-                      o.keep_m, o.moving, o.kind) for o in self.obstacles), self.forbidden.tobytes(),
-               self.depth_mask.tobytes())
+                      o.keep_m, o.moving, o.kind) for o in self.obstacles),
+               self.forbidden.tobytes(), self.depth_mask.tobytes())
         if key == self._graph_key:
             return
         self._graph_key = key
