@@ -76,18 +76,23 @@ def test_depth_cells_on_a_tracked_person_in_the_doorway_justify_waiting():
     assert _reachable(nav, people=False)  # the person explains them: they go when it goes
 
 
-def test_a_sleeping_patient_across_a_doorway_does_not_step_aside():
-    # before: the static map left every person out, so the room behind a lying patient was
-    # "reachable once the people step aside" and the robot waited for a sleeper to move
-    # until its strikes ran out (generated world 156: 90 s waiting, "stuck")
+def test_a_sleeping_patient_across_a_doorway_does_not_step_aside_for_a_search():
+    # before: every person was left out of what a search waits to reach, so the floor behind
+    # a lying patient was "reachable once the people step aside" and the robot waited for a
+    # sleeper to move until its strikes ran out (generated world 156: 90 s waiting, "stuck")
     nav = Navigator(WORLD, 0.3)
     nav.set_obstacles([DynamicObstacle((6.0, 3.0), 0.5, 100.0, "lying_person")], 0.0)
-    assert not _reachable(nav, people=True) and not _reachable(nav, people=False)
-    # a standing person there, or a lying one who walks, may go: waiting is worth it
+    past = nav.distances_past_sleepers(*WEST)
+    assert not math.isfinite(nav.distance_at(past, *EAST, people=False))
+    # the verdicts' static map still leaves the person out (a walker read as lying, seen in
+    # part, is waited for: tests/execute/test_recheck.py)
+    assert _reachable(nav, people=False)
+    # a standing person there, or a lying one who walks, may go: the search waits for them
     for o in (DynamicObstacle((6.0, 3.0), 0.5, 100.0, "person"),
               DynamicObstacle((6.0, 3.0), 0.5, 100.0, "lying_person", moving=True)):
         nav.set_obstacles([o], 1.0)
-        assert _reachable(nav, people=False)
+        past = nav.distances_past_sleepers(*WEST)
+        assert math.isfinite(nav.distance_at(past, *EAST, people=False))
 
 
 def test_a_touch_of_the_door_frame_is_not_kept():

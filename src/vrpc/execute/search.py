@@ -139,6 +139,7 @@ class PathCosts:
         self._field: FloatGrid | None = None
         self._version = -1
         self._static: tuple[XY, int, FloatGrid] | None = None
+        self._sleepers: tuple[XY, int, FloatGrid] | None = None
 
     def from_robot(self, here: XY) -> FloatGrid:
         """Path length from ``here`` to every cell [m] (``inf``: unreachable now)."""
@@ -155,6 +156,17 @@ class PathCosts:
         if s is None or math.dist(s[0], here) > 0.3 or s[1] != self.nav.version:
             s = (here, self.nav.version, self.nav.distances_from(*here, people=False))
             self._static = s
+        return s[2]
+
+    def from_robot_past_sleepers(self, here: XY) -> FloatGrid:
+        """Path length from ``here`` [m] as if the people stepped aside, but sleepers stay.
+
+        What a search may wait to reach (:meth:`Navigator.distances_past_sleepers`).
+        """
+        s = self._sleepers
+        if s is None or math.dist(s[0], here) > 0.3 or s[1] != self.nav.version:
+            s = (here, self.nav.version, self.nav.distances_past_sleepers(*here))
+            self._sleepers = s
         return s[2]
 
     def robot_within(self, here: XY, point: XY, radius_m: float) -> float:

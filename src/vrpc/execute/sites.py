@@ -160,9 +160,10 @@ class SiteModel:
     def nearest_unseen(self, prop: str, knowledge: Knowledge, here: XY) -> XY | None:
         """The nearest unseen place [m] ``prop``'s target may be in (``None``: all seen).
 
-        Nearest by path as if the people stepped aside, among the reachable places.
+        Nearest by path as if the people stepped aside, among the reachable places; a
+        sleeping patient does not step aside, so the floor only past one is not among them.
         """
-        field = self.costs.from_robot_static(here).ravel()
+        field = self.costs.from_robot_past_sleepers(here).ravel()
         open_ = (np.isfinite(field) & ~self.search.seen_mask(knowledge).ravel())
         best: int | None = None
         for group in self.search_groups(prop):
@@ -179,7 +180,7 @@ class SiteModel:
 
     def _people_block(self, here: XY, unseen: NDArray[np.bool_]) -> bool:
         """Whether some of these unseen cells could be reached if the people stepped aside."""
-        return bool((unseen & np.isfinite(self.costs.from_robot_static(here))).any())
+        return bool((unseen & np.isfinite(self.costs.from_robot_past_sleepers(here))).any())
 
     def rule_out(self, site: Site, t: float, disproved: bool) -> None:
         """The gate: the site's belief is not where it was believed (at time ``t`` [s]).
