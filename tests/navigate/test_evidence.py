@@ -8,6 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from vrpc.navigate import DynamicObstacle, Navigator
+from vrpc.navigate.evidence import distances_past_sleepers
 from vrpc.navigate.gap import escape_point, hold_point, walkways
 from vrpc.navigate.occupancy import OccupancyGrid
 from vrpc.world.geometry import Wall
@@ -82,7 +83,7 @@ def test_a_sleeping_patient_across_a_doorway_does_not_step_aside_for_a_search():
     # sleeper to move until its strikes ran out (generated world 156: 90 s waiting, "stuck")
     nav = Navigator(WORLD, 0.3)
     nav.set_obstacles([DynamicObstacle((6.0, 3.0), 0.5, 100.0, "lying_person")], 0.0)
-    past = nav.distances_past_sleepers(*WEST)
+    past = distances_past_sleepers(nav, *WEST, {})
     assert not math.isfinite(nav.distance_at(past, *EAST, people=False))
     # the verdicts' static map still leaves the person out (a walker read as lying, seen in
     # part, is waited for: tests/execute/test_recheck.py)
@@ -91,7 +92,7 @@ def test_a_sleeping_patient_across_a_doorway_does_not_step_aside_for_a_search():
     for o in (DynamicObstacle((6.0, 3.0), 0.5, 100.0, "person"),
               DynamicObstacle((6.0, 3.0), 0.5, 100.0, "lying_person", moving=True)):
         nav.set_obstacles([o], 1.0)
-        past = nav.distances_past_sleepers(*WEST)
+        past = distances_past_sleepers(nav, *WEST, {})
         assert math.isfinite(nav.distance_at(past, *EAST, people=False))
 
 

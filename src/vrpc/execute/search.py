@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import shapely
@@ -18,6 +19,7 @@ from numpy.typing import NDArray
 from scipy.ndimage import uniform_filter
 
 from vrpc.navigate import Navigator
+from vrpc.navigate.evidence import distances_past_sleepers
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge
 from vrpc.world.worldmap import WorldMap
@@ -140,6 +142,7 @@ class PathCosts:
         self._version = -1
         self._static: tuple[XY, int, FloatGrid] | None = None
         self._sleepers: tuple[XY, int, FloatGrid] | None = None
+        self._sleeper_graphs: dict[int, Any] = {}
 
     def from_robot(self, here: XY) -> FloatGrid:
         """Path length from ``here`` to every cell [m] (``inf``: unreachable now)."""
@@ -161,11 +164,12 @@ class PathCosts:
     def from_robot_past_sleepers(self, here: XY) -> FloatGrid:
         """Path length from ``here`` [m] as if the people stepped aside, but sleepers stay.
 
-        What a search may wait to reach (:meth:`Navigator.distances_past_sleepers`).
+        What a search may wait to reach (:func:`vrpc.navigate.evidence.distances_past_sleepers`).
         """
         s = self._sleepers
         if s is None or math.dist(s[0], here) > 0.3 or s[1] != self.nav.version:
-            s = (here, self.nav.version, self.nav.distances_past_sleepers(*here))
+            s = (here, self.nav.version,
+                 distances_past_sleepers(self.nav, *here, self._sleeper_graphs))
             self._sleepers = s
         return s[2]
 

@@ -159,6 +159,31 @@ def static_free(nav: Any) -> NDArray[np.bool_]:
     return free
 
 
+def distances_past_sleepers(nav: Any, x: float, y: float,
+                            graphs: dict[int, Any]) -> NDArray[np.float64]:
+    """Like ``nav.distances_from(x, y, people=False)``, but lying, still people stay [m].
+
+    A sleeping patient does not step aside: the floor behind one (a bed's far side, a corner
+    the bed shuts) is no place a search waits to reach. Only the search uses this: a believed
+    target behind a person read as lying (a walker seen in part) is waited for. ``graphs``:
+    the caller's cache, by the navigator's version (one entry kept).
+    """
+    if nav.version not in graphs:
+        grow = nav.radius + nav.config.margin_m
+        sleepers = np.zeros(nav.grid.shape, dtype=bool)
+        for o in nav.obstacles:
+            if o.kind == "lying_person" and not o.moving:
+                sleepers |= nav.grid.disc(o.position, o.radius + grow)
+        graphs.clear()
+        free = nav._free_static & ~sleepers
+        graphs[nav.version] = (free, nav.grid.graph(free, cost=nav.penalty, corner_cutting=False)
+                               if sleepers.any() else None)
+    free, graph = graphs[nav.version]
+    if graph is None:
+        return np.asarray(nav.distances_from(x, y, people=False))
+    return np.asarray(nav._field(free, graph, x, y))
+
+
 def blockers(nav: Any, here: XY, goal: XY, within_m: float = 1.0) -> list[Any]:
     """The people whose keep-outs cut the shortest way to ``goal`` [m] without them.
 

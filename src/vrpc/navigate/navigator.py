@@ -89,8 +89,6 @@ class Navigator:
         self._solid_free = self.grid.free.copy()
         self._solid_clear: NDArray[np.float64] | None = None
         self._free_static_cache: tuple[int, NDArray[np.bool_]] | None = None
-        self._sleeper_cells = np.zeros(self.grid.shape, dtype=bool)
-        self._sleeper_graph: tuple[int, NDArray[np.bool_], csr_matrix] | None = None
         self._depth_occ = np.zeros(self.grid.shape, dtype=bool)
         self._trusted_occ = self._trusted_mask = self._depth_occ  # steady cells and touches
         self._free_trusted = self._free
@@ -212,11 +210,6 @@ class Navigator:
         self._solid_clear = None
         # without the people (the verdicts' map; _free_static adds steady depth cells)
         self._free_base = free.copy()
-        sleepers = np.zeros(self.grid.shape, dtype=bool)
-        for o in people:
-            if o.kind == "lying_person" and not o.moving:
-                sleepers |= self.grid.disc(o.position, o.radius + grow)
-        self._sleeper_cells = sleepers
         cost = self.penalty
         if people:
             cost = self.penalty.copy()
@@ -283,22 +276,6 @@ class Navigator:
         return not bool(self._free[i, j].all())
 
     # -- queries
-    def distances_past_sleepers(self, x: float, y: float) -> NDArray[np.float64]:
-        """Like ``distances_from(x, y, people=False)``, but lying, still people stay [m].
-
-        A sleeping patient does not step aside: the floor behind one (a bed's far side, a
-        corner the bed shuts) is no place a search waits to reach. Only the search uses this:
-        a believed target behind a person read as lying (a walker seen in part) is waited for.
-        """
-        if not self._sleeper_cells.any():
-            return self.distances_from(x, y, people=False)
-        cached = self._sleeper_graph
-        if cached is None or cached[0] != self.version:
-            free = self._free_static & ~self._sleeper_cells
-            cached = self._sleeper_graph = (self.version, free, self.grid.graph(
-                free, cost=self.penalty, corner_cutting=False))
-        return self._field(cached[1], cached[2], x, y)
-
     def distances_from(self, x: float, y: float, static: bool = False,
                        people: bool = True) -> NDArray[np.float64]:
         """Path length [m, clearance-weighted] from ``(x, y)`` to every cell (``inf``: no path).
