@@ -144,8 +144,9 @@ def person_zone(nav: Any, objects: bool = False) -> NDArray[np.bool_]:
 def static_free(nav: Any) -> NDArray[np.bool_]:
     """The free cells as if the people stepped aside (the verdicts' static map).
 
-    A lying, still person (a sleeping patient) does not: its discs stay closed. The map, the
-    objects believed in, those discs, the forbidden cells (``nav._free_base``), less the steady
+    Every person, lying ones too (one read as lying may be a walker seen in part; only the
+    search keeps sleepers: :func:`distances_past_sleepers`). The map, the objects believed
+    in, the forbidden cells (``nav._free_base``), less the steady
     depth obstacles (``nav._depth_occ``) that no tracked person explains
     (:func:`person_zone`, with the objects believed in: their own discs stand for them),
     inflated like the depth points: things in the way, which waiting does not move.
