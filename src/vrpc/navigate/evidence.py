@@ -173,7 +173,7 @@ def distances_past_sleepers(nav: Any, x: float, y: float,
         grow = nav.radius + nav.config.margin_m
         sleepers = np.zeros(nav.grid.shape, dtype=bool)
         for o in nav.obstacles:
-            if o.kind == "lying_person" and not o.moving:
+            if o.sleeper:
                 sleepers |= nav.grid.disc(o.position, o.radius + grow)
         graphs.clear()
         free = nav._free_static & ~sleepers

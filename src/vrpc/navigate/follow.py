@@ -168,7 +168,7 @@ def pursuit_twist(pose: Pose2D, target: XY, remaining: float, tight: bool, speed
     speed = min(speed_limit, cfg.tight_speed_mps) if tight else speed_limit
     for p in people:
         gap = math.dist(pose.xy, p.position) - (p.keep_m if p.keep_m is not None else p.radius)
-        if p.kind == "lying_person" and not p.moving:
+        if p.sleeper:
             share = 1.0 + gap / cfg.slow_radius_m if gap < 0.0 else 1.0
         else:
             share = gap / cfg.slow_radius_m

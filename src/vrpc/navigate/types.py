@@ -45,6 +45,11 @@ class DynamicObstacle:
     velocity: XY = (0.0, 0.0)
     now: bool = False
 
+    @property
+    def sleeper(self) -> bool:
+        """A lying, still person (a sleeping patient): neither steps aside nor toward one."""
+        return self.kind == "lying_person" and not self.moving
+
 
 @dataclass(frozen=True)
 class NavConfig:
