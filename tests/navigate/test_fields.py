@@ -40,3 +40,27 @@ def test_a_rebuilt_graph_gets_a_new_field():
     assert after is not before
     assert np.isfinite(nav.distance_at(before, 8.0, 1.0))
     assert not np.isfinite(nav.distance_at(after, 8.0, 1.0))
+
+
+@pytest.mark.parametrize("corner_cutting", [True, False])
+def test_the_grid_graph_is_symmetric_so_its_directed_search_is_the_undirected_one(
+        corner_cutting):
+    rng = np.random.default_rng(3)
+    nav = Navigator(corridor_map(), 0.3)
+    free = nav.grid.free & (rng.random(nav.grid.shape) > 0.2)
+    cost = 1.0 + 3.0 * rng.random(nav.grid.shape)
+    g = nav.grid.graph(free, cost=cost, corner_cutting=corner_cutting)
+    assert (g != g.T).nnz == 0
+    cols = nav.grid.shape[1]
+    k = int(np.flatnonzero(free)[free.sum() // 2])
+    # a move's weight is its length times the mean cost of its two cells
+    for n in g.indices[g.indptr[k]:g.indptr[k + 1]]:
+        di, dj = n // cols - k // cols, n % cols - k % cols
+        step = nav.grid.res * np.hypot(di, dj)
+        assert g[k, n] == pytest.approx(step * 0.5 * (cost.flat[k] + cost.flat[n]))
+        if di and dj and not corner_cutting:
+            assert free.flat[k + di * cols] and free.flat[k + dj]
+    d1, p1 = dijkstra(g, directed=False, indices=k, return_predecessors=True)
+    d2, p2 = dijkstra(g, directed=True, indices=k, return_predecessors=True)
+    assert np.array_equal(d1, d2) and np.array_equal(p1, p2)
+    assert np.isfinite(d1).sum() > 1

@@ -198,7 +198,7 @@ def blockers(nav: Any, here: XY, goal: XY, within_m: float = 1.0) -> list[Any]:
         return []
     cols = nav.grid.shape[1]
     si, gi = s[0] * cols + s[1], g[0] * cols + g[1]
-    dist, pred = dijkstra(nav._graph_no_people, directed=False, indices=si,
+    dist, pred = dijkstra(nav._graph_no_people, indices=si,
                           return_predecessors=True)
     if not math.isfinite(dist[gi]):
         return []

@@ -57,7 +57,7 @@ class FieldCache:
                     self._entries.insert(0, self._entries.pop(k))
                 return d
         self.misses += 1
-        d = np.asarray(dijkstra(graph, directed=False, indices=index)).reshape(self.grid.shape)
+        d = np.asarray(dijkstra(graph, indices=index)).reshape(self.grid.shape)
         d.setflags(write=False)
         self._entries.insert(0, (graph, index, d))
         del self._entries[self.size:]

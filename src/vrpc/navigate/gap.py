@@ -144,7 +144,7 @@ class WalkerPaths:
         start = nav.grid.nearest_free(free, x, y, line_ok=nav._no_wall)
         if start is None:
             return np.full(nav.grid.shape, np.inf)
-        d = dijkstra(graph, directed=False, indices=start[0] * nav.grid.shape[1] + start[1])
+        d = dijkstra(graph, indices=start[0] * nav.grid.shape[1] + start[1])
         return np.asarray(d).reshape(nav.grid.shape)
 
 

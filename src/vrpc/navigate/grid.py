@@ -134,7 +134,9 @@ class FreeGrid:
 
         A move between neighbours ``a`` and ``b`` weighs its length times
         ``(cost[a] + cost[b]) / 2`` (1 without ``cost``). Without ``corner_cutting`` a diagonal
-        move needs both cells beside it free.
+        move needs both cells beside it free. The graph is symmetric (every move has its
+        reverse, of the same weight): search it directed (``dijkstra(..., directed=True)``, the
+        default), which gives the undirected result without scipy transposing it each time.
         """
         free = self.free if free is None else free
         rows, cols = self.shape

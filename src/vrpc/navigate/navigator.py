@@ -373,7 +373,7 @@ class Navigator:
         si, gi = s[0] * cols + s[1], g[0] * cols + g[1]
         graph = self._graph if free is None else self.grid.graph(free, cost=self.penalty,
                                                                  corner_cutting=False)
-        dist, pred = dijkstra(graph, directed=False, indices=si, return_predecessors=True)
+        dist, pred = dijkstra(graph, indices=si, return_predecessors=True)
         if not math.isfinite(dist[gi]):
             return None
         cells = [gi]
