@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 import shapely
@@ -19,7 +18,7 @@ from numpy.typing import NDArray
 from scipy.ndimage import uniform_filter
 
 from vrpc.navigate import Navigator
-from vrpc.navigate.evidence import distances_past_sleepers
+from vrpc.navigate.evidence import SleeperGraphs, distances_past_sleepers
 from vrpc.world.geometry import XY
 from vrpc.world.knowledge import Knowledge
 from vrpc.world.worldmap import WorldMap
@@ -142,7 +141,7 @@ class PathCosts:
         self._version = -1
         self._static: tuple[XY, int, FloatGrid] | None = None
         self._sleepers: tuple[XY, int, FloatGrid] | None = None
-        self._sleeper_graphs: dict[int, Any] = {}
+        self._sleeper_graphs: SleeperGraphs = {}
 
     def from_robot(self, here: XY) -> FloatGrid:
         """Path length from ``here`` to every cell [m] (``inf``: unreachable now)."""

@@ -24,10 +24,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage
+from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from vrpc.navigate.types import PEOPLE_KINDS
 from vrpc.world.geometry import XY
+
+SleeperGraphs = dict[int, tuple[NDArray[np.bool_], csr_matrix | None]]
+"""A cache for :func:`distances_past_sleepers`: navigator version → (free cells, their graph,
+``None`` when no sleeper is known)."""
 
 
 def contact_explained(nav: Any, point: XY, people: Sequence[tuple[XY, float]] = (),
@@ -161,7 +166,7 @@ def static_free(nav: Any) -> NDArray[np.bool_]:
 
 
 def distances_past_sleepers(nav: Any, x: float, y: float,
-                            graphs: dict[int, Any]) -> NDArray[np.float64]:
+                            graphs: SleeperGraphs) -> NDArray[np.float64]:
     """Like ``nav.distances_from(x, y, people=False)``, but lying, still people stay [m].
 
     A sleeping patient does not step aside: the floor behind one (a bed's far side, a corner
@@ -213,5 +218,6 @@ def blockers(nav: Any, here: XY, goal: XY, within_m: float = 1.0) -> list[Any]:
             and (nav.grid.disc(o.position, o.radius + grow) & on_way).any()]
 
 
-__all__ = ["REPEAT_TOUCH_M", "blockers", "contact_explained", "contact_kept", "map_own_cells",
-           "object_cells", "person_zone", "static_free"]
+__all__ = ["REPEAT_TOUCH_M", "SleeperGraphs", "blockers", "contact_explained", "contact_kept",
+           "distances_past_sleepers", "map_own_cells", "object_cells", "person_zone",
+           "static_free"]
