@@ -64,3 +64,37 @@ def test_the_grid_graph_is_symmetric_so_its_directed_search_is_the_undirected_on
     d2, p2 = dijkstra(g, directed=True, indices=k, return_predecessors=True)
     assert np.array_equal(d1, d2) and np.array_equal(p1, p2)
     assert np.isfinite(d1).sum() > 1
+
+
+@pytest.mark.parametrize("corner_cutting", [True, False])
+def test_the_grid_graph_has_every_allowed_move_once_with_sorted_rows(corner_cutting):
+    from vrpc.navigate.grid import NEIGHBOURS, FreeGrid
+
+    rng = np.random.default_rng(5)
+    rows, cols, res = 9, 13, 0.2
+    free = rng.random((rows, cols)) > 0.3
+    cost = 1.0 + rng.random((rows, cols))
+    grid = FreeGrid((np.arange(cols) + 0.5) * res, (np.arange(rows) + 0.5) * res, res, free)
+    g = grid.graph(free, cost=cost, corner_cutting=corner_cutting)
+    want = {}
+    for i in range(rows):
+        for j in range(cols):
+            for di, dj in NEIGHBOURS:
+                a, b = i + di, j + dj
+                if not (0 <= a < rows and 0 <= b < cols and free[i, j] and free[a, b]):
+                    continue
+                if di and dj and not corner_cutting and not (free[a, j] and free[i, b]):
+                    continue
+                want[(i * cols + j, a * cols + b)] = res * np.hypot(di, dj) * (
+                    0.5 * (cost[i, j] + cost[a, b]))
+    coo = g.tocoo()
+    got = {(int(r), int(c)): float(v) for r, c, v in zip(coo.row, coo.col, coo.data,
+                                                         strict=True)}
+    assert got.keys() == want.keys()
+    assert all(got[k] == pytest.approx(v, rel=1e-15) for k, v in want.items())
+    assert g.has_sorted_indices and g.nnz == len(want)  # no duplicate, each row in order
+    unweighted = grid.graph(free, corner_cutting=corner_cutting)
+    assert np.array_equal(unweighted.indices, g.indices)
+    src = np.repeat(np.arange(rows * cols), np.diff(unweighted.indptr))
+    di, dj = unweighted.indices // cols - src // cols, unweighted.indices % cols - src % cols
+    assert np.array_equal(unweighted.data, res * np.hypot(di, dj))  # a move's own length

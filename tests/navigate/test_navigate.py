@@ -172,3 +172,23 @@ def test_the_speed_near_a_sleeping_patient_is_cut_inside_its_keep_out_only():
     assert speed(disc(0.25, "lying_person")) == pytest.approx(0.15)
     assert speed(disc(0.25, "person")) == pytest.approx(0.075)
     assert speed(disc(5.0, "person")) == pytest.approx(0.3)
+
+
+def test_densify_cuts_each_segment_evenly_and_keeps_its_ends():
+    """The path check samples what the robot will cross: every segment, ends included."""
+    from vrpc.navigate.follow import densify
+
+    rng = np.random.default_rng(2)
+    for _ in range(200):
+        pts = rng.random((int(rng.integers(2, 8)), 2)) * rng.choice([0.05, 1.0, 10.0])
+        pts[1] = pts[0] if rng.random() < 0.2 else pts[1]  # a zero-length segment too
+        step = 0.075
+        want = [pts[:1]]
+        for a, b in itertools.pairwise(pts):
+            n = max(2, int(math.dist(a, b) / step) + 1)
+            want.append(a + np.linspace(0.0, 1.0, n)[1:, None] * (b - a))
+        got = densify(pts, step)
+        assert np.array_equal(got, np.concatenate(want))
+        gaps = np.hypot(*np.diff(got, axis=0).T)
+        assert gaps.max() < 2 * step
+    assert np.array_equal(densify(pts[:1], step), pts[:1])

@@ -89,6 +89,26 @@ def pursuit_point(path: Sequence[XY], k: int, here: XY, lookahead_m: float) -> X
     return path[-1]
 
 
+def densify(points: NDArray[np.float64], step_m: float) -> NDArray[np.float64]:
+    """A polyline ``(N, 2)`` [m] resampled about every ``step_m`` [m] along each segment.
+
+    A segment of length ``d`` is cut into ``max(1, floor(d / step_m))`` equal pieces (each
+    shorter than ``2·step_m``), its end included: the points ``a + u·(b − a)`` for ``u`` in
+    ``np.linspace(0, 1, n)[1:]``, computed for all segments at once.
+    """
+    if len(points) < 2:
+        return points
+    a, b = points[:-1], points[1:]
+    n = np.array([max(2, int(math.dist(p, q) / step_m) + 1) for p, q in zip(a, b, strict=True)])
+    per = n - 1  # new points per segment
+    seg = np.repeat(np.arange(len(per)), per)
+    first = np.repeat(np.cumsum(per) - per, per)
+    k = (np.arange(len(seg)) - first + 1).astype(float)
+    u = k * np.repeat(1.0 / per, per)  # as linspace: i · (1 / (n − 1)), the end exactly 1
+    u[np.cumsum(per) - 1] = 1.0
+    return np.concatenate([points[:1], a[seg] + u[:, None] * (b - a)[seg]])
+
+
 def samples_ahead(path: Sequence[XY], k: int, here: XY, length_m: float,
                   step_m: float) -> list[XY]:
     """Points every ``step_m`` along the next ``length_m`` of the path [m].

@@ -25,7 +25,10 @@ from vrpc.world.worldmap import WorldMap
 
 NEIGHBOURS: tuple[tuple[int, int], ...] = (
     (-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
-"""Row and column offsets of the 8 neighbours of a cell."""
+"""Row and column offsets of the 8 neighbours of a cell (in increasing flat-index order)."""
+_OFFSET_I = np.array([di for di, _ in NEIGHBOURS], dtype=np.int64)
+_OFFSET_J = np.array([dj for _, dj in NEIGHBOURS], dtype=np.int64)
+_STEP = np.array([math.hypot(di, dj) for di, dj in NEIGHBOURS])
 
 
 class FreeGrid:
@@ -140,26 +143,30 @@ class FreeGrid:
         """
         free = self.free if free is None else free
         rows, cols = self.shape
-        idx = np.arange(rows * cols).reshape(self.shape)
-        src, dst, w = [], [], []
-        for di, dj in NEIGHBOURS:
-            i0, i1 = max(0, -di), rows - max(0, di)
-            j0, j1 = max(0, -dj), cols - max(0, dj)
-            ok = free[i0:i1, j0:j1] & free[i0 + di:i1 + di, j0 + dj:j1 + dj]
-            if di and dj and not corner_cutting:
-                ok &= free[i0 + di:i1 + di, j0:j1] & free[i0:i1, j0 + dj:j1 + dj]
-            step = self.res * math.hypot(di, dj)
-            if cost is None:
-                weight = np.full(ok.shape, step)
-            else:
-                there = cost[i0 + di:i1 + di, j0 + dj:j1 + dj]
-                weight = step * (0.5 * (cost[i0:i1, j0:j1] + there))
-            src.append(idx[i0:i1, j0:j1][ok])
-            dst.append(idx[i0 + di:i1 + di, j0 + dj:j1 + dj][ok])
-            w.append(weight[ok])
         n = rows * cols
-        return csr_matrix((np.concatenate(w), (np.concatenate(src), np.concatenate(dst))),
-                          shape=(n, n))
+        # Built straight in CSR form: for each cell (row-major) its neighbours in the order of
+        # NEIGHBOURS, which is increasing flat index, so each row's columns come out sorted.
+        pad = np.zeros((rows + 2, cols + 2), dtype=bool)
+        pad[1:-1, 1:-1] = free
+        ok = np.empty((rows, cols, len(NEIGHBOURS)), dtype=bool)
+        for m, (di, dj) in enumerate(NEIGHBOURS):
+            np.logical_and(free, pad[1 + di:1 + di + rows, 1 + dj:1 + dj + cols], out=ok[:, :, m])
+            if di and dj and not corner_cutting:
+                ok[:, :, m] &= (pad[1 + di:1 + di + rows, 1:1 + cols]
+                                & pad[1:1 + rows, 1 + dj:1 + dj + cols])
+        flat = np.flatnonzero(ok)
+        src = flat // len(NEIGHBOURS)
+        which = flat - len(NEIGHBOURS) * src
+        dst = src + (_OFFSET_I[which] * cols + _OFFSET_J[which])
+        steps = self.res * _STEP[which]
+        if cost is None:
+            weight = steps
+        else:
+            c = cost.ravel()
+            weight = steps * (0.5 * (c[src] + c[dst]))
+        indptr = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
+        return csr_matrix((weight, dst, indptr), shape=(n, n))
 
     def nearest_free(self, free: NDArray[np.bool_], x: float, y: float,
                      max_m: float = 1.5,

@@ -15,7 +15,6 @@ measured pose every tick, replanned when the robot strays (which serves a drifti
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 
@@ -31,6 +30,7 @@ from vrpc.navigate.fields import FieldCache
 from vrpc.navigate.follow import (
     clearance_of,
     closest_segment,
+    densify,
     disk,
     pursuit_point,
     pursuit_twist,
@@ -257,19 +257,13 @@ class Navigator:
     def _path_blocked(self) -> bool:
         """Whether a cell on the rest of the path is no longer free.
 
-        The waypoints and the straight stretches between them are sampled every half cell.
+        The waypoints and the straight stretches between them are sampled about every half cell (:func:`densify`).
         """
         if not self.path:
             return False
         rest = np.asarray(self.path[self._path_index:], dtype=float)
         if len(rest) > 1:
-            step = 0.5 * self.grid.res
-            pieces = [rest[:1]]
-            for a, b in itertools.pairwise(rest):
-                n = max(2, int(math.dist(a, b) / step) + 1)
-                u = np.linspace(0.0, 1.0, n)[1:, None]
-                pieces.append(a + u * (b - a))
-            rest = np.concatenate(pieces)
+            rest = densify(rest, 0.5 * self.grid.res)
         h, w = self.grid.shape
         j = np.clip(np.floor(rest[:, 0] / self.grid.res).astype(int), 0, w - 1)
         i = np.clip(np.floor(rest[:, 1] / self.grid.res).astype(int), 0, h - 1)

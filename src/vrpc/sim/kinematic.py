@@ -169,6 +169,8 @@ class KinematicBase:
         self._obj_half = np.array([(o.shape.size[0] / 2.0, o.shape.size[1] / 2.0)
                                    if isinstance(o.shape, BoxShape) else (0.0, 0.0)
                                    for o in objs], dtype=float).reshape(-1, 2)
+        self._lying_index = [int(i) for i in np.flatnonzero(self._obj_lying)]
+        self._box_index = np.flatnonzero(self._obj_box)
         self.odometry = Odometry(self.pose, self.config.odometry)
         self._place()
 
@@ -317,8 +319,8 @@ class KinematicBase:
             return math.inf, -1
         d = self._obj_xy - (x, y)
         dist = np.hypot(d[:, 0], d[:, 1])
-        if self._obj_lying.any():
-            for i in np.flatnonzero(self._obj_lying):
+        if self._lying_index:
+            for i in self._lying_index:
                 o = self.compiled.objects[i]
                 assert isinstance(o.shape, PersonShape)
                 half = o.shape.height / 2.0 - o.shape.radius
@@ -326,8 +328,8 @@ class KinematicBase:
                 along = max(-half, min(half, -(d[i, 0] * c + d[i, 1] * s)))
                 qx, qy = self._obj_xy[i, 0] + along * c, self._obj_xy[i, 1] + along * s
                 dist[i] = math.hypot(x - qx, y - qy)
-        if self._obj_box.any():  # signed distance to each box's rectangle, in its own frame
-            b = self._obj_box
+        if len(self._box_index):  # signed distance to each box's rectangle, in its own frame
+            b = self._box_index
             c, s = np.cos(self._obj_heading[b]), np.sin(self._obj_heading[b])
             db = d[b]
             ox = np.abs(db[:, 0] * c + db[:, 1] * s) - self._obj_half[b, 0]
@@ -345,29 +347,39 @@ class KinematicBase:
         return (self._x + (c * vx - s * vy) * dt * f, self._y + (s * vx + c * vy) * dt * f,
                 self._yaw + wz * dt * f)
 
-    def _allowed(self, x: float, y: float, gap_now: float) -> tuple[bool, str]:
-        if not self._checker.point_free(x, y):
-            return False, "obstacle"
-        gap, j = self._object_clearance(x, y)
-        if gap < 0 and gap < gap_now - 1e-12:
-            return False, self.compiled.objects[j].id
-        return True, ""
-
     def _move(self, dt: float) -> str | None:
-        """Move by one substep; the name of what was touched, or ``None``."""
-        gap_now, _ = self._object_clearance(self._x, self._y)
+        """Move by one substep; the name of what was touched, or ``None``.
+
+        A pose is allowed when its centre is free of walls and it overlaps no object more than
+        the pose it starts from does (so a robot already touching something may back out). The
+        clearance at the start pose is needed only when the new pose overlaps, so it is
+        computed only then.
+        """
+        start_gap: list[float] = []
+
+        def gap_now() -> float:
+            if not start_gap:
+                start_gap.append(self._object_clearance(self._x, self._y)[0])
+            return start_gap[0]
+
+        def allowed(px: float, py: float) -> tuple[bool, str, float]:
+            if not self._checker.point_free(px, py):
+                return False, "obstacle", math.inf
+            gap, j = self._object_clearance(px, py)
+            if gap < 0 and gap < gap_now() - 1e-12:
+                return False, self.compiled.objects[j].id, gap
+            return True, (self.compiled.objects[j].id if gap < 0 else ""), gap
+
         x, y, yaw = self._pose_after(dt, 1.0)
-        ok, what = self._allowed(x, y, gap_now)
+        ok, what, gap = allowed(x, y)
         if ok:
+            touched = what if gap < 0 and gap_now() < 0 else None
             self._x, self._y, self._yaw = x, y, _wrap(yaw)
-            if gap_now < 0:
-                gap_new, j_new = self._object_clearance(x, y)
-                return self.compiled.objects[j_new].id if gap_new < 0 else None
-            return None
+            return touched
         lo, hi = 0.0, 1.0
         for _ in range(12):
             mid = 0.5 * (lo + hi)
-            if self._allowed(*self._pose_after(dt, mid)[:2], gap_now)[0]:
+            if allowed(*self._pose_after(dt, mid)[:2])[0]:
                 lo = mid
             else:
                 hi = mid
