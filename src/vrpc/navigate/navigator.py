@@ -257,7 +257,8 @@ class Navigator:
     def _path_blocked(self) -> bool:
         """Whether a cell on the rest of the path is no longer free.
 
-        The waypoints and the straight stretches between them are sampled about every half cell (:func:`densify`).
+        The waypoints and the straight stretches between them are sampled about every half
+        cell (:func:`~vrpc.navigate.follow.densify`).
         """
         if not self.path:
             return False
