@@ -10,6 +10,8 @@ from vrpc.world import load_scenario
 from vrpc.world.procedural import (
     FAMILIES,
     GENERATOR_VERSION,
+    MAX_TIME_S,
+    STREAMS_VERSION,
     family_for,
     generate,
     generate_world,
@@ -88,7 +90,24 @@ def test_infeasible_worlds_say_why():
             else:  # every instance is behind blocked doorways: crates stand in them
                 assert present and "blocked" in w.infeasible
                 assert any(o.cls == "crate" for o in w.scenario.objects)
+            # its verdict needs the bounded search, twice: the generator's largest limit
+            assert w.scenario.limits.max_time_s == MAX_TIME_S
+        else:
+            width, height = w.document["map"]["size"]
+            assert 300 < w.scenario.limits.max_time_s <= MAX_TIME_S
+            assert w.scenario.limits.max_time_s >= min(MAX_TIME_S, 300 + 6 * (width + height))
     assert 3 <= len(found) <= 20
+
+
+def test_version_2_keeps_version_1s_draws():
+    # version 2 changed only the infeasible worlds' limit: world 156 is still version 1's
+    # hospital, whose sequence task's third subtask (a nurse) has no instance
+    w = generate_world(156)
+    assert STREAMS_VERSION == 1 and GENERATOR_VERSION == 2
+    assert w.scenario.name == "procedural_v2_hospital_0156" and w.pattern == "sequence"
+    assert w.infeasible == "nurse: no instance exists"
+    assert w.scenario.limits.max_time_s == MAX_TIME_S  # was 768 s: 300 + 6 · 45 m · √3
+    assert sum(w.document["map"]["size"]) == pytest.approx(45.0, abs=1.0)
 
 
 def _classes(formula):

@@ -68,8 +68,17 @@ from vrpc.world.scenario_yaml import scenario_from_dict
 
 Family = Literal["hospital", "office", "warehouse"]
 FAMILIES: tuple[Family, ...] = ("hospital", "office", "warehouse")
-GENERATOR_VERSION = 1
-"""Bumped whenever the same seed would give another world."""
+GENERATOR_VERSION = 2
+"""Bumped whenever the same seed would give another world (version 2: an infeasible world's
+time limit is :data:`MAX_TIME_S`)."""
+STREAMS_VERSION = 1
+"""The version of the random draws (layouts, furniture, people, objects, tasks), bumped when
+they change; version 2 changed only a limit, so its draws, and worlds, are version 1's."""
+MAX_TIME_S = 1200.0
+"""The largest time limit a world gets [s]: an infeasible world's. Its verdict comes only
+after the bounded search (every reachable place its target may be in seen twice), which a
+budget sized for the task's visits need not cover: generated world 156 (version 1, a
+45 m building, the absent nurse the third subtask of a sequence) had 768 s and needed 858 s."""
 
 CAMERA: dict[str, float | int] = {"width": 240, "height": 180, "fov_deg": 70, "hz": 5,
                                    "range_m": 8.0}
@@ -140,7 +149,7 @@ def generate_world(seed: int, family: Family | None = None) -> GeneratedWorld:
     fam = family or family_for(int(seed))
     if fam not in FAMILIES:
         raise VrpcError(f"unknown family {fam!r}; known: {', '.join(FAMILIES)}")
-    root = np.random.SeedSequence([GENERATOR_VERSION, FAMILIES.index(fam), int(seed)])
+    root = np.random.SeedSequence([STREAMS_VERSION, FAMILIES.index(fam), int(seed)])
     decide, *streams = root.spawn(65)
     plan = _Plan.draw(np.random.default_rng(decide))
     for stream in streams:
@@ -252,8 +261,8 @@ def _build(family: Family, rng: np.random.Generator, plan: _Plan
                   "radius_m": 0.3, "camera": dict(CAMERA)},
         "task": {"formula": task.formula, "reach_m": REACH_M, "cycles": task.cycles,
                  "weights": {"prefix": 1.0, "suffix": 1.0}},
-        "limits": {"max_time_s": float(min(1200, round(300 + 6.0 * (w + h) * math.sqrt(
-            visits))))},
+        "limits": {"max_time_s": MAX_TIME_S if infeasible is not None else float(min(
+            MAX_TIME_S, round(300 + 6.0 * (w + h) * math.sqrt(visits))))},
     }
     return doc, task, infeasible, notes, layout
 
@@ -471,5 +480,6 @@ def parse_seeds(text: str) -> list[int]:
     return out
 
 
-__all__ = ["CAMERA", "FAMILIES", "GENERATOR_VERSION", "Family", "GeneratedWorld",
-           "family_for", "generate", "generate_world", "parse_seeds", "to_yaml"]
+__all__ = ["CAMERA", "FAMILIES", "GENERATOR_VERSION", "MAX_TIME_S", "STREAMS_VERSION", "Family",
+           "GeneratedWorld", "family_for", "generate", "generate_world", "parse_seeds",
+           "to_yaml"]
