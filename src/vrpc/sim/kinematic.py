@@ -355,12 +355,13 @@ class KinematicBase:
         clearance at the start pose is needed only when the new pose overlaps, so it is
         computed only then.
         """
-        start_gap: list[float] = []
+        start_gap: float | None = None
 
         def gap_now() -> float:
-            if not start_gap:
-                start_gap.append(self._object_clearance(self._x, self._y)[0])
-            return start_gap[0]
+            nonlocal start_gap
+            if start_gap is None:
+                start_gap = self._object_clearance(self._x, self._y)[0]
+            return start_gap
 
         def allowed(px: float, py: float) -> tuple[bool, str, float]:
             if not self._checker.point_free(px, py):
