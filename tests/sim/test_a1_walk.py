@@ -108,6 +108,21 @@ def test_walk_gait_climbs_and_descends_the_stairs(start_x):
     assert not any(e.kind == "fall" for e in sim.events)
 
 
+def test_walk_gait_crosses_the_steepest_generated_flight():
+    """Six 0.10 m steps on 0.22 m treads (the procedural generator's steepest draw), up, over
+    the landing and down, at the speed the gait policy allows on steps (0.22 m/s), commanded at
+    20 Hz. With footholds 0.045 m from a tread's edge the robot fell climbing (at x = 2.26 m);
+    the feet now keep 0.07 m from it."""
+    g = StairsGround(start_x=1.0, steps=6, rise_m=0.10, run_m=0.22, landing_m=0.22, width_m=2.75)
+    sim = A1Body(terrain=g, gait="walk", start=(0.3, 0.0, 0.0))
+    for _ in range(int(24.0 / 0.05)):
+        fr = sim.sense()
+        sim.act(Twist(0.22, 0.0, -fr.pose.yaw), "walk")
+        sim.step(0.05)
+        assert not any(e.kind == "fall" for e in sim.events), sim.state().base_pos
+    assert sim.state().base_pos[0] > g.end_x + 0.3
+
+
 def test_sim_is_a_robot_and_clamps_commands():
     sim = A1Body(gait="walk")
     assert isinstance(sim, Robot)

@@ -75,7 +75,9 @@ class SwingConfig:
     max_offset_m: float = 0.14
     lift_fraction: float = 0.15
     touchdown_depth_m: float = 0.0
-    edge_margin_m: float = 0.045
+    # 0.045 m left a foot stepping down a flight landing on the tread's nose (A1 on generated
+    # worlds 35, 57, 89, 93: the late foot and the next lift-off put the trunk on two feet)
+    edge_margin_m: float = 0.07
     step_clearance_m: float = 0.03
     min_hip_drop_m: float = 0.16
     min_apex_m: float = 0.03
