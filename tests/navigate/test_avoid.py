@@ -190,3 +190,38 @@ def test_a_side_step_never_goes_into_what_stands_beside_the_robot(solid):
     assert len(solids) == 1  # the walker is not a solid
     room = beside.room(np.array(pose.xy), np.array([0.0, 1.0]), 2.0, solids)
     assert room <= 0.6 - 0.3 - solids[0, 2] + beside.config.room_step_m + 1e-9
+
+
+def test_evasion_does_not_back_into_someone_seen_behind():
+    """The camera looks ahead: backing away from a walker head-on is blind. Generated world 156:
+    evading a visitor coming down a corridor, the robot backed into a second one it had seen
+    there a few seconds before. A person seen lately near the way back (where it was, or where
+    its walk leads) now stops the back-off; the side-step goes on."""
+    pose = Pose2D(5.0, 1.3, 0.0)
+    head_on = _walker(8.0, 1.35, -0.7, 20.0)
+
+    def evade(*others: ObjectBelief) -> tuple[float, float]:
+        avoid = Avoidance(_corridor_map(), 0.3, 0.12, target_classes=["can"])
+        tw = avoid.evasion(20.0, pose, [head_on, *others], 0.4, WALK.limits)
+        assert tw is not None
+        return tw.vx, tw.vy
+
+    vx, vy = evade()
+    assert vx < -0.1 and vy > 0.1  # alone: back away and step aside
+    still = ObjectBelief("seen:visitor:2", "visitor", (3.9, 1.5), "seen", True, last_seen_s=17.0)
+    vx, vy = evade(still)
+    assert vx == pytest.approx(0.0, abs=1e-9) and vy == pytest.approx(0.15, abs=1e-6)
+    # seen walking away from the way back, but where it was is near it: still no back-off
+    away = ObjectBelief("seen:visitor:2", "visitor", (3.9, 1.5), "seen", True, True,
+                        (0.0, 0.6), 18.0)
+    assert evade(away)[0] == pytest.approx(0.0, abs=1e-9)
+    # seen walking toward the way back from 2 m off it
+    coming = ObjectBelief("seen:visitor:2", "visitor", (3.5, 3.6), "seen", True, True,
+                          (0.0, -0.9), 18.0)
+    assert evade(coming)[0] == pytest.approx(0.0, abs=1e-9)
+    # seen long ago, or ahead of the robot, or far off the way back: the back-off stays
+    old = ObjectBelief("seen:visitor:2", "visitor", (3.9, 1.5), "seen", True, last_seen_s=5.0)
+    ahead = ObjectBelief("seen:visitor:2", "visitor", (6.5, 1.0), "seen", True, last_seen_s=19.0)
+    off = ObjectBelief("seen:visitor:2", "visitor", (4.0, 3.5), "seen", True, last_seen_s=19.0)
+    for other in (old, ahead, off):
+        assert evade(other)[0] < -0.1

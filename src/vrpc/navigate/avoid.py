@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from vrpc.navigate.blind import someone_behind
 from vrpc.navigate.lanes import on_lane, on_lane_now
 from vrpc.navigate.navigator import DynamicObstacle
 from vrpc.robot import Pose2D, Twist, VelocityLimits
@@ -94,6 +95,11 @@ class AvoidConfig:
         evade_probe_m: How far ahead in a direction free room is checked before moving [m].
         evade_min_room_m: Free room needed in that direction to move there [m].
         evade_back_probe_m: The back-off is refused when stairs lie this far back [m].
+        evade_back_people_m: ... and when another person, seen in the last
+            ``evade_back_memory_s``, was within ``evade_back_clear_m`` of the way this far
+            back: the camera looks ahead, so backing up is blind to whoever is behind [m].
+        evade_back_memory_s: How long such a sighting counts [s].
+        evade_back_clear_m: Its distance from the way back [m].
         stairs_margin_m: Margin of the stairs test [m].
         room_reach_m: How far free room is measured to choose a side [m].
         room_step_m: Step of the free-room measurement [m].
@@ -130,6 +136,9 @@ class AvoidConfig:
     evade_probe_m: float = 0.4
     evade_min_room_m: float = 0.3
     evade_back_probe_m: float = 0.5
+    evade_back_people_m: float = 1.5
+    evade_back_memory_s: float = 10.0
+    evade_back_clear_m: float = 1.0
     stairs_margin_m: float = 0.15
     room_reach_m: float = 2.0
     room_step_m: float = 0.1
@@ -448,7 +457,10 @@ class Avoidance:
         want_back = (tc > 0.0 and near < cfg.evade_clearance_m
                      and self.room(here, along, cfg.evade_probe_m, solids) >= cfg.evade_min_room_m
                      and self.map.stairs_at(float(here[0]), float(here[1])) is None
-                     and self.map.stairs_at(float(back_to[0]), float(back_to[1]), m) is None)
+                     and self.map.stairs_at(float(back_to[0]), float(back_to[1]), m) is None
+                     and not someone_behind(beliefs, t, here, along * cfg.evade_back_people_m,
+                                            bid, cfg.evade_back_memory_s,
+                                            cfg.evade_back_clear_m, cfg.obstacle_memory_s))
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
 
         def body(w: NDArray[np.float64]) -> tuple[float, float]:
