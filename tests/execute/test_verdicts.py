@@ -363,3 +363,26 @@ def test_a_target_person_never_waits_for_its_own_body_to_step_aside():
     assert [e.detail["round"] for e in events if e.kind == "explore" and "round" in e.detail] \
         == [2]
     assert [e.kind for e in events][-1] == "give_up"
+
+
+def test_no_unreachable_verdict_while_another_way_forward_only_waits_for_people():
+    # F can | F doctor: the can is in a closed cabinet (no free point within reach), the
+    # doctor's way is held for people in the way. Before: the verdict looked at one way
+    # forward only, the can's, and ended the run `unreachable` although the doctor's way
+    # only waited; now the robot waits, and takes the doctor once the hold ends
+    walls = [[[4.0, 1.0], [8.0, 1.0], [8.0, 5.0], [4.0, 5.0], [4.0, 1.0]]]
+    for formula in ("F can | F doctor", "F doctor | F can"):
+        scn, lab, nba, nav = world(formula, [obj("c", "can", (6.0, 3.0)),
+                                             obj("d", "doctor", (10.0, 3.0))], walls=walls)
+        kn = Knowledge(scn.map, [seen("c", "can", (6.0, 3.0)), seen("d", "doctor", (10.0, 3.0))])
+        ex = VrpcExecutive(nba, lab, nav, [], cycles=0)
+        here = Pose2D(2.0, 3.0, 0.0)
+        assert ex.update(0.0, here, kn).prop == "doctor"
+        ex.mark_unreachable(0.05, hold_s=20.0)
+        t, modes = 0.1, []
+        while t < 20.0:
+            modes.append(ex.update(t, here, kn).mode)
+            assert not ex.finished, (formula, ex.failure)
+            t += 1.0
+        assert "wait" in modes
+        assert ex.update(21.0, here, kn).prop == "doctor"

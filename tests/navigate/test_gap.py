@@ -116,3 +116,45 @@ def test_a_robot_follows_a_walker_walking_away_down_a_corridor_it_cannot_pass():
     # nor does it follow a standing person
     nav.set_obstacles([DynamicObstacle((4.5, 4.0), 0.6, 100.0, "person")], 0.0)
     assert follow_way(nav, here, goal) is None
+
+
+def _two_doors(second_y: float) -> WorldMap:
+    """Two rooms 14 m tall joined by the doorway at y 2.4 to 3.6 and a second one, 1.2 m
+    wide, centred at ``second_y``."""
+    lo, hi = second_y - 0.6, second_y + 0.6
+    return WorldMap((12.0, 14.0), (Wall(((6.0, 0.0), (6.0, 2.4))), Wall(((6.0, 3.6), (6.0, lo))),
+                                   Wall(((6.0, hi), (6.0, 14.0)))))
+
+
+def test_walkers_in_the_short_door_are_waited_for_while_the_long_way_costs_more():
+    nav = Navigator(_two_doors(13.0), 0.3)  # the way round is about 13 m longer
+    nav.set_obstacles(_walker(True), 0.0)
+    assert nav.plan((2.0, 3.0), GOAL) is not None  # open, the long way
+    pose = Pose2D(2.0, 3.0, 0.0)
+    waited = [nav.command(pose, GOAL, 0.1 * k, 0.8).waiting for k in range(100)]
+    assert all(waited)  # 10 s: less than the long way's extra 13 m at 0.8 m/s
+    t = 10.0
+    while nav.command(pose, GOAL, t, 0.8).waiting:
+        t += 0.1
+        assert t < 40.0
+    # bounded: once it waited as long as the way round takes, it goes round
+    assert 14.0 < t < 25.0
+    assert max(p[1] for p in nav.path) > 12.0
+
+
+def test_a_way_round_walkers_little_longer_than_the_wait_is_taken():
+    nav = Navigator(_two_doors(5.2), 0.3)  # the way round is about 1 m longer
+    nav.set_obstacles(_walker(True), 0.0)
+    status = nav.command(Pose2D(2.0, 3.0, 0.0), GOAL, 0.0, 0.8)
+    assert not status.waiting and status.twist.vx > 0
+    assert max(p[1] for p in nav.path) > 4.0  # through the second door
+
+
+def test_a_new_goal_gets_its_own_wait():
+    nav = Navigator(_two_doors(13.0), 0.3)
+    nav.set_obstacles(_walker(True), 0.0)
+    pose = Pose2D(2.0, 3.0, 0.0)
+    t = 0.0
+    while nav.command(pose, GOAL, t, 0.8).waiting:
+        t += 0.5
+    assert nav.command(pose, (10.0, 2.6), t + 0.5, 0.8).waiting

@@ -275,6 +275,10 @@ class VrpcExecutive(Executive):
         why = {p: model.why_missing(p, knowledge, here) for p in missing}
         waiting = [p for p, w in why.items() if w == "wait"] or (
             self._needed_props() if not why else [])
+        if not waiting and "static" in why.values():  # no verdict while another way forward
+            waiting = next((m for m in self._ways_missing()  # waits only for people to pass
+                            if m and all(model.why_missing(p, knowledge, here) == "wait"
+                                         for p in m)), [])
         if waiting and model.release_stuck(waiting, t):
             return []  # nothing else to do: the held goal is tried again (next decision)
         if waiting:
@@ -352,16 +356,14 @@ class VrpcExecutive(Executive):
         without a reachable site now are what it misses. The way missing the fewest is the
         one to report (``!b U a`` before ``a``: ``a`` is missing, not the forbidden ``b``).
         """
-        best: list[str] | None = None
-        for g, d in self.buchi.edges.get(self.state, ()):
-            if d == self.state or d in self._dead:
-                continue
-            for c in g.cubes:
-                miss = sorted(p for p in c.pos if p in self.labeling.targets
-                              and p not in self._live_props)
-                if best is None or len(miss) < len(best):
-                    best = miss
-        return best or []
+        return min(self._ways_missing(), key=len, default=[])
+
+    def _ways_missing(self) -> list[list[str]]:
+        """For each way forward from the current state, its targets without a site now."""
+        return [sorted(p for p in c.pos if p in self.labeling.targets
+                       and p not in self._live_props)
+                for g, d in self.buchi.edges.get(self.state, ())
+                if d != self.state and d not in self._dead for c in g.cubes]
 
     def _needed_props(self) -> list[str]:
         """Target propositions on the current state's ways forward."""

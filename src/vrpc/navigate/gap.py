@@ -148,6 +148,57 @@ class WalkerPaths:
         return np.asarray(d).reshape(nav.grid.shape)
 
 
+class DetourChoice:
+    """Whether to wait for walkers to pass rather than take a longer way round them.
+
+    A walker's discs (where it is and where its walk leads) may shut the short way (a door
+    the walker passes) while a long way round stays open. Walking the long way and turning
+    back when the short one opens again, then again when the walker paces back, is a
+    see-saw that makes no progress. The executive already prices a place only walkers shut
+    as the way past them plus ``wait_penalty_m`` (:meth:`Navigator.distances_from`); the
+    navigator keeps to the same price: while the way past the walkers plus that penalty is
+    shorter than the open way, it waits for a gap on the short way. The wait is bounded: for
+    one goal, at most as long as the open way's extra length takes to walk at the speed
+    allowed (what waiting could save), after which the robot goes the long way.
+    """
+
+    def __init__(self) -> None:
+        self._goal: XY | None = None
+        self._waited_s = 0.0
+        self._last_t: float | None = None
+
+    def wait(self, nav: Any, here: XY, goal: XY, cost_m: float, t: float,
+             speed_mps: float) -> bool:
+        """Whether to wait for a gap instead of walking an open way of cost ``cost_m`` [m].
+
+        Args:
+            nav: The navigator.
+            here: Robot position [m].
+            goal: Goal [m].
+            cost_m: The open way's length [m, clearance-weighted as the navigator's costs].
+            t: Time [s].
+            speed_mps: Forward speed allowed now [m/s].
+        """
+        if self._goal is None or math.dist(self._goal, goal) > 0.05:
+            self._goal, self._waited_s = goal, 0.0
+        last, self._last_t = self._last_t, None
+        if not math.isfinite(cost_m) or not any(o.moving for o in nav.obstacles):
+            return False
+        free = nav.walkers.free(nav)
+        cell = nav.grid.nearest_free(free, *goal, max_m=0.6)
+        if cell is None:
+            return False
+        past = float(nav.walkers.field(nav, *here)[cell])
+        if not past + nav.config.wait_penalty_m < cost_m:
+            return False
+        if last is not None:
+            self._waited_s += max(0.0, min(t - last, 1.0))
+        if self._waited_s >= (cost_m - past) / max(speed_mps, 0.1):
+            return False  # waited as long as the long way takes: go round
+        self._last_t = t
+        return True
+
+
 @dataclass(frozen=True)
 class GapCommand:
     """What to do while the way is shut: the twist, or ``unreachable`` (not only walkers)."""
@@ -328,5 +379,5 @@ def wait_for_gap(nav: NavigatorLike, pose: Pose2D, goal: XY, speed_limit: float,
 
 
 __all__ = ["ESCAPE_REACH_M", "FOLLOW_CONE", "FOLLOW_MIN_MPS", "FOLLOW_NEAR_M", "HOLD_BACK_M",
-           "WALK_EXTENT_M", "GapCommand", "NavigatorLike", "WalkerPaths", "escape_point",
-           "follow_way", "hold_point", "receding", "wait_for_gap", "walkways"]
+           "WALK_EXTENT_M", "DetourChoice", "GapCommand", "NavigatorLike", "WalkerPaths",
+           "escape_point", "follow_way", "hold_point", "receding", "wait_for_gap", "walkways"]

@@ -38,7 +38,7 @@ from vrpc.navigate.follow import (
     samples_ahead,
     shortcut,
 )
-from vrpc.navigate.gap import WalkerPaths, wait_for_gap
+from vrpc.navigate.gap import DetourChoice, WalkerPaths, wait_for_gap
 from vrpc.navigate.grid import FreeGrid, wall_free_line
 from vrpc.navigate.ledges import ledge_cells, stairs_cells
 from vrpc.navigate.occupancy import EvidenceLike, OccupancyConfig, OccupancyGrid
@@ -99,6 +99,7 @@ class Navigator:
         self._graph_cache: csr_matrix | None = self.static_graph
         self._graph_key: tuple[object, ...] = ()
         self.walkers = WalkerPaths()  # paths as if walking people were gone
+        self.detour, self.path_cost_m = DetourChoice(), math.inf  # wait for walkers, or go round
         self._fields = FieldCache(self.grid, line_ok=self._no_wall)
         self.version = 0
         self._contact_t = np.full(self.grid.shape, -np.inf)
@@ -369,6 +370,7 @@ class Navigator:
         graph = self._graph if free is None else self.grid.graph(free, cost=self.penalty,
                                                                  corner_cutting=False)
         dist, pred = dijkstra(graph, indices=si, return_predecessors=True)
+        self.path_cost_m = float(dist[gi])
         if not math.isfinite(dist[gi]):
             return None
         cells = [gi]
@@ -428,6 +430,9 @@ class Navigator:
                 # shut only by depth cells seen for a moment: on, slowly (the bumper guards)
                 path = self.plan(here, goal, free=self._free_trusted)
                 speed_limit = min(speed_limit, cfg.tight_speed_mps)
+            if path is not None and self.detour.wait(self, here, goal, self.path_cost_m, t,
+                                                     speed_limit):
+                path = None  # walkers shut the short way: wait for a gap, not the long way
             if path is None:
                 self.path = []
                 wait = wait_for_gap(self, pose, goal, speed_limit, people)
