@@ -13,6 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from vrpc.navigate.follow import point_segment_distance
 from vrpc.world.classes import PERSON_CLASSES
 from vrpc.world.knowledge import ObjectBelief
 
@@ -33,17 +34,18 @@ def someone_behind(beliefs: Sequence[ObjectBelief], t: float, here: NDArray[np.f
         predict_s: A walker counts also where its believed velocity takes it, for at most
             this long since it was seen [s].
     """
-    dd = float(way @ way)
-    for b in beliefs:
-        if b.cls not in PERSON_CLASSES or b.id == threat or b.last_seen_s is None:
+    a = (float(here[0]), float(here[1]))
+    b = (a[0] + float(way[0]), a[1] + float(way[1]))
+    for o in beliefs:
+        if o.cls not in PERSON_CLASSES or o.id == threat or o.last_seen_s is None:
             continue
-        age = t - b.last_seen_s
+        age = t - o.last_seen_s
         if age > memory_s:
             continue
-        p = np.array(b.position, dtype=float)
-        for q in (p, p + np.array(b.velocity, dtype=float) * min(max(age, 0.0), predict_s)):
-            s = 0.0 if dd <= 0.0 else float(np.clip((q - here) @ way / dd, 0.0, 1.0))
-            if float(np.linalg.norm(q - (here + s * way))) < clear_m:
+        walked = min(max(age, 0.0), predict_s)
+        (x, y), (vx, vy) = o.position, o.velocity
+        for q in ((x, y), (x + vx * walked, y + vy * walked)):
+            if point_segment_distance(q, a, b) < clear_m:
                 return True
     return False
 
