@@ -244,7 +244,7 @@ class LocomotionController:
         front = 0.5 * (hs[0] + hs[3])
         hind = 0.5 * (hs[1] + hs[2])
         length = 2.0 * abs(legs.hip_offsets[0][0])
-        pitch = -math.atan2(front - hind, length) * 0.5
+        pitch = -math.atan2(front - hind, length) * self.config.pitch_follow
         target = ground + self.params.stand_height_m + self._com[2]
         if self._z_ref is None:
             self._z_ref = target

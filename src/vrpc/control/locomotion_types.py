@@ -50,6 +50,12 @@ class LocomotionConfig:
         uneven_m: Feet whose heights differ by more than this after a stand-up stand on uneven
             ground (a flight of stairs): the trunk is then moved over them
             (:func:`vrpc.control.stand.level_pose`) before walking [m].
+        pitch_follow: Share of the ground's slope between the front and the hind hips that the
+            trunk's pitch reference follows. At 0.5, on a 0.10/0.22 m flight, the legs at the low
+            end reached 4 cm further down than on the flat and those at the high end 4 cm less;
+            at 1.0 the reference tilts by the whole ``atan(rise / 0.36 m)`` at once as each pair
+            of hips passes a riser. Both fell on the generator's steepest flights; 0.8 and 0.9
+            did not (``benchmarks/flights.py``).
     """
 
     mpc: MpcConfig = field(default_factory=MpcConfig)
@@ -68,6 +74,7 @@ class LocomotionConfig:
     recover: bool = True
     height_filter_s: float = 0.15
     uneven_m: float = 0.02
+    pitch_follow: float = 0.8
 
 
 @dataclass(frozen=True, eq=False)
