@@ -38,10 +38,10 @@ def test_level_pose_keeps_the_feet_and_centres_the_trunk_over_them():
     feet = (r0 @ feet.T).T + np.array([2.0, 1.0, 0.0])
     feet[[0, 3], 2] = 0.094 * 2 + 0.02
     feet[[1, 2], 2] = 0.094 + 0.02
-    q = level_pose(A1_PARAMS, r0 @ rot_y(-0.33), feet)
+    q = level_pose(A1_PARAMS, r0 @ rot_y(-0.33), feet, pitch_follow=0.7)
     assert q is not None
     legs = A1_PARAMS.legs
-    pitch = -0.5 * math.atan2(0.094, 2 * abs(legs.hip_offsets[0][0]))
+    pitch = -0.7 * math.atan2(0.094, 2 * abs(legs.hip_offsets[0][0]))
     r = rot_z(yaw) @ rot_y(pitch)
     # where the trunk is, given the angles and the first foot: the others must match
     pb = np.array([legs.foot_in_body(q[3 * i: 3 * i + 3], i) for i in range(4)])

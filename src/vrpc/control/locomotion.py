@@ -308,7 +308,8 @@ class LocomotionController:
                 # then over the feet where they are (a flight of stairs), see control.stand
                 pos, _, _ = self._feet(st)
                 uneven = self._uneven_under(pos)
-                self._stand_goal = level_pose(self.params, st.base_rot, pos) if uneven else None
+                self._stand_goal = (level_pose(self.params, st.base_rot, pos,
+                                               self.config.pitch_follow) if uneven else None)
                 if self._stand_goal is not None:
                     self._q_from, self._mode_t0, t_in = st.q.copy(), st.t, 0.0
             if t_in >= dur + 0.2:

@@ -7,10 +7,11 @@ lies behind the feet's centre (towards the lower treads), outside the support tr
 walk gait's first swing: the robot tips over backwards as it starts to walk. :func:`level_pose`
 gives the joint angles that keep the feet where they are and put the trunk in the pose the
 locomotion controller wants there: its centre of mass over the feet's centroid, its height
-``stand_height_m`` above their mean ground, its pitch half the feet's slope (the controller's
-own pitch reference) and level in roll. While the joints move there, :func:`weight_feedforward`
-gives each leg the share of the weight that it carries where the centre of mass is (the legs
-under it carry the most: an equal share lets those legs sag and the trunk tip towards them).
+``stand_height_m`` above their mean ground, its pitch the share of the feet's slope that the
+controller's own pitch reference follows (``LocomotionConfig.pitch_follow``) and level in
+roll. While the joints move there, :func:`weight_feedforward` gives each leg the share of the
+weight that it carries where the centre of mass is (the legs under it carry the most: an equal
+share lets those legs sag and the trunk tip towards them).
 """
 
 from __future__ import annotations
@@ -28,13 +29,17 @@ from vrpc.errors import ControlError
 FArray = NDArray[np.float64]
 
 
-def level_pose(params: RobotParams, base_rot: FArray, feet: FArray) -> FArray | None:
+def level_pose(
+    params: RobotParams, base_rot: FArray, feet: FArray, pitch_follow: float = 0.8
+) -> FArray | None:
     """Joint angles (12,) [rad] for the trunk's wanted pose over the feet ``feet``.
 
     Args:
         params: The robot.
         base_rot: The trunk's orientation now (its yaw is kept).
         feet: Foot (sphere centre) positions in the world (4, 3) [m], order ``LF, LH, RH, RF``.
+        pitch_follow: Share of the feet's slope (front pair against hind pair) the trunk's
+            pitch follows.
 
     Returns:
         The angles, or ``None`` where a foot is out of its leg's reach from that pose.
@@ -43,7 +48,7 @@ def level_pose(params: RobotParams, base_rot: FArray, feet: FArray) -> FArray | 
     ground = feet[:, 2] - legs.foot_radius_m
     front, hind = 0.5 * (ground[0] + ground[3]), 0.5 * (ground[1] + ground[2])
     length = 2.0 * abs(legs.hip_offsets[0][0])
-    pitch = -0.5 * math.atan2(front - hind, length)
+    pitch = -pitch_follow * math.atan2(front - hind, length)
     yaw = float(matrix_to_euler_zyx(base_rot)[2])
     r = rot_z(yaw) @ rot_y(pitch)
     com = r @ np.asarray(params.com_offset_m, dtype=float)
