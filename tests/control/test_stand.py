@@ -56,7 +56,7 @@ def test_level_pose_keeps_the_feet_and_centres_the_trunk_over_them():
 def test_level_pose_out_of_reach_is_none():
     feet = _square()
     feet[0, :2] += 0.6
-    assert level_pose(A1_PARAMS, np.eye(3), feet) is None
+    assert level_pose(A1_PARAMS, np.eye(3), feet, 0.8) is None
 
 
 def test_stand_from_here_only_upright_on_uneven_ground():

@@ -108,29 +108,9 @@ def test_walk_gait_climbs_and_descends_the_stairs(start_x):
     assert not any(e.kind == "fall" for e in sim.events)
 
 
-def test_walk_gait_crosses_the_steepest_generated_flight():
-    """Six 0.10 m steps on 0.22 m treads (the procedural generator's steepest draw), up, over
-    the landing and down, at the speed the gait policy allows on steps (0.22 m/s), commanded at
-    20 Hz. With footholds 0.045 m from a tread's edge the robot fell climbing (at x = 2.26 m);
-    the feet now keep 0.07 m from it."""
-    g = StairsGround(start_x=1.0, steps=6, rise_m=0.10, run_m=0.22, landing_m=0.22, width_m=2.75)
-    sim = A1Body(terrain=g, gait="walk", start=(0.3, 0.0, 0.0))
-    for _ in range(int(24.0 / 0.05)):
-        fr = sim.sense()
-        sim.act(Twist(0.22, 0.0, -fr.pose.yaw), "walk")
-        sim.step(0.05)
-        assert not any(e.kind == "fall" for e in sim.events), sim.state().base_pos
-    assert sim.state().base_pos[0] > g.end_x + 0.3
-
-
-@pytest.mark.parametrize(("yaw0", "y0"),
-                         [(0.2, -0.2), pytest.param(-0.2, 0.2, marks=pytest.mark.slow)])
-def test_walk_gait_crosses_a_steep_flight_at_an_angle(yaw0, y0):
-    """0.10 m rises on 0.24 m treads, crossed 0.2 rad off the flight's axis at the stairs speed.
-    With the trunk's pitch reference at half the hips' slope the robot fell on the first treads
-    (x = 1.28 m and 1.33 m), the hind legs reaching 4 cm further than the front ones; it now
-    follows 0.8 of it."""
-    g = StairsGround(start_x=1.0, steps=6, rise_m=0.10, run_m=0.24, landing_m=0.24, width_m=2.75)
+def _crosses(g: StairsGround, y0: float = 0.0, yaw0: float = 0.0) -> None:
+    """The walk gait crosses ``g`` at the stairs speed (0.22 m/s), its heading held at ``yaw0``
+    by a yaw-rate command at 20 Hz, without a fall."""
     sim = A1Body(terrain=g, gait="walk", start=(0.3, y0, yaw0))
     for _ in range(int(24.0 / 0.05)):
         fr = sim.sense()
@@ -138,6 +118,26 @@ def test_walk_gait_crosses_a_steep_flight_at_an_angle(yaw0, y0):
         sim.step(0.05)
         assert not any(e.kind == "fall" for e in sim.events), sim.state().base_pos
     assert sim.state().base_pos[0] > g.end_x + 0.3
+
+
+def test_walk_gait_crosses_the_steepest_generated_flight():
+    """Six 0.10 m steps on 0.22 m treads (the procedural generator's steepest draw), up, over
+    the landing and down, at the speed the gait policy allows on steps (0.22 m/s), commanded at
+    20 Hz. With footholds 0.045 m from a tread's edge the robot fell climbing (at x = 2.26 m);
+    the feet now keep 0.07 m from it."""
+    _crosses(StairsGround(start_x=1.0, steps=6, rise_m=0.10, run_m=0.22, landing_m=0.22,
+                          width_m=2.75))
+
+
+@pytest.mark.parametrize(("yaw0", "y0"),
+                         [(0.2, -0.2), pytest.param(-0.2, 0.2, marks=pytest.mark.slow)])
+def test_walk_gait_crosses_a_steep_flight_at_an_angle(yaw0, y0):
+    """0.10 m rises on 0.24 m treads, crossed 0.2 rad off the flight's axis at the stairs speed.
+    With the trunk's pitch reference at half the hips' slope the robot fell on the first treads
+    (x = 1.28 m and 1.33 m): the legs at the low end of the trunk reached 4 cm further down than
+    on the flat. It now follows 0.8 of the slope."""
+    _crosses(StairsGround(start_x=1.0, steps=6, rise_m=0.10, run_m=0.24, landing_m=0.24,
+                          width_m=2.75), y0, yaw0)
 
 
 def test_sim_is_a_robot_and_clamps_commands():

@@ -42,12 +42,14 @@ from vrpc.control.planner import (
 )
 from vrpc.control.rotation import skew
 from vrpc.control.scheduler import GaitScheduler
-from vrpc.control.stand import level_pose, stand_from_here, uneven_under, weight_feedforward
-from vrpc.control.swing import (
-    HeightMap,
-    flat_ground,
-    swing_path,
+from vrpc.control.stand import (
+    level_pose,
+    slope_pitch,
+    stand_from_here,
+    uneven_under,
+    weight_feedforward,
 )
+from vrpc.control.swing import HeightMap, flat_ground, swing_path
 from vrpc.control.wbc import WbcReference, WholeBodyController
 from vrpc.events import Event
 
@@ -238,13 +240,10 @@ class LocomotionController:
 
     def _height_ref(self, st: RobotState, dt: float) -> tuple[float, float]:
         """Filtered CoM height reference and pitch reference from the terrain under the hips."""
-        legs = self.params.legs
         hs = self._ground_at_hips(st)
         ground = sum(hs) / 4.0
-        front = 0.5 * (hs[0] + hs[3])
-        hind = 0.5 * (hs[1] + hs[2])
-        length = 2.0 * abs(legs.hip_offsets[0][0])
-        pitch = -math.atan2(front - hind, length) * self.config.pitch_follow
+        pitch = slope_pitch(0.5 * (hs[0] + hs[3]), 0.5 * (hs[1] + hs[2]), self.params.legs,
+                            self.config.pitch_follow)
         target = ground + self.params.stand_height_m + self._com[2]
         if self._z_ref is None:
             self._z_ref = target

@@ -21,7 +21,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from vrpc.control.legs import RobotParams
+from vrpc.control.legs import LegGeometry, RobotParams
 from vrpc.control.rotation import matrix_to_euler_zyx, rot_y, rot_z
 from vrpc.control.swing import HeightMap
 from vrpc.errors import ControlError
@@ -29,8 +29,17 @@ from vrpc.errors import ControlError
 FArray = NDArray[np.float64]
 
 
+def slope_pitch(front_m: float, hind_m: float, legs: LegGeometry, share: float) -> float:
+    """Trunk pitch [rad] following ``share`` of the ground's slope between the hips.
+
+    The slope rises from the hind ground ``hind_m`` to the front ground ``front_m`` [m] over the
+    hips' spacing; positive pitch is nose down.
+    """
+    return -share * math.atan2(front_m - hind_m, 2.0 * abs(legs.hip_offsets[0][0]))
+
+
 def level_pose(
-    params: RobotParams, base_rot: FArray, feet: FArray, pitch_follow: float = 0.8
+    params: RobotParams, base_rot: FArray, feet: FArray, pitch_follow: float
 ) -> FArray | None:
     """Joint angles (12,) [rad] for the trunk's wanted pose over the feet ``feet``.
 
@@ -47,8 +56,7 @@ def level_pose(
     legs = params.legs
     ground = feet[:, 2] - legs.foot_radius_m
     front, hind = 0.5 * (ground[0] + ground[3]), 0.5 * (ground[1] + ground[2])
-    length = 2.0 * abs(legs.hip_offsets[0][0])
-    pitch = -pitch_follow * math.atan2(front - hind, length)
+    pitch = slope_pitch(front, hind, legs, pitch_follow)
     yaw = float(matrix_to_euler_zyx(base_rot)[2])
     r = rot_z(yaw) @ rot_y(pitch)
     com = r @ np.asarray(params.com_offset_m, dtype=float)
@@ -108,5 +116,5 @@ def weight_feedforward(params: RobotParams, q: FArray, base_pos: FArray, base_ro
     return tau
 
 
-__all__ = ["level_pose", "stand_from_here", "uneven_under", "weight_feedforward",
+__all__ = ["level_pose", "slope_pitch", "stand_from_here", "uneven_under", "weight_feedforward",
            "weight_shares"]
